@@ -1,0 +1,13 @@
+# apps: the `auger` executable. Each cmd_*.cpp registers one subcommand (AUGER_COMMAND) and
+# links the module libraries it needs through AUGER_APP_LIBS below.
+file(GLOB AUGER_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+add_executable(auger main.cpp ${AUGER_COMMAND_SOURCES})
+set(AUGER_APP_LIBS auger_core)
+foreach(lib auger_meshes auger_io auger_dem auger_calibrate auger_coupling auger_fem auger_optimize auger_gap)
+  if(TARGET ${lib})
+    list(APPEND AUGER_APP_LIBS ${lib})
+    string(TOUPPER ${lib} upper)
+    target_compile_definitions(auger PRIVATE HAVE_${upper}=1)
+  endif()
+endforeach()
+target_link_libraries(auger PRIVATE ${AUGER_APP_LIBS} CLI11::CLI11 spdlog::spdlog OpenMP::OpenMP_CXX auger_warnings)

@@ -1,0 +1,47 @@
+# tests: GoogleTest per module. tests/<module>/*.cpp become the executable test_<module>
+# (linked to auger_<module>); files named slow_*.cpp become test_<module>_slow with the CTest
+# label "slow", so `ctest -LE slow` runs the quick suite and `ctest -L slow` the long cases.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB module_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${module_dirs})
+  if(NOT IS_DIRECTORY ${dir})
+    continue()
+  endif()
+  get_filename_component(module ${dir} NAME)
+  if(NOT TARGET auger_${module})
+    continue()
+  endif()
+  file(GLOB quick CONFIGURE_DEPENDS ${dir}/test_*.cpp)
+  file(GLOB slow CONFIGURE_DEPENDS ${dir}/slow_*.cpp)
+  file(GLOB support CONFIGURE_DEPENDS ${dir}/support_*.cpp)
+  foreach(kind quick slow)
+    if(NOT ${kind})
+      continue()
+    endif()
+    set(exe test_${module})
+    set(labels ${module})
+    if(kind STREQUAL "slow")
+      set(exe test_${module}_slow)
+      list(APPEND labels slow)
+    endif()
+    add_executable(${exe} ${${kind}} ${support})
+    target_link_libraries(${exe} PRIVATE auger_${module} GTest::gtest GTest::gtest_main auger_warnings)
+    target_compile_definitions(${exe} PRIVATE
+      AUGER_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AUGER_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    gtest_discover_tests(${exe} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
+  endforeach()
+endforeach()
+
+# End-to-end checks of the executable: exit codes and summary keys (tests/cli/*.sh).
+file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(script ${cli_tests})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:auger>
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(cli.${name} PROPERTIES LABELS cli)
+  if(name MATCHES "^slow_")
+    set_tests_properties(cli.${name} PROPERTIES LABELS "cli;slow")
+  endif()
+endforeach()
