@@ -1,0 +1,30 @@
+#pragma once
+// CSV tables with a header row: the seed paper's tables, measured data, DoE designs, beds.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace auger::io {
+
+struct CsvTable {
+  std::filesystem::path source;
+  std::vector<std::string> columns;
+  std::vector<std::vector<std::string>> rows;   // raw cells
+
+  /// Index of `name`; InputError "<file>: no column 'name' (columns: ...)" if missing.
+  std::size_t column(const std::string& name) const;
+  bool has_column(const std::string& name) const;
+  /// A numeric column; InputError "<file>:<line>: column 'x' = 'abc': expected a number".
+  std::vector<double> numbers(const std::string& name) const;
+  std::vector<std::string> strings(const std::string& name) const;
+};
+
+/// Read; comments (#) and blank lines skipped; cells trimmed; quoted cells allowed.
+/// InputError naming the file for unreadable files, ragged rows, an empty table.
+CsvTable read_csv(const std::filesystem::path& path);
+/// Write atomically; numbers with 17 significant digits where `cells` hold doubles.
+void write_csv(const std::filesystem::path& path, const std::vector<std::string>& columns,
+               const std::vector<std::vector<double>>& rows);
+void write_csv(const std::filesystem::path& path, const CsvTable& table);
+
+}  // namespace auger::io
