@@ -1,6 +1,9 @@
 # dem: the discrete element engine (no deal.II). Sources are globbed so that several people can
 # add files; headers live beside them.
 file(GLOB AUGER_DEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(NOT AUGER_DEM_SOURCES)
+  return()
+endif()
 add_library(auger_dem ${AUGER_DEM_SOURCES})
 target_include_directories(auger_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auger_dem PUBLIC auger_core Eigen3::Eigen OpenMP::OpenMP_CXX
