@@ -5,20 +5,22 @@
 #include "core/error.hpp"
 #include "core/files.hpp"
 #include "core/verify.hpp"
-#ifdef HAVE_AUGER_DEM
+#if defined(HAVE_AUGER_DEM) && __has_include("dem/verification.hpp")
+#define AUGER_VERIFY_DEM 1
 #include "dem/verification.hpp"
 #endif
-#ifdef HAVE_AUGER_FEM
+#if defined(HAVE_AUGER_FEM) && __has_include("fem/verification.hpp")
+#define AUGER_VERIFY_FEM 1
 #include "fem/verification.hpp"
 #endif
 
 namespace {
 nlohmann::json verify(auger::app::RunContext& ctx) {
   auger::VerifyCases cases;
-#ifdef HAVE_AUGER_DEM
+#ifdef AUGER_VERIFY_DEM
   for (auto& c : auger::dem::verification_cases(ctx.threads)) cases.push_back(c);
 #endif
-#ifdef HAVE_AUGER_FEM
+#ifdef AUGER_VERIFY_FEM
   for (auto& c : auger::fem::verification_cases()) cases.push_back(c);
 #endif
   nlohmann::json list = nlohmann::json::array();
