@@ -1,0 +1,235 @@
+#pragma once
+// Contact laws (PHYSICS.md "Hertz–Mindlin", "Hertz–Mindlin with JKR"); decisions in
+// dem/CONTACT_LAWS.md.
+//
+// Composition in the style of LAMMPS GRANULAR: the kinematics of one contact are computed once
+// (normal and tangential relative velocity), then four small pieces are applied in order:
+//   normal (HertzNormal | JkrNormal) → damping (ViscoelasticDamping) →
+//   tangential (MindlinTangential, Coulomb-limited, with history) → rolling (rolling_torque).
+// The pieces are value types; a model is a struct naming them, chosen once from the config
+// (`ContactModelVariant`) and dispatched with std::visit outside the pair loop, so nothing is
+// virtual per contact.
+//
+// Every piece works with the contact radius a: Hertz a = sqrt(R* δ), JKR a from the stable
+// branch of δ(a). Then S_n = 2 E* a and S_t = 8 G* a in compression and in tension alike.
+#include <Eigen/Core>
+#include <cmath>
+#include <numbers>
+#include <string_view>
+#include <variant>
+
+#include "dem/contact_jkr.hpp"
+#include "dem/materials.hpp"
+
+namespace auger::dem {
+
+using Vec3 = Eigen::Vector3d;
+
+/// Per-pair state carried from step to step (stored beside the neighbour pair).
+struct ContactHistory {
+  Vec3 xi = Vec3::Zero();       // accumulated tangential displacement ξ, m
+  double contact_radius_m = 0;  // JKR: last contact radius (Newton's start), m
+  bool touching = false;        // JKR: the contact has formed and not yet broken
+};
+
+/// Filled by the caller per pair per step.
+struct ContactGeometry {
+  Vec3 n;                      // unit normal pointing from j (or the wall) to i
+  double overlap_m;            // δ = r_i + r_j − distance (> 0 overlapping, < 0 separated)
+  double r_star_m, m_star_kg;  // effective radius and mass (wall: R and m of the particle/clump)
+  Vec3 v_rel;                  // velocity of i's contact point minus j's (incl. ω × r terms)
+};
+
+struct ContactResult {
+  bool active = false;           // false: no force (separated beyond range or not yet touching)
+  Vec3 force_on_i = Vec3::Zero();  // normal + damping + tangential force on i; j gets −force_on_i
+  double normal_force_n = 0;     // signed normal force incl. damping (> 0 repulsive)
+  /// The normal load that limits friction: |F_n,elastic + 2 F_pulloff| with F_pulloff = 3 π γ R*
+  /// for JKR (LAMMPS's rule) and 0 for Hertz–Mindlin, i.e. the elastic Hertz force there.
+  /// Used for the Coulomb cap μs·limit and by rolling_torque (μr·limit·R_i).
+  double rolling_limit_n = 0;
+  double contact_radius_m = 0;   // a (Hertz: sqrt(R* δ)); for output and wear
+};
+
+// ------------------------------------------------------------------ shared kinematics
+/// Relative velocity split once per contact: v_n = v_rel·n (< 0 approaching), v_t = v_rel − v_n n.
+struct ContactKinematics {
+  double v_n;
+  Vec3 v_t;
+  static ContactKinematics of(const ContactGeometry& g) {
+    const double vn = g.v_rel.dot(g.n);
+    return {vn, g.v_rel - vn * g.n};
+  }
+};
+
+/// What the normal piece decides: whether there is a force, the contact radius and the elastic
+/// normal force.
+struct NormalState {
+  bool active = false;
+  double contact_radius_m = 0;
+  double elastic_force_n = 0;  // > 0 repulsive
+  double pulloff_force_n = 0;  // 3 π γ R* for JKR, 0 otherwise
+};
+
+// ------------------------------------------------------------------ normal pieces
+/// Hertz: F_n = (4/3) E* sqrt(R*) δ^(3/2) for δ > 0, no force otherwise.
+struct HertzNormal {
+  NormalState operator()(const PairConstants& pc, const ContactGeometry& g, ContactHistory& h) const {
+    NormalState s;
+    if (!(g.overlap_m > 0)) {
+      h.touching = false;
+      return s;
+    }
+    h.touching = true;
+    const double a = std::sqrt(g.r_star_m * g.overlap_m);
+    s.active = true;
+    s.contact_radius_m = a;
+    // (4/3) E* sqrt(R*) δ^(3/2) = (4/3) E* a δ
+    s.elastic_force_n = 4.0 / 3.0 * pc.e_star_pa * a * g.overlap_m;
+    return s;
+  }
+};
+
+/// JKR: the contact forms at δ ≥ 0 and holds in tension down to δ_c < 0; a(δ) on the stable
+/// branch, started from the previous step's radius.
+struct JkrNormal {
+  NormalState operator()(const PairConstants& pc, const ContactGeometry& g, ContactHistory& h) const {
+    NormalState s;
+    const double gamma = pc.gamma_j_m2, es = pc.e_star_pa, rs = g.r_star_m;
+    if (!h.touching) {
+      if (!(g.overlap_m >= 0)) return s;  // approaching: no force until the surfaces touch
+      h.touching = true;
+      h.contact_radius_m = 0;  // fresh contact: Newton starts from its upper bound
+    } else if (g.overlap_m < jkr_critical_overlap(gamma, es, rs)) {
+      h.touching = false;  // broken: pulled apart beyond δ_c
+      h.contact_radius_m = 0;
+      return s;
+    }
+    const double a = jkr_contact_radius(g.overlap_m, gamma, es, rs, h.contact_radius_m);
+    h.contact_radius_m = a;
+    s.active = true;
+    s.contact_radius_m = a;
+    s.elastic_force_n = jkr_force(a, gamma, es, rs);
+    s.pulloff_force_n = 3.0 * std::numbers::pi * gamma * rs;
+    return s;
+  }
+};
+
+// ------------------------------------------------------------------ damping piece
+/// Viscoelastic damping of EDEM/LIGGGHTS Hertz–Mindlin: c = 2 sqrt(5/6) (−β) sqrt(S m*), with
+/// S = S_n = 2 E* a (normal) or S_t = 8 G* a (tangential). With this β the normal impact
+/// restitution equals e (tests/dem/test_contact_impact.cpp).
+struct ViscoelasticDamping {
+  double normal_coefficient(const PairConstants& pc, double a, double m_star) const {
+    return pc.damping_factor * std::sqrt(2.0 * pc.e_star_pa * a * m_star);
+  }
+  double tangential_coefficient(const PairConstants& pc, double a, double m_star) const {
+    return pc.damping_factor * std::sqrt(8.0 * pc.g_star_pa * a * m_star);
+  }
+};
+
+// ------------------------------------------------------------------ tangential piece
+/// Mindlin no-slip spring with history and the Coulomb limit.
+/// Per step: ξ is rotated into the current tangent plane keeping its length (LAMMPS), then
+/// ξ += v_t dt. Trial force F_t = −S_t ξ − c_t v_t. If the spring alone exceeds the limit
+/// (sliding), ξ is rescaled so that |S_t ξ| = μs·limit and F_t = −S_t ξ (damping is dropped
+/// while sliding, as in LIGGGHTS); if only spring + damping exceed it, F_t is capped and ξ kept.
+/// So |F_t| ≤ μs·limit always.
+struct MindlinTangential {
+  Vec3 operator()(const PairConstants& pc, const ContactGeometry& g, const ContactKinematics& k,
+                  double a, double limit_n, double c_t, ContactHistory& h, double dt_s) const {
+    // Rotate ξ into the tangent plane and restore its length (the pair turned as a whole).
+    const double len2 = h.xi.squaredNorm();
+    if (len2 > 0) {
+      h.xi -= h.xi.dot(g.n) * g.n;
+      const double new2 = h.xi.squaredNorm();
+      if (new2 > 0) h.xi *= std::sqrt(len2 / new2);
+    }
+    h.xi += k.v_t * dt_s;
+    const double s_t = 8.0 * pc.g_star_pa * a;
+    const Vec3 spring = -s_t * h.xi;
+    const double cap = pc.mu_s * limit_n;
+    const double spring2 = spring.squaredNorm();
+    if (spring2 > cap * cap) {
+      // Sliding: put the spring on the limit.
+      const double scale = cap / std::sqrt(spring2);
+      h.xi *= scale;
+      return spring * scale;
+    }
+    Vec3 f = spring - c_t * k.v_t;
+    const double f2 = f.squaredNorm();
+    if (f2 > cap * cap) f *= cap / std::sqrt(f2);
+    return f;
+  }
+};
+
+// ------------------------------------------------------------------ models
+template <class Normal>
+struct ContactModel {
+  Normal normal;
+  ViscoelasticDamping damping;
+  MindlinTangential tangential;
+};
+
+/// Soil–steel and the non-cohesive default.
+struct HertzMindlin : ContactModel<HertzNormal> {
+  static constexpr std::string_view name = "hertz_mindlin";
+};
+/// Soil–soil with cohesion.
+struct HertzMindlinJKR : ContactModel<JkrNormal> {
+  static constexpr std::string_view name = "hertz_mindlin_jkr";
+};
+/// Chosen once per pair from PairConstants::jkr; std::visit it outside the pair loop.
+using ContactModelVariant = std::variant<HertzMindlin, HertzMindlinJKR>;
+inline ContactModelVariant model_for(const PairConstants& pc) {
+  if (pc.jkr) return HertzMindlinJKR{};
+  return HertzMindlin{};
+}
+
+/// Evaluate one contact and update its history (see the pieces above). `dt_s` is the step.
+/// When inactive the tangential history is cleared.
+template <class Model>
+inline ContactResult evaluate(const Model& model, const PairConstants& pc, const ContactGeometry& g,
+                              ContactHistory& h, double dt_s) {
+  ContactResult r;
+  const NormalState ns = model.normal(pc, g, h);
+  if (!ns.active) {
+    h.xi.setZero();
+    return r;
+  }
+  const ContactKinematics k = ContactKinematics::of(g);
+  const double a = ns.contact_radius_m;
+  // Normal damping opposes the normal relative velocity: on i, −c_n v_n along n.
+  const double c_n = model.damping.normal_coefficient(pc, a, g.m_star_kg);
+  const double fn = ns.elastic_force_n - c_n * k.v_n;
+  const double limit = std::abs(ns.elastic_force_n + 2.0 * ns.pulloff_force_n);
+  const double c_t = model.damping.tangential_coefficient(pc, a, g.m_star_kg);
+  const Vec3 ft = model.tangential(pc, g, k, a, limit, c_t, h, dt_s);
+  r.active = true;
+  r.force_on_i = fn * g.n + ft;
+  r.normal_force_n = fn;
+  r.rolling_limit_n = limit;
+  r.contact_radius_m = a;
+  return r;
+}
+
+/// Angular speed below which the rolling direction is undefined and no torque is applied, rad/s.
+inline constexpr double kRollingTinyAngularSpeed_rad_s = 1e-12;
+
+/// Rolling resistance, constant directional torque (EDEM type A): τ = −μr |F_n| R_i ω̂_i, with
+/// R_i (`lever_m`) the distance from the contact point to i's centre of mass and ω̂_i the unit
+/// angular velocity of i; zero when |ω| is below kRollingTinyAngularSpeed_rad_s. Torque on i.
+inline Vec3 rolling_torque(double mu_r, double rolling_limit_n, double lever_m, const Vec3& omega) {
+  const double w = omega.norm();
+  if (!(w > kRollingTinyAngularSpeed_rad_s)) return Vec3::Zero();
+  return (-mu_r * rolling_limit_n * lever_m / w) * omega;
+}
+
+/// The separation beyond touching at which a pair still interacts: |δ_c| for JKR, 0 otherwise.
+/// The neighbour search must extend its cutoff by this much.
+inline double interaction_range_m(const PairConstants& pc, double r_star_m) {
+  if (!pc.jkr) return 0.0;
+  return -jkr_critical_overlap(pc.gamma_j_m2, pc.e_star_pa, r_star_m);
+}
+
+}  // namespace auger::dem

@@ -1,0 +1,80 @@
+#pragma once
+// JKR closed forms and the contact-radius solver (PHYSICS.md "Hertz–Mindlin with JKR cohesion").
+//
+// With γ the surface energy, E* and R* the effective modulus and radius:
+//   F(a) = −4 sqrt(π γ E*) a^(3/2) + (4 E* / (3 R*)) a³            (repulsive > 0)
+//   δ(a) = a² / R* − 2 sqrt(π γ a / E*)
+// δ(a) has its minimum (the turning point) at a_t³ = π γ R*² / (4 E*); the stable branch is
+// a > a_t. The contact breaks at δ_c = δ(a_c) with a_c³ = (9 π γ R*² / (2 E*)) (3/4 − 1/sqrt 2),
+// which is less negative than δ(a_t), so the stable branch has a root for every δ ≥ δ_c.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace auger::dem {
+
+/// F(a), N (> 0 repulsive).
+inline double jkr_force(double a, double gamma, double e_star, double r_star) {
+  return -4.0 * std::sqrt(std::numbers::pi * gamma * e_star) * a * std::sqrt(a) +
+         4.0 * e_star / (3.0 * r_star) * a * a * a;
+}
+
+/// δ(a), m (> 0 overlapping).
+inline double jkr_overlap(double a, double gamma, double e_star, double r_star) {
+  return a * a / r_star - 2.0 * std::sqrt(std::numbers::pi * gamma * a / e_star);
+}
+
+/// a_c = [ (9 π γ R*² / (2 E*)) (3/4 − 1/sqrt 2) ]^(1/3): where F(a_c) = −(3/2) π γ R*.
+inline double jkr_critical_contact_radius(double gamma, double e_star, double r_star) {
+  return std::cbrt(9.0 * std::numbers::pi * gamma * r_star * r_star / (2.0 * e_star) *
+                   (0.75 - 1.0 / std::numbers::sqrt2));
+}
+
+/// δ_c = δ(a_c) < 0: the separation (beyond touching) at which a JKR contact breaks.
+inline double jkr_critical_overlap(double gamma, double e_star, double r_star) {
+  return jkr_overlap(jkr_critical_contact_radius(gamma, e_star, r_star), gamma, e_star, r_star);
+}
+
+/// Turning point of δ(a): a_t³ = π γ R*² / (4 E*); the stable branch is a > a_t.
+inline double jkr_turning_contact_radius(double gamma, double e_star, double r_star) {
+  return std::cbrt(std::numbers::pi * gamma * r_star * r_star / (4.0 * e_star));
+}
+
+/// The contact radius a(δ) on the stable branch, relative accuracy better than 1e-10.
+///
+/// Solved in s = sqrt(a), where δ(a) = δ becomes the quartic h(s) = s⁴/R* − 2 c s − δ = 0 with
+/// c = sqrt(π γ / E*). h is convex for s > 0, so Newton started at or above the root descends
+/// monotonically onto it; a start below the root (but on the stable branch) overshoots above
+/// it in one step and then descends. A start left of the turning point is replaced by an upper
+/// bound, s_hi = max((4 c R*)^(1/3), (2 R* δ)^(1/4)), where h(s_hi) ≥ 0. From the previous
+/// step's radius (`a_guess`) this takes two or three iterations. For δ below the turning point
+/// (no root: the caller should have broken the contact at δ_c) it returns a_t.
+inline double jkr_contact_radius(double overlap, double gamma, double e_star, double r_star,
+                                 double a_guess) {
+  const double c = std::sqrt(std::numbers::pi * gamma / e_star);
+  const double s_turn = std::cbrt(0.5 * c * r_star);  // h'(s) = 4 s³/R* − 2 c = 0
+  const double h_turn = s_turn * s_turn * s_turn * s_turn / r_star - 2.0 * c * s_turn - overlap;
+  if (h_turn >= 0) return s_turn * s_turn;  // δ ≤ δ(a_t): no stable root
+  double s = a_guess > 0 ? std::sqrt(a_guess) : 0.0;
+  if (!(s > s_turn)) {
+    s = std::max(std::cbrt(4.0 * c * r_star), std::sqrt(std::sqrt(2.0 * r_star * std::max(overlap, 0.0))));
+  }
+  // Relative step size at which a = s² is converged far below 1e-10 (Newton is quadratic, so
+  // the step after a 1e-7 step is ~1e-14).
+  constexpr double kRelStepTolerance = 1e-13;
+  constexpr int kMaxNewtonIterations = 60;
+  for (int it = 0; it < kMaxNewtonIterations; ++it) {
+    const double s3 = s * s * s;
+    const double h = s3 * s / r_star - 2.0 * c * s - overlap;
+    const double dh = 4.0 * s3 / r_star - 2.0 * c;
+    double s_new = s - h / dh;
+    // Safeguard: never step left of the turning point (only possible by round-off).
+    if (s_new <= s_turn) s_new = 0.5 * (s + s_turn);
+    const double step = std::abs(s_new - s);
+    s = s_new;
+    if (step <= kRelStepTolerance * s) break;
+  }
+  return s * s;
+}
+
+}  // namespace auger::dem

@@ -1,0 +1,90 @@
+// Materials and pair quantities (PHYSICS.md "Materials and pair quantities").
+#include "dem/materials.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+
+namespace auger::dem {
+namespace {
+
+// Range of the Poisson ratio accepted for soils and metals (thermodynamics allows (−1, 0.5];
+// no material of this project is auxetic).
+constexpr double kPoissonMin = 0.0;
+constexpr double kPoissonMax = 0.5;
+
+void check_material(const Material& m) {
+  if (!(std::isfinite(m.shear_modulus_pa) && m.shear_modulus_pa > 0) ||
+      !(m.poisson_ratio >= kPoissonMin && m.poisson_ratio <= kPoissonMax) ||
+      !(std::isfinite(m.density_kg_m3) && m.density_kg_m3 > 0)) {
+    throw InputError(fmt::format(
+        "material '{}': shear_modulus_pa = {}, poisson_ratio = {}, density_kg_m3 = {}: expected "
+        "G > 0, ν in [{}, {}], ρ > 0",
+        m.name, m.shear_modulus_pa, m.poisson_ratio, m.density_kg_m3, kPoissonMin, kPoissonMax));
+  }
+}
+
+void check_pair(const PairProperties& p) {
+  if (!(p.restitution > 0 && p.restitution <= 1) || !(std::isfinite(p.static_friction) && p.static_friction >= 0) ||
+      !(std::isfinite(p.rolling_friction) && p.rolling_friction >= 0) ||
+      !(std::isfinite(p.surface_energy_j_m2) && p.surface_energy_j_m2 >= 0)) {
+    throw InputError(fmt::format(
+        "pair properties: restitution = {}, static_friction = {}, rolling_friction = {}, "
+        "surface_energy_j_m2 = {}: expected e in (0, 1], μs ≥ 0, μr ≥ 0, γ ≥ 0",
+        p.restitution, p.static_friction, p.rolling_friction, p.surface_energy_j_m2));
+  }
+}
+
+}  // namespace
+
+double damping_ratio_beta(double restitution) {
+  const double ln_e = std::log(restitution);
+  return ln_e / std::sqrt(ln_e * ln_e + std::numbers::pi * std::numbers::pi);
+}
+
+PairConstants make_pair_constants(const Material& a, const Material& b, const PairProperties& p) {
+  check_material(a);
+  check_material(b);
+  check_pair(p);
+  const double ea = a.youngs_modulus_pa(), eb = b.youngs_modulus_pa();
+  const double na = a.poisson_ratio, nb = b.poisson_ratio;
+  PairConstants c;
+  c.e_star_pa = 1.0 / ((1.0 - na * na) / ea + (1.0 - nb * nb) / eb);
+  c.g_star_pa = 1.0 / (2.0 * (2.0 - na) * (1.0 + na) / ea + 2.0 * (2.0 - nb) * (1.0 + nb) / eb);
+  c.beta = damping_ratio_beta(p.restitution);
+  c.mu_s = p.static_friction;
+  c.mu_r = p.rolling_friction;
+  c.gamma_j_m2 = p.surface_energy_j_m2;
+  c.jkr = p.surface_energy_j_m2 > 0;
+  c.damping_factor = -2.0 * std::sqrt(5.0 / 6.0) * c.beta;
+  return c;
+}
+
+Material read_material(const Config& cfg, std::string_view name) {
+  const std::string base = fmt::format("materials.{}.", name);
+  Material m;
+  m.name = std::string(name);
+  m.shear_modulus_pa = cfg.positive(base + "shear_modulus_pa");
+  m.poisson_ratio = cfg.number(base + "poisson_ratio", kPoissonMin, kPoissonMax);
+  m.density_kg_m3 = cfg.positive(base + "density_kg_m3");
+  return m;
+}
+
+PairProperties read_pair(const Config& cfg, std::string_view pair) {
+  const std::string base = fmt::format("pairs.{}.", pair);
+  PairProperties p;
+  const std::string e_key = base + "restitution";
+  p.restitution = cfg.number(e_key);
+  // (0, 1]: e = 0 would make β = −1 with an infinite ln e; the closed interval is refused.
+  if (!(p.restitution > 0 && p.restitution <= 1)) cfg.fail(e_key, "a restitution in (0, 1]");
+  p.static_friction = cfg.number(base + "static_friction", 0.0, HUGE_VAL);
+  p.rolling_friction = cfg.number(base + "rolling_friction", 0.0, HUGE_VAL);
+  p.surface_energy_j_m2 = cfg.number(base + "surface_energy_j_m2", 0.0, HUGE_VAL);
+  return p;
+}
+
+}  // namespace auger::dem

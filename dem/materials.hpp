@@ -1,0 +1,66 @@
+#pragma once
+// Materials and pair quantities (PHYSICS.md "Materials and pair quantities").
+//
+// A Material is what one body is made of (G, ν, ρ); PairProperties are the calibrated
+// interaction parameters of one pair of materials (e, μs, μr, γ); PairConstants are derived once
+// per pair (E*, G*, β, ...) and are what the contact laws read in the hot loop.
+#include <string>
+#include <string_view>
+
+namespace auger {
+class Config;
+}
+
+namespace auger::dem {
+
+struct Material {
+  std::string name;
+  double shear_modulus_pa = 0;
+  double poisson_ratio = 0;
+  double density_kg_m3 = 0;
+  /// E = 2 G (1 + ν) for an isotropic elastic solid.
+  double youngs_modulus_pa() const { return 2.0 * shear_modulus_pa * (1.0 + poisson_ratio); }
+};
+
+struct PairProperties {
+  double restitution = 1;           // e in (0, 1]
+  double static_friction = 0;       // μs ≥ 0
+  double rolling_friction = 0;      // μr ≥ 0 (EDEM type A, dimensionless)
+  double surface_energy_j_m2 = 0;   // γ ≥ 0; 0: plain Hertz–Mindlin, > 0: JKR cohesion
+};
+
+/// Derived once per material pair; read by every contact of that pair.
+struct PairConstants {
+  double e_star_pa = 0;   // 1/E* = (1 − ν1²)/E1 + (1 − ν2²)/E2
+  double g_star_pa = 0;   // 1/G* = 2(2 − ν1)(1 + ν1)/E1 + 2(2 − ν2)(1 + ν2)/E2
+  double beta = 0;        // ln e / sqrt(ln²e + π²), ≤ 0 (0 for e = 1)
+  double mu_s = 0;        // static (sliding) friction coefficient
+  double mu_r = 0;        // rolling friction coefficient
+  double gamma_j_m2 = 0;  // surface energy (JKR)
+  bool jkr = false;       // γ > 0
+  /// 2 sqrt(5/6) (−β) ≥ 0: the dimensionless factor of both viscoelastic dampers, so that
+  /// c = damping_factor · sqrt(S m*) (PHYSICS.md "Hertz–Mindlin").
+  double damping_factor = 0;
+};
+
+/// Effective moduli and damping of the pair (a, b) with the given interaction properties.
+/// Throws InputError if a modulus, Poisson ratio or property is outside its physical range.
+PairConstants make_pair_constants(const Material& a, const Material& b, const PairProperties& p);
+
+/// β = ln e / sqrt(ln²e + π²) (PHYSICS.md); 0 for e = 1.
+double damping_ratio_beta(double restitution);
+
+/// Effective (reduced) radius 1/R* = 1/R1 + 1/R2; pass r2 = +inf (or 0 for "wall") via
+/// `effective_radius_wall`.
+inline double effective_radius_m(double r1_m, double r2_m) { return r1_m * r2_m / (r1_m + r2_m); }
+/// Effective mass m* = m1 m2 / (m1 + m2).
+inline double effective_mass_kg(double m1_kg, double m2_kg) { return m1_kg * m2_kg / (m1_kg + m2_kg); }
+
+/// [materials.<name>] of the config: shear_modulus_pa > 0, poisson_ratio in [0, 0.5),
+/// density_kg_m3 > 0. InputError naming the key otherwise.
+Material read_material(const Config& cfg, std::string_view name);
+/// [pairs.<pair>] of the config ("soil_soil", "soil_steel"): restitution in (0, 1],
+/// static_friction ≥ 0, rolling_friction ≥ 0, surface_energy_j_m2 ≥ 0.
+PairProperties read_pair(const Config& cfg, std::string_view pair);
+
+}  // namespace auger::dem
