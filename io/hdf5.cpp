@@ -282,6 +282,7 @@ std::string read_string_attribute_at(hid_t file_id, const fs::path& file, const 
   Handle type(H5Aget_type(attr.get()), H5Tclose);
   if (H5Tget_class(type.get()) != H5T_STRING) input_error(file, fmt::format("attribute '{}' is not a string", name));
   Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_cset(mem.get(), H5Tget_cset(type.get()));  // HDF5 converts no character sets: match the file's
   if (H5Tis_variable_str(type.get()) > 0) {
     // Variable-length strings (h5py's default): HDF5 allocates, we free.
     H5Tset_size(mem.get(), H5T_VARIABLE);
