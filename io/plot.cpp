@@ -29,7 +29,8 @@ constexpr double kMarkerRadiusPx = 3.5;
 constexpr double kLineWidthPx = 1.8;
 constexpr double kBarHeightPx = 22.0;
 constexpr double kBarGapPx = 8.0;
-constexpr int kMaxTicks = 7;
+// Upper bound handed to nice_ticks; its loose labelling gives about 4 to 9 ticks.
+constexpr int kMaxTicks = 9;
 
 // Tableau 10: distinguishable, and still readable when printed in grey.
 constexpr const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
@@ -306,6 +307,8 @@ void write_svg_bars(const fs::path& path, const std::string& title, const std::v
                   " font-weight=\"bold\"");
   svg += x_axis(ax, sx, top, bottom);
   const double zero = sx(0.0);
+  // Drawing order: bars, zero line, reference line over the bars, then the numbers on top.
+  std::string numbers;
   for (std::size_t i = 0; i < values.size(); ++i) {
     const double y = top + kBarGapPx + static_cast<double>(i) * (kBarHeightPx + kBarGapPx);
     const double end = sx(values[i]);
@@ -323,8 +326,9 @@ void write_svg_bars(const fs::path& path, const std::string& title, const std::v
       tx = end - 4.0;
       anchor = "end";
     }
-    svg += svg_text(tx, y + kBarHeightPx / 2 + kFontPx * 0.35, value_text, anchor, kFontPx - 1.0,
-                    " fill=\"#333333\"");
+    // A white halo keeps the number readable where it crosses the reference line or the grid.
+    numbers += svg_text(tx, y + kBarHeightPx / 2 + kFontPx * 0.35, value_text, anchor, kFontPx - 1.0,
+                    " fill=\"#333333\" stroke=\"white\" stroke-width=\"3\" paint-order=\"stroke\"");
   }
   svg += fmt::format("<line x1=\"{0:.2f}\" y1=\"{1:.2f}\" x2=\"{0:.2f}\" y2=\"{2:.2f}\" stroke=\"black\"/>\n", zero,
                      top, bottom);
@@ -337,6 +341,7 @@ void write_svg_bars(const fs::path& path, const std::string& title, const std::v
                                                      : fmt::format("{} = {:.4g}", reference_label, reference_line);
     svg += svg_text(x, top - 5.0, text, "middle", kFontPx - 1.0, " fill=\"#d62728\"");
   }
+  svg += numbers;
   svg += frame(left, top, right, bottom);
   svg += "</svg>\n";
   write_file_atomic(path, svg);
