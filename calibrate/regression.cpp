@@ -113,6 +113,19 @@ std::vector<double> binomial_expansion(int p, double a, double b) {
   return c;
 }
 
+/// Whether term `u` contains term `t` (marginality): every factor of t appears in u with at least
+/// its power (AB and A² contain A; the n·v interaction contains n).
+bool contains(const TermEstimate& u, const TermEstimate& t) {
+  if (!t.powers.empty()) {
+    for (std::size_t j = 0; j < t.powers.size(); ++j)
+      if (u.powers[j] < t.powers[j]) return false;
+    return true;
+  }
+  for (std::size_t f : t.categorical)
+    if (std::find(u.categorical.begin(), u.categorical.end(), f) == u.categorical.end()) return false;
+  return true;
+}
+
 }  // namespace
 
 double f_upper_tail(double f, double df1, double df2) {
@@ -127,6 +140,13 @@ ModelKind parse_model_kind(std::string_view text) {
   if (text == "quadratic") return ModelKind::quadratic;
   if (text == "twoway" || text == "two_way") return ModelKind::two_way;
   throw InputError(fmt::format("model = '{}': expected linear, interaction, quadratic or twoway", text));
+}
+
+SumOfSquares parse_ss_type(std::string_view text) {
+  if (text == "3" || text == "III" || text == "partial") return SumOfSquares::partial_type3;
+  if (text == "2" || text == "II" || text == "hierarchical") return SumOfSquares::hierarchical_type2;
+  if (text == "1" || text == "I" || text == "sequential") return SumOfSquares::sequential_type1;
+  throw InputError(fmt::format("sum-of-squares type = '{}': expected 3 (partial), 2 (hierarchical) or 1 (sequential)", text));
 }
 
 std::string to_string(ModelKind kind) {
@@ -327,6 +347,17 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
       for (Eigen::Index c : all)
         if (std::find(cols.begin(), cols.end(), c) == cols.end()) reduced.push_back(c);
       ss = rss_on(X, reduced, data.y) - ss_res;
+    } else if (ss_type == SumOfSquares::hierarchical_type2) {
+      // Keep the intercept and every other term that does not contain this one.
+      std::vector<Eigen::Index> without{0}, with{0};
+      for (std::size_t u = 0; u < a.terms.size(); ++u) {
+        if (u == t) continue;
+        if (contains(a.terms[u], term)) continue;
+        without.insert(without.end(), term_cols[u].begin(), term_cols[u].end());
+      }
+      with = without;
+      with.insert(with.end(), cols.begin(), cols.end());
+      ss = rss_on(X, without, data.y) - rss_on(X, with, data.y);
     } else {
       seq.insert(seq.end(), cols.begin(), cols.end());
       const double rss = rss_on(X, seq, data.y);

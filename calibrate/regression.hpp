@@ -15,7 +15,9 @@
 //   SS_total = Σ (y − ȳ)²,  SS_res = Σ e²,  SS_model = SS_total − SS_res,  df_model = p − 1,
 //   df_res = n − p, MS = SS/df, F_model = MS_model/MS_res, p = P(F(df_model, df_res) > F).
 //   Term SS: partial ("Type III", Design-Expert's default) = SS_res(model without the term) −
-//   SS_res(full model), F = MS_term/MS_res; or sequential ("Type I") in the listed term order.
+//   SS_res(full model), F = MS_term/MS_res; hierarchical ("Type II") = SS_res(terms not
+//   containing it, without it) − SS_res(terms not containing it); or sequential ("Type I") in
+//   the listed term order.
 //   Pure error: Σ over groups of identical factor settings of Σ (y − ȳ_group)², df = n − groups;
 //   lack of fit = residual − pure error, F_lof = MS_lof/MS_pe.
 //   R² = 1 − SS_res/SS_total; adjusted R² = 1 − (SS_res/df_res)/(SS_total/(n−1));
@@ -30,8 +32,10 @@
 // model. With sum-to-zero coding this tests the hypotheses on unweighted marginal means (each
 // main effect "averaged over the levels of the other factor"), which do not depend on the cell
 // counts; it is what Design-Expert ("Type III partial") and SAS/SPSS report by default. Type I
-// would depend on the order of the terms and Type II would test a main effect assuming no
-// interaction, which Table 12 shows is present. For balanced data all three agree.
+// would depend on the order of the terms and Type II tests a main effect ignoring the
+// interaction (its hypothesis weights the cells by their counts), which Table 12 shows is
+// present. For balanced data all three agree. The seed paper's Table 12 is Type II (its n and v
+// sums of squares are reproduced exactly with hierarchical_type2, not with Type III).
 #include <optional>
 #include <string>
 #include <string_view>
@@ -48,7 +52,13 @@ enum class ModelKind { linear, interaction, quadratic, two_way };
 ModelKind parse_model_kind(std::string_view text);
 std::string to_string(ModelKind kind);
 
-enum class SumOfSquares { partial_type3, sequential_type1 };
+/// partial_type3: each term adjusted for every other term (Design-Expert's default).
+/// hierarchical_type2: each term adjusted for every term that does not contain it (A for B but
+///   not for AB or A²) — what the seed paper's Table 12 printed.
+/// sequential_type1: each term adjusted for the terms listed before it.
+enum class SumOfSquares { partial_type3, hierarchical_type2, sequential_type1 };
+/// "3"/"III"/"partial", "2"/"II"/"hierarchical", "1"/"I"/"sequential"; InputError otherwise.
+SumOfSquares parse_ss_type(std::string_view text);
 
 /// Observations: runs × factors in actual units, and one response.
 struct Dataset {
