@@ -13,6 +13,7 @@
 // Every piece works with the contact radius a: Hertz a = sqrt(R* δ), JKR a from the stable
 // branch of δ(a). Then S_n = 2 E* a and S_t = 8 G* a in compression and in tension alike.
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross products
 #include <cmath>
 #include <numbers>
 #include <string_view>

@@ -39,6 +39,20 @@ void check_pair(const PairProperties& p) {
   }
 }
 
+// Fail unless [<section>.<name>] exists; name the key that chose it and list the choices.
+void require_section(const Config& cfg, std::string_view section, std::string_view name,
+                     std::string_view referenced_by) {
+  const std::string key = fmt::format("{}.{}", section, name);
+  if (cfg.has(key)) return;
+  std::string known;
+  if (const toml::table* t = cfg.table()[section].as_table()) {
+    for (const auto& [k, v] : *t) known += (known.empty() ? "" : ", ") + std::string(k.str());
+  }
+  const std::string expected = fmt::format("the name of a [{}.*] section ({})", section, known);
+  if (!referenced_by.empty() && cfg.has(referenced_by)) cfg.fail(referenced_by, expected);
+  throw InputError(fmt::format("{}: no section [{}]: expected {}", cfg.origin(section), key, expected));
+}
+
 }  // namespace
 
 double damping_ratio_beta(double restitution) {
@@ -64,7 +78,8 @@ PairConstants make_pair_constants(const Material& a, const Material& b, const Pa
   return c;
 }
 
-Material read_material(const Config& cfg, std::string_view name) {
+Material read_material(const Config& cfg, std::string_view name, std::string_view referenced_by) {
+  require_section(cfg, "materials", name, referenced_by);
   const std::string base = fmt::format("materials.{}.", name);
   Material m;
   m.name = std::string(name);
@@ -74,7 +89,8 @@ Material read_material(const Config& cfg, std::string_view name) {
   return m;
 }
 
-PairProperties read_pair(const Config& cfg, std::string_view pair) {
+PairProperties read_pair(const Config& cfg, std::string_view pair, std::string_view referenced_by) {
+  require_section(cfg, "pairs", pair, referenced_by);
   const std::string base = fmt::format("pairs.{}.", pair);
   PairProperties p;
   const std::string e_key = base + "restitution";

@@ -56,11 +56,13 @@ inline double effective_radius_m(double r1_m, double r2_m) { return r1_m * r2_m 
 /// Effective mass m* = m1 m2 / (m1 + m2).
 inline double effective_mass_kg(double m1_kg, double m2_kg) { return m1_kg * m2_kg / (m1_kg + m2_kg); }
 
-/// [materials.<name>] of the config: shear_modulus_pa > 0, poisson_ratio in [0, 0.5),
-/// density_kg_m3 > 0. InputError naming the key otherwise.
-Material read_material(const Config& cfg, std::string_view name);
+/// [materials.<name>] of the config: shear_modulus_pa > 0, poisson_ratio in [0, 0.5],
+/// density_kg_m3 > 0. InputError naming the key otherwise. When there is no such section the
+/// error names `referenced_by` (the key that chose the name, e.g. "bed.material") and lists
+/// the sections that exist.
+Material read_material(const Config& cfg, std::string_view name, std::string_view referenced_by = {});
 /// [pairs.<pair>] of the config ("soil_soil", "soil_steel"): restitution in (0, 1],
 /// static_friction ≥ 0, rolling_friction ≥ 0, surface_energy_j_m2 ≥ 0.
-PairProperties read_pair(const Config& cfg, std::string_view pair);
+PairProperties read_pair(const Config& cfg, std::string_view pair, std::string_view referenced_by = {});
 
 }  // namespace auger::dem
