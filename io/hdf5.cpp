@@ -28,7 +28,7 @@ namespace {
 
 constexpr hsize_t kSeriesChunkRows = 1024;        // 8 KiB per column chunk; rows are buffered to this
 constexpr hsize_t kArrayChunkValues = 1 << 17;    // 1 MiB of doubles per chunk of a large array
-constexpr unsigned kDeflateLevel = 4;             // higher levels barely shrink float data further
+constexpr unsigned kDeflateLevel = 1;             // level 4: 3 % smaller, 50 % more CPU (bench_io)
 constexpr std::string_view kColumnsAttribute = "columns";
 constexpr std::string_view kSnapshotsGroup = "snapshots";
 
