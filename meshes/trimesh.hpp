@@ -37,6 +37,21 @@ TriMesh read_stl(const std::filesystem::path& path, double scale = 1.0);
 /// Binary STL, written atomically.
 void write_stl(const std::filesystem::path& path, const TriMesh& mesh);
 
+// ---- additions beyond the fixed interface (helpers other modules and tests use) ----
+
+/// weld() that also says which triangles survive: element i is the index, before welding, of
+/// triangle i after it (collapsed triangles are dropped). Keeps per-triangle tags in step.
+std::vector<std::size_t> weld_tracked(TriMesh& mesh, double tol_m);
+/// refine_to() that also gives, for every triangle after it, the index of the triangle it was
+/// cut from (its own index when untouched). Refinement is longest-edge bisection.
+std::vector<std::size_t> refine_tracked(TriMesh& mesh, double max_edge_m);
+/// Edges used by exactly one triangle, each as (a, b) in that triangle's direction.
+std::vector<std::array<int, 2>> boundary_edges(const TriMesh& mesh);
+/// Sum of the triangle areas, m².
+double surface_area(const TriMesh& mesh);
+/// Longest triangle edge, m.
+double longest_edge(const TriMesh& mesh);
+
 /// Axis-aligned box [lo, hi]; `open_top` leaves out the +z face (a bin). Normals point inward
 /// when `inward` (a container), outward otherwise (a solid).
 TriMesh make_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, bool open_top, bool inward,
