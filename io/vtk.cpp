@@ -30,6 +30,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
+constexpr int kZlibLevel = 1;  // VTK default 5: 5 % smaller files for 60 % more CPU (bench_io)
+
 /// Collects the messages VTK would print, so a failure becomes one exception line instead of
 /// text on the terminal (and nothing reaches stdout under --json).
 class VtkMessageTrap : public vtkCommand {
@@ -119,6 +121,7 @@ void write_polydata(const fs::path& path, vtkPolyData* data) {
     writer->SetDataModeToAppended();
     writer->EncodeAppendedDataOff();       // raw binary: a third smaller than base64
     writer->SetCompressorTypeToZLib();
+    writer->SetCompressionLevel(kZlibLevel);
     writer->SetHeaderTypeToUInt64();       // block sizes over 4 GiB for large snapshots
     if (writer->Write() != 1 || !trap->errors.empty()) {
       throw RunError(fmt::format("{}: cannot write the VTK file: {}", path.string(), trap->first_error()));
