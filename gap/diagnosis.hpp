@@ -1,0 +1,87 @@
+#pragma once
+// Sim-to-real gap diagnosis: where the model misses the measurement (residuals by operating
+// condition, drilling phase, signal and statistic, with t-intervals over cases), which
+// candidate effect explains the miss (each fitted by bounded least squares on the training
+// cases, scored on held-out cases, judged by a paired test against the baseline and a
+// one-standard-error rule that prefers fewer parameters), and how far the chosen effect closes
+// the gap on training and held-out cases. `selftest` checks the whole chain blind on data the
+// simulator generates with a hidden effect.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "gap/effects.hpp"
+#include "gap/least_squares.hpp"
+#include "gap/measured.hpp"
+#include "gap/signals.hpp"
+
+namespace auger {
+class Config;
+}
+
+namespace auger::gap {
+
+struct GapOptions {
+  PhaseGeometry geometry;             // auger.tip_length_m, auger.pitch_m, gap.steady_after_turns
+  std::size_t min_phase_samples = 20; // gap.min_phase_samples
+  double relative_floor = 0.05;       // gap.relative_floor
+  int folds = 0;                      // gap.folds (0 = leave one case out)
+  double significance = 0.05;         // gap.significance
+  double confidence = 0.95;           // gap.confidence
+  std::vector<std::shared_ptr<const Effect>> effects;  // candidates (gap.<effect>.consider)
+  LeastSquaresOptions fit;
+  // Self-test (gap.selftest.*)
+  int selftest_trials = 6;
+  double selftest_noise_fraction = 0.01;
+  double selftest_min_strength = 0.3;
+  /// Where report.md, where.csv and the SVG plots go; empty = no files.
+  std::filesystem::path report_dir;
+
+  /// The six standard candidates with default bounds, all considered.
+  static GapOptions defaults();
+  /// From the [gap] and [auger] sections; InputError for bad values.
+  static GapOptions from_config(const Config& cfg);
+};
+
+/// One regime of the `where` breakdown: a statistic of a signal over a phase, in a group of cases.
+struct Regime {
+  std::string condition = "all";     // "all", "speed_rpm=400", "feed_m_s=0.03", ...
+  std::string condition_words;       // "", "at high speed (400 rpm)", ...
+  FeatureKey feature{};
+  double gap_pct = 0.0;              // mean of 100 (sim - meas) / scale over the cases
+  double ci_pct = NAN;               // half width of the t-interval (NaN for one case)
+  std::size_t cases = 0;
+  bool significant() const { return cases >= 2 && std::abs(gap_pct) > ci_pct; }
+  std::string sentence() const;      // "mean torque too low at high speed, in steady cutting, by 6 ± 1 %"
+};
+
+/// Half width of the two-sided t-interval of the mean of `x` at `confidence` (NaN below 2 values).
+double t_interval_half_width(const std::vector<double>& x, double confidence);
+/// One-sided p-value of the paired t-test that mean(d) > 0.
+double one_sided_p_greater(const std::vector<double>& d);
+/// AICc of a least-squares fit with n residuals, k parameters and sum of squares sse.
+double aicc(double sse, std::size_t n, std::size_t k);
+
+/// Full diagnosis (where, which, how far) of `data` against `sim`; writes the report files
+/// into options.report_dir when it is set. Returns the summary object of CLI.md.
+nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapOptions& options);
+
+/// Blind self-test: options.selftest_trials trials, each hiding one candidate effect (a random
+/// permutation of the candidates, cycled) with random parameters in the upper part of its
+/// bounds, adding white measurement noise, and diagnosing n_cases generated cases.
+/// Returns `cases`, `trials`, `identified` (trials whose hidden effect was found),
+/// `identification_rate`, `mean_shrink_pct` (held-out gap reduction) and the trials in detail.
+nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, const GapOptions& options);
+
+/// Operating points of the seed paper's Table 11 grid (100-400 rpm x 0.03-0.07 m/s) in a
+/// random order, cycled (with new names) when more are wanted.
+std::vector<CaseConditions> selftest_conditions(int n_cases, std::uint64_t seed);
+
+/// Write report.md, where.csv and the SVG plots for a diagnosis result (used by diagnose).
+void write_report(const std::filesystem::path& dir, const nlohmann::json& result, const MeasuredData& data,
+                  CaseSimulator& sim, const GapOptions& options);
+
+}  // namespace auger::gap

@@ -1,0 +1,147 @@
+#include "gap/effects.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
+namespace auger::gap {
+
+void Effect::configure(std::span<const double> params, EffectSettings& settings) const {
+  for (std::size_t i = 0; i < parameters_.size() && i < params.size(); ++i)
+    if (!parameters_[i].config_key.empty()) settings.values[parameters_[i].config_key] = params[i];
+}
+
+void Effect::apply(const CaseConditions&, std::span<const double>, Signals&) const {}
+
+// ---------------------------------------------------------------- drivetrain losses
+
+DrivetrainLosses::DrivetrainLosses(double c0_max_nm, double c1_max_nm_per_rpm) {
+  parameters_ = {
+      {"c0_nm", "", 0.0, c0_max_nm, "speed-independent (Coulomb) friction torque of bearings and seals, N m"},
+      {"c1_nm_per_rpm", "", 0.0, c1_max_nm_per_rpm, "viscous loss torque per rpm of gearbox and bearings, N m/rpm"}};
+}
+
+std::string DrivetrainLosses::meaning() const {
+  return "rig friction adds c0 + c1 n to the measured torque whenever the auger turns, also before soil contact";
+}
+
+void DrivetrainLosses::apply(const CaseConditions& c, std::span<const double> params, Signals& s) const {
+  const double loss_nm = params[0] + params[1] * c.speed_rpm;
+  for (double& m : s.torque_nm) m += loss_nm;
+}
+
+// ---------------------------------------------------------------- sensor dynamics
+
+SensorDynamics::SensorDynamics(double tau_max_s, double delay_max_s) {
+  parameters_ = {{"tau_s", "", 0.0, tau_max_s, "time constant of the first-order sensor / amplifier low-pass, s"},
+                 {"delay_s", "", 0.0, delay_max_s, "transport delay of the measurement chain, s"}};
+}
+
+std::string SensorDynamics::meaning() const {
+  return "the torque sensor and load cells respond as a first-order low-pass with a delay: peaks lowered and late, "
+         "means kept";
+}
+
+std::vector<double> first_order_lowpass(const std::vector<double>& t_s, const std::vector<double>& x, double tau_s) {
+  if (x.empty() || tau_s <= 0.0) return x;
+  std::vector<double> y(x.size());
+  y[0] = x[0];
+  for (std::size_t k = 0; k + 1 < x.size(); ++k) {
+    // tau y' = x - y with x linear on [t_k, t_k+1]: particular solution x(t) - s tau.
+    const double h = t_s[k + 1] - t_s[k];
+    const double slope = (x[k + 1] - x[k]) / h;
+    const double decay = std::exp(-h / tau_s);
+    y[k + 1] = x[k + 1] - slope * tau_s + (y[k] - x[k] + slope * tau_s) * decay;
+  }
+  return y;
+}
+
+std::vector<double> delayed(const std::vector<double>& t_s, const std::vector<double>& x, double delay_s) {
+  if (x.empty() || delay_s <= 0.0) return x;
+  std::vector<double> y(x.size());
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double t = t_s[i] - delay_s;
+    if (t <= t_s[0]) {
+      y[i] = x[0];
+      continue;
+    }
+    while (j + 1 < x.size() && t_s[j + 1] < t) ++j;
+    const double w = (t - t_s[j]) / (t_s[j + 1] - t_s[j]);
+    y[i] = (1.0 - w) * x[j] + w * x[j + 1];
+  }
+  return y;
+}
+
+void SensorDynamics::apply(const CaseConditions&, std::span<const double> params, Signals& s) const {
+  const double tau_s = params[0], delay_s = params[1];
+  for (Signal sig : kAllSignals) {
+    std::vector<double>& v = signal_values(s, sig);
+    if (v.empty()) continue;
+    v = first_order_lowpass(s.t_s, delayed(s.t_s, v, delay_s), tau_s);
+  }
+}
+
+// ---------------------------------------------------------------- soil effects
+
+SoilEffect::SoilEffect(std::string name, std::string meaning, std::vector<EffectParameter> params)
+    : name_(std::move(name)), meaning_(std::move(meaning)) {
+  parameters_ = std::move(params);
+}
+
+std::unique_ptr<Effect> make_stones(double fraction_max, double d_min_m, double d_max_m) {
+  return std::make_unique<SoilEffect>(
+      "stones", "rigid stones in the clay: each one met by the flight gives a short torque spike, and they raise the mean resistance",
+      std::vector<EffectParameter>{
+          {"volume_fraction", "soil.stones.volume_fraction", 0.0, fraction_max, "volume fraction of stones in the soil, -"},
+          {"diameter_m", "soil.stones.diameter_m", d_min_m, d_max_m, "stone diameter, m"}});
+}
+
+std::unique_ptr<Effect> make_compaction_layer(double top_min_m, double top_max_m, double ratio_max) {
+  return std::make_unique<SoilEffect>(
+      "layers", "a compacted layer (plough pan) below a depth: the cutting resistance steps up there",
+      std::vector<EffectParameter>{
+          {"top_depth_m", "soil.layer.top_depth_m", top_min_m, top_max_m, "depth of the top of the compacted layer, m"},
+          {"stiffness_ratio", "soil.layer.stiffness_ratio", 1.0, ratio_max,
+           "strength (cone index, bond stiffness) of the layer relative to the soil above, -"}});
+}
+
+std::unique_ptr<Effect> make_size_distribution(double log_sd_max) {
+  return std::make_unique<SoilEffect>(
+      "psd", "a spread of aggregate sizes instead of one size: denser packing and larger load fluctuations",
+      std::vector<EffectParameter>{{"log_sd", "soil.psd.log_sd", 0.0, log_sd_max,
+                                    "standard deviation of ln(particle radius) of a log-normal size distribution, -"}});
+}
+
+std::unique_ptr<Effect> make_adhesion(double gamma_max_j_m2) {
+  return std::make_unique<SoilEffect>(
+      "adhesion", "wet clay sticks to the steel: extra torque in proportion to the steel area in contact with soil",
+      std::vector<EffectParameter>{{"surface_energy_j_m2", "soil.adhesion.surface_energy_j_m2", 0.0, gamma_max_j_m2,
+                                    "JKR surface energy of the soil-steel pair, J/m^2"}});
+}
+
+std::vector<std::unique_ptr<Effect>> standard_effects() {
+  std::vector<std::unique_ptr<Effect>> e;
+  e.push_back(std::make_unique<DrivetrainLosses>());
+  e.push_back(std::make_unique<SensorDynamics>());
+  e.push_back(make_stones());
+  e.push_back(make_compaction_layer());
+  e.push_back(make_size_distribution());
+  e.push_back(make_adhesion());
+  return e;
+}
+
+Signals simulate_with(CaseSimulator& sim, const CaseConditions& c, const Effect* effect,
+                      std::span<const double> params, std::uint64_t realisation) {
+  EffectSettings settings;
+  settings.realisation = realisation;
+  if (effect != nullptr) effect->configure(params, settings);
+  Signals s = sim.simulate(c, settings);
+  if (effect != nullptr) effect->apply(c, params, s);
+  return s;
+}
+
+}  // namespace auger::gap

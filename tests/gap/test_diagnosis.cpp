@@ -1,0 +1,171 @@
+// The diagnosis end to end on the analytic test double: where (a known gap is located and put
+// in words), which (post-processing effects identified blind), no false attribution when the
+// data hold only noise, and the seed paper's Table 11 through the scalars path.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "gap/analytic_simulator.hpp"
+#include "gap/diagnosis.hpp"
+
+using namespace auger::gap;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Faster diagnosis for unit tests: a coarser record.
+AnalyticDrillModel quick_model() {
+  AnalyticDrillModel m;
+  m.sample_rate_hz = 250.0;
+  return m;
+}
+
+/// "Measured" data: the simulator with `effect` at `params`, another soil realisation, noise.
+MeasuredData generate(CaseSimulator& sim, const std::vector<CaseConditions>& conds, const Effect* effect,
+                      std::vector<double> params, double noise_fraction, std::uint64_t seed) {
+  MeasuredData d;
+  d.source = "generated";
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (const auto& c : conds) {
+    Signals s = simulate_with(sim, c, effect, params, 7);
+    for (Signal sig : kAllSignals) {
+      double peak = 0.0;
+      for (double x : signal_values(s, sig)) peak = std::max(peak, std::abs(x));
+      for (double& x : signal_values(s, sig)) x += noise_fraction * peak * g(rng);
+    }
+    d.cases.push_back({c, s, {}});
+  }
+  return d;
+}
+
+GapOptions post_processing_only() {
+  GapOptions o = GapOptions::defaults();
+  o.effects.resize(2);  // drivetrain, sensor
+  return o;
+}
+
+}  // namespace
+
+TEST(GapOptions, DefaultConfigMatchesBuiltInBounds) {
+  const GapOptions a = GapOptions::defaults();
+  const GapOptions b = GapOptions::from_config(auger::Config::defaults());
+  ASSERT_EQ(a.effects.size(), b.effects.size());
+  for (std::size_t i = 0; i < a.effects.size(); ++i) {
+    EXPECT_EQ(a.effects[i]->name(), b.effects[i]->name());
+    for (std::size_t j = 0; j < a.effects[i]->parameters().size(); ++j) {
+      EXPECT_DOUBLE_EQ(a.effects[i]->parameters()[j].lower, b.effects[i]->parameters()[j].lower);
+      EXPECT_DOUBLE_EQ(a.effects[i]->parameters()[j].upper, b.effects[i]->parameters()[j].upper);
+    }
+  }
+  EXPECT_DOUBLE_EQ(b.geometry.steady_depth_m(), 0.030 + 0.060);
+  const auto c = auger::Config::from_string("[gap.stones]\nconsider = false\n", "t.toml");
+  EXPECT_EQ(GapOptions::from_config(c).effects.size(), 5u);
+  const auto bad = auger::Config::from_string("[gap.sensor]\ntau_s = [0.1, 0.0]\n", "t.toml");
+  EXPECT_THROW(GapOptions::from_config(bad), auger::InputError);
+}
+
+TEST(Diagnose, LocatesAGapAtHighSpeedAndSaysSo) {
+  // Measured torque 10 % above the model at 400 rpm only, in steady cutting.
+  AnalyticDrillSimulator sim(quick_model());
+  const auto conds = selftest_conditions(12, 3);
+  MeasuredData d = generate(sim, conds, nullptr, {}, 0.0, 1);
+  GapOptions o = post_processing_only();
+  for (auto& mc : d.cases)
+    if (mc.conditions.speed_rpm == 400.0)
+      for (std::size_t i = 0; i < mc.signals->torque_nm.size(); ++i)
+        if (mc.signals->depth_m[i] >= o.geometry.steady_depth_m()) mc.signals->torque_nm[i] *= 1.10;
+  const auto r = diagnose(d, sim, o);
+  const auto& top = r["where"][0];
+  EXPECT_EQ(top["signal"], "torque");
+  EXPECT_EQ(top["condition"], "speed_rpm=400");
+  EXPECT_EQ(top["phase"], "steady_cutting");
+  EXPECT_TRUE(top["significant"].get<bool>());
+  EXPECT_NEAR(top["gap_pct"].get<double>(), 100.0 * (1.0 / 1.1 - 1.0), 2.0);  // sim 9.1 % low
+  const std::string words = r["where_sentence"];
+  EXPECT_NE(words.find("torque too low at high speed (400 rpm), in steady cutting, by"), std::string::npos) << words;
+  // The slower cases show no significant torque gap in steady cutting.
+  for (const auto& w : r["where"]) {
+    if (w["condition"] == "speed_rpm=100" && w["signal"] == "torque" && w["phase"] == "steady_cutting") {
+      EXPECT_FALSE(w["significant"].get<bool>()) << w.dump();
+    }
+  }
+}
+
+TEST(Diagnose, IdentifiesDrivetrainLossesBlind) {
+  AnalyticDrillSimulator sim(quick_model());
+  DrivetrainLosses truth;
+  const auto d = generate(sim, selftest_conditions(6, 11), &truth, {2.0, 0.012}, 0.01, 2);
+  const auto r = diagnose(d, sim, GapOptions::defaults());
+  EXPECT_EQ(r["effect"], "drivetrain") << r["ranking"].dump();
+  EXPECT_NEAR(r["fitted"]["c0_nm"].get<double>(), 2.0, 0.5);
+  EXPECT_NEAR(r["fitted"]["c1_nm_per_rpm"].get<double>(), 0.012, 0.003);
+  // What is left is realisation and measurement noise.
+  EXPECT_LT(r["held_out_gap_after_pct"].get<double>(), 0.6 * r["held_out_gap_before_pct"].get<double>());
+  // Before contact the model has no torque: the largest gap is there, in words.
+  const std::string words = r["where_sentence"];
+  EXPECT_NE(words.find("torque too low"), std::string::npos) << words;
+  EXPECT_NE(words.find("before contact"), std::string::npos) << words;
+}
+
+TEST(Diagnose, IdentifiesSensorDynamicsBlind) {
+  AnalyticDrillSimulator sim(quick_model());
+  SensorDynamics truth;
+  const auto d = generate(sim, selftest_conditions(6, 12), &truth, {0.03, 0.02}, 0.01, 3);
+  const auto r = diagnose(d, sim, GapOptions::defaults());
+  EXPECT_EQ(r["effect"], "sensor") << r["ranking"].dump();
+  EXPECT_LT(r["held_out_gap_after_pct"].get<double>(), r["held_out_gap_before_pct"].get<double>());
+  EXPECT_NEAR(r["fitted"]["tau_s"].get<double>(), 0.03, 0.012);
+}
+
+TEST(Diagnose, NoCandidateWhenOnlyNoiseDiffers) {
+  AnalyticDrillSimulator sim(quick_model());
+  const auto d = generate(sim, selftest_conditions(6, 13), nullptr, {}, 0.0, 4);
+  const auto r = diagnose(d, sim, post_processing_only());
+  EXPECT_EQ(r["effect"], "none") << r["candidates"].dump();
+  EXPECT_FALSE(r["explained"].get<bool>());
+  EXPECT_NE(r["conclusion"].get<std::string>().find("no candidate explains the gap"), std::string::npos);
+  EXPECT_DOUBLE_EQ(r["gap_after_pct"].get<double>(), r["gap_before_pct"].get<double>());
+}
+
+TEST(Diagnose, SeedPaperTable11AsScalarsWritesReport) {
+  const MeasuredData d = read_scalars_csv(fs::path(AUGER_SHARED_DIR) / "reference/seed-paper/table11_torque_runs.csv");
+  AnalyticDrillModel m = quick_model();
+  m.final_depth_m = 0.08;  // the paper's drilling depth
+  AnalyticDrillSimulator sim(m);
+  GapOptions o = post_processing_only();
+  o.report_dir = fs::temp_directory_path() / ("auger_gap_table11_" + std::to_string(::getpid()));
+  const auto r = diagnose(d, sim, o);
+  for (const char* key : {"where", "ranking", "effect", "gap_before_pct", "gap_after_pct", "held_out_gap_before_pct",
+                          "held_out_gap_after_pct"})
+    EXPECT_TRUE(r.contains(key)) << key;
+  EXPECT_EQ(r["cases"], 17);
+  EXPECT_EQ(r["data"], "scalars");
+  EXPECT_EQ(r["where"][0]["phase"], "all");
+  EXPECT_EQ(r["where"][0]["statistic"], "peak");
+  EXPECT_TRUE(r["ranking"].contains("drivetrain"));
+  EXPECT_LE(r["gap_after_pct"].get<double>(), r["gap_before_pct"].get<double>() + 1e-9);
+  for (const char* f : {"report.md", "where.csv", "where.svg", "ranking.svg"})
+    EXPECT_TRUE(fs::exists(o.report_dir / f)) << f;
+  fs::remove_all(o.report_dir);
+}
+
+TEST(Diagnose, RefusesTooFewCases) {
+  AnalyticDrillSimulator sim(quick_model());
+  const auto d = generate(sim, selftest_conditions(2, 1), nullptr, {}, 0.0, 1);
+  EXPECT_THROW(diagnose(d, sim, GapOptions::defaults()), auger::InputError);
+}
+
+TEST(Selftest, SmallBlindRunFindsThePostProcessingEffects) {
+  AnalyticDrillSimulator sim(quick_model());
+  GapOptions o = post_processing_only();
+  o.selftest_trials = 2;  // each of the two candidates hidden once
+  const auto r = selftest(sim, 6, 5, o);
+  EXPECT_EQ(r["cases"], 6);
+  EXPECT_EQ(r["trials"], 2);
+  EXPECT_EQ(r["identified"], 2) << r.dump(1);
+  EXPECT_GT(r["mean_shrink_pct"].get<double>(), 30.0);
+}
