@@ -17,6 +17,8 @@ namespace {
 
 /// Two factor settings count as the same (replicates) within this relative tolerance.
 constexpr double kReplicateRelTol = 1e-9;
+/// A residual SS this small relative to the total is round-off of an exact fit: no F tests.
+constexpr double kExactFitRelTol = 1e-20;
 /// Leverage this close to 1 makes a PRESS residual undefined (a run the model passes through).
 constexpr double kLeverageOneTol = 1e-9;
 
@@ -310,7 +312,7 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
   if (!(ss_tot > 0)) throw InputError(fmt::format("response '{}' does not vary: expected different values", data.response));
 
   const int df_res = static_cast<int>(n - p);
-  const double ms_res = ss_res / df_res;
+  const double ms_res = ss_res > kExactFitRelTol * ss_tot ? ss_res / df_res : 0.0;
   a.residual = line(ss_res, df_res, 0, 0);
   a.total = line(ss_tot, static_cast<int>(n - 1), 0, 0);
   a.model = line(ss_tot - ss_res, static_cast<int>(p - 1), ms_res, df_res);
