@@ -92,26 +92,28 @@ struct HertzNormal {
 };
 
 /// JKR: the contact forms at δ ≥ 0 and holds in tension down to δ_c < 0; a(δ) on the stable
-/// branch, started from the previous step's radius.
+/// branch, started from the previous step's radius. Needs PairConstants from
+/// make_pair_constants (jkr_c, jkr_break_cube).
 struct JkrNormal {
   NormalState operator()(const PairConstants& pc, const ContactGeometry& g, ContactHistory& h) const {
     NormalState s;
-    const double gamma = pc.gamma_j_m2, es = pc.e_star_pa, rs = g.r_star_m;
+    const double rs = g.r_star_m, d = g.overlap_m;
     if (!h.touching) {
-      if (!(g.overlap_m >= 0)) return s;  // approaching: no force until the surfaces touch
+      if (!(d >= 0)) return s;  // approaching: no force until the surfaces touch
       h.touching = true;
       h.contact_radius_m = 0;  // fresh contact: Newton starts from its upper bound
-    } else if (g.overlap_m < jkr_critical_overlap(gamma, es, rs)) {
+    } else if (d < 0 && d * d * d < pc.jkr_break_cube * rs) {  // δ < δ_c = k R*^(1/3)
       h.touching = false;  // broken: pulled apart beyond δ_c
       h.contact_radius_m = 0;
       return s;
     }
-    const double a = jkr_contact_radius(g.overlap_m, gamma, es, rs, h.contact_radius_m);
+    const double a = jkr_contact_radius_from_c(d, pc.jkr_c, rs, h.contact_radius_m);
     h.contact_radius_m = a;
     s.active = true;
     s.contact_radius_m = a;
-    s.elastic_force_n = jkr_force(a, gamma, es, rs);
-    s.pulloff_force_n = 3.0 * std::numbers::pi * gamma * rs;
+    // F(a) = −4 sqrt(π γ E*) a^(3/2) + (4 E* / (3 R*)) a³, with sqrt(π γ E*) = c E*
+    s.elastic_force_n = pc.e_star_pa * a * (4.0 / 3.0 * a * a / rs - 4.0 * pc.jkr_c * std::sqrt(a));
+    s.pulloff_force_n = 3.0 * std::numbers::pi * pc.gamma_j_m2 * rs;
     return s;
   }
 };

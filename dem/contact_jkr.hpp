@@ -44,37 +44,52 @@ inline double jkr_turning_contact_radius(double gamma, double e_star, double r_s
 ///
 /// Solved in s = sqrt(a), where δ(a) = δ becomes the quartic h(s) = s⁴/R* − 2 c s − δ = 0 with
 /// c = sqrt(π γ / E*). h is convex for s > 0, so Newton started at or above the root descends
-/// monotonically onto it; a start below the root (but on the stable branch) overshoots above
-/// it in one step and then descends. A start left of the turning point is replaced by an upper
-/// bound, s_hi = max((4 c R*)^(1/3), (2 R* δ)^(1/4)), where h(s_hi) ≥ 0. From the previous
-/// step's radius (`a_guess`) this takes two or three iterations. For δ below the turning point
-/// (no root: the caller should have broken the contact at δ_c) it returns a_t.
-inline double jkr_contact_radius(double overlap, double gamma, double e_star, double r_star,
-                                 double a_guess) {
-  const double c = std::sqrt(std::numbers::pi * gamma / e_star);
-  const double s_turn = std::cbrt(0.5 * c * r_star);  // h'(s) = 4 s³/R* − 2 c = 0
-  const double h_turn = s_turn * s_turn * s_turn * s_turn / r_star - 2.0 * c * s_turn - overlap;
-  if (h_turn >= 0) return s_turn * s_turn;  // δ ≤ δ(a_t): no stable root
+/// monotonically onto it; a start below the root but right of the turning point
+/// (h'(s) = 4 s³/R* − 2 c > 0) overshoots above it in one step and then descends. Any other
+/// start is replaced by an upper bound, s_hi = max((4 c R*)^(1/3), (2 R* δ)^(1/4)), where
+/// h(s_hi) ≥ 0. From the previous step's radius (`a_guess`) this takes two or three iterations.
+/// Newton is quadratic: once a step is below 1e-8 s, the error left after it is ~1e-15 s.
+/// For δ below the turning point (no root: the caller should have broken the contact at δ_c)
+/// it returns a_t.
+inline double jkr_contact_radius_from_c(double overlap, double c, double r_star, double a_guess) {
   double s = a_guess > 0 ? std::sqrt(a_guess) : 0.0;
-  if (!(s > s_turn)) {
+  if (!(4.0 * s * s * s > 2.0 * c * r_star)) {
     s = std::max(std::cbrt(4.0 * c * r_star), std::sqrt(std::sqrt(2.0 * r_star * std::max(overlap, 0.0))));
   }
-  // Relative step size at which a = s² is converged far below 1e-10 (Newton is quadratic, so
-  // the step after a 1e-7 step is ~1e-14).
-  constexpr double kRelStepTolerance = 1e-13;
+  constexpr double kRelStepTolerance = 1e-8;
   constexpr int kMaxNewtonIterations = 60;
   for (int it = 0; it < kMaxNewtonIterations; ++it) {
     const double s3 = s * s * s;
     const double h = s3 * s / r_star - 2.0 * c * s - overlap;
     const double dh = 4.0 * s3 / r_star - 2.0 * c;
     double s_new = s - h / dh;
-    // Safeguard: never step left of the turning point (only possible by round-off).
-    if (s_new <= s_turn) s_new = 0.5 * (s + s_turn);
+    if (!(4.0 * s_new * s_new * s_new > 2.0 * c * r_star)) {
+      // Left of the turning point: only when there is no root (δ < δ(a_t)) or by round-off.
+      const double s_turn = std::cbrt(0.5 * c * r_star);
+      const double h_turn = s_turn * s_turn * s_turn * s_turn / r_star - 2.0 * c * s_turn - overlap;
+      if (h_turn >= 0) return s_turn * s_turn;
+      s_new = 0.5 * (s + s_turn);
+    }
     const double step = std::abs(s_new - s);
     s = s_new;
     if (step <= kRelStepTolerance * s) break;
   }
   return s * s;
+}
+
+/// a(δ) on the stable branch (see jkr_contact_radius_from_c), started from `a_guess`
+/// (0: no guess).
+inline double jkr_contact_radius(double overlap, double gamma, double e_star, double r_star,
+                                 double a_guess) {
+  return jkr_contact_radius_from_c(overlap, std::sqrt(std::numbers::pi * gamma / e_star), r_star, a_guess);
+}
+
+/// δ_c = k R*^(1/3) with k = (π γ / E*)^(2/3) (u^(2/3) − 2 u^(1/6)), u = (9/2)(3/4 − 1/sqrt 2)
+/// (from a_c³ = u π γ R*² / E*); k < 0. Lets the hot loop test δ < δ_c as δ³ < k³ R* without
+/// a cube root.
+inline double jkr_break_coefficient(double gamma, double e_star) {
+  const double u = 4.5 * (0.75 - 1.0 / std::numbers::sqrt2);
+  return std::cbrt(std::pow(std::numbers::pi * gamma / e_star, 2)) * (std::cbrt(u * u) - 2.0 * std::pow(u, 1.0 / 6.0));
 }
 
 }  // namespace auger::dem

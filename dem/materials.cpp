@@ -8,6 +8,7 @@
 
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "dem/contact_jkr.hpp"
 
 namespace auger::dem {
 namespace {
@@ -75,6 +76,11 @@ PairConstants make_pair_constants(const Material& a, const Material& b, const Pa
   c.gamma_j_m2 = p.surface_energy_j_m2;
   c.jkr = p.surface_energy_j_m2 > 0;
   c.damping_factor = -2.0 * std::sqrt(5.0 / 6.0) * c.beta;
+  if (c.jkr) {
+    c.jkr_c = std::sqrt(std::numbers::pi * c.gamma_j_m2 / c.e_star_pa);
+    const double k = jkr_break_coefficient(c.gamma_j_m2, c.e_star_pa);
+    c.jkr_break_cube = k * k * k;
+  }
   return c;
 }
 

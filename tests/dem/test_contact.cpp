@@ -95,6 +95,12 @@ TEST_F(JkrClosedForms, CriticalOverlapOfThePaperSoilIsMinus78Micrometres) {
   const PairConstants pc = make_pair_constants(soil(), soil(), soil_soil());
   EXPECT_NEAR(interaction_range_m(pc, r), -jkr_critical_overlap(g, es, r), 1e-18);
   EXPECT_EQ(interaction_range_m(make_pair_constants(soil(), steel(), soil_steel()), r), 0.0);
+  // the hot loop's cube-root-free break test uses δ_c³ = k³ R*, for any R*
+  for (double rs : {1e-4, 2e-3, 0.05}) {
+    const double dc = jkr_critical_overlap(g, es, rs);
+    EXPECT_NEAR(pc.jkr_break_cube * rs / (dc * dc * dc), 1.0, 1e-12) << rs;
+    EXPECT_NEAR(jkr_break_coefficient(g, es) * std::cbrt(rs) / dc, 1.0, 1e-12) << rs;
+  }
 }
 
 TEST_F(JkrClosedForms, ContactRadiusInversionIsAccurateOnTheStableBranch) {
