@@ -192,6 +192,28 @@ TEST(Evaluate, JkrCoulombLimitIsLammpsRule) {
   EXPECT_NEAR(r0.rolling_limit_n / (kPi * pc.gamma_j_m2 * kRStar_m), 6.0 - 8.0 / 3.0, 1e-9);
 }
 
+TEST(Evaluate, JkrInTensionDampsAndCapsWithTheContactRadius) {
+  // At δ = 0 the contact is in tension (F = −8/3 π γ R*). Normal damping uses S_n = 2 E* a,
+  // and a large tangential displacement is capped at μs |F_JKR + 6 π γ R*|.
+  const PairConstants pc = make_pair_constants(soil(), soil(), soil_soil());
+  const double pgr = kPi * pc.gamma_j_m2 * kRStar_m, v = 0.05, m_star = 1e-4;
+  ContactHistory h0, h1;
+  const ContactResult r0 = evaluate(HertzMindlinJKR{}, pc, approach(0.0), h0, 1e-6);
+  const ContactResult r1 = evaluate(HertzMindlinJKR{}, pc, approach(0.0, v), h1, 1e-6);
+  const double a = r0.contact_radius_m;
+  EXPECT_NEAR(a, std::cbrt(4 * kPi * pc.gamma_j_m2 * kRStar_m * kRStar_m / pc.e_star_pa), 1e-12 * a);
+  const double c_n = -2 * std::sqrt(5.0 / 6.0) * pc.beta * std::sqrt(2 * pc.e_star_pa * a * m_star);
+  EXPECT_NEAR(r0.normal_force_n - r1.normal_force_n, c_n * v, 1e-9 * c_n * v);
+  ContactHistory h;
+  h.touching = true;
+  h.contact_radius_m = a;
+  h.xi = Vec3(1e-3, 0, 0);
+  const ContactResult r = evaluate(HertzMindlinJKR{}, pc, approach(0.0), h, 1e-6);
+  EXPECT_LT(r.normal_force_n, 0);  // in tension ...
+  EXPECT_NEAR(-r.force_on_i.x(), pc.mu_s * (6.0 - 8.0 / 3.0) * pgr, 1e-9 * pgr);  // ... with friction
+  EXPECT_NEAR(8 * pc.g_star_pa * a * h.xi.norm(), pc.mu_s * (6.0 - 8.0 / 3.0) * pgr, 1e-9 * pgr);
+}
+
 TEST(Evaluate, TangentialSpringThenCoulombCap) {
   const PairConstants pc = make_pair_constants(soil(), steel(), soil_steel());
   const double delta = 2e-5, dt = 1e-6;
