@@ -223,6 +223,17 @@ std::string joined(const std::vector<std::string>& names, std::string_view sep) 
   return out;
 }
 
+/// File access: the 1.8 format; where the file system has no locks (some NFS mounts), go on
+/// without them instead of failing (HDF5 >= 1.10.7).
+Handle file_access_plist(const fs::path& file) {
+  Handle fapl = checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, file, "create a property list");
+  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST), file, "set the file format");
+#if H5_VERSION_GE(1, 10, 7)
+  check(H5Pset_file_locking(fapl.get(), true, true), file, "set file locking");
+#endif
+  return fapl;
+}
+
 // ------------------------------------------------------------------ reading
 
 /// Read errors are about the input the user pointed us at: InputError.
@@ -234,7 +245,7 @@ Handle open_for_reading(const fs::path& file) {
   silence_hdf5();
   if (!fs::is_regular_file(file)) input_error(file, "cannot read the file: expected an HDF5 results file");
   if (H5Fis_hdf5(file.c_str()) <= 0) input_error(file, "not an HDF5 file: expected an HDF5 results file");
-  const hid_t id = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t id = H5Fopen(file.c_str(), H5F_ACC_RDONLY, file_access_plist(file).get());
   if (id < 0) input_error(file, fmt::format("cannot open as HDF5: {}", hdf5_error()));
   return Handle(id, H5Fclose);
 }
@@ -242,13 +253,11 @@ Handle open_for_reading(const fs::path& file) {
 std::vector<double> read_dataset(hid_t file_id, const fs::path& file, const std::string& name,
                                  std::vector<hsize_t>* dims_out = nullptr) {
   if (!link_exists(file_id, name)) input_error(file, fmt::format("no dataset '{}'", name));
-  H5O_info_t info;
-  if (H5Oget_info_by_name(file_id, name.c_str(), &info, H5P_DEFAULT) < 0 || info.type != H5O_TYPE_DATASET) {
-    input_error(file, fmt::format("'{}' is not a dataset", name));
-  }
-  const hid_t ds_id = H5Dopen2(file_id, name.c_str(), H5P_DEFAULT);
-  if (ds_id < 0) input_error(file, fmt::format("cannot open dataset '{}': {}", name, hdf5_error()));
-  Handle ds(ds_id, H5Dclose);
+  // H5Oopen + H5Iget_type rather than H5Oget_info, whose signature changed in HDF5 1.12.
+  const hid_t object_id = H5Oopen(file_id, name.c_str(), H5P_DEFAULT);
+  if (object_id < 0) input_error(file, fmt::format("cannot open '{}': {}", name, hdf5_error()));
+  Handle ds(object_id, H5Oclose);
+  if (H5Iget_type(object_id) != H5I_DATASET) input_error(file, fmt::format("'{}' is not a dataset", name));
   Handle type(H5Dget_type(ds.get()), H5Tclose);
   const H5T_class_t cls = H5Tget_class(type.get());
   if (cls != H5T_FLOAT && cls != H5T_INTEGER) input_error(file, fmt::format("dataset '{}' is not numeric", name));
@@ -326,6 +335,26 @@ T read_scalar_attribute(hid_t file_id, const fs::path& file, const std::string& 
   return value;
 }
 
+/// Names of the links in `group`, by creation order when tracked, else by name.
+std::vector<std::string> link_names(hid_t group, const fs::path& file) {
+  H5G_info_t info;
+  if (H5Gget_info(group, &info) < 0) input_error(file, fmt::format("cannot list a group: {}", hdf5_error()));
+  Handle gcpl(H5Gget_create_plist(group), H5Pclose);
+  unsigned order_flags = 0;
+  H5Pget_link_creation_order(gcpl.get(), &order_flags);
+  const H5_index_t by = (order_flags & H5P_CRT_ORDER_INDEXED) ? H5_INDEX_CRT_ORDER : H5_INDEX_NAME;
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t size = H5Lget_name_by_idx(group, ".", by, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (size < 0) input_error(file, fmt::format("cannot list a group: {}", hdf5_error()));
+    std::string name(static_cast<std::size_t>(size) + 1, '\0');
+    H5Lget_name_by_idx(group, ".", by, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT);
+    name.resize(static_cast<std::size_t>(size));
+    names.push_back(std::move(name));
+  }
+  return names;
+}
+
 void sync_to_disk(const fs::path& p) {
   const int fd = ::open(p.c_str(), O_RDONLY);
   if (fd >= 0) {
@@ -397,8 +426,7 @@ H5Results::H5Results(fs::path path, const std::string& config_toml, std::uint64_
   impl_->part_path += ".part";
   if (impl_->final_path.has_parent_path()) ensure_directory(impl_->final_path.parent_path());
   const fs::path& p = impl_->final_path;
-  Handle fapl = checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, p, "create a property list");
-  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST), p, "set the file format");
+  Handle fapl = file_access_plist(p);
   Handle fcpl = checked(H5Pcreate(H5P_FILE_CREATE), H5Pclose, p, "create a property list");
   check(H5Pset_link_creation_order(fcpl.get(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED), p,
         "set the link order");
@@ -609,15 +637,7 @@ std::vector<int> read_snapshot_indices(const fs::path& path) {
   if (!link_exists(file.get(), std::string(kSnapshotsGroup))) return indices;
   Handle g(H5Gopen2(file.get(), kSnapshotsGroup.data(), H5P_DEFAULT), H5Gclose);
   if (!g.valid()) input_error(path, "'snapshots' is not a group");
-  std::vector<std::string> names;
-  H5Literate(
-      g.get(), H5_INDEX_NAME, H5_ITER_NATIVE, nullptr,
-      [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
-        static_cast<std::vector<std::string>*>(data)->push_back(name);
-        return 0;
-      },
-      &names);
-  for (const auto& n : names) {
+  for (const auto& n : link_names(g.get(), path)) {
     if (!n.empty() && n.find_first_not_of("0123456789") == std::string::npos) indices.push_back(std::stoi(n));
   }
   std::sort(indices.begin(), indices.end());
@@ -634,19 +654,7 @@ Snapshot read_snapshot(const fs::path& path, int index) {
   snap.points.xyz = read_dataset(file.get(), path, group + "/xyz");
   Handle g(H5Gopen2(file.get(), group.c_str(), H5P_DEFAULT), H5Gclose);
   if (!g.valid()) input_error(path, fmt::format("'{}' is not a group", group));
-  std::vector<std::string> names;
-  // Creation order when the writer tracked it (ours does); name order otherwise.
-  Handle gcpl(H5Gget_create_plist(g.get()), H5Pclose);
-  unsigned order_flags = 0;
-  H5Pget_link_creation_order(gcpl.get(), &order_flags);
-  const H5_index_t by = (order_flags & H5P_CRT_ORDER_INDEXED) ? H5_INDEX_CRT_ORDER : H5_INDEX_NAME;
-  H5Literate(
-      g.get(), by, H5_ITER_INC, nullptr,
-      [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
-        static_cast<std::vector<std::string>*>(data)->push_back(name);
-        return 0;
-      },
-      &names);
+  const std::vector<std::string> names = link_names(g.get(), path);  // fields in the order written
   const std::size_t n = snap.points.xyz.size() / 3;
   for (const auto& name : names) {
     if (name == "xyz") continue;

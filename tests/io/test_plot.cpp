@@ -50,6 +50,9 @@ std::vector<std::string> texts(const pt::ptree& tree) {
   return out;
 }
 
+/// A numeric attribute (read as text: ptree's get<double> trips -Wmaybe-uninitialized under sanitizers).
+double number(const pt::ptree& element, const std::string& key) { return std::stod(element.get<std::string>(key)); }
+
 bool contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
 }
@@ -165,12 +168,12 @@ TEST_F(Svg, ParetoBarsWithReferenceLine) {
   }
   ASSERT_EQ(bars.size(), labels.size());
   // Bar lengths are proportional to |value| (one scale for all bars).
-  const double w0 = bars[0].get<double>("<xmlattr>.width");
+  const double w0 = number(bars[0], "<xmlattr>.width");
   for (std::size_t i = 0; i < bars.size(); ++i) {
-    EXPECT_NEAR(bars[i].get<double>("<xmlattr>.width") / w0, std::abs(values[i]) / values[0], 2e-3) << labels[i];
+    EXPECT_NEAR(number(bars[i], "<xmlattr>.width") / w0, std::abs(values[i]) / values[0], 2e-3) << labels[i];
   }
   // The negative bar lies left of the zero line, the others right of it.
-  EXPECT_LT(bars[2].get<double>("<xmlattr>.x"), bars[0].get<double>("<xmlattr>.x"));
+  EXPECT_LT(number(bars[2], "<xmlattr>.x"), number(bars[0], "<xmlattr>.x"));
   const auto text = texts(svg);
   for (const auto& l : labels) EXPECT_TRUE(contains(text, l)) << l;
   EXPECT_TRUE(contains(text, "t limit = 2.571"));

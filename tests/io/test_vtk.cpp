@@ -154,7 +154,7 @@ TEST_F(Vtk, PvdIsValidAfterEveryAdd) {
   ASSERT_EQ(d.size(), 4u);
   EXPECT_EQ(series.size(), 4u);
   EXPECT_EQ(d[1].get<std::string>("<xmlattr>.file"), "particles/p_000001b.vtp");
-  EXPECT_EQ(d[2].get<int>("<xmlattr>.part"), 1);
+  EXPECT_EQ(d[2].get<std::string>("<xmlattr>.part"), "1");
   EXPECT_EQ(d[3].get<std::string>("<xmlattr>.file"), "a&b<c>.vtp");
   EXPECT_EQ(std::stod(d[3].get<std::string>("<xmlattr>.timestep")), 0.1 + 0.2);
   EXPECT_EQ(file_names(p.parent_path()), std::vector<std::string>{"particles.pvd"});
