@@ -381,6 +381,7 @@ struct H5Results::Impl {
   bool closed = false;
 
   hid_t id() const {
+    silence_hdf5();  // per thread in thread-safe HDF5 builds: a worker thread may call us
     if (closed) throw RunError(fmt::format("{}: results file already closed", final_path.string()));
     return file.get();
   }

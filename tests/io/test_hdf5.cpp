@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <thread>
 
 #include "core/error.hpp"
 #include "core/version.hpp"
@@ -242,4 +243,28 @@ TEST_F(Hdf5, ReadErrorsNameTheFileAndDataset) {
   const fs::path missing = dir / "missing.h5";
   EXPECT_NE(message_of<InputError>([&] { read_seed(missing); }).find(missing.string() + ": cannot read the file"),
             std::string::npos);
+}
+
+TEST_F(Hdf5, ParallelEvaluationsWriteTheirOwnFiles) {
+  // Batch studies run one DEM evaluation per thread, each with its own results file.
+  constexpr int kThreads = 4, kRows = 3000;
+  std::vector<std::thread> workers;
+  for (int w = 0; w < kThreads; ++w) {
+    workers.emplace_back([&, w] {
+      H5Results h5(dir / ("eval_" + std::to_string(w) + ".h5"), kConfig, static_cast<std::uint64_t>(w));
+      h5.define_series("series", {"t_s", "value"});
+      for (int i = 0; i < kRows; ++i) h5.append_row("series", {1.0 * i, 1000.0 * w + i});
+      h5.write_snapshot(0, 0.0, sample_cloud(50, w));
+      h5.close();
+    });
+  }
+  for (auto& t : workers) t.join();
+  for (int w = 0; w < kThreads; ++w) {
+    const fs::path p = dir / ("eval_" + std::to_string(w) + ".h5");
+    const auto v = read_series_column(p, "series", "value");
+    ASSERT_EQ(v.size(), static_cast<std::size_t>(kRows));
+    EXPECT_EQ(v.back(), 1000.0 * w + kRows - 1);
+    EXPECT_EQ(read_seed(p), static_cast<std::uint64_t>(w));
+    EXPECT_EQ(read_snapshot(p, 0).points.xyz, sample_cloud(50, w).xyz);
+  }
 }
