@@ -187,3 +187,21 @@ TEST_F(Svg, ParetoBarsWithReferenceLine) {
   for (const auto& l : elements(parse(dir / "plain.svg"), "line")) none += l.get<std::string>("<xmlattr>.class", "") == "reference";
   EXPECT_EQ(none, 0);
 }
+
+TEST_F(Svg, TickLabelsHaveTheDecimalsTheStepNeedsAndNoNegativeZero) {
+  Plot plot;
+  PlotSeries s{"sine", {}, {}, false};
+  for (int i = 0; i <= 100; ++i) {
+    s.x.push_back(0.001 * i);
+    s.y.push_back(std::sin(0.0628318 * i));
+  }
+  plot.series = {s};
+  write_svg_plot(dir / "sine.svg", plot);
+  const auto text = texts(parse(dir / "sine.svg"));
+  // y: -1.0 ... 1.0 by 0.2 (the step has one decimal); x: 0 ... 0.1 by 0.01.
+  for (const char* label : {"-1.0", "-0.8", "0.0", "0.4", "1.0", "0.00", "0.05", "0.10"}) {
+    EXPECT_TRUE(contains(text, label)) << label;
+  }
+  EXPECT_FALSE(contains(text, "-0.0"));
+  EXPECT_FALSE(contains(text, "-0.00"));
+}
