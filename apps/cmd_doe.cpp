@@ -85,6 +85,9 @@ nlohmann::json run_design(const DesignOptions& o, app::RunContext& ctx) {
     } else {
       if (o.step.empty())
         throw InputError("doe design steepest: neither --step (actual units per factor) nor --base-step given: expected one");
+      if (o.coef.size() != f.size())
+        throw InputError(fmt::format("doe design steepest: {} coefficients for {} factors: expected one per factor",
+                                     o.coef.size(), f.size()));
       std::vector<double> start = o.start;
       if (start.empty())
         for (std::size_t j = 0; j < f.size(); ++j) start.push_back(o.descent == (o.coef[j] > 0) ? f[j].high : f[j].low);

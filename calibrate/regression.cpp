@@ -439,6 +439,15 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
 }
 
 double Analysis::predict_coded(const Eigen::VectorXd& x) const {
+  if (kind == ModelKind::two_way) {
+    // The saturated two-way model predicts the mean of the cell at these (actual) levels.
+    for (const auto& c : cells)
+      if (std::abs(c.levels[0] - x(0)) <= kReplicateRelTol * std::max(std::abs(x(0)), 1.0) &&
+          std::abs(c.levels[1] - x(1)) <= kReplicateRelTol * std::max(std::abs(x(1)), 1.0))
+        return c.mean;
+    throw InputError(fmt::format("twoway model: {} = {}, {} = {} is not a level combination of the data",
+                                 factors[0].name, x(0), factors[1].name, x(1)));
+  }
   double y_hat = intercept_coded;
   for (const auto& t : terms) y_hat += t.coef_coded(0) * monomial(x, t.powers);
   return y_hat;
@@ -458,6 +467,7 @@ Eigen::VectorXd Analysis::gradient_coded(const Eigen::VectorXd& x) const {
 }
 
 double Analysis::predict_actual(const Eigen::VectorXd& x_actual) const {
+  if (kind == ModelKind::two_way) return predict_coded(x_actual);
   Eigen::VectorXd x(x_actual.size());
   for (Eigen::Index j = 0; j < x.size(); ++j) x(j) = factors[static_cast<std::size_t>(j)].to_coded(x_actual(j));
   return predict_coded(x);

@@ -124,11 +124,12 @@ struct Analysis {
   Eigen::VectorXd y, fitted, leverage;
   std::vector<CellMean> cells;               // two_way
 
-  /// ŷ at a point in coded units (polynomial models).
+  /// ŷ at a point in coded units (polynomial models); for two_way the cell mean at these actual
+  /// levels (InputError when the combination is not in the data).
   double predict_coded(const Eigen::VectorXd& x) const;
   /// ∂ŷ/∂x in coded units (polynomial models).
   Eigen::VectorXd gradient_coded(const Eigen::VectorXd& x) const;
-  /// ŷ at a point in actual units (polynomial models).
+  /// ŷ at a point in actual units.
   double predict_actual(const Eigen::VectorXd& x_actual) const;
   /// "y = 35.29 + 0.76 * G + ... " in coded or actual units (polynomial models).
   std::string equation(bool coded) const;

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "calibrate/regression.hpp"
+#include "core/error.hpp"
 #include "support_tables.hpp"
 
 using namespace auger::calibrate;
@@ -192,6 +193,11 @@ TEST(Table11TwoWay, TypeThreeDiffersForTheseUnbalancedCells) {
   // Cell means are the fitted values of the saturated model: 100 rpm, 0.03 m/s: (36.1 + 33.7)/2.
   EXPECT_NEAR(t3.cells[0].mean, 34.9, 1e-12);
   EXPECT_EQ(t3.cells[0].count, 2);
+  // ... and the predictions of the saturated model, equal to the fitted values.
+  EXPECT_NEAR(t3.predict_actual(Eigen::Vector2d(100, 0.03)), 34.9, 1e-12);
+  for (Eigen::Index i = 0; i < d.x.rows(); ++i)
+    EXPECT_NEAR(t3.predict_actual(d.x.row(i).transpose()), t3.fitted(i), 1e-9);
+  EXPECT_THROW(t3.predict_actual(Eigen::Vector2d(150, 0.03)), auger::InputError);
 }
 
 TEST(Table4PlackettBurman, Table5UsedTheMainEffectsModelWithFourResidualDf) {
