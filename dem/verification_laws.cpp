@@ -195,6 +195,24 @@ VerifyCases contact_law_verification() {
     cases.push_back({"jkr_contact_radius_inversion_rel_error", 0.0, worst, 1e-10, ""});
   }
 
+  {
+    // quasi-static pull-off through evaluate(): loaded to 0.05 R*, separated in steps of
+    // 1e-4 |δ_c|: the most tensile force is −3 π γ R* and the contact breaks at δ_c
+    const double dc = jkr_critical_overlap(gamma, es, r_star), step = 1e-4 * std::abs(dc);
+    ContactHistory h;
+    double f_min = 0, last = 0;
+    for (double d = 0; d < 0.05 * r_star; d += step)
+      evaluate(HertzMindlinJKR{}, ss, {Vec3::UnitZ(), d, r_star, 1e-4, Vec3::Zero()}, h, 1e-6);
+    for (double d = 0.05 * r_star;; d -= step) {
+      const ContactResult r = evaluate(HertzMindlinJKR{}, ss, {Vec3::UnitZ(), d, r_star, 1e-4, Vec3::Zero()}, h, 1e-6);
+      if (!r.active) break;
+      f_min = std::min(f_min, r.normal_force_n);
+      last = d;
+    }
+    cases.push_back({"jkr_pull_off_force_quasi_static", -3.0 * pgr, f_min, 1e-6, "N"});
+    cases.push_back({"jkr_snap_off_overlap_quasi_static", dc, last, 2e-4, "m"});
+  }
+
   // Time step
   const double tr = rayleigh_step_s(kPaperRadius_m, kSoil.density_kg_m3, kSoil.shear_modulus_pa, kSoil.poisson_ratio);
   cases.push_back({"rayleigh_step_4mm_soil", 0.533e-3, tr, 1e-3, "s"});

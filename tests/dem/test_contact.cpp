@@ -183,6 +183,32 @@ TEST(Evaluate, JkrFormsAtTouchingAndBreaksBelowCriticalOverlap) {
   EXPECT_TRUE(evaluate(HertzMindlinJKR{}, pc, approach(1e-9), h, 1e-5).active);
 }
 
+TEST(Evaluate, JkrQuasiStaticLoopReachesMinus3PiGammaRAndSnapsOffAtCriticalOverlap) {
+  // Displacement control: approach from outside (no force until touching, then the jump to
+  // −8/3 π γ R*), load to δ = 0.05 R*, then pull apart in small steps until the contact breaks.
+  const PairConstants pc = make_pair_constants(soil(), soil(), soil_soil());
+  const double pgr = kPi * pc.gamma_j_m2 * kRStar_m;
+  const double dc = jkr_critical_overlap(pc.gamma_j_m2, pc.e_star_pa, kRStar_m);
+  const double step = 1e-4 * std::abs(dc);
+  ContactHistory h;
+  double delta = 0.5 * dc;
+  for (; delta < 0; delta += step) ASSERT_FALSE(evaluate(HertzMindlinJKR{}, pc, approach(delta), h, 1e-6).active);
+  const ContactResult jump = evaluate(HertzMindlinJKR{}, pc, approach(delta), h, 1e-6);
+  ASSERT_TRUE(jump.active);
+  EXPECT_NEAR(jump.normal_force_n / pgr, -8.0 / 3.0, 1e-3);
+  for (; delta < 0.05 * kRStar_m; delta += step) evaluate(HertzMindlinJKR{}, pc, approach(delta), h, 1e-6);
+  double f_min = 0, last_delta = 0;
+  for (;; delta -= step) {
+    const ContactResult r = evaluate(HertzMindlinJKR{}, pc, approach(delta), h, 1e-6);
+    if (!r.active) break;
+    f_min = std::min(f_min, r.normal_force_n);
+    last_delta = delta;
+  }
+  EXPECT_NEAR(f_min / pgr, -3.0, 1e-6);          // the pull-off force of the force law
+  EXPECT_NEAR(last_delta, dc, 1.01 * step);      // snaps off at δ_c
+  EXPECT_LT(delta, dc);
+}
+
 TEST(Evaluate, JkrCoulombLimitIsLammpsRule) {
   // |F_JKR + 2·3πγR*|: positive throughout the contact, so a cohesive contact has friction in
   // tension (LAMMPS; peer-findings.md item 1).
