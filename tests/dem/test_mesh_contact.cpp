@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <numeric>
 #include <random>
 
@@ -154,7 +155,7 @@ TEST(MeshContacts, ConcaveCornerGivesTwoContacts) {
 
 TEST(MeshContacts, ConvexRidgeGivesOneContact) {
   // A roof ridge along y at x = 0: two slopes falling at 30° to either side.
-  const double s = std::tan(30.0 * M_PI / 180.0);
+  const double s = std::tan(30.0 * std::numbers::pi / 180.0);
   meshes::TriMesh m;
   m.vertices = {{0, 0, 0}, {0, 0.01, 0}, {0.01, 0, -0.01 * s}, {0.01, 0.01, -0.01 * s},
                 {-0.01, 0, -0.01 * s}, {-0.01, 0.01, -0.01 * s}};
