@@ -1,0 +1,113 @@
+#include "dem/clump.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <numbers>
+
+#include "core/error.hpp"
+
+namespace auger::dem {
+namespace {
+
+bool spheres_overlap(const ClumpTemplate& t) {
+  for (std::size_t a = 0; a < t.centres.size(); ++a)
+    for (std::size_t b = a + 1; b < t.centres.size(); ++b)
+      if ((t.centres[a] - t.centres[b]).norm() < t.radii[a] + t.radii[b]) return true;
+  return false;
+}
+
+}  // namespace
+
+ClumpMassProperties clump_mass_properties(const ClumpTemplate& t, int cells_per_axis) {
+  if (t.centres.empty() || t.centres.size() != t.radii.size())
+    throw InputError("clump template '" + t.name + "': needs as many radii as centres (at least one)");
+  ClumpMassProperties p;
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();  // ∫ r rᵀ dV about the template origin
+  Vector3 first = Vector3::Zero();                   // ∫ r dV
+  double volume = 0;
+  if (!spheres_overlap(t)) {
+    // Exact: a sphere of radius a at c has V = 4/3 π a³, ∫ r rᵀ = V (c cᵀ + a²/5 I).
+    for (std::size_t s = 0; s < t.centres.size(); ++s) {
+      const double a = t.radii[s];
+      const double vs = 4.0 / 3.0 * std::numbers::pi * a * a * a;
+      volume += vs;
+      first += vs * t.centres[s];
+      second += vs * (t.centres[s] * t.centres[s].transpose() + a * a / 5.0 * Eigen::Matrix3d::Identity());
+    }
+  } else {
+    Vector3 lo = Vector3::Constant(1e300), hi = Vector3::Constant(-1e300);
+    for (std::size_t s = 0; s < t.centres.size(); ++s) {
+      lo = lo.cwiseMin(t.centres[s] - Vector3::Constant(t.radii[s]));
+      hi = hi.cwiseMax(t.centres[s] + Vector3::Constant(t.radii[s]));
+    }
+    const Vector3 h = (hi - lo) / cells_per_axis;
+    const double dv = h.x() * h.y() * h.z();
+    for (int a = 0; a < cells_per_axis; ++a) {
+      for (int b = 0; b < cells_per_axis; ++b) {
+        for (int c = 0; c < cells_per_axis; ++c) {
+          const Vector3 r = lo + Vector3((a + 0.5) * h.x(), (b + 0.5) * h.y(), (c + 0.5) * h.z());
+          bool inside = false;
+          for (std::size_t s = 0; s < t.centres.size() && !inside; ++s)
+            inside = (r - t.centres[s]).squaredNorm() <= t.radii[s] * t.radii[s];
+          if (!inside) continue;
+          volume += dv;
+          first += dv * r;
+          second += dv * (r * r.transpose());
+        }
+      }
+    }
+  }
+  p.volume_m3 = volume;
+  p.com = first / volume;
+  // Inertia about the COM: I = ∫ (|r|² 1 − r rᵀ) dV with r measured from the COM.
+  const Eigen::Matrix3d central = second - volume * p.com * p.com.transpose();
+  const Eigen::Matrix3d inertia = central.trace() * Eigen::Matrix3d::Identity() - central;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(inertia);
+  p.principal_inertia = eig.eigenvalues();
+  p.axes = eig.eigenvectors();
+  if (p.axes.determinant() < 0) p.axes.col(2) *= -1.0;  // keep a right-handed body frame
+  for (const auto& c : t.centres) p.body_offsets.push_back(p.axes.transpose() * (c - p.com));
+  return p;
+}
+
+std::vector<ClumpTemplate> seed_paper_templates(double radius_m) {
+  const double e = radius_m;  // centre spacing (edge)
+  std::vector<ClumpTemplate> out;
+  out.push_back({"single", {Vector3::Zero()}, {radius_m}});
+  out.push_back({"double", {Vector3(-e / 2, 0, 0), Vector3(e / 2, 0, 0)}, {radius_m, radius_m}});
+  const double h3 = e * std::sqrt(3.0) / 2.0;
+  out.push_back({"triple", {Vector3(-e / 2, 0, 0), Vector3(e / 2, 0, 0), Vector3(0, h3, 0)},
+                 {radius_m, radius_m, radius_m}});
+  const double ht = e * std::sqrt(2.0 / 3.0);
+  out.push_back({"quadruple",
+                 {Vector3(-e / 2, 0, 0), Vector3(e / 2, 0, 0), Vector3(0, h3, 0),
+                  Vector3(0, h3 / 3.0, ht)},
+                 {radius_m, radius_m, radius_m, radius_m}});
+  return out;
+}
+
+namespace {
+/// Rotate the body by angle θ about its own principal axis k (body frame): q ← q · R_k(θ).
+void principal_rotation(Eigen::Quaterniond& q, Vector3& l_body, const Vector3& inertia, int k,
+                        double dt) {
+  if (inertia[k] <= 0) return;
+  const double theta = dt * l_body[k] / inertia[k];
+  const Eigen::AngleAxisd r(theta, Vector3::Unit(k));
+  q = q * Eigen::Quaterniond(r);
+  // The world momentum is fixed; its body components turn the opposite way.
+  l_body = r.inverse() * l_body;
+}
+}  // namespace
+
+void rotate_free(Eigen::Quaterniond& q, const Vector3& angular_momentum_world, const Vector3& inertia,
+                 double dt) {
+  Vector3 l_body = q.conjugate() * angular_momentum_world;
+  principal_rotation(q, l_body, inertia, 0, 0.5 * dt);
+  principal_rotation(q, l_body, inertia, 1, 0.5 * dt);
+  principal_rotation(q, l_body, inertia, 2, dt);
+  principal_rotation(q, l_body, inertia, 1, 0.5 * dt);
+  principal_rotation(q, l_body, inertia, 0, 0.5 * dt);
+  q.normalize();
+}
+
+}  // namespace auger::dem

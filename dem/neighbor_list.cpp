@@ -1,0 +1,159 @@
+#include "dem/neighbor_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <omp.h>
+
+
+namespace auger::dem {
+
+namespace {
+/// Upper bound on the number of cells per sphere, so one sphere far from the others (before the
+/// instability guard catches it) cannot make the grid huge: the cells are enlarged instead.
+constexpr double kMaxCellsPerSphere = 8.0;
+}  // namespace
+
+void CellGrid::build(const std::vector<Vector3>& x, double min_cell_m) {
+  const std::size_t n = x.size();
+  Vector3 lo = Vector3::Constant(0), hi = Vector3::Constant(0);
+  if (n > 0) {
+    lo = x[0];
+    hi = x[0];
+    for (const auto& p : x) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  }
+  cell_m = min_cell_m;
+  const Vector3 extent = hi - lo;
+  const double max_cells = std::max(27.0, kMaxCellsPerSphere * static_cast<double>(n));
+  for (;;) {
+    const double cells = (std::floor(extent.x() / cell_m) + 1) * (std::floor(extent.y() / cell_m) + 1) *
+                         (std::floor(extent.z() / cell_m) + 1);
+    if (cells <= max_cells) break;
+    cell_m *= 1.25;
+  }
+  origin = lo;
+  nx = static_cast<int>(extent.x() / cell_m) + 1;
+  ny = static_cast<int>(extent.y() / cell_m) + 1;
+  nz = static_cast<int>(extent.z() / cell_m) + 1;
+  const int ncell = nx * ny * nz;
+  cell_of.resize(n);
+  const double inv = 1.0 / cell_m;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vector3 r = (x[i] - origin) * inv;
+    const int ix = std::min(nx - 1, static_cast<int>(r.x()));
+    const int iy = std::min(ny - 1, static_cast<int>(r.y()));
+    const int iz = std::min(nz - 1, static_cast<int>(r.z()));
+    cell_of[i] = index(ix, iy, iz);
+  }
+  cell_start.assign(ncell + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) ++cell_start[cell_of[i] + 1];
+  for (int c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
+  sorted.resize(n);
+  std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) sorted[fill[cell_of[i]]++] = static_cast<int>(i);
+}
+
+void NeighborList::build(const SphereArrays& s, const CellGrid& grid, double extra_m) {
+  const int n = static_cast<int>(s.size());
+  offsets.assign(n + 1, 0);
+  std::vector<int> count(n, 0);
+  // Two passes (count, then fill) so the CSR layout is the same for any thread count.
+  auto visit = [&](int i, auto&& emit) {
+    const int c = grid.cell_of[i];
+    const int iz = c / (grid.nx * grid.ny), iy = (c / grid.nx) % grid.ny, ix = c % grid.nx;
+    const Vector3 xi = s.x[i];
+    const double ri = s.radius[i];
+    const int ci = s.clump[i];
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int z = iz + dz;
+      if (z < 0 || z >= grid.nz) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int y = iy + dy;
+        if (y < 0 || y >= grid.ny) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = ix + dx;
+          if (xx < 0 || xx >= grid.nx) continue;
+          const int cell = grid.index(xx, y, z);
+          for (int k = grid.cell_start[cell]; k < grid.cell_start[cell + 1]; ++k) {
+            const int j = grid.sorted[k];
+            if (j <= i) continue;
+            if (ci >= 0 && s.clump[j] == ci) continue;  // no contacts inside one clump
+            const double cut = ri + s.radius[j] + extra_m;
+            if ((xi - s.x[j]).squaredNorm() < cut * cut) emit(j);
+          }
+        }
+      }
+    }
+  };
+#pragma omp parallel for schedule(static) if (n >= 2048)
+  for (int i = 0; i < n; ++i) {
+    int c = 0;
+    visit(i, [&](int) { ++c; });
+    count[i] = c;
+  }
+  for (int i = 0; i < n; ++i) offsets[i + 1] = offsets[i] + count[i];
+  partner.resize(offsets[n]);
+#pragma omp parallel for schedule(static) if (n >= 2048)
+  for (int i = 0; i < n; ++i) {
+    int k = offsets[i];
+    visit(i, [&](int j) { partner[k++] = j; });
+    std::sort(partner.begin() + offsets[i], partner.begin() + offsets[i + 1]);
+  }
+  history.assign(partner.size(), ContactHistory{});
+}
+
+void NeighborList::carry_history(const NeighborList& old, const std::vector<int>& new_index) {
+  struct Carried {
+    int i, j;
+    int source;  // index into old.history
+  };
+  std::vector<Carried> carried;
+  const int n_old = static_cast<int>(old.offsets.size()) - 1;
+  for (int i = 0; i < n_old; ++i) {
+    for (int k = old.offsets[i]; k < old.offsets[i + 1]; ++k) {
+      const ContactHistory& h = old.history[k];
+      if (!h.touching && h.xi.squaredNorm() == 0.0) continue;
+      int a = new_index[i], b = new_index[old.partner[k]];
+      if (a > b) std::swap(a, b);
+      carried.push_back({a, b, k});
+    }
+  }
+  std::sort(carried.begin(), carried.end(),
+            [](const Carried& p, const Carried& q) { return p.i != q.i ? p.i < q.i : p.j < q.j; });
+  // Sorted merge: both sequences are ordered by (i, j). A carried pair missing from the new
+  // list is farther apart than r_i + r_j + range + skin, i.e. beyond the interaction range: the
+  // contact has broken and its history is dropped (only a step far too large gets there).
+  std::size_t c = 0;
+  const int n = static_cast<int>(offsets.size()) - 1;
+  for (int i = 0; i < n && c < carried.size(); ++i) {
+    int k = offsets[i];
+    const int end = offsets[i + 1];
+    while (c < carried.size() && carried[c].i == i) {
+      while (k < end && partner[k] < carried[c].j) ++k;
+      if (k < end && partner[k] == carried[c].j) history[k] = old.history[carried[c].source];
+      ++c;
+    }
+  }
+}
+
+double NeighborList::bytes_per_sphere() const {
+  const double n = std::max<double>(1.0, static_cast<double>(offsets.size()) - 1);
+  return (offsets.size() * sizeof(int) + partner.size() * (sizeof(int) + sizeof(ContactHistory))) / n;
+}
+
+std::vector<std::pair<int, int>> brute_force_pairs(const SphereArrays& s, double extra_m) {
+  std::vector<std::pair<int, int>> out;
+  const int n = static_cast<int>(s.size());
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      if (s.clump[i] >= 0 && s.clump[i] == s.clump[j]) continue;
+      const double cut = s.radius[i] + s.radius[j] + extra_m;
+      if ((s.x[i] - s.x[j]).squaredNorm() < cut * cut) out.emplace_back(i, j);
+    }
+  return out;
+}
+
+}  // namespace auger::dem

@@ -1,0 +1,75 @@
+#pragma once
+// Particle state of the DEM engine, struct-of-arrays (ARCHITECTURE.md: hot data SoA, sorted by
+// cell). A sphere is either free (clump < 0) or a member of a rigid clump; clumps keep their own
+// centre-of-mass state and move their member spheres.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace auger::dem {
+
+using Vector3 = Eigen::Vector3d;
+
+/// Per-sphere arrays; index i is the sphere's slot (it changes when spheres are re-sorted by
+/// cell), `id` is its stable identity (insertion order).
+struct SphereArrays {
+  std::vector<Vector3> x;        // centre, m
+  std::vector<Vector3> v;        // velocity of the centre, m/s
+  std::vector<Vector3> omega;    // angular velocity (a clump member carries its clump's), rad/s
+  std::vector<Vector3> f;        // force of the current step, N
+  std::vector<Vector3> torque;   // torque about the centre (free) or clump COM (member), N·m
+  std::vector<double> radius;    // m
+  std::vector<double> mass;      // kg: the sphere's own mass, or its clump's mass (PHYSICS.md m*)
+  std::vector<double> inv_inertia;  // 1/(2/5 m r²) for free spheres, 0 for clump members, 1/(kg m²)
+  std::vector<int> material;     // index into the simulation's material table
+  std::vector<int> clump;        // -1: free sphere; else index into ClumpArrays
+  std::vector<Vector3> body_offset;  // member: position relative to the clump COM in the body frame, m
+  std::vector<std::int64_t> id;  // stable identity
+  std::vector<std::uint16_t> contacts;  // contact count of the last force evaluation
+
+  std::size_t size() const { return x.size(); }
+  void resize(std::size_t n);
+  /// Reorder every array so that new slot k holds old slot order[k].
+  void permute(const std::vector<int>& order);
+  /// Bytes held per sphere by these arrays (for the benchmark's memory figure).
+  static constexpr std::size_t bytes_per_sphere() {
+    return 6 * sizeof(Vector3) + 3 * sizeof(double) + 2 * sizeof(int) + sizeof(std::int64_t) +
+           sizeof(std::uint16_t);
+  }
+};
+
+/// A rigid clump template: equal or unequal spheres at fixed offsets (PHYSICS.md multi-sphere).
+struct ClumpTemplate {
+  std::string name;
+  std::vector<Vector3> centres;   // sphere centres in the template's own frame, m
+  std::vector<double> radii;      // m
+};
+
+/// Mass properties of a template's union of spheres (overlaps counted once), unit density.
+struct ClumpMassProperties {
+  double volume_m3 = 0;
+  Vector3 com = Vector3::Zero();          // in the template frame
+  Vector3 principal_inertia = Vector3::Zero();  // per unit density, m^5
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  // columns: principal axes in template frame
+  std::vector<Vector3> body_offsets;      // sphere centres in the principal (body) frame
+};
+
+/// Rigid clumps (bodies); the member spheres live in SphereArrays with clump = index.
+struct ClumpArrays {
+  std::vector<Vector3> x;                 // centre of mass, m
+  std::vector<Vector3> v;                 // m/s
+  std::vector<Eigen::Quaterniond> q;      // body → world rotation
+  std::vector<Vector3> angular_momentum;  // world frame, kg m²/s
+  std::vector<Vector3> inertia;           // principal moments, kg m²
+  std::vector<double> mass;               // kg
+  std::vector<int> template_id;
+  std::vector<Vector3> f, torque;         // gathered from the members, N and N·m (world)
+
+  std::size_t size() const { return x.size(); }
+  /// Angular velocity in the world frame, ω = R I⁻¹ Rᵀ L.
+  Vector3 omega(std::size_t c) const;
+};
+
+}  // namespace auger::dem

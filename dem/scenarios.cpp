@@ -1,0 +1,332 @@
+#include "dem/scenarios.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <random>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "core/progress.hpp"
+#include "dem/clump.hpp"
+#include "dem/output.hpp"
+#include "dem/time_step.hpp"
+#include "io/csv.hpp"
+
+namespace auger::dem {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+Vector3 read_vector3(const Config& cfg, const std::string& key, double lo, double hi) {
+  const auto v = cfg.numbers(key, lo, hi);
+  if (v.size() != 3) cfg.fail(key, "three numbers [x, y, z]");
+  return {v[0], v[1], v[2]};
+}
+
+/// Interaction properties of the bed walls: the peer case gives them directly (no cohesion).
+PairProperties bed_wall_pair(const Config& cfg) {
+  PairProperties p;
+  p.restitution = cfg.number("bed.wall_restitution", 0.0, 1.0);
+  if (!(p.restitution > 0)) cfg.fail("bed.wall_restitution", "a restitution in (0, 1]");
+  p.static_friction = cfg.number("bed.wall_static_friction", 0.0, HUGE_VAL);
+  p.rolling_friction = cfg.number("bed.wall_rolling_friction", 0.0, HUGE_VAL);
+  p.surface_energy_j_m2 = 0;
+  return p;
+}
+
+/// Fastest impact expected in a bed poured from height h: free fall, v = sqrt(2 g h).
+double free_fall_speed_m_s(double g, double h) { return std::sqrt(2.0 * g * std::max(h, 0.0)); }
+
+}  // namespace
+
+const std::vector<std::string_view>& scenario_kinds() {
+  static const std::vector<std::string_view> kinds{"bed", "impact"};
+  return kinds;
+}
+
+SimulationSettings read_dem_settings(const Config& cfg, double dt_s) {
+  SimulationSettings s;
+  s.time_step_s = dt_s;
+  s.gravity_m_s2 = read_vector3(cfg, "dem.gravity_m_s2", -1e3, 1e3);
+  s.skin_m = cfg.positive("dem.skin_m");
+  s.sort_interval_steps = static_cast<int>(cfg.integer("dem.sort_interval_steps", 1, 1000000000));
+  s.max_speed_m_s = cfg.positive("dem.max_speed_m_s");
+  const double k = cfg.number("dem.wear_coefficient", 0.0, 1.0);
+  const double h = cfg.positive("dem.blade_hardness_pa");
+  s.wear_coefficient_1_pa = k / h;  // Archard W = K / H
+  return s;
+}
+
+std::size_t load_bed_csv(Simulation& sim, const std::filesystem::path& path, int material) {
+  const io::CsvTable t = io::read_csv(path);
+  const auto x = t.numbers("x"), y = t.numbers("y"), z = t.numbers("z"), r = t.numbers("radius");
+  std::vector<double> clump(x.size(), -1.0);
+  if (t.has_column("clump")) clump = t.numbers("clump");
+  std::size_t bodies = 0;
+  std::map<long long, std::vector<std::size_t>> groups;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    if (!(r[k] > 0))
+      throw InputError(fmt::format("{}: row {}: radius = {}: expected > 0", path.string(), k + 1, r[k]));
+    const auto c = static_cast<long long>(std::llround(clump[k]));
+    if (c < 0) {
+      sim.add_sphere({x[k], y[k], z[k]}, r[k], material);
+      ++bodies;
+    } else {
+      groups[c].push_back(k);
+    }
+  }
+  for (const auto& [id, rows] : groups) {
+    // A clump from its spheres' positions: the template is the spheres about their mean, the
+    // rigid body starts with identity orientation in that frame (mass properties put the COM
+    // and principal axes where they belong).
+    ClumpTemplate tpl;
+    tpl.name = fmt::format("{}#{}", path.filename().string(), id);
+    Vector3 mean = Vector3::Zero();
+    for (auto k : rows) mean += Vector3(x[k], y[k], z[k]);
+    mean /= static_cast<double>(rows.size());
+    for (auto k : rows) {
+      tpl.centres.push_back(Vector3(x[k], y[k], z[k]) - mean);
+      tpl.radii.push_back(r[k]);
+    }
+    const int ti = sim.add_clump_template(tpl);
+    // The body frame is principal; its orientation maps principal axes back onto the template.
+    const ClumpMassProperties p = clump_mass_properties(tpl);
+    const Eigen::Quaterniond q(p.axes);
+    sim.add_clump(ti, mean + p.com, q, material);
+    ++bodies;
+  }
+  return bodies;
+}
+
+std::unique_ptr<Simulation> make_bed(const Config& cfg, std::uint64_t seed) {
+  const Vector3 box = read_vector3(cfg, "bed.box_m", 1e-6, 1e3);
+  const double r = cfg.positive("bed.radius_m");
+  const Material soil = read_material(cfg, cfg.string("bed.material"));
+  const PairProperties soil_pair = read_pair(cfg, cfg.string("bed.pair"));
+  const Material wall = read_material(cfg, cfg.string("bed.wall_material"));
+  const double t_r = rayleigh_step_s(r, soil.density_kg_m3, soil.shear_modulus_pa, soil.poisson_ratio);
+  const double given = cfg.number("bed.time_step_s", 0.0, 1.0);
+  const double dt = given > 0 ? given : cfg.number("dem.time_step_fraction", 1e-6, 1.0) * t_r;
+  SimulationSettings settings = read_dem_settings(cfg, dt);
+  // Pairs of the bed: a sphere of the fill falling from the top of the fill region is the
+  // fastest impact there.
+  const Vector3 fill_lo = read_vector3(cfg, "bed.fill_lo_m", 0.0, 1e3);
+  const Vector3 fill_hi = read_vector3(cfg, "bed.fill_hi_m", 0.0, 1e3);
+  {
+    const PairConstants pc = make_pair_constants(soil, soil, soil_pair);
+    const double m = soil.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    const double v = std::max(0.1, free_fall_speed_m_s(settings.gravity_m_s2.norm(), fill_hi.z()));
+    const double tc = hertz_contact_time_s(0.5 * m, 0.5 * r, pc.e_star_pa, v);
+    const TimeStepCheck chk = check_time_step(dt, t_r, tc, given > 0 ? "bed.time_step_s" : "dem.time_step_fraction");
+    if (!chk.warning.empty()) spdlog::warn("{}", chk.warning);
+  }
+  settings.domain_lo_m = Vector3::Constant(-0.5 * r) - 0.5 * box;
+  settings.domain_hi_m = box + 0.5 * box + Vector3(0, 0, box.z());
+  auto sim = std::make_unique<Simulation>(settings);
+  const int m_soil = sim->add_material(soil);
+  const int m_wall = sim->add_material(wall);
+  sim->set_pair(m_soil, m_soil, soil_pair);
+  sim->set_pair(m_soil, m_wall, bed_wall_pair(cfg));
+  // Five planar walls, no lid (LAMMPS xplane 0 0.1, yplane 0 0.1, zplane 0 NULL).
+  const std::pair<const char*, Vector3> normals[] = {{"x_lo", Vector3::UnitX()}, {"x_hi", -Vector3::UnitX()},
+                                                     {"y_lo", Vector3::UnitY()}, {"y_hi", -Vector3::UnitY()},
+                                                     {"floor", Vector3::UnitZ()}};
+  for (const auto& [name, n] : normals) {
+    PlaneWall w;
+    w.name = name;
+    w.normal = n;
+    w.point_m = Vector3::Zero();
+    for (int a = 0; a < 3; ++a)
+      if (n[a] < 0) w.point_m[a] = box[a];
+    w.material = m_wall;
+    sim->add_plane(w);
+  }
+  const std::string csv = cfg.string("bed.from_csv");
+  if (!csv.empty()) {
+    load_bed_csv(*sim, csv, m_soil);
+    return sim;
+  }
+  const double a = cfg.positive("bed.lattice_spacing_m");
+  const double offset = cfg.number("bed.max_offset_m", 0.0, 0.5 * a);
+  // Lattice points are the integer multiples of the spacing inside the fill region (LAMMPS
+  // `lattice sc` + `create_atoms region`), a small tolerance for round-off at the bounds.
+  constexpr double kLatticeTolerance = 1e-9;
+  auto range = [&](double lo, double hi) {
+    return std::pair<long, long>{static_cast<long>(std::ceil(lo / a - kLatticeTolerance)),
+                                 static_cast<long>(std::floor(hi / a + kLatticeTolerance))};
+  };
+  const auto [ix0, ix1] = range(fill_lo.x(), fill_hi.x());
+  const auto [iy0, iy1] = range(fill_lo.y(), fill_hi.y());
+  const auto [iz0, iz1] = range(fill_lo.z(), fill_hi.z());
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-offset, offset);
+  for (long iz = iz0; iz <= iz1; ++iz)
+    for (long iy = iy0; iy <= iy1; ++iy)
+      for (long ix = ix0; ix <= ix1; ++ix) {
+        const double dx = u(rng), dy = u(rng), dz = u(rng);
+        sim->add_sphere(Vector3(ix * a + dx, iy * a + dy, iz * a + dz), r, m_soil);
+      }
+  return sim;
+}
+
+BedResult run_bed(const Config& cfg, const ScenarioOptions& opt, std::int64_t settle, std::int64_t timed) {
+  if (settle < 0) settle = cfg.integer("bed.settle_steps", 0, std::int64_t{1} << 40);
+  if (timed < 0) timed = cfg.integer("bed.timed_steps", 1, std::int64_t{1} << 40);
+  auto sim = make_bed(cfg, opt.seed);
+  std::unique_ptr<RunOutput> out;
+  if (!opt.out_dir.empty()) out = std::make_unique<RunOutput>(cfg, opt.out_dir, opt.seed, *sim);
+  BedResult res;
+  res.particles = sim->spheres().size();
+  res.settle_steps = settle;
+  res.timed_steps = timed;
+  Progress progress(fmt::format("bed ({} spheres)", res.particles), static_cast<double>(settle + timed), opt.quiet);
+  const auto t0 = Clock::now();
+  for (std::int64_t k = 0; k < settle; ++k) {
+    sim->step();
+    if (out) out->after_step(*sim);
+    progress.update(static_cast<double>(k + 1), "settling");
+  }
+  res.settle_wall_s = seconds_since(t0);
+  const auto t1 = Clock::now();
+  for (std::int64_t k = 0; k < timed; ++k) {
+    sim->step();
+    if (out) out->after_step(*sim);
+    progress.update(static_cast<double>(settle + k + 1), "timed phase");
+  }
+  res.timed_wall_s = seconds_since(t1);
+  progress.finish();
+  res.particle_steps_per_s = static_cast<double>(res.particles) * static_cast<double>(timed) / res.timed_wall_s;
+  res.bytes_per_particle = sim->bytes_per_sphere();
+  res.mean_contacts = sim->mean_contacts();
+  res.kinetic_energy_j = sim->energy().kinetic_j();
+  res.rebuilds = sim->rebuilds();
+  for (std::size_t i = 0; i < sim->spheres().size(); ++i)
+    res.bed_height_m = std::max(res.bed_height_m, sim->spheres().x[i].z() + sim->spheres().radius[i]);
+  if (out) {
+    if (cfg.boolean("bed.save_csv")) sim->write_bed_csv(opt.out_dir / "bed.csv");
+    out->finish(*sim);
+  }
+  return res;
+}
+
+ImpactSpec read_impact(const Config& cfg) {
+  ImpactSpec s;
+  s.sphere = read_material(cfg, cfg.string("impact.material"));
+  s.wall = read_material(cfg, cfg.string("impact.wall_material"));
+  s.pair = read_pair(cfg, cfg.string("impact.pair"));
+  s.on_wall = cfg.choice("impact.target", {"wall", "sphere"}) == "wall";
+  s.radius_m = cfg.positive("impact.radius_m");
+  s.speed_m_s = cfg.positive("impact.speed_m_s");
+  s.time_step_fraction = cfg.number("impact.time_step_fraction", 1e-5, kMaxRayleighFraction);
+  return s;
+}
+
+ImpactResult simulate_impact(const ImpactSpec& spec) {
+  const double r = spec.radius_m;
+  const double t_r = rayleigh_step_s(r, spec.sphere.density_kg_m3, spec.sphere.shear_modulus_pa, spec.sphere.poisson_ratio);
+  ImpactResult res;
+  res.dt_s = spec.time_step_fraction * t_r;
+  SimulationSettings settings;
+  settings.time_step_s = res.dt_s;
+  settings.gravity_m_s2 = Vector3::Zero();  // the closed forms are for a free impact
+  settings.skin_m = 0.1 * r;
+  settings.max_speed_m_s = 10.0 * spec.speed_m_s + 1.0;
+  Simulation sim(settings);
+  const int ms = sim.add_material(spec.sphere);
+  const int mw = spec.on_wall ? sim.add_material(spec.wall) : ms;
+  sim.set_pair(ms, mw, spec.pair);
+  const double v = spec.speed_m_s;
+  const double gap = 2.0 * v * res.dt_s;  // touch after about two steps
+  const double m = spec.sphere.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const PairConstants pc = make_pair_constants(spec.sphere, spec.on_wall ? spec.wall : spec.sphere, spec.pair);
+  if (spec.on_wall) {
+    PlaneWall w;
+    w.name = "target";
+    w.material = mw;
+    sim.add_plane(w);
+    sim.add_sphere(Vector3(0, 0, r + gap), r, ms, Vector3(0, 0, -v));
+    res.hertz_contact_time_s = hertz_contact_time_s(m, r, pc.e_star_pa, v);
+  } else {
+    sim.add_sphere(Vector3(-r - 0.5 * gap, 0, 0), r, ms, Vector3(0.5 * v, 0, 0));
+    sim.add_sphere(Vector3(r + 0.5 * gap, 0, 0), r, ms, Vector3(-0.5 * v, 0, 0));
+    res.hertz_contact_time_s = hertz_contact_time_s(0.5 * m, 0.5 * r, pc.e_star_pa, v);
+  }
+  auto overlap = [&]() {
+    const auto& s = sim.spheres();
+    return spec.on_wall ? r - s.x[0].z() : 2.0 * r - (s.x[1] - s.x[0]).norm();
+  };
+  auto normal_speed = [&]() {  // separation speed along the line of centres (> 0 separating)
+    const auto& s = sim.spheres();
+    return spec.on_wall ? s.v[0].z() : (s.v[1] - s.v[0]).dot((s.x[1] - s.x[0]).normalized());
+  };
+  double prev = overlap();
+  double t_start = -1, t_end = -1;
+  const auto max_steps = static_cast<std::int64_t>(20.0 * res.hertz_contact_time_s / res.dt_s) + 100;
+  while (sim.step_count() < max_steps) {
+    const double t_prev = sim.time_s();
+    sim.step();
+    const double ov = overlap();
+    if (t_start < 0 && prev < 0 && ov >= 0) t_start = t_prev + res.dt_s * (-prev) / (ov - prev);
+    if (t_start >= 0) {
+      const auto& s = sim.spheres();
+      // The normal force on the (first) sphere; no gravity, so it is all contact force.
+      const Vector3 n = spec.on_wall ? Vector3::UnitZ() : Vector3((s.x[0] - s.x[1]).normalized());
+      res.max_force_n = std::max(res.max_force_n, std::abs(s.f[0].dot(n)));
+    }
+    if (t_start >= 0 && t_end < 0 && prev >= 0 && ov < 0) t_end = t_prev + res.dt_s * prev / (prev - ov);
+    // Finished when apart and no contact force acts any more (JKR necks release later).
+    if (t_end >= 0 && sim.spheres().f[0].squaredNorm() == 0.0) break;
+    prev = ov;
+  }
+  if (t_start < 0 || t_end < 0 || sim.spheres().f[0].squaredNorm() != 0.0)
+    throw RunError(fmt::format("impact: the contact did not end within {} steps (sticking contact?)", max_steps));
+  res.contact_time_s = t_end - t_start;
+  res.restitution = normal_speed() / v;
+  res.steps = sim.step_count();
+  return res;
+}
+
+nlohmann::json run_scenario(const Config& cfg, const ScenarioOptions& opt) {
+  const std::string kind = cfg.choice("scenario.kind", scenario_kinds());
+  const auto t0 = Clock::now();
+  if (kind == "bed") {
+    const BedResult b = run_bed(cfg, opt);
+    return {{"scenario", kind},
+            {"particles", b.particles},
+            {"steps", b.settle_steps + b.timed_steps},
+            {"settle_steps", b.settle_steps},
+            {"timed_steps", b.timed_steps},
+            {"wall_s", seconds_since(t0)},
+            {"timed_wall_s", b.timed_wall_s},
+            {"particle_steps_per_s", b.particle_steps_per_s},
+            {"bytes_per_particle", b.bytes_per_particle},
+            {"mean_contacts", b.mean_contacts},
+            {"kinetic_energy_j", b.kinetic_energy_j},
+            {"bed_height_m", b.bed_height_m},
+            {"neighbor_rebuilds", b.rebuilds},
+            {"time_step_s", cfg.number("bed.time_step_s")}};
+  }
+  const ImpactSpec spec = read_impact(cfg);
+  const ImpactResult r = simulate_impact(spec);
+  const double wall = seconds_since(t0);
+  const auto particles = spec.on_wall ? 1 : 2;
+  return {{"scenario", kind},
+          {"particles", particles},
+          {"steps", r.steps},
+          {"wall_s", wall},
+          {"particle_steps_per_s", particles * static_cast<double>(r.steps) / wall},
+          {"contact_time_s", r.contact_time_s},
+          {"hertz_contact_time_s", r.hertz_contact_time_s},
+          {"restitution", r.restitution},
+          {"pair_restitution", spec.pair.restitution},
+          {"max_force_n", r.max_force_n},
+          {"time_step_s", r.dt_s}};
+}
+
+}  // namespace auger::dem

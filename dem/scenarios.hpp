@@ -1,0 +1,80 @@
+#pragma once
+// Scenarios built on the engine (CLI.md `auger run`): each is a small composition of
+// Simulation set-up, hooks and a summary. Later scenarios (repose, drill, cone) reuse
+// read_dem_settings, make_bed / load_bed_csv and the output helper in the same way.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dem/simulation.hpp"
+
+namespace auger {
+class Config;
+}
+
+namespace auger::dem {
+
+struct ScenarioOptions {
+  int threads = 1;
+  std::uint64_t seed = 1;
+  bool quiet = false;
+  std::filesystem::path out_dir;  // empty: write nothing
+};
+
+/// The implemented `scenario.kind` values.
+const std::vector<std::string_view>& scenario_kinds();
+
+/// [dem] into engine settings with time step `dt_s` (gravity, skin, sort interval, guard, wear).
+SimulationSettings read_dem_settings(const Config& cfg, double dt_s);
+
+/// Read a bed from CSV (columns x,y,z,radius and optionally clump: rows with the same clump id
+/// ≥ 0 become one rigid clump of those spheres; -1 or no column: free spheres). Returns the
+/// number of bodies added. InputError naming the file on bad content.
+std::size_t load_bed_csv(Simulation& sim, const std::filesystem::path& path, int material);
+
+/// The peer soil bed (bench/peers/README.md): lattice with random offsets (or [bed] from_csv),
+/// five planar walls, the peer materials and pair properties, Δt = bed.time_step_s.
+std::unique_ptr<Simulation> make_bed(const Config& cfg, std::uint64_t seed);
+
+struct BedResult {
+  std::size_t particles = 0;
+  std::int64_t settle_steps = 0, timed_steps = 0;
+  double settle_wall_s = 0, timed_wall_s = 0;
+  double particle_steps_per_s = 0;  // particles × timed steps / wall time of the timed phase
+  double bytes_per_particle = 0;
+  double mean_contacts = 0;
+  double kinetic_energy_j = 0;
+  double bed_height_m = 0;  // highest sphere top after the run
+  std::int64_t rebuilds = 0;
+};
+/// Settle then time the bed. `settle_steps`/`timed_steps` < 0: take them from [bed].
+BedResult run_bed(const Config& cfg, const ScenarioOptions& opt, std::int64_t settle_steps = -1,
+                  std::int64_t timed_steps = -1);
+
+/// A normal impact: a sphere on a plane, or two equal spheres head-on.
+struct ImpactSpec {
+  Material sphere, wall;
+  PairProperties pair;
+  double radius_m = 0.002, speed_m_s = 0.5;
+  bool on_wall = true;
+  double time_step_fraction = 0.01;  // of T_R
+};
+struct ImpactResult {
+  double contact_time_s = 0;      // from the overlap's zero crossings (interpolated)
+  double restitution = 0;         // separation / approach normal speed
+  double max_force_n = 0;         // largest normal contact force
+  double hertz_contact_time_s = 0;  // closed form (elastic) for comparison
+  double dt_s = 0;
+  std::int64_t steps = 0;
+};
+ImpactResult simulate_impact(const ImpactSpec& spec);
+ImpactSpec read_impact(const Config& cfg);
+
+/// Run the scenario named by scenario.kind and return its summary (CLI.md keys).
+nlohmann::json run_scenario(const Config& cfg, const ScenarioOptions& opt);
+
+}  // namespace auger::dem

@@ -1,0 +1,1070 @@
+#include "dem/simulation.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/files.hpp"
+#include "dem/clump.hpp"
+#if __has_include("dem/mesh_contact.hpp")
+#include "dem/mesh_contact.hpp"
+#define AUGER_DEM_MESH_CONTACT 1
+#endif
+
+namespace auger::dem {
+
+namespace {
+/// Below this many spheres the loops run on one thread: a parallel region costs more than the
+/// work (and much more on an oversubscribed machine).
+constexpr int kMinParallelSpheres = 2048;
+}  // namespace
+
+// ------------------------------------------------------------------ SphereArrays / ClumpArrays
+void SphereArrays::resize(std::size_t n) {
+  x.resize(n, Vector3::Zero());
+  v.resize(n, Vector3::Zero());
+  omega.resize(n, Vector3::Zero());
+  f.resize(n, Vector3::Zero());
+  torque.resize(n, Vector3::Zero());
+  radius.resize(n, 0.0);
+  mass.resize(n, 0.0);
+  inv_inertia.resize(n, 0.0);
+  material.resize(n, 0);
+  clump.resize(n, -1);
+  body_offset.resize(n, Vector3::Zero());
+  id.resize(n, 0);
+}
+
+namespace {
+template <class T>
+void permute_vector(std::vector<T>& a, const std::vector<int>& order) {
+  std::vector<T> out(a.size());
+  for (std::size_t k = 0; k < order.size(); ++k) out[k] = std::move(a[order[k]]);
+  a.swap(out);
+}
+}  // namespace
+
+void SphereArrays::permute(const std::vector<int>& order) {
+  permute_vector(x, order);
+  permute_vector(v, order);
+  permute_vector(omega, order);
+  permute_vector(f, order);
+  permute_vector(torque, order);
+  permute_vector(radius, order);
+  permute_vector(mass, order);
+  permute_vector(inv_inertia, order);
+  permute_vector(material, order);
+  permute_vector(clump, order);
+  permute_vector(body_offset, order);
+  permute_vector(id, order);
+}
+
+Vector3 ClumpArrays::omega(std::size_t c) const {
+  const Vector3 l_body = q[c].conjugate() * angular_momentum[c];
+  return q[c] * Vector3(l_body.cwiseQuotient(inertia[c]));
+}
+
+// ------------------------------------------------------------------ set-up
+Simulation::Simulation(SimulationSettings settings) : settings_(std::move(settings)) {
+  if (!(settings_.time_step_s > 0)) throw InputError("dem: time step must be > 0");
+  if (!(settings_.skin_m > 0)) throw InputError("dem: neighbour skin must be > 0");
+}
+
+int Simulation::add_material(const Material& m) {
+  const int old_n = n_materials();
+  materials_.push_back(m);
+  const int n = old_n + 1;
+  std::vector<PairProperties> props(n * n);
+  for (int a = 0; a < old_n; ++a)
+    for (int b = 0; b < old_n; ++b) props[a * n + b] = pair_props_[a * old_n + b];
+  pair_props_ = std::move(props);
+  pairs_.assign(n * n, PairConstants{});
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      pairs_[a * n + b] = make_pair_constants(materials_[a], materials_[b], pair_props_[a * n + b]);
+  update_pair_range();
+  return old_n;
+}
+
+void Simulation::set_pair(int a, int b, const PairProperties& p) {
+  const int n = n_materials();
+  if (a < 0 || b < 0 || a >= n || b >= n) throw InputError("dem: set_pair: unknown material index");
+  pair_props_[a * n + b] = pair_props_[b * n + a] = p;
+  pairs_[a * n + b] = make_pair_constants(materials_[a], materials_[b], p);
+  pairs_[b * n + a] = make_pair_constants(materials_[b], materials_[a], p);
+  update_pair_range();
+}
+
+void Simulation::update_pair_range() {
+  max_range_m_ = 0;
+  max_wall_range_m_ = 0;
+  for (const auto& pc : pairs_) {
+    // The JKR range grows with R*: the largest sphere pair has R* = r_max / 2, a wall R* = r_max.
+    max_range_m_ = std::max(max_range_m_, interaction_range_m(pc, 0.5 * max_radius_m_));
+    max_wall_range_m_ = std::max(max_wall_range_m_, interaction_range_m(pc, max_radius_m_));
+  }
+  list_valid_ = false;
+}
+
+int Simulation::add_clump_template(const ClumpTemplate& t) {
+  templates_.push_back(t);
+  template_props_.push_back(clump_mass_properties(t));
+  return static_cast<int>(templates_.size()) - 1;
+}
+
+int Simulation::add_sphere(const Vector3& x, double radius_m, int material, const Vector3& v,
+                           const Vector3& omega) {
+  if (material < 0 || material >= n_materials()) throw InputError("dem: add_sphere: unknown material");
+  if (!(radius_m > 0)) throw InputError(fmt::format("dem: sphere radius {} m: expected > 0", radius_m));
+  const std::size_t i = s_.size();
+  s_.resize(i + 1);
+  const double m = materials_[material].density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * radius_m * radius_m * radius_m;
+  s_.x[i] = x;
+  s_.v[i] = v;
+  s_.omega[i] = omega;
+  s_.radius[i] = radius_m;
+  s_.mass[i] = m;
+  s_.inv_inertia[i] = 1.0 / (0.4 * m * radius_m * radius_m);
+  s_.material[i] = material;
+  s_.clump[i] = -1;
+  s_.id[i] = static_cast<std::int64_t>(i);
+  s_.f[i] = m * settings_.gravity_m_s2;
+  plane_history_.resize(s_.size() * planes_.size());
+  mesh_history_.resize(s_.size());
+  if (radius_m > max_radius_m_) {
+    max_radius_m_ = radius_m;
+    update_pair_range();
+  }
+  list_valid_ = false;
+  return static_cast<int>(i);
+}
+
+int Simulation::add_clump(int t, const Vector3& x, const Eigen::Quaterniond& q, int material,
+                          const Vector3& v, const Vector3& omega) {
+  if (t < 0 || t >= static_cast<int>(templates_.size())) throw InputError("dem: add_clump: unknown template");
+  const ClumpMassProperties& p = template_props_[t];
+  const double rho = materials_.at(material).density_kg_m3;
+  const int c = static_cast<int>(c_.size());
+  const double mass = rho * p.volume_m3;
+  const Vector3 inertia = rho * p.principal_inertia;
+  c_.x.push_back(x);
+  c_.v.push_back(v);
+  c_.q.push_back(q.normalized());
+  // L = R I Rᵀ ω
+  c_.angular_momentum.push_back(q * Vector3(inertia.cwiseProduct(q.conjugate() * omega)));
+  c_.inertia.push_back(inertia);
+  c_.mass.push_back(mass);
+  c_.template_id.push_back(t);
+  c_.f.push_back(mass * settings_.gravity_m_s2);
+  c_.torque.push_back(Vector3::Zero());
+  const auto& tpl = templates_[t];
+  for (std::size_t k = 0; k < tpl.centres.size(); ++k) {
+    const std::size_t i = s_.size();
+    s_.resize(i + 1);
+    s_.radius[i] = tpl.radii[k];
+    s_.mass[i] = mass;  // PHYSICS.md: m* of a clump sphere uses the clump's mass
+    s_.inv_inertia[i] = 0;
+    s_.material[i] = material;
+    s_.clump[i] = c;
+    s_.body_offset[i] = p.body_offsets[k];
+    s_.id[i] = static_cast<std::int64_t>(i);
+    max_radius_m_ = std::max(max_radius_m_, tpl.radii[k]);
+  }
+  update_pair_range();
+  plane_history_.resize(s_.size() * planes_.size());
+  mesh_history_.resize(s_.size());
+  set_clump_members(c, true);
+  list_valid_ = false;
+  return c;
+}
+
+int Simulation::add_plane(const PlaneWall& w) {
+  // History is laid out [sphere * planes + wall]: re-lay it out for one more wall.
+  const std::size_t np = planes_.size();
+  std::vector<ContactHistory> h(s_.size() * (np + 1));
+  for (std::size_t i = 0; i < s_.size(); ++i)
+    for (std::size_t k = 0; k < np; ++k) h[i * (np + 1) + k] = plane_history_[i * np + k];
+  plane_history_ = std::move(h);
+  PlaneWall p = w;
+  p.normal.normalize();
+  planes_.push_back(p);
+  return static_cast<int>(np);
+}
+
+int Simulation::add_mesh(MeshWall w) {
+  w.motion.axis.normalize();
+  // Broad-phase margin: the largest sphere radius plus its wall interaction range plus the
+  // distance a sphere may travel relative to the mesh before it is looked up again (zero: the
+  // lookup is per step), with room for spheres inserted later (twice the current largest).
+  const double r = std::max(max_radius_m_, 1e-3);
+  w.prepare(2.0 * r + max_wall_range_m_, 2.0 * r);
+  meshes_.push_back(std::move(w));
+  return static_cast<int>(meshes_.size()) - 1;
+}
+
+void Simulation::set_factory(const FactorySettings& f, std::uint64_t seed) {
+  if (f.templates.size() != f.template_weights.size())
+    throw InputError("dem: factory: one weight per clump template expected");
+  if (!(f.radius_min_m > 0) || f.radius_max_m < f.radius_min_m)
+    throw InputError("dem: factory: radius range must satisfy 0 < min <= max");
+  factory_ = f;
+  has_factory_ = true;
+  rng_.seed(seed);
+  inserted_ = 0;
+  max_radius_m_ = std::max(max_radius_m_, f.radius_max_m);
+  update_pair_range();
+}
+
+std::size_t Simulation::bodies() const {
+  std::size_t n = c_.size();
+  for (std::size_t i = 0; i < s_.size(); ++i) n += s_.clump[i] < 0;
+  return n;
+}
+
+double Simulation::min_radius_m() const {
+  double r = has_factory_ ? factory_.radius_min_m : 1e300;
+  for (double x : s_.radius) r = std::min(r, x);
+  return r;
+}
+
+// ------------------------------------------------------------------ clumps
+void Simulation::set_clump_members(int c, bool positions) {
+  // Member spheres follow the clump: x = X + R b, v = V + ω × (R b), ω shared.
+  const Vector3 w = c_.omega(c);
+  for (std::size_t i = 0; i < s_.size(); ++i) {
+    if (s_.clump[i] != c) continue;
+    const Vector3 arm = c_.q[c] * s_.body_offset[i];
+    if (positions) s_.x[i] = c_.x[c] + arm;
+    s_.v[i] = c_.v[c] + w.cross(arm);
+    s_.omega[i] = w;
+  }
+}
+
+namespace {
+/// Members of clumps are located by a pass over the spheres (clumps do not list their spheres,
+/// so re-sorting spheres never touches them).
+template <class F>
+void for_members(const SphereArrays& s, F&& f) {
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (s.clump[i] >= 0) f(i, s.clump[i]);
+}
+}  // namespace
+
+// ------------------------------------------------------------------ neighbour list
+double Simulation::neighbor_extra_m() const { return max_range_m_ + settings_.skin_m; }
+
+void Simulation::rebuild(bool resort) {
+  NeighborList old = std::move(list_);
+  const int n = static_cast<int>(s_.size());
+  std::vector<int> new_index(n);
+  for (int i = 0; i < n; ++i) new_index[i] = i;
+  const double extra = neighbor_extra_m();
+  const double cell = 2.0 * max_radius_m_ + extra;
+  if (resort && n > 0) {
+    // Spheres re-sorted by cell for memory locality (LAMMPS atom_modify sort).
+    grid_.build(s_.x, cell);
+    const std::vector<int> order = grid_.sorted;
+    s_.permute(order);
+    for (int k = 0; k < n; ++k) new_index[order[k]] = k;
+    const std::size_t np = planes_.size();
+    if (np > 0) {
+      std::vector<ContactHistory> h(plane_history_.size());
+      for (int k = 0; k < n; ++k)
+        for (std::size_t w = 0; w < np; ++w) h[k * np + w] = plane_history_[order[k] * np + w];
+      plane_history_.swap(h);
+    }
+    permute_vector(mesh_history_, order);
+    last_sort_step_ = step_;
+  }
+  grid_.build(s_.x, cell);
+  list_.build(s_, grid_, extra);
+  if (!old.offsets.empty()) list_.carry_history(old, new_index);
+  x_ref_ = s_.x;
+  list_valid_ = true;
+  ++rebuilds_;
+}
+
+void Simulation::ensure_neighbors() {
+  const bool sort_due = step_ - last_sort_step_ >= settings_.sort_interval_steps;
+  if (!list_valid_ || x_ref_.size() != s_.size()) {
+    rebuild(sort_due);
+    return;
+  }
+  // Rebuild when any sphere moved more than half the skin since the last build: then no pair
+  // can have come from beyond the cutoff into contact.
+  const double limit2 = 0.25 * settings_.skin_m * settings_.skin_m;
+  const int n = static_cast<int>(s_.size());
+  int moved = 0;
+#pragma omp parallel for schedule(static) reduction(max : moved) if (n >= kMinParallelSpheres)
+  for (int i = 0; i < n; ++i)
+    if ((s_.x[i] - x_ref_[i]).squaredNorm() > limit2) moved = 1;
+  if (moved) rebuild(sort_due);
+}
+
+// ------------------------------------------------------------------ forces
+namespace {
+struct PairKernel {
+  template <class Model>
+  static ContactResult run(const PairConstants& pc, const ContactGeometry& g, ContactHistory& h, double dt) {
+    return evaluate(Model{}, pc, g, h, dt);
+  }
+};
+
+inline ContactResult evaluate_pair(const PairConstants& pc, const ContactGeometry& g, ContactHistory& h,
+                                   double dt) {
+  // Static dispatch on the pair's model: one predictable branch, no virtual call.
+  return pc.jkr ? PairKernel::run<HertzMindlinJKR>(pc, g, h, dt) : PairKernel::run<HertzMindlin>(pc, g, h, dt);
+}
+}  // namespace
+
+void Simulation::pair_forces() {
+  // Half list with Newton's third law, no atomics: thread t owns the contiguous sphere range
+  // [lo_t, hi_t) (split by pair count) and writes forces of both partners straight into the
+  // global arrays when the partner is its own; a partner beyond hi_t (rows near the end of the
+  // range: spheres are sorted by cell, so partners are close in index) goes to the thread's
+  // spill buffer, added after a barrier in thread order. The sum order for every sphere is fixed
+  // for a given thread count, so runs are bitwise reproducible.
+  const int n = static_cast<int>(s_.size());
+  const int nthreads = n >= kMinParallelSpheres ? omp_get_max_threads() : 1;
+  if (static_cast<int>(thread_f_.size()) != nthreads) {
+    thread_f_.assign(nthreads, {});
+    thread_t_.assign(nthreads, {});
+  }
+  std::vector<int> bounds(nthreads + 1, n);
+  bounds[0] = 0;
+  const int* off = list_.offsets.data();
+  for (int t = 1; t < nthreads; ++t) {
+    // Split the rows so that every thread gets about the same number of pairs plus spheres.
+    const double target = static_cast<double>(t) / nthreads * (static_cast<double>(off[n]) + n);
+    int lo = 0, hi = n;
+    while (lo < hi) {
+      const int mid = (lo + hi) / 2;
+      if (static_cast<double>(off[mid]) + mid < target) lo = mid + 1; else hi = mid;
+    }
+    bounds[t] = std::max(lo, bounds[t - 1]);
+  }
+  std::vector<int> spill_end(nthreads, 0);
+  const double dt = settings_.time_step_s;
+  const int nm = n_materials();
+  const Vector3* x = s_.x.data();
+  const Vector3* v = s_.v.data();
+  const Vector3* w = s_.omega.data();
+  const double* rad = s_.radius.data();
+  const double* mass = s_.mass.data();
+  const int* mat = s_.material.data();
+  const int* clump = s_.clump.data();
+  const int* partner = list_.partner.data();
+  ContactHistory* hist = list_.history.data();
+  const PairConstants* pcs = pairs_.data();
+  const Vector3* com = c_.x.data();
+  Vector3* gf = s_.f.data();
+  Vector3* gt = s_.torque.data();
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int t = omp_get_thread_num();
+    const int lo = bounds[t], hi = bounds[t + 1];
+    auto& SF = thread_f_[t];
+    auto& ST = thread_t_[t];
+    if (SF.size() != static_cast<std::size_t>(n)) {
+      SF.assign(n, Vector3::Zero());
+      ST.assign(n, Vector3::Zero());
+    }
+    for (int i = lo; i < hi; ++i) {
+      gf[i].setZero();
+      gt[i].setZero();
+    }
+    int max_spill = hi;
+    for (int i = lo; i < hi; ++i) {
+      const Vector3 xi = x[i];
+      const double ri = rad[i];
+      Vector3 fi = Vector3::Zero(), ti = Vector3::Zero();
+      for (int k = off[i]; k < off[i + 1]; ++k) {
+        const int j = partner[k];
+        const Vector3 d = xi - x[j];
+        const double r2 = d.squaredNorm();
+        const double rsum = ri + rad[j];
+        ContactHistory& h = hist[k];
+        if (!h.touching && r2 >= rsum * rsum) continue;  // apart and never touched: no force
+        const double dist = std::sqrt(r2);
+        ContactGeometry g;
+        g.n = d / dist;
+        g.overlap_m = rsum - dist;
+        g.r_star_m = ri * rad[j] / rsum;
+        g.m_star_kg = mass[i] * mass[j] / (mass[i] + mass[j]);
+        // Contact point in the middle of the overlap; levers from each centre.
+        const double li = ri - 0.5 * g.overlap_m, lj = rad[j] - 0.5 * g.overlap_m;
+        const Vector3 ai = -li * g.n, aj = lj * g.n;
+        g.v_rel = (v[i] + w[i].cross(ai)) - (v[j] + w[j].cross(aj));
+        const PairConstants& pc = pcs[mat[i] * nm + mat[j]];
+        const ContactResult r = evaluate_pair(pc, g, h, dt);
+        if (!r.active) continue;
+        fi += r.force_on_i;
+        ti += ai.cross(r.force_on_i);
+        Vector3 tj = aj.cross(-r.force_on_i);
+        if (pc.mu_r > 0) {
+          // Type-A rolling torque; the lever is the distance to the body's centre of mass.
+          const Vector3 c = xi + ai;
+          const double lever_i = clump[i] < 0 ? li : (c - com[clump[i]]).norm();
+          const double lever_j = clump[j] < 0 ? lj : (c - com[clump[j]]).norm();
+          ti += rolling_torque(pc.mu_r, r.rolling_limit_n, lever_i, w[i]);
+          tj += rolling_torque(pc.mu_r, r.rolling_limit_n, lever_j, w[j]);
+        }
+        if (j < hi) {
+          gf[j] -= r.force_on_i;
+          gt[j] += tj;
+        } else {
+          SF[j] -= r.force_on_i;
+          ST[j] += tj;
+          max_spill = std::max(max_spill, j + 1);
+        }
+      }
+      gf[i] += fi;
+      gt[i] += ti;
+    }
+    spill_end[t] = max_spill;
+#pragma omp barrier
+    // Add the spills that land in this thread's range, in thread order, then clear them.
+    for (int u = 0; u < t; ++u) {
+      auto& UF = thread_f_[u];
+      auto& UT = thread_t_[u];
+      const int e = std::min(hi, spill_end[u]);
+      for (int i = std::max(lo, bounds[u + 1]); i < e; ++i) {
+        gf[i] += UF[i];
+        gt[i] += UT[i];
+        UF[i].setZero();
+        UT[i].setZero();
+      }
+    }
+  }
+}
+
+void Simulation::wall_forces() {
+  const int n = static_cast<int>(s_.size());
+  const std::size_t np = planes_.size(), nmesh = meshes_.size();
+  if (np == 0 && nmesh == 0) return;
+  const double t = time_s_;
+  const double dt = settings_.time_step_s;
+  const int nthreads = n >= kMinParallelSpheres ? omp_get_max_threads() : 1;
+  std::vector<Vector3> plane_reaction(nthreads * np, Vector3::Zero());
+  std::vector<Vector3> plane_point(np);
+  for (std::size_t p = 0; p < np; ++p) plane_point[p] = planes_[p].point_m + planes_[p].motion.displacement(t);
+  struct MeshFrame {
+    Eigen::Matrix3d r;
+    Vector3 p_ref, p_world;
+  };
+  std::vector<MeshFrame> frames(nmesh);
+  for (std::size_t m = 0; m < nmesh; ++m) {
+    const auto& mo = meshes_[m].motion;
+    frames[m] = {mo.rotation(t), mo.axis_point_m, mo.axis_point(t)};
+  }
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int th = omp_get_thread_num();
+    std::vector<int> cand;
+#ifdef AUGER_DEM_MESH_CONTACT
+    std::vector<MeshContactPoint> points;
+#endif
+    std::vector<MeshContact> fresh;
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      const Vector3 xi = s_.x[i];
+      const double ri = s_.radius[i];
+      const int mi = s_.material[i];
+      const double lever_com = s_.clump[i] < 0 ? -1.0 : 0.0;  // <0: free sphere
+      auto contact = [&](const Vector3& normal, double overlap, const Vector3& wall_velocity_at_c,
+                         int wall_material, ContactHistory& h, Vector3& force_out, double& fn_out,
+                         double& vt_out, Vector3& point_out) -> bool {
+        ContactGeometry g;
+        g.n = normal;
+        g.overlap_m = overlap;
+        g.r_star_m = ri;
+        g.m_star_kg = s_.mass[i];
+        const double li = ri - 0.5 * overlap;
+        const Vector3 ai = -li * normal;
+        g.v_rel = s_.v[i] + s_.omega[i].cross(ai) - wall_velocity_at_c;
+        const PairConstants& pc = pair(mi, wall_material);
+        const ContactResult r = evaluate_pair(pc, g, h, dt);
+        if (!r.active) return false;
+        s_.f[i] += r.force_on_i;
+        s_.torque[i] += ai.cross(r.force_on_i);
+        if (pc.mu_r > 0) {
+          const double lever = lever_com < 0 ? li : (xi + ai - c_.x[s_.clump[i]]).norm();
+          s_.torque[i] += rolling_torque(pc.mu_r, r.rolling_limit_n, lever, s_.omega[i]);
+        }
+        force_out = r.force_on_i;
+        fn_out = r.normal_force_n;
+        const Vector3 vt = g.v_rel - g.v_rel.dot(normal) * normal;
+        vt_out = vt.norm();
+        point_out = xi + ai;
+        return true;
+      };
+      for (std::size_t p = 0; p < np; ++p) {
+        const PlaneWall& wall = planes_[p];
+        ContactHistory& h = plane_history_[i * np + p];
+        const double overlap = ri - (xi - plane_point[p]).dot(wall.normal);
+        if (!h.touching && overlap < 0) continue;
+        Vector3 fo, pt;
+        double fn, vt;
+        const Vector3 vw = wall.motion.translational_velocity(t);
+        if (contact(wall.normal, overlap, vw, wall.material, h, fo, fn, vt, pt))
+          plane_reaction[th * np + p] -= fo;
+      }
+      if (nmesh == 0) continue;
+      auto& mine = mesh_history_[i];
+      fresh.clear();
+      for (std::size_t m = 0; m < nmesh; ++m) {
+        const MeshWall& mw = meshes_[m];
+        const MeshFrame& fr = frames[m];
+        const Vector3 x_ref = fr.r.transpose() * (xi - fr.p_world) + fr.p_ref;
+        auto [b, e] = mw.candidates(x_ref);
+        if (b == e) continue;
+#ifdef AUGER_DEM_MESH_CONTACT
+        cand.assign(b, e);
+        points.clear();
+        resolve_mesh_contacts(x_ref, ri, max_wall_range_m_, cand, mw.mesh, points);
+        for (const auto& cp : points) {
+          // Carry history: same triangle, else the nearest previous contact on this mesh (a
+          // sphere rolling over a shared edge keeps its tangential spring).
+          MeshContact mc{static_cast<int>(m), cp.triangle, cp.point, ContactHistory{}, Vector3::Zero(),
+                         Vector3::Zero(), 0.0, 0.0};
+          int best = -1;
+          double best_d2 = ri * ri;
+          for (std::size_t q = 0; q < mine.size(); ++q) {
+            if (mine[q].mesh != static_cast<int>(m)) continue;
+            if (mine[q].triangle == cp.triangle) {
+              best = static_cast<int>(q);
+              break;
+            }
+            const double d2 = (mine[q].point_ref - cp.point).squaredNorm();
+            if (d2 < best_d2) best_d2 = d2, best = static_cast<int>(q);
+          }
+          if (best >= 0) mc.history = mine[best].history;
+          if (!mc.history.touching && cp.overlap_m < 0) continue;
+          const Vector3 normal = fr.r * cp.normal;
+          const Vector3 c_world = xi - (ri - 0.5 * cp.overlap_m) * normal;
+          const Vector3 vw = mw.motion.velocity_at(c_world, t);
+          if (contact(normal, cp.overlap_m, vw, mw.material, mc.history, mc.force_on_sphere,
+                      mc.normal_force_n, mc.sliding_speed_m_s, mc.point_world))
+            fresh.push_back(mc);
+        }
+#else
+        (void)b;
+        throw RunError("dem: mesh walls need dem/mesh_contact.hpp (sphere-triangle contact)");
+#endif
+      }
+      mine.assign(fresh.begin(), fresh.end());
+    }
+  }
+  for (std::size_t p = 0; p < np; ++p) {
+    Vector3 f = Vector3::Zero();
+    for (int u = 0; u < nthreads; ++u) f += plane_reaction[u * np + p];
+    planes_[p].force_n = f;
+  }
+  if (nmesh == 0) return;
+  // Serial pass in sphere order: reactions, per-triangle loads and Archard wear.
+  for (auto& mw : meshes_) {
+    mw.force_n.setZero();
+    mw.torque_nm.setZero();
+    std::fill(mw.load_n.begin(), mw.load_n.end(), Vector3::Zero());
+  }
+  for (int i = 0; i < n; ++i) {
+    for (const MeshContact& mc : mesh_history_[i]) {
+      MeshWall& mw = meshes_[mc.mesh];
+      const Vector3 reaction = -mc.force_on_sphere;
+      mw.force_n += reaction;
+      mw.torque_nm += (mc.point_world - frames[mc.mesh].p_world).cross(reaction);
+      const double fn = std::max(0.0, mc.normal_force_n);
+      const Vector3 n_world = (s_.x[i] - mc.point_world).normalized();
+      const double ft = (reaction - reaction.dot(n_world) * n_world).norm();
+      mw.load_n[mc.triangle] += reaction;
+      mw.normal_impulse_ns[mc.triangle] += fn * dt;
+      mw.tangential_impulse_ns[mc.triangle] += ft * dt;
+      mw.sliding_distance_m[mc.triangle] += mc.sliding_speed_m_s * dt;
+      // Archard: dQ = W F_n |v_t| Δt (PHYSICS.md).
+      mw.wear_volume_m3[mc.triangle] += settings_.wear_coefficient_1_pa * fn * mc.sliding_speed_m_s * dt;
+    }
+  }
+}
+
+void Simulation::compute_forces() {
+  pair_forces();
+  wall_forces();
+  const int n = static_cast<int>(s_.size());
+  const Vector3 g = settings_.gravity_m_s2;
+#pragma omp parallel for schedule(static) if (n >= kMinParallelSpheres)
+  for (int i = 0; i < n; ++i)
+    if (s_.clump[i] < 0) s_.f[i] += s_.mass[i] * g;
+  if (c_.size() == 0) return;
+  for (std::size_t c = 0; c < c_.size(); ++c) {
+    c_.f[c] = c_.mass[c] * g;
+    c_.torque[c].setZero();
+  }
+  // Gather member forces; torques about the clump COM (sphere-centre torque plus lever arm).
+  for_members(s_, [&](std::size_t i, int c) {
+    c_.f[c] += s_.f[i];
+    c_.torque[c] += s_.torque[i] + (s_.x[i] - c_.x[c]).cross(s_.f[i]);
+  });
+}
+
+// ------------------------------------------------------------------ integration
+void Simulation::first_half() {
+  // Velocity Verlet: half kick with the last forces, then drift.
+  const double dt = settings_.time_step_s, h = 0.5 * dt;
+  const int n = static_cast<int>(s_.size());
+#pragma omp parallel for schedule(static) if (n >= kMinParallelSpheres)
+  for (int i = 0; i < n; ++i) {
+    if (s_.clump[i] >= 0) continue;
+    s_.v[i] += (h / s_.mass[i]) * s_.f[i];
+    s_.omega[i] += (h * s_.inv_inertia[i]) * s_.torque[i];
+    s_.x[i] += dt * s_.v[i];
+  }
+  if (c_.size() == 0) return;
+  const int nc = static_cast<int>(c_.size());
+#pragma omp parallel for schedule(static) if (nc >= kMinParallelSpheres)
+  for (int c = 0; c < nc; ++c) {
+    c_.v[c] += (h / c_.mass[c]) * c_.f[c];
+    c_.angular_momentum[c] += h * c_.torque[c];
+    c_.x[c] += dt * c_.v[c];
+    rotate_free(c_.q[c], c_.angular_momentum[c], c_.inertia[c], dt);
+  }
+#pragma omp parallel for schedule(static) if (n >= kMinParallelSpheres)
+  for (int i = 0; i < n; ++i) {
+    const int c = s_.clump[i];
+    if (c < 0) continue;
+    const Vector3 arm = c_.q[c] * s_.body_offset[i];
+    const Vector3 w = c_.omega(c);
+    s_.x[i] = c_.x[c] + arm;
+    s_.v[i] = c_.v[c] + w.cross(arm);
+    s_.omega[i] = w;
+  }
+}
+
+void Simulation::second_half() {
+  const double h = 0.5 * settings_.time_step_s;
+  const int n = static_cast<int>(s_.size());
+#pragma omp parallel for schedule(static) if (n >= kMinParallelSpheres)
+  for (int i = 0; i < n; ++i) {
+    if (s_.clump[i] >= 0) continue;
+    s_.v[i] += (h / s_.mass[i]) * s_.f[i];
+    s_.omega[i] += (h * s_.inv_inertia[i]) * s_.torque[i];
+  }
+  if (c_.size() == 0) return;
+  const int nc = static_cast<int>(c_.size());
+#pragma omp parallel for schedule(static) if (nc >= kMinParallelSpheres)
+  for (int c = 0; c < nc; ++c) {
+    c_.v[c] += (h / c_.mass[c]) * c_.f[c];
+    c_.angular_momentum[c] += h * c_.torque[c];
+  }
+#pragma omp parallel for schedule(static) if (n >= kMinParallelSpheres)
+  for (int i = 0; i < n; ++i) {
+    const int c = s_.clump[i];
+    if (c < 0) continue;
+    const Vector3 arm = c_.q[c] * s_.body_offset[i];
+    const Vector3 w = c_.omega(c);
+    s_.v[i] = c_.v[c] + w.cross(arm);
+    s_.omega[i] = w;
+  }
+}
+
+void Simulation::guard() const {
+  const int n = static_cast<int>(s_.size());
+  const Vector3 lo = settings_.domain_lo_m, hi = settings_.domain_hi_m;
+  const double vmax2 = settings_.max_speed_m_s * settings_.max_speed_m_s;
+  int bad = n;
+#pragma omp parallel for schedule(static) reduction(min : bad) if (n >= kMinParallelSpheres)
+  for (int i = 0; i < n; ++i) {
+    const Vector3& x = s_.x[i];
+    const double v2 = s_.v[i].squaredNorm();
+    const bool ok = x.allFinite() && std::isfinite(v2) && s_.omega[i].allFinite() &&
+                    (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all() && v2 <= vmax2;
+    if (!ok && i < bad) bad = i;
+  }
+  if (bad == n) return;
+  const int i = bad;
+  const Vector3& x = s_.x[i];
+  const std::string where = fmt::format("step {} (t = {:.6g} s), sphere {} at ({:.6g}, {:.6g}, {:.6g}) m", step_,
+                                        time_s_, s_.id[i], x.x(), x.y(), x.z());
+  if (!x.allFinite() || !s_.v[i].allFinite() || !s_.omega[i].allFinite())
+    throw RunError(where + ": position or velocity is not finite (NaN/inf); reduce the time step");
+  if (!((x.array() >= lo.array()).all() && (x.array() <= hi.array()).all()))
+    throw RunError(where + fmt::format(": left the domain [({:.6g}, {:.6g}, {:.6g}), ({:.6g}, {:.6g}, {:.6g})] m",
+                                       lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()));
+  const double speed = s_.v[i].norm();
+  throw RunError(where + fmt::format(": speed {:.6g} m/s exceeds dem.max_speed_m_s = {:.6g} (kinetic energy "
+                                     "blow-up {:.3g} J; reduce the time step)",
+                                     speed, settings_.max_speed_m_s, 0.5 * s_.mass[i] * speed * speed));
+}
+
+// ------------------------------------------------------------------ factory
+void Simulation::insert_from_factory() {
+  if (!has_factory_ || inserted_ >= factory_.count || time_s_ < factory_.start_s) return;
+  const auto due = std::min<std::int64_t>(
+      factory_.count, static_cast<std::int64_t>(std::floor(factory_.rate_per_s * (time_s_ - factory_.start_s))) + 1);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  while (inserted_ < due) {
+    const double r = factory_.radius_min_m + (factory_.radius_max_m - factory_.radius_min_m) * u01(rng_);
+    int tpl = -1;
+    if (!factory_.templates.empty()) {
+      std::discrete_distribution<int> pick(factory_.template_weights.begin(), factory_.template_weights.end());
+      tpl = factory_.templates[pick(rng_)];
+    }
+    // The body's spheres relative to its centre (a clump template is scaled so that its first
+    // sphere has radius r).
+    std::vector<Vector3> offs{Vector3::Zero()};
+    std::vector<double> radii{r};
+    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    double scale = 1;
+    ClumpTemplate scaled;
+    if (tpl >= 0) {
+      const auto& base = templates_[tpl];
+      scale = r / base.radii[0];
+      // Uniform random rotation (Shoemake 1992).
+      const double u1 = u01(rng_), u2 = u01(rng_), u3 = u01(rng_);
+      q = Eigen::Quaterniond(std::sqrt(u1) * std::cos(2 * std::numbers::pi * u3),
+                             std::sqrt(1 - u1) * std::sin(2 * std::numbers::pi * u2),
+                             std::sqrt(1 - u1) * std::cos(2 * std::numbers::pi * u2),
+                             std::sqrt(u1) * std::sin(2 * std::numbers::pi * u3));
+      const auto& props = template_props_[tpl];
+      offs.clear();
+      radii.clear();
+      for (std::size_t k = 0; k < base.centres.size(); ++k) {
+        offs.push_back(q * (scale * props.body_offsets[k]));
+        radii.push_back(scale * base.radii[k]);
+      }
+    }
+    bool placed = false;
+    for (int attempt = 0; attempt < factory_.max_attempts_per_body && !placed; ++attempt) {
+      Vector3 p;
+      double bound = 0;
+      for (std::size_t k = 0; k < offs.size(); ++k) bound = std::max(bound, offs[k].norm() + radii[k]);
+      if (factory_.region == FactorySettings::Region::box) {
+        const Vector3 lo = factory_.box_lo_m + Vector3::Constant(bound);
+        const Vector3 hi = factory_.box_hi_m - Vector3::Constant(bound);
+        if ((hi.array() < lo.array()).any()) throw InputError("dem: factory box smaller than a particle");
+        p = lo + (hi - lo).cwiseProduct(Vector3(u01(rng_), u01(rng_), u01(rng_)));
+      } else {
+        const double rr = factory_.cylinder_radius_m - bound;
+        const double h = factory_.cylinder_height_m - 2 * bound;
+        if (rr <= 0 || h <= 0) throw InputError("dem: factory cylinder smaller than a particle");
+        const double rho = rr * std::sqrt(u01(rng_)), phi = 2 * std::numbers::pi * u01(rng_);
+        p = factory_.cylinder_centre_m + Vector3(rho * std::cos(phi), rho * std::sin(phi), bound + h * u01(rng_));
+      }
+      bool free = true;
+      for (std::size_t i = 0; i < s_.size() && free; ++i) {
+        const double reach = bound + s_.radius[i];
+        if ((s_.x[i] - p).squaredNorm() >= reach * reach) continue;  // quick reject
+        for (std::size_t k = 0; k < offs.size() && free; ++k) {
+          const double rs = radii[k] + s_.radius[i];
+          if ((s_.x[i] - (p + offs[k])).squaredNorm() < rs * rs) free = false;
+        }
+      }
+      for (std::size_t w = 0; w < planes_.size() && free; ++w)
+        for (std::size_t k = 0; k < offs.size() && free; ++k)
+          if ((p + offs[k] - planes_[w].point_m - planes_[w].motion.displacement(time_s_)).dot(planes_[w].normal) < radii[k])
+            free = false;
+      if (!free) continue;
+      if (tpl < 0) {
+        add_sphere(p, r, factory_.material, factory_.velocity_m_s);
+      } else {
+        scaled = templates_[tpl];
+        for (auto& c : scaled.centres) c *= scale;
+        for (auto& rad : scaled.radii) rad *= scale;
+        // Scaled copies of a template share one cached entry per distinct scale.
+        int id = -1;
+        for (std::size_t k = 0; k < templates_.size(); ++k)
+          if (templates_[k].name == scaled.name + fmt::format("@{:.9g}", scale)) id = static_cast<int>(k);
+        if (id < 0) {
+          scaled.name += fmt::format("@{:.9g}", scale);
+          id = add_clump_template(scaled);
+        }
+        add_clump(id, p, q, factory_.material, factory_.velocity_m_s);
+      }
+      placed = true;
+    }
+    ++inserted_;  // a body that found no free place is skipped (counted, so the rate holds)
+  }
+}
+
+// ------------------------------------------------------------------ stepping
+void Simulation::step() {
+  if (step_ == 0 && !list_valid_) {
+    ensure_neighbors();
+    compute_forces();
+  }
+  insert_from_factory();
+  first_half();
+  ensure_neighbors();
+  time_s_ += settings_.time_step_s;
+  compute_forces();
+  second_half();
+  ++step_;
+  guard();
+  for (auto& h : hooks_) h(*this);
+}
+
+void Simulation::run(std::int64_t steps) {
+  for (std::int64_t k = 0; k < steps; ++k) step();
+}
+
+// ------------------------------------------------------------------ diagnostics
+SystemEnergy Simulation::energy() const {
+  SystemEnergy e;
+  for (std::size_t i = 0; i < s_.size(); ++i) {
+    if (s_.clump[i] >= 0) continue;
+    const double m = s_.mass[i];
+    e.translational_j += 0.5 * m * s_.v[i].squaredNorm();
+    e.rotational_j += 0.5 * s_.omega[i].squaredNorm() / s_.inv_inertia[i];
+    e.potential_j -= m * settings_.gravity_m_s2.dot(s_.x[i]);
+    e.momentum += m * s_.v[i];
+    e.angular_momentum += m * s_.x[i].cross(s_.v[i]) + s_.omega[i] / s_.inv_inertia[i];
+  }
+  for (std::size_t c = 0; c < c_.size(); ++c) {
+    const double m = c_.mass[c];
+    e.translational_j += 0.5 * m * c_.v[c].squaredNorm();
+    e.rotational_j += 0.5 * c_.angular_momentum[c].dot(c_.omega(c));
+    e.potential_j -= m * settings_.gravity_m_s2.dot(c_.x[c]);
+    e.momentum += m * c_.v[c];
+    e.angular_momentum += m * c_.x[c].cross(c_.v[c]) + c_.angular_momentum[c];
+  }
+  return e;
+}
+
+std::vector<int> Simulation::contact_counts() const {
+  std::vector<int> count(s_.size(), 0);
+  for (std::size_t i = 0; i + 1 < list_.offsets.size(); ++i)
+    for (int k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k)
+      if (list_.history[k].touching) ++count[i], ++count[list_.partner[k]];
+  const std::size_t np = planes_.size();
+  for (std::size_t i = 0; i < s_.size(); ++i) {
+    for (std::size_t p = 0; p < np; ++p) count[i] += plane_history_[i * np + p].touching;
+    if (i < mesh_history_.size()) count[i] += static_cast<int>(mesh_history_[i].size());
+  }
+  return count;
+}
+
+double Simulation::mean_contacts() const {
+  const auto c = contact_counts();
+  if (c.empty()) return 0;
+  double s = 0;
+  for (int k : c) s += k;
+  return s / static_cast<double>(c.size());
+}
+
+double Simulation::bytes_per_sphere() const {
+  return SphereArrays::bytes_per_sphere() + list_.bytes_per_sphere() + sizeof(Vector3) /* x_ref */ +
+         planes_.size() * sizeof(ContactHistory) + sizeof(std::vector<MeshContact>) +
+         static_cast<double>(thread_f_.size()) * 2 * sizeof(Vector3);
+}
+
+// ------------------------------------------------------------------ checkpoint
+namespace {
+constexpr char kCheckpointMagic[8] = {'A', 'U', 'G', 'D', 'E', 'M', '0', '1'};
+
+struct Writer {
+  std::ostream& os;
+  template <class T>
+  void pod(const T& v) {
+    os.write(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    pod<std::uint64_t>(v.size());
+    if (!v.empty()) os.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+  }
+  void str(const std::string& s) {
+    pod<std::uint64_t>(s.size());
+    os.write(s.data(), static_cast<std::streamsize>(s.size()));
+  }
+};
+
+struct Reader {
+  std::istream& is;
+  std::string file;
+  void check() {
+    if (!is) throw InputError(file + ": checkpoint is truncated or unreadable");
+  }
+  template <class T>
+  void pod(T& v) {
+    is.read(reinterpret_cast<char*>(&v), sizeof(T));
+    check();
+  }
+  template <class T>
+  void vec(std::vector<T>& v) {
+    std::uint64_t n = 0;
+    pod(n);
+    if (n > (std::uint64_t{1} << 34)) throw InputError(file + ": checkpoint is corrupt (array size)");
+    v.resize(n);
+    if (n) is.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+    check();
+  }
+  void str(std::string& s) {
+    std::uint64_t n = 0;
+    pod(n);
+    if (n > (std::uint64_t{1} << 30)) throw InputError(file + ": checkpoint is corrupt (string size)");
+    s.resize(n);
+    is.read(s.data(), static_cast<std::streamsize>(n));
+    check();
+  }
+};
+
+template <class S, class Io>
+void serialize_spheres(Io& io, S& s) {
+  io.vec(s.x);
+  io.vec(s.v);
+  io.vec(s.omega);
+  io.vec(s.f);
+  io.vec(s.torque);
+  io.vec(s.radius);
+  io.vec(s.mass);
+  io.vec(s.inv_inertia);
+  io.vec(s.material);
+  io.vec(s.clump);
+  io.vec(s.body_offset);
+  io.vec(s.id);
+}
+}  // namespace
+
+void Simulation::save_checkpoint(const std::filesystem::path& path) const {
+  write_atomically(path, [&](const std::filesystem::path& tmp) {
+    std::ofstream os(tmp, std::ios::binary);
+    if (!os) throw RunError("cannot write checkpoint " + tmp.string());
+    Writer w{os};
+    os.write(kCheckpointMagic, sizeof kCheckpointMagic);
+    w.pod(time_s_);
+    w.pod(step_);
+    w.pod(static_cast<std::uint64_t>(planes_.size()));
+    w.pod(static_cast<std::uint64_t>(meshes_.size()));
+    serialize_spheres(w, s_);
+    w.vec(c_.x);
+    w.vec(c_.v);
+    w.vec(c_.q);
+    w.vec(c_.angular_momentum);
+    w.vec(c_.inertia);
+    w.vec(c_.mass);
+    w.vec(c_.template_id);
+    w.vec(c_.f);
+    w.vec(c_.torque);
+    // Templates added at run time (scaled factory clumps) are part of the state.
+    w.pod(static_cast<std::uint64_t>(templates_.size()));
+    for (const auto& t : templates_) {
+      w.str(t.name);
+      w.vec(t.centres);
+      w.vec(t.radii);
+    }
+    w.vec(list_.offsets);
+    w.vec(list_.partner);
+    w.vec(list_.history);
+    w.vec(x_ref_);
+    w.pod(static_cast<std::uint8_t>(list_valid_));
+    w.pod(last_sort_step_);
+    w.pod(rebuilds_);
+    w.pod(max_radius_m_);
+    w.vec(plane_history_);
+    w.pod(static_cast<std::uint64_t>(mesh_history_.size()));
+    for (const auto& l : mesh_history_) w.vec(l);
+    for (const auto& m : meshes_) {
+      w.vec(m.normal_impulse_ns);
+      w.vec(m.tangential_impulse_ns);
+      w.vec(m.sliding_distance_m);
+      w.vec(m.wear_volume_m3);
+      w.vec(m.load_n);
+      w.pod(m.force_n);
+      w.pod(m.torque_nm);
+    }
+    for (const auto& p : planes_) w.pod(p.force_n);
+    std::ostringstream rng;
+    rng << rng_;
+    w.str(rng.str());
+    w.pod(inserted_);
+    os.flush();
+    if (!os) throw RunError("writing checkpoint " + tmp.string() + " failed");
+  });
+}
+
+void Simulation::load_checkpoint(const std::filesystem::path& path) {
+  std::ifstream is(path, std::ios::binary);
+  if (!is) throw InputError(path.string() + ": cannot open checkpoint");
+  Reader r{is, path.string()};
+  char magic[8];
+  is.read(magic, sizeof magic);
+  if (!is || std::memcmp(magic, kCheckpointMagic, sizeof magic) != 0)
+    throw InputError(path.string() + ": not an auger DEM checkpoint");
+  r.pod(time_s_);
+  r.pod(step_);
+  std::uint64_t np = 0, nm = 0;
+  r.pod(np);
+  r.pod(nm);
+  if (np != planes_.size() || nm != meshes_.size())
+    throw InputError(fmt::format("{}: checkpoint has {} planes and {} meshes, the set-up {} and {}", path.string(),
+                                 np, nm, planes_.size(), meshes_.size()));
+  serialize_spheres(r, s_);
+  r.vec(c_.x);
+  r.vec(c_.v);
+  r.vec(c_.q);
+  r.vec(c_.angular_momentum);
+  r.vec(c_.inertia);
+  r.vec(c_.mass);
+  r.vec(c_.template_id);
+  r.vec(c_.f);
+  r.vec(c_.torque);
+  std::uint64_t nt = 0;
+  r.pod(nt);
+  templates_.clear();
+  template_props_.clear();
+  for (std::uint64_t k = 0; k < nt; ++k) {
+    ClumpTemplate t;
+    r.str(t.name);
+    r.vec(t.centres);
+    r.vec(t.radii);
+    add_clump_template(t);
+  }
+  r.vec(list_.offsets);
+  r.vec(list_.partner);
+  r.vec(list_.history);
+  r.vec(x_ref_);
+  std::uint8_t valid = 0;
+  r.pod(valid);
+  r.pod(last_sort_step_);
+  r.pod(rebuilds_);
+  r.pod(max_radius_m_);
+  r.vec(plane_history_);
+  std::uint64_t nmh = 0;
+  r.pod(nmh);
+  if (nmh > (std::uint64_t{1} << 34)) throw InputError(path.string() + ": checkpoint is corrupt");
+  mesh_history_.assign(nmh, {});
+  for (auto& l : mesh_history_) r.vec(l);
+  for (auto& m : meshes_) {
+    r.vec(m.normal_impulse_ns);
+    r.vec(m.tangential_impulse_ns);
+    r.vec(m.sliding_distance_m);
+    r.vec(m.wear_volume_m3);
+    r.vec(m.load_n);
+    r.pod(m.force_n);
+    r.pod(m.torque_nm);
+  }
+  for (auto& p : planes_) r.pod(p.force_n);
+  std::string rng;
+  r.str(rng);
+  std::istringstream rs(rng);
+  rs >> rng_;
+  r.pod(inserted_);
+  update_pair_range();  // recomputes the ranges for the restored largest radius
+  list_valid_ = valid != 0;
+}
+
+void Simulation::write_bed_csv(const std::filesystem::path& path) const {
+  std::string text = "x,y,z,radius,clump\n";
+  for (std::size_t i = 0; i < s_.size(); ++i)
+    text += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{}\n", s_.x[i].x(), s_.x[i].y(), s_.x[i].z(), s_.radius[i],
+                        s_.clump[i]);
+  write_file_atomic(path, text);
+}
+
+}  // namespace auger::dem

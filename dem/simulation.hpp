@@ -1,0 +1,181 @@
+#pragma once
+// The DEM engine: spheres and rigid clumps, walls, a particle factory, velocity Verlet, the
+// neighbour list, the instability guard, checkpoints. A scenario (bed, impact, repose, drill,
+// cone) is a small composition: set up materials, walls and particles, add per-step hooks, run.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "dem/contact.hpp"
+#include "dem/materials.hpp"
+#include "dem/neighbor_list.hpp"
+#include "dem/particles.hpp"
+#include "dem/walls.hpp"
+
+namespace auger::dem {
+
+struct SimulationSettings {
+  double time_step_s = 1e-5;
+  Vector3 gravity_m_s2 = Vector3(0, 0, -9.81);
+  double skin_m = 0.0008;           // neighbour-list skin; rebuilt when a sphere moved skin/2
+  int sort_interval_steps = 1000;   // re-sort spheres by cell at the first rebuild after this
+  // Instability guard: a sphere outside this box, a non-finite value or a speed above the limit
+  // stops the run with a RunError naming the step, the sphere and the cause.
+  Vector3 domain_lo_m = Vector3::Constant(-1e3), domain_hi_m = Vector3::Constant(1e3);
+  double max_speed_m_s = 100.0;
+  double wear_coefficient_1_pa = 0;  // Archard W = K / H, m²/N
+};
+
+/// Random non-overlapping insertion into a box or a vertical cylinder at a rate.
+struct FactorySettings {
+  enum class Region { box, cylinder } region = Region::box;
+  Vector3 box_lo_m = Vector3::Zero(), box_hi_m = Vector3::Zero();
+  Vector3 cylinder_centre_m = Vector3::Zero();  // bottom centre
+  double cylinder_radius_m = 0, cylinder_height_m = 0;
+  double rate_per_s = 0;             // bodies per second
+  std::int64_t count = 0;            // bodies to insert in total
+  double start_s = 0;
+  double radius_min_m = 0, radius_max_m = 0;  // sphere radius, uniform in [min, max]
+  std::vector<int> templates;        // clump templates to mix (index into the simulation's), empty: spheres
+  std::vector<double> template_weights;
+  int material = 0;
+  Vector3 velocity_m_s = Vector3::Zero();
+  int max_attempts_per_body = 200;
+};
+
+/// Energies and momenta of the particle system (J, kg m/s).
+struct SystemEnergy {
+  double translational_j = 0, rotational_j = 0, potential_j = 0;
+  Vector3 momentum = Vector3::Zero();
+  Vector3 angular_momentum = Vector3::Zero();  // about the origin
+  double kinetic_j() const { return translational_j + rotational_j; }
+};
+
+class Simulation {
+ public:
+  explicit Simulation(SimulationSettings settings);
+
+  // ---- set-up
+  int add_material(const Material& m);
+  /// Interaction properties of a material pair (symmetric).
+  void set_pair(int a, int b, const PairProperties& p);
+  int add_clump_template(const ClumpTemplate& t);
+  int add_sphere(const Vector3& x, double radius_m, int material, const Vector3& v = Vector3::Zero(),
+                 const Vector3& omega = Vector3::Zero());
+  /// A clump of template `t`, its COM at `x`, body → world rotation `q`. Returns the clump index.
+  int add_clump(int t, const Vector3& x, const Eigen::Quaterniond& q, int material,
+                const Vector3& v = Vector3::Zero(), const Vector3& omega = Vector3::Zero());
+  int add_plane(const PlaneWall& w);
+  int add_mesh(MeshWall w);
+  void set_factory(const FactorySettings& f, std::uint64_t seed);
+  /// Called after every step (output, time series, scenario logic).
+  void add_hook(std::function<void(Simulation&)> hook) { hooks_.push_back(std::move(hook)); }
+
+  // ---- running
+  void step();
+  void run(std::int64_t steps);
+
+  // ---- state
+  double time_s() const { return time_s_; }
+  std::int64_t step_count() const { return step_; }
+  double time_step_s() const { return settings_.time_step_s; }
+  const SimulationSettings& settings() const { return settings_; }
+  const SphereArrays& spheres() const { return s_; }
+  SphereArrays& spheres() { return s_; }
+  const ClumpArrays& clumps() const { return c_; }
+  const std::vector<PlaneWall>& planes() const { return planes_; }
+  std::vector<PlaneWall>& planes() { return planes_; }
+  const std::vector<MeshWall>& meshes() const { return meshes_; }
+  std::vector<MeshWall>& meshes() { return meshes_; }
+  const NeighborList& neighbors() const { return list_; }
+  const std::vector<Material>& materials() const { return materials_; }
+  const PairConstants& pair(int a, int b) const { return pairs_[a * n_materials() + b]; }
+  int n_materials() const { return static_cast<int>(materials_.size()); }
+  const std::vector<ClumpTemplate>& templates() const { return templates_; }
+  /// Bodies: free spheres plus clumps.
+  std::size_t bodies() const;
+  std::int64_t rebuilds() const { return rebuilds_; }
+  SystemEnergy energy() const;
+  /// Contacts per sphere (touching pairs and wall contacts) from the last step.
+  std::vector<int> contact_counts() const;
+  /// Mean contacts per sphere.
+  double mean_contacts() const;
+  /// The smallest sphere radius (for the Rayleigh step check), m.
+  double min_radius_m() const;
+  /// Bytes of engine state per sphere (arrays + neighbour list + wall history).
+  double bytes_per_sphere() const;
+
+  // ---- persistence
+  /// Full dynamic state (spheres, clumps, neighbour list with contact history, wall history and
+  /// accumulators, factory RNG): a restart continues bit for bit at the same thread count. The
+  /// set-up (materials, walls, templates, settings) is rebuilt from the config by the caller.
+  void save_checkpoint(const std::filesystem::path& path) const;
+  void load_checkpoint(const std::filesystem::path& path);
+  /// Free spheres and clumps as CSV: x,y,z,radius,clump (clump members share an id; -1 free).
+  void write_bed_csv(const std::filesystem::path& path) const;
+
+ private:
+  void ensure_neighbors();
+  void rebuild(bool resort);
+  void compute_forces();
+  void pair_forces();
+  void wall_forces();
+  void first_half();
+  void second_half();
+  void set_clump_members(int c, bool positions);
+  void guard() const;
+  void insert_from_factory();
+  double neighbor_extra_m() const;
+  void update_pair_range();
+
+  SimulationSettings settings_;
+  SphereArrays s_;
+  ClumpArrays c_;
+  std::vector<Material> materials_;
+  std::vector<PairProperties> pair_props_;
+  std::vector<PairConstants> pairs_;
+  std::vector<ClumpTemplate> templates_;
+  std::vector<ClumpMassProperties> template_props_;
+  std::vector<PlaneWall> planes_;
+  std::vector<MeshWall> meshes_;
+  std::vector<std::function<void(Simulation&)>> hooks_;
+
+  NeighborList list_;
+  CellGrid grid_;
+  std::vector<Vector3> x_ref_;  // positions at the last rebuild
+  bool list_valid_ = false;
+  std::int64_t last_sort_step_ = -1000000000;
+  std::int64_t rebuilds_ = 0;
+  double max_range_m_ = 0;       // largest sphere–sphere interaction range beyond touching
+  double max_wall_range_m_ = 0;  // the same against walls (R* = R)
+  double max_radius_m_ = 0;
+
+  // Wall contact history: planes [i * planes + w]; meshes a short list per sphere.
+  std::vector<ContactHistory> plane_history_;
+  struct MeshContact {
+    int mesh, triangle;
+    Vector3 point_ref;  // contact point in the mesh's reference frame (matches across triangles)
+    ContactHistory history;
+    // Last step's load for the serial accumulation pass.
+    Vector3 force_on_sphere, point_world;
+    double normal_force_n, sliding_speed_m_s;
+  };
+  std::vector<std::vector<MeshContact>> mesh_history_;
+
+  // Per-thread force buffers of the pair loop, reduced in a fixed order (deterministic).
+  std::vector<std::vector<Vector3>> thread_f_, thread_t_;
+
+  double time_s_ = 0;
+  std::int64_t step_ = 0;
+
+  bool has_factory_ = false;
+  FactorySettings factory_;
+  std::mt19937_64 rng_;
+  std::int64_t inserted_ = 0;
+};
+
+}  // namespace auger::dem

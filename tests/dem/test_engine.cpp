@@ -1,0 +1,263 @@
+// DEM engine: neighbour list against brute force, determinism, restart equality, instability
+// guard, config errors of the engine's sections, clump conservation, normal impacts.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "dem/clump.hpp"
+#include "dem/scenarios.hpp"
+#include "dem/simulation.hpp"
+#include "dem/time_step.hpp"
+
+using namespace auger;
+using namespace auger::dem;
+
+namespace {
+/// A small bed (5 × 5 × 6 = 150 spheres) of the peer case.
+Config small_bed(std::vector<std::string> extra = {}) {
+  std::vector<std::string> sets{"bed.box_m=[0.03, 0.03, 0.2]", "bed.fill_hi_m=[0.0275, 0.0275, 0.03]"};
+  for (auto& e : extra) sets.push_back(e);
+  return Config::from_string("", "test", sets);
+}
+
+std::filesystem::path temp_path(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() / "auger_test_engine";
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+bool same_state(const Simulation& a, const Simulation& b) {
+  const auto &s = a.spheres(), &t = b.spheres();
+  if (s.size() != t.size()) return false;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (s.x[i] != t.x[i] || s.v[i] != t.v[i] || s.omega[i] != t.omega[i] || s.id[i] != t.id[i]) return false;
+  return true;
+}
+
+std::string run_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const RunError& e) {
+    return e.what();
+  }
+  return "";
+}
+std::string input_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Engine, SmallBedHasTheLatticeCount) {
+  auto sim = make_bed(small_bed(), 1);
+  EXPECT_EQ(sim->spheres().size(), 5u * 5u * 6u);
+  auto peer = make_bed(Config::defaults(), 1);
+  EXPECT_EQ(peer->spheres().size(), 13200u);  // bench/peers/README.md: 20 × 20 × 33
+  for (const auto& x : peer->spheres().x) {
+    const double a = 0.0048;
+    for (int k = 0; k < 3; ++k) EXPECT_LE(std::abs(x[k] - a * std::round(x[k] / a)), 0.0003 + 1e-12);
+  }
+}
+
+TEST(Engine, NeighborListEqualsBruteForce) {
+  auto sim = make_bed(small_bed(), 3);
+  sim->run(2500);  // falling and settling: several rebuilds and re-sorts
+  ASSERT_GT(sim->rebuilds(), 1);
+  const double extra = sim->settings().skin_m +
+                       interaction_range_m(sim->pair(0, 0), 0.5 * sim->spheres().radius[0]);
+  auto brute = brute_force_pairs(sim->spheres(), extra);
+  // A list built by the cell grid from the current positions equals the brute-force one.
+  CellGrid grid;
+  grid.build(sim->spheres().x, 2 * 0.002 + extra);
+  NeighborList list;
+  list.build(sim->spheres(), grid, extra);
+  std::vector<std::pair<int, int>> got;
+  for (std::size_t i = 0; i + 1 < list.offsets.size(); ++i)
+    for (int k = list.offsets[i]; k < list.offsets[i + 1]; ++k) got.emplace_back(static_cast<int>(i), list.partner[k]);
+  std::sort(brute.begin(), brute.end());
+  std::sort(got.begin(), got.end());
+  EXPECT_EQ(got, brute);
+  EXPECT_GT(got.size(), sim->spheres().size());
+  // Every touching pair of the engine's own list is within the cutoff (history kept).
+  const auto& nl = sim->neighbors();
+  int touching = 0;
+  for (std::size_t i = 0; i + 1 < nl.offsets.size(); ++i)
+    for (int k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) touching += nl.history[k].touching;
+  EXPECT_GT(touching, 0);
+}
+
+TEST(Engine, DeterministicForTheSameSeedAndThreads) {
+  auto a = make_bed(small_bed(), 7);
+  auto b = make_bed(small_bed(), 7);
+  a->run(600);
+  b->run(600);
+  EXPECT_TRUE(same_state(*a, *b));
+  auto c = make_bed(small_bed(), 8);
+  c->run(10);
+  EXPECT_NE(c->spheres().x[0], a->spheres().x[0]);
+}
+
+TEST(Engine, RestartMatchesAnUninterruptedRunBitForBit) {
+  const Config cfg = small_bed({"dem.sort_interval_steps=150"});
+  auto whole = make_bed(cfg, 5);
+  auto first = make_bed(cfg, 5);
+  whole->run(900);
+  first->run(500);
+  const auto path = temp_path("restart.bin");
+  first->save_checkpoint(path);
+  auto resumed = make_bed(cfg, 99);  // different seed: everything must come from the checkpoint
+  resumed->load_checkpoint(path);
+  EXPECT_EQ(resumed->step_count(), 500);
+  resumed->run(400);
+  EXPECT_TRUE(same_state(*whole, *resumed));
+  EXPECT_EQ(whole->time_s(), resumed->time_s());
+}
+
+TEST(Engine, InstabilityGuardNamesStepSphereAndCause) {
+  // A step far above the Rayleigh limit, set directly on the engine (the config refuses it).
+  SimulationSettings s;
+  s.time_step_s = 5e-3;
+  s.gravity_m_s2 = Vector3::Zero();
+  s.max_speed_m_s = 5.0;
+  Simulation sim(s);
+  Material soil{"soil", 1e6, 0.35, 1570};
+  const int m = sim.add_material(soil);
+  sim.set_pair(m, m, PairProperties{0.9, 0.3, 0.0, 0.0});
+  sim.add_sphere(Vector3(0, 0, 0), 0.002, m, Vector3(1, 0, 0));
+  sim.add_sphere(Vector3(0.0035, 0, 0), 0.002, m, Vector3(-1, 0, 0));  // 0.5 mm overlap
+  const std::string msg = run_error([&] { sim.run(20); });
+  EXPECT_NE(msg.find("step "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("sphere "), std::string::npos) << msg;
+  EXPECT_TRUE(msg.find("speed") != std::string::npos || msg.find("not finite") != std::string::npos) << msg;
+
+  SimulationSettings box;
+  box.domain_lo_m = Vector3::Constant(-0.01);
+  box.domain_hi_m = Vector3::Constant(0.01);
+  Simulation out(box);
+  const int m2 = out.add_material(soil);
+  out.add_sphere(Vector3::Zero(), 0.002, m2, Vector3(1, 0, 0));
+  const std::string left = run_error([&] { out.run(2000); });
+  EXPECT_NE(left.find("left the domain"), std::string::npos) << left;
+}
+
+TEST(Engine, ConfigErrorsOfTheEngineSections) {
+  EXPECT_NE(input_error([] { make_bed(small_bed({"bed.radius_m=-1"}), 1); }).find("bed.radius_m"), std::string::npos);
+  EXPECT_NE(input_error([] { make_bed(small_bed({"bed.box_m=[1.0, 2.0]"}), 1); }).find("bed.box_m"), std::string::npos);
+  EXPECT_NE(input_error([] { make_bed(small_bed({"dem.skin_m=0"}), 1); }).find("dem.skin_m"), std::string::npos);
+  const std::string kind = input_error([] {
+    run_scenario(Config::from_string("", "test", {"scenario.kind=\"drill_now\""}), ScenarioOptions{});
+  });
+  EXPECT_NE(kind.find("scenario.kind"), std::string::npos) << kind;
+  // 0.5 T_R is above the 0.4 T_R limit: refused naming both numbers.
+  const std::string dt = input_error([] { make_bed(small_bed({"bed.time_step_s=0.000134"}), 1); });
+  EXPECT_NE(dt.find("bed.time_step_s"), std::string::npos) << dt;
+  EXPECT_NE(input_error([] { read_impact(Config::from_string("", "t", {"impact.target=\"cube\""})); })
+                .find("impact.target"),
+            std::string::npos);
+}
+
+TEST(Engine, BedCsvRoundTrip) {
+  auto sim = make_bed(small_bed(), 2);
+  sim->run(50);
+  const auto path = temp_path("bed.csv");
+  sim->write_bed_csv(path);
+  auto back = make_bed(small_bed({"bed.from_csv=\"" + path.string() + "\""}), 2);
+  ASSERT_EQ(back->spheres().size(), sim->spheres().size());
+  for (std::size_t i = 0; i < sim->spheres().size(); ++i)
+    EXPECT_EQ(back->spheres().x[i], sim->spheres().x[i]);
+}
+
+TEST(Engine, FreeClumpConservesAngularMomentumAndEnergy) {
+  SimulationSettings s;
+  s.gravity_m_s2 = Vector3::Zero();
+  s.time_step_s = 1e-5;
+  Simulation sim(s);
+  Material soil{"soil", 1e6, 0.35, 1570};
+  const int m = sim.add_material(soil);
+  const auto tpls = seed_paper_templates(0.002);
+  const int t = sim.add_clump_template(tpls[3]);  // tetrahedral quadruple: three distinct moments
+  sim.add_clump(t, Vector3(0, 0, 0), Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Vector3(1, 2, 3).normalized())), m,
+                Vector3(0.01, 0, 0), Vector3(20, -35, 50));
+  const SystemEnergy e0 = sim.energy();
+  const Vector3 l0 = sim.clumps().angular_momentum[0];
+  double worst_e = 0;
+  for (int k = 0; k < 100000; ++k) {
+    sim.step();
+    if (k % 1000 == 0) worst_e = std::max(worst_e, std::abs(sim.energy().kinetic_j() / e0.kinetic_j() - 1));
+  }
+  const SystemEnergy e1 = sim.energy();
+  EXPECT_LT((sim.clumps().angular_momentum[0] - l0).norm() / l0.norm(), 1e-6);
+  EXPECT_LT(std::abs(e1.kinetic_j() / e0.kinetic_j() - 1), 1e-6);
+  EXPECT_LT(worst_e, 1e-6);
+}
+
+TEST(Engine, ClumpMassPropertiesMatchClosedForms) {
+  // Two spheres overlapping by one radius: V = 2·(4/3 π r³) − lens, lens = π (4r + d)(2r − d)²/12.
+  const double r = 0.002, d = r;
+  ClumpTemplate tpl{"double", {Vector3(-d / 2, 0, 0), Vector3(d / 2, 0, 0)}, {r, r}};
+  const ClumpMassProperties p = clump_mass_properties(tpl, 200);
+  const double lens = std::numbers::pi * (4 * r + d) * (2 * r - d) * (2 * r - d) / 12.0;
+  const double v = 2 * 4.0 / 3.0 * std::numbers::pi * r * r * r - lens;
+  EXPECT_NEAR(p.volume_m3 / v, 1.0, 2e-3);
+  EXPECT_NEAR(p.com.norm(), 0.0, 1e-8);
+  // The symmetry axis (x) has the smallest moment.
+  EXPECT_NEAR(std::abs(p.axes.col(0).x()), 1.0, 1e-6);
+  // Separated spheres use the exact formula: I_axis = 2·(2/5 m r²).
+  ClumpTemplate apart{"apart", {Vector3(-3 * r, 0, 0), Vector3(3 * r, 0, 0)}, {r, r}};
+  const ClumpMassProperties q = clump_mass_properties(apart);
+  const double vs = 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  EXPECT_NEAR(q.principal_inertia[0] / (2 * 0.4 * vs * r * r), 1.0, 1e-12);
+}
+
+TEST(Engine, ClumpRestsOnAPlane) {
+  SimulationSettings s;
+  s.time_step_s = 2e-5;
+  Simulation sim(s);
+  Material soil{"soil", 1e6, 0.35, 1570};
+  const int m = sim.add_material(soil);
+  sim.set_pair(m, m, PairProperties{0.5, 0.5, 0.1, 0.0});
+  PlaneWall floor;
+  floor.material = m;
+  sim.add_plane(floor);
+  const int t = sim.add_clump_template(seed_paper_templates(0.002)[2]);
+  sim.add_clump(t, Vector3(0, 0, 0.0025), Eigen::Quaterniond::Identity(), m);
+  sim.run(40000);  // 0.8 s
+  const Vector3 v = sim.clumps().v[0];
+  EXPECT_LT(v.norm(), 1e-3);
+  EXPECT_LT(sim.clumps().omega(0).norm(), 0.5);
+  EXPECT_GT(sim.clumps().x[0].z(), 0.0);
+}
+
+TEST(Engine, NormalImpactOnAWallMatchesHertz) {
+  ImpactSpec spec;
+  spec.sphere = Material{"soil", 1e6, 0.35, 1570};
+  spec.wall = Material{"steel", 7.94e10, 0.3, 7850};
+  spec.pair = PairProperties{1.0, 0.0, 0.0, 0.0};  // elastic: the closed-form duration
+  spec.on_wall = true;
+  const ImpactResult elastic = simulate_impact(spec);
+  EXPECT_NEAR(elastic.contact_time_s / elastic.hertz_contact_time_s, 1.0, 0.01);
+  EXPECT_NEAR(elastic.restitution, 1.0, 0.01);
+  spec.pair.restitution = 0.2;
+  const ImpactResult damped = simulate_impact(spec);
+  EXPECT_NEAR(damped.restitution / 0.2, 1.0, 0.01);
+}
+
+TEST(Engine, NormalImpactOfTwoSpheresMatchesHertz) {
+  ImpactSpec spec;
+  spec.sphere = Material{"soil", 1e6, 0.35, 1570};
+  spec.pair = PairProperties{1.0, 0.0, 0.0, 0.0};
+  spec.on_wall = false;
+  const ImpactResult elastic = simulate_impact(spec);
+  EXPECT_NEAR(elastic.contact_time_s / elastic.hertz_contact_time_s, 1.0, 0.01);
+  spec.pair.restitution = 0.65;
+  EXPECT_NEAR(simulate_impact(spec).restitution / 0.65, 1.0, 0.01);
+}
