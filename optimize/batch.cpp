@@ -1,5 +1,7 @@
 #include "optimize/batch.hpp"
 
+#include <mpi.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -9,8 +11,6 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
-
-#include <mpi.h>
 
 namespace auger::optimize {
 
@@ -36,7 +36,8 @@ Evaluation evaluate_safely(Evaluator& evaluator, const Eigen::VectorXd& x) {
   return e;
 }
 
-std::vector<Evaluation> evaluate_batch_threads(Evaluator& evaluator, const std::vector<Eigen::VectorXd>& points,
+std::vector<Evaluation> evaluate_batch_threads(Evaluator& evaluator,
+                                               const std::vector<Eigen::VectorXd>& points,
                                                int threads, const Completion& done) {
   std::vector<Evaluation> out(points.size());
   std::mutex done_mutex;
@@ -111,18 +112,21 @@ int mpi_size() {
   return s;
 }
 
-std::vector<Evaluation> evaluate_batch(Evaluator& evaluator, const std::vector<Eigen::VectorXd>& points,
-                                       int threads, const Completion& done) {
+std::vector<Evaluation> evaluate_batch(Evaluator& evaluator,
+                                       const std::vector<Eigen::VectorXd>& points, int threads,
+                                       const Completion& done) {
   const int size = mpi_size();
   if (size <= 1 || mpi_rank() != 0) return evaluate_batch_threads(evaluator, points, threads, done);
-  if (workers_stopped) throw std::logic_error("evaluate_batch: the MPI workers were already stopped");
+  if (workers_stopped)
+    throw std::logic_error("evaluate_batch: the MPI workers were already stopped");
   std::vector<Evaluation> out(points.size());
   std::size_t next = 0, finished = 0;
   // A work message: [index, x_0 .. x_{n-1}].
   auto send = [&](int worker) {
     std::vector<double> msg{static_cast<double>(next)};
     msg.insert(msg.end(), points[next].data(), points[next].data() + points[next].size());
-    MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, worker, kTagWork, MPI_COMM_WORLD);
+    MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, worker, kTagWork,
+             MPI_COMM_WORLD);
     ++next;
   };
   for (int w = 1; w < size && next < points.size(); ++w) send(w);
@@ -132,7 +136,8 @@ std::vector<Evaluation> evaluate_batch(Evaluator& evaluator, const std::vector<E
     int length = 0;
     MPI_Get_count(&status, MPI_CHAR, &length);
     std::string text(static_cast<std::size_t>(length), '\0');
-    MPI_Recv(text.data(), length, MPI_CHAR, status.MPI_SOURCE, kTagResult, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    MPI_Recv(text.data(), length, MPI_CHAR, status.MPI_SOURCE, kTagResult, MPI_COMM_WORLD,
+             MPI_STATUS_IGNORE);
     const auto j = nlohmann::json::parse(text);
     const auto index = j.at("index").get<std::size_t>();
     out[index] = evaluation_from_json(j.at("evaluation"));
@@ -171,7 +176,8 @@ std::size_t serve_evaluations(Evaluator& evaluator) {
 
 void stop_workers() {
   if (workers_stopped || mpi_size() <= 1 || mpi_rank() != 0) return;
-  for (int w = 1; w < mpi_size(); ++w) MPI_Send(nullptr, 0, MPI_DOUBLE, w, kTagStop, MPI_COMM_WORLD);
+  for (int w = 1; w < mpi_size(); ++w)
+    MPI_Send(nullptr, 0, MPI_DOUBLE, w, kTagStop, MPI_COMM_WORLD);
   workers_stopped = true;
 }
 

@@ -22,7 +22,8 @@ Evaluation evaluate_safely(Evaluator& evaluator, const Eigen::VectorXd& x);
 using Completion = std::function<void(std::size_t index, const Evaluation&)>;
 
 /// Evaluate `points` with `threads` threads (1: serially, in order); results in input order.
-std::vector<Evaluation> evaluate_batch_threads(Evaluator& evaluator, const std::vector<Eigen::VectorXd>& points,
+std::vector<Evaluation> evaluate_batch_threads(Evaluator& evaluator,
+                                               const std::vector<Eigen::VectorXd>& points,
                                                int threads, const Completion& done = {});
 
 /// MPI rank and size of this process (0 and 1 when not launched by mpirun); initialises MPI on
@@ -31,8 +32,9 @@ int mpi_rank();
 int mpi_size();
 
 /// On rank 0 with more than one rank: evaluate on the worker ranks. Otherwise: threads.
-std::vector<Evaluation> evaluate_batch(Evaluator& evaluator, const std::vector<Eigen::VectorXd>& points,
-                                       int threads, const Completion& done = {});
+std::vector<Evaluation> evaluate_batch(Evaluator& evaluator,
+                                       const std::vector<Eigen::VectorXd>& points, int threads,
+                                       const Completion& done = {});
 
 /// Worker ranks: evaluate what rank 0 sends until it says stop. Returns the number evaluated.
 std::size_t serve_evaluations(Evaluator& evaluator);

@@ -1,9 +1,9 @@
 #include "optimize/design.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 #include "core/config.hpp"
 #include "core/error.hpp"
@@ -26,8 +26,8 @@ std::vector<int> DesignSpace::free_indices() const {
 Eigen::VectorXd DesignSpace::to_physical(const Eigen::VectorXd& u) const {
   const auto idx = free_indices();
   if (u.size() != static_cast<Eigen::Index>(idx.size()))
-    throw std::invalid_argument(fmt::format("design space: {} scaled coordinates for {} free variables",
-                                            u.size(), idx.size()));
+    throw std::invalid_argument(fmt::format(
+        "design space: {} scaled coordinates for {} free variables", u.size(), idx.size()));
   Eigen::VectorXd x = fixed_value;
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const int i = idx[k];
@@ -39,7 +39,8 @@ Eigen::VectorXd DesignSpace::to_physical(const Eigen::VectorXd& u) const {
 Eigen::VectorXd DesignSpace::to_scaled(const Eigen::VectorXd& x) const {
   const auto idx = free_indices();
   if (x.size() != static_cast<Eigen::Index>(size()))
-    throw std::invalid_argument(fmt::format("design space: vector of {} for {} variables", x.size(), size()));
+    throw std::invalid_argument(
+        fmt::format("design space: vector of {} for {} variables", x.size(), size()));
   Eigen::VectorXd u(static_cast<Eigen::Index>(idx.size()));
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const int i = idx[k];
@@ -52,13 +53,14 @@ void DesignSpace::check() const {
   const auto n = static_cast<Eigen::Index>(names.size());
   if (lower.size() != n || upper.size() != n || fixed_value.size() != n ||
       fixed.size() != names.size())
-    throw std::invalid_argument("design space: names, bounds, fixed flags and values differ in size");
+    throw std::invalid_argument(
+        "design space: names, bounds, fixed flags and values differ in size");
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto& name = names[static_cast<std::size_t>(i)];
     if (fixed[static_cast<std::size_t>(i)]) {
       if (fixed_value(i) < lower(i) || fixed_value(i) > upper(i))
-        throw std::invalid_argument(fmt::format("design space: fixed {} = {} outside [{}, {}]", name,
-                                                fixed_value(i), lower(i), upper(i)));
+        throw std::invalid_argument(fmt::format("design space: fixed {} = {} outside [{}, {}]",
+                                                name, fixed_value(i), lower(i), upper(i)));
     } else if (!(lower(i) < upper(i))) {
       throw std::invalid_argument(
           fmt::format("design space: {} has lower {} >= upper {}", name, lower(i), upper(i)));
@@ -91,7 +93,8 @@ DesignSpace design_space_from_config(const Config& cfg) {
     if (s.fixed_value(i) < s.lower(i) || s.fixed_value(i) > s.upper(i))
       cfg.fail(base + ".value", fmt::format("a value within [{}, {}]", s.lower(i), s.upper(i)));
   }
-  if (s.free_count() == 0) cfg.fail("optimize.speed_rpm.fixed", "at least one free design variable");
+  if (s.free_count() == 0)
+    cfg.fail("optimize.speed_rpm.fixed", "at least one free design variable");
   return s;
 }
 
@@ -119,7 +122,8 @@ nlohmann::json to_json(const Evaluation& e) {
   j["objective"] = std::isfinite(e.objective) ? nlohmann::json(e.objective) : nlohmann::json();
   nlohmann::json g = nlohmann::json::array();
   for (Eigen::Index i = 0; i < e.constraints.size(); ++i)
-    g.push_back(std::isfinite(e.constraints(i)) ? nlohmann::json(e.constraints(i)) : nlohmann::json());
+    g.push_back(std::isfinite(e.constraints(i)) ? nlohmann::json(e.constraints(i))
+                                                : nlohmann::json());
   j["constraints"] = g;
   j["ok"] = e.ok;
   j["error"] = e.error;
@@ -134,7 +138,8 @@ Evaluation evaluation_from_json(const nlohmann::json& j) {
   const auto& g = j.at("constraints");
   e.constraints.resize(static_cast<Eigen::Index>(g.size()));
   for (std::size_t i = 0; i < g.size(); ++i)
-    e.constraints(static_cast<Eigen::Index>(i)) = g[i].is_null() ? std::nan("") : g[i].get<double>();
+    e.constraints(static_cast<Eigen::Index>(i)) =
+        g[i].is_null() ? std::nan("") : g[i].get<double>();
   e.ok = j.at("ok").get<bool>();
   e.error = j.value("error", std::string());
   e.extra = j.value("extra", nlohmann::json::object());

@@ -5,11 +5,10 @@
 // The optimizer works on the free variables only, scaled to [0,1] (u = (x - lower)/(upper -
 // lower)), so that trust-region radii, cache keys and surrogate length scales mean the same for
 // every variable whatever its unit.
-#include <string>
-#include <vector>
-
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 namespace auger {
 class Config;
@@ -56,9 +55,9 @@ struct ConstraintSpec {
 /// One true evaluation. `x` is the full physical design vector.
 struct Evaluation {
   Eigen::VectorXd x;
-  double objective = 0.0;         // the study minimises this (power in W for the auger study)
-  Eigen::VectorXd constraints;    // one value per ConstraintSpec, same order
-  bool ok = false;                // false: the simulation failed; `error` says why
+  double objective = 0.0;       // the study minimises this (power in W for the auger study)
+  Eigen::VectorXd constraints;  // one value per ConstraintSpec, same order
+  bool ok = false;              // false: the simulation failed; `error` says why
   std::string error;
   nlohmann::json extra = nlohmann::json::object();  // anything else worth keeping (loads, wear)
 };

@@ -2,13 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <optional>
-#include <stdexcept>
-
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpSolveStatistics.hpp>
 #include <coin/IpTNLP.hpp>
+#include <limits>
+#include <optional>
+#include <stdexcept>
 
 namespace auger::optimize {
 namespace {
@@ -23,9 +22,11 @@ double finite_bound(double b) { return std::clamp(b, -kIpoptInfinity, kIpoptInfi
 /// Translates Ipopt's TNLP calls to a SmoothProblem; nothing else.
 class SmoothProblemTnlp final : public Ipopt::TNLP {
  public:
-  SmoothProblemTnlp(const SmoothProblem& problem, IpoptResult& result) : p_(problem), result_(result) {}
+  SmoothProblemTnlp(const SmoothProblem& problem, IpoptResult& result)
+      : p_(problem), result_(result) {}
 
-  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& style) override {
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
+                    IndexStyleEnum& style) override {
     n = p_.n();
     m = p_.m();
     nnz_jac_g = n * m;  // dense Jacobian
@@ -34,8 +35,10 @@ class SmoothProblemTnlp final : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l, Number* g_u) override {
-    const Eigen::VectorXd xl = p_.x_lower(), xu = p_.x_upper(), gl = p_.g_lower(), gu = p_.g_upper();
+  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l,
+                       Number* g_u) override {
+    const Eigen::VectorXd xl = p_.x_lower(), xu = p_.x_upper(), gl = p_.g_lower(),
+                          gu = p_.g_upper();
     for (Index i = 0; i < n; ++i) {
       x_l[i] = finite_bound(xl(i));
       x_u[i] = finite_bound(xu(i));
@@ -87,7 +90,8 @@ class SmoothProblemTnlp final : public Ipopt::TNLP {
 
   void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number* z_l,
                          const Number* z_u, Index m, const Number* g, const Number* lambda,
-                         Number obj, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+                         Number obj, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
     result_.status_code = static_cast<int>(status);
     result_.x = Eigen::Map<const Eigen::VectorXd>(x, n);
     result_.z_lower = Eigen::Map<const Eigen::VectorXd>(z_l, n);
@@ -116,23 +120,40 @@ class SmoothProblemTnlp final : public Ipopt::TNLP {
 
 std::string ipopt_status_name(int code) {
   switch (static_cast<Ipopt::SolverReturn>(code)) {
-    case Ipopt::SUCCESS: return "success";
-    case Ipopt::MAXITER_EXCEEDED: return "max_iterations";
-    case Ipopt::CPUTIME_EXCEEDED: return "cpu_time_exceeded";
-    case Ipopt::STOP_AT_TINY_STEP: return "tiny_step";
-    case Ipopt::STOP_AT_ACCEPTABLE_POINT: return "acceptable";
-    case Ipopt::LOCAL_INFEASIBILITY: return "locally_infeasible";
-    case Ipopt::USER_REQUESTED_STOP: return "user_stop";
-    case Ipopt::FEASIBLE_POINT_FOUND: return "feasible_point_found";
-    case Ipopt::DIVERGING_ITERATES: return "diverging_iterates";
-    case Ipopt::RESTORATION_FAILURE: return "restoration_failure";
-    case Ipopt::ERROR_IN_STEP_COMPUTATION: return "error_in_step_computation";
-    case Ipopt::INVALID_NUMBER_DETECTED: return "invalid_number";
-    case Ipopt::TOO_FEW_DEGREES_OF_FREEDOM: return "too_few_degrees_of_freedom";
-    case Ipopt::INVALID_OPTION: return "invalid_option";
-    case Ipopt::OUT_OF_MEMORY: return "out_of_memory";
-    case Ipopt::INTERNAL_ERROR: return "internal_error";
-    case Ipopt::UNASSIGNED: return "unassigned";
+    case Ipopt::SUCCESS:
+      return "success";
+    case Ipopt::MAXITER_EXCEEDED:
+      return "max_iterations";
+    case Ipopt::CPUTIME_EXCEEDED:
+      return "cpu_time_exceeded";
+    case Ipopt::STOP_AT_TINY_STEP:
+      return "tiny_step";
+    case Ipopt::STOP_AT_ACCEPTABLE_POINT:
+      return "acceptable";
+    case Ipopt::LOCAL_INFEASIBILITY:
+      return "locally_infeasible";
+    case Ipopt::USER_REQUESTED_STOP:
+      return "user_stop";
+    case Ipopt::FEASIBLE_POINT_FOUND:
+      return "feasible_point_found";
+    case Ipopt::DIVERGING_ITERATES:
+      return "diverging_iterates";
+    case Ipopt::RESTORATION_FAILURE:
+      return "restoration_failure";
+    case Ipopt::ERROR_IN_STEP_COMPUTATION:
+      return "error_in_step_computation";
+    case Ipopt::INVALID_NUMBER_DETECTED:
+      return "invalid_number";
+    case Ipopt::TOO_FEW_DEGREES_OF_FREEDOM:
+      return "too_few_degrees_of_freedom";
+    case Ipopt::INVALID_OPTION:
+      return "invalid_option";
+    case Ipopt::OUT_OF_MEMORY:
+      return "out_of_memory";
+    case Ipopt::INTERNAL_ERROR:
+      return "internal_error";
+    case Ipopt::UNASSIGNED:
+      return "unassigned";
   }
   return "unknown";
 }
@@ -147,7 +168,8 @@ IpoptResult solve_with_ipopt(const SmoothProblem& problem, const IpoptSettings& 
   app->Options()->SetNumericValue("tol", settings.tolerance);
   app->Options()->SetIntegerValue("max_iter", settings.max_iterations);
   app->Options()->SetStringValue("hessian_approximation", "limited-memory");
-  if (app->Initialize() != Ipopt::Solve_Succeeded) throw std::runtime_error("Ipopt failed to initialise");
+  if (app->Initialize() != Ipopt::Solve_Succeeded)
+    throw std::runtime_error("Ipopt failed to initialise");
   app->OptimizeTNLP(tnlp);
   if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics(); Ipopt::IsValid(stats))
     result.iterations = stats->IterationCount();

@@ -89,10 +89,12 @@ Eigen::MatrixXd maximin_infill(const Eigen::MatrixXd& existing, const Eigen::Vec
   Eigen::MatrixXd cand = unit;
   for (Eigen::Index i = 0; i < cand.rows(); ++i)
     cand.row(i) = lo.transpose().array() + unit.row(i).array() * (hi - lo).transpose().array();
-  std::vector<double> nearest(static_cast<std::size_t>(cand.rows()), std::numeric_limits<double>::infinity());
+  std::vector<double> nearest(static_cast<std::size_t>(cand.rows()),
+                              std::numeric_limits<double>::infinity());
   auto account = [&](const Eigen::RowVectorXd& q) {
     for (Eigen::Index i = 0; i < cand.rows(); ++i)
-      nearest[static_cast<std::size_t>(i)] = std::min(nearest[static_cast<std::size_t>(i)], (cand.row(i) - q).norm());
+      nearest[static_cast<std::size_t>(i)] =
+          std::min(nearest[static_cast<std::size_t>(i)], (cand.row(i) - q).norm());
   };
   for (Eigen::Index e = 0; e < existing.rows(); ++e) account(existing.row(e));
   for (int c = 0; c < k; ++c) {

@@ -7,9 +7,8 @@
 // as possible, by keeping the best of several random hypercubes and then exchanging levels
 // within a column while that does not lower the smallest distance (and lowers the number of pairs
 // at it). Deterministic for a given seed.
-#include <cstdint>
-
 #include <Eigen/Dense>
+#include <cstdint>
 
 namespace auger::optimize {
 

@@ -1,8 +1,8 @@
 #include "optimize/store.hpp"
 
-#include <cmath>
-
 #include <fmt/format.h>
+
+#include <cmath>
 
 #include "core/error.hpp"
 #include "core/files.hpp"
@@ -25,15 +25,17 @@ EvaluationStore::EvaluationStore(std::filesystem::path path, DesignSpace space,
     throw InputError(fmt::format("{}: not an evaluation store ({})", path_.string(), e.what()));
   }
   if (j.value("format", "") != kFormat)
-    throw InputError(fmt::format("{}: format = \"{}\": expected \"{}\"", path_.string(), j.value("format", ""), kFormat));
+    throw InputError(fmt::format("{}: format = \"{}\": expected \"{}\"", path_.string(),
+                                 j.value("format", ""), kFormat));
   if (j.at("variables").get<std::vector<std::string>>() != space_.names)
-    throw InputError(fmt::format("{}: variables = {}: expected {} (the study's design variables)", path_.string(),
-                                 j.at("variables").dump(), nlohmann::json(space_.names).dump()));
+    throw InputError(fmt::format("{}: variables = {}: expected {} (the study's design variables)",
+                                 path_.string(), j.at("variables").dump(),
+                                 nlohmann::json(space_.names).dump()));
   std::vector<std::string> names;
   for (const auto& c : constraints_) names.push_back(c.name);
   if (j.at("constraints").get<std::vector<std::string>>() != names)
-    throw InputError(fmt::format("{}: constraints = {}: expected {}", path_.string(), j.at("constraints").dump(),
-                                 nlohmann::json(names).dump()));
+    throw InputError(fmt::format("{}: constraints = {}: expected {}", path_.string(),
+                                 j.at("constraints").dump(), nlohmann::json(names).dump()));
   for (const auto& row : j.at("evaluations")) {
     Evaluation e = evaluation_from_json(row);
     index_[key(e.x)] = rows_.size();
@@ -46,7 +48,8 @@ std::string EvaluationStore::key(const Eigen::VectorXd& x) const {
   std::string k;
   for (Eigen::Index i = 0; i < x.size(); ++i) {
     const double range = space_.upper(i) - space_.lower(i);
-    const double step = range > 0.0 ? range * kKeyResolution : std::max(std::abs(x(i)), 1.0) * kKeyResolution;
+    const double step =
+        range > 0.0 ? range * kKeyResolution : std::max(std::abs(x(i)), 1.0) * kKeyResolution;
     k += fmt::format("{},", std::llround((x(i) - space_.lower(i)) / step));
   }
   return k;

@@ -27,7 +27,8 @@ class EvaluationStore {
  public:
   /// `path` empty: kept in memory only. An existing file is loaded (resume); InputError when it
   /// is not a store or was written for other design variables or constraints.
-  EvaluationStore(std::filesystem::path path, DesignSpace space, std::vector<ConstraintSpec> constraints);
+  EvaluationStore(std::filesystem::path path, DesignSpace space,
+                  std::vector<ConstraintSpec> constraints);
 
   /// The stored evaluation at x (full physical vector), if any.
   std::optional<Evaluation> find(const Eigen::VectorXd& x) const;

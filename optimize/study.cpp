@@ -12,8 +12,9 @@ nlohmann::json study_summary(const DesignSpace& space, const std::vector<Constra
   nlohmann::json s;
   nlohmann::json optimum = nlohmann::json::object();
   for (std::size_t i = 0; i < space.size(); ++i)
-    optimum[space.names[i]] = r.optimum.x.size() > 0 ? nlohmann::json(r.optimum.x(static_cast<Eigen::Index>(i)))
-                                                     : nlohmann::json();
+    optimum[space.names[i]] = r.optimum.x.size() > 0
+                                  ? nlohmann::json(r.optimum.x(static_cast<Eigen::Index>(i)))
+                                  : nlohmann::json();
   s["optimum"] = optimum;
   const bool have = r.optimum.ok;
   s["power_w"] = have ? nlohmann::json(r.optimum.objective) : nlohmann::json();

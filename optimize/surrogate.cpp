@@ -1,11 +1,11 @@
 #include "optimize/surrogate.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 namespace auger::optimize {
 
@@ -13,8 +13,10 @@ Surrogate::~Surrogate() = default;
 
 void Surrogate::set_loo(Eigen::VectorXd residuals) {
   loo_residuals_ = std::move(residuals);
-  loo_rmse_ = loo_residuals_.size() > 0 ? std::sqrt(loo_residuals_.squaredNorm() / static_cast<double>(loo_residuals_.size()))
-                                        : std::numeric_limits<double>::infinity();
+  loo_rmse_ =
+      loo_residuals_.size() > 0
+          ? std::sqrt(loo_residuals_.squaredNorm() / static_cast<double>(loo_residuals_.size()))
+          : std::numeric_limits<double>::infinity();
   if (!std::isfinite(loo_rmse_)) loo_rmse_ = std::numeric_limits<double>::infinity();
 }
 
@@ -22,9 +24,12 @@ void Surrogate::set_loo(Eigen::VectorXd residuals) {
 
 int QuadraticSurface::terms(Basis basis, int d) {
   switch (basis) {
-    case Basis::linear: return d + 1;
-    case Basis::separable: return 2 * d + 1;
-    case Basis::full: return (d + 1) * (d + 2) / 2;
+    case Basis::linear:
+      return d + 1;
+    case Basis::separable:
+      return 2 * d + 1;
+    case Basis::full:
+      return (d + 1) * (d + 2) / 2;
   }
   return 0;
 }
@@ -54,11 +59,13 @@ QuadraticSurface::QuadraticSurface(const Eigen::MatrixXd& u, const Eigen::Vector
   else if (n >= terms(Basis::linear, d_) + kResidualDof)
     basis_ = Basis::linear;
   else
-    throw std::invalid_argument(fmt::format("quadratic surface: {} points are too few for {} variables", n, d_));
+    throw std::invalid_argument(
+        fmt::format("quadratic surface: {} points are too few for {} variables", n, d_));
   const int p = terms(basis_, d_);
   Eigen::MatrixXd x(n, p);
   for (int i = 0; i < n; ++i) x.row(i) = features((2.0 * u.row(i).transpose()).array() - 1.0);
-  // SVD: coefficients and hat-matrix diagonal h_ii = sum_k U_ik^2 over the non-null singular values.
+  // SVD: coefficients and hat-matrix diagonal h_ii = sum_k U_ik^2 over the non-null singular
+  // values.
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(x, Eigen::ComputeThinU | Eigen::ComputeThinV);
   constexpr double kRankTolerance = 1e-10;
   svd.setThreshold(kRankTolerance);
@@ -108,12 +115,14 @@ const double kSqrt5 = std::sqrt(5.0);
 constexpr double kMinLengthScale = 0.02, kMaxLengthScale = 20.0;  // scaled units
 constexpr double kMinNugget = 1e-10, kMaxNugget = 1.0;            // relative to signal variance
 
-double scaled_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const Eigen::VectorXd& l) {
+double scaled_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                       const Eigen::VectorXd& l) {
   return ((a - b).array() / l.array()).matrix().norm();
 }
 }  // namespace
 
-double matern52(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const Eigen::VectorXd& length_scales) {
+double matern52(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                const Eigen::VectorXd& length_scales) {
   // k(r) = (1 + sqrt5 r + 5 r^2 / 3) exp(-sqrt5 r)   (Rasmussen & Williams eq. 4.17, nu = 5/2)
   const double r = scaled_distance(a, b, length_scales);
   return (1.0 + kSqrt5 * r + 5.0 * r * r / 3.0) * std::exp(-kSqrt5 * r);
@@ -134,7 +143,8 @@ GaussianProcess::GaussianProcess(const Eigen::MatrixXd& u, const Eigen::VectorXd
     : GaussianProcess(u, y, GpHyperparameters{Eigen::VectorXd::Constant(u.cols(), 0.3), 1e-6}) {
   const auto d = static_cast<int>(u.cols());
   // Grid over a common length scale and the nugget.
-  const std::vector<double> lengths{0.05, 0.08, 0.12, 0.18, 0.27, 0.4, 0.6, 0.9, 1.35, 2.0, 3.0, 5.0};
+  const std::vector<double> lengths{0.05, 0.08, 0.12, 0.18, 0.27, 0.4,
+                                    0.6,  0.9,  1.35, 2.0,  3.0,  5.0};
   const std::vector<double> nuggets{1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 3e-2, 0.1, 0.3};
   GpHyperparameters best = hyper_;
   double best_ll = -std::numeric_limits<double>::infinity();
@@ -156,7 +166,8 @@ GaussianProcess::GaussianProcess(const Eigen::MatrixXd& u, const Eigen::VectorXd
         for (double f : {step, 1.0 / step}) {
           GpHyperparameters h = best;
           if (k < d)
-            h.length_scales(k) = std::clamp(h.length_scales(k) * f, kMinLengthScale, kMaxLengthScale);
+            h.length_scales(k) =
+                std::clamp(h.length_scales(k) * f, kMinLengthScale, kMaxLengthScale);
           else
             h.nugget = std::clamp(h.nugget * f * f, kMinNugget, kMaxNugget);
           const double ll = log_likelihood(h);
@@ -245,7 +256,8 @@ SurrogateFit fit_surrogate(const Eigen::MatrixXd& u, const Eigen::VectorXd& y, S
   SurrogateFit fit;
   std::shared_ptr<const Surrogate> quad, gp;
   const int d = static_cast<int>(u.cols());
-  if (kind != SurrogateKind::gp && u.rows() >= QuadraticSurface::terms(QuadraticSurface::Basis::linear, d) + 2) {
+  if (kind != SurrogateKind::gp &&
+      u.rows() >= QuadraticSurface::terms(QuadraticSurface::Basis::linear, d) + 2) {
     quad = std::make_shared<QuadraticSurface>(u, y);
     fit.loo_rmse_quadratic = quad->loo_rmse();
   }
@@ -258,7 +270,8 @@ SurrogateFit fit_surrogate(const Eigen::MatrixXd& u, const Eigen::VectorXd& y, S
   else if (gp)
     fit.model = gp;
   else
-    throw std::invalid_argument(fmt::format("surrogate: {} points are too few for {} variables", u.rows(), d));
+    throw std::invalid_argument(
+        fmt::format("surrogate: {} points are too few for {} variables", u.rows(), d));
   fit.chosen = fit.model->kind();
   return fit;
 }

@@ -14,10 +14,9 @@
 //   scale and the nugget, then coordinate search per variable. Leave-one-out residuals by the
 //   closed form [K^-1 (y - mu)]_i / [K^-1]_ii (Rasmussen & Williams eq. 5.12) at the fitted
 //   hyperparameters.
+#include <Eigen/Dense>
 #include <memory>
 #include <string>
-
-#include <Eigen/Dense>
 
 namespace auger::optimize {
 
@@ -84,16 +83,17 @@ class GaussianProcess final : public Surrogate {
  private:
   void factor(const GpHyperparameters& h);
   Eigen::MatrixXd u_;
-  Eigen::VectorXd ys_;      // standardised outputs
+  Eigen::VectorXd ys_;  // standardised outputs
   double y_mean_ = 0.0, y_std_ = 1.0;
   GpHyperparameters hyper_;
-  double mu_ = 0.0;         // constant mean (standardised units)
-  Eigen::VectorXd alpha_;   // K^-1 (ys - mu)
+  double mu_ = 0.0;        // constant mean (standardised units)
+  Eigen::VectorXd alpha_;  // K^-1 (ys - mu)
   double log_likelihood_ = 0.0;
 };
 
 /// Matérn 5/2 correlation of two points with ARD length scales (1 at zero distance).
-double matern52(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const Eigen::VectorXd& length_scales);
+double matern52(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                const Eigen::VectorXd& length_scales);
 
 enum class SurrogateKind { automatic, quadratic, gp };
 SurrogateKind surrogate_kind_from_string(const std::string& s);  // "auto", "quadratic", "gp"

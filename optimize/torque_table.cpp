@@ -1,12 +1,12 @@
 #include "optimize/torque_table.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "core/files.hpp"
@@ -45,7 +45,8 @@ class TablePowerProblem final : public SmoothProblem {
   Eigen::VectorXd g_upper() const override { return Eigen::VectorXd::Constant(1, max_time_s_); }
   Eigen::VectorXd start() const override { return start_; }
   SmoothValues evaluate(const Eigen::VectorXd& u) const override {
-    const double speed = lo_(0) + u(0) * (hi_(0) - lo_(0)), feed = lo_(1) + u(1) * (hi_(1) - lo_(1));
+    const double speed = lo_(0) + u(0) * (hi_(0) - lo_(0)),
+                 feed = lo_(1) + u(1) * (hi_(1) - lo_(1));
     const double omega_per_rpm = 2.0 * std::numbers::pi / kSecondsPerMinute;
     SmoothValues v;
     const double torque = m_.predict(u);
@@ -71,13 +72,15 @@ class TablePowerProblem final : public SmoothProblem {
 TorqueRuns read_torque_runs(const std::filesystem::path& csv) {
   std::stringstream in(read_file(csv));
   std::string line;
-  if (!std::getline(in, line)) throw InputError(fmt::format("{}: empty file: expected a header line", csv.string()));
+  if (!std::getline(in, line))
+    throw InputError(fmt::format("{}: empty file: expected a header line", csv.string()));
   const auto header = split(line);
   auto column = [&](const std::string& name) {
     for (std::size_t i = 0; i < header.size(); ++i)
       if (header[i] == name) return i;
-    throw InputError(fmt::format("{}: header: no column {}: expected speed_rpm, feed_m_s, max_torque_nm",
-                                 csv.string(), name));
+    throw InputError(
+        fmt::format("{}: header: no column {}: expected speed_rpm, feed_m_s, max_torque_nm",
+                    csv.string(), name));
   };
   const std::size_t cn = column("speed_rpm"), cv = column("feed_m_s"), cm = column("max_torque_nm");
   std::vector<double> n, v, m;
@@ -94,8 +97,8 @@ TorqueRuns read_torque_runs(const std::filesystem::path& csv) {
         if (used != cells[c].size() || !std::isfinite(x)) throw std::invalid_argument("trailing");
         return x;
       } catch (const std::exception&) {
-        throw InputError(fmt::format("{}: line {}: {} = \"{}\": expected a number", csv.string(), line_no, name,
-                                     c < cells.size() ? cells[c] : ""));
+        throw InputError(fmt::format("{}: line {}: {} = \"{}\": expected a number", csv.string(),
+                                     line_no, name, c < cells.size() ? cells[c] : ""));
       }
     };
     n.push_back(num(cn, "speed_rpm"));
@@ -111,7 +114,9 @@ TorqueRuns read_torque_runs(const std::filesystem::path& csv) {
 
 nlohmann::json optimize_torque_table(const TorqueRuns& runs, const TorqueTableOptions& options) {
   const auto count = runs.speed_rpm.size();
-  if (count < 6) throw InputError(fmt::format("torque table: {} runs: expected at least 6 (a quadratic in n, v)", count));
+  if (count < 6)
+    throw InputError(
+        fmt::format("torque table: {} runs: expected at least 6 (a quadratic in n, v)", count));
   const Eigen::Vector2d lo(runs.speed_rpm.minCoeff(), runs.feed_m_s.minCoeff());
   const Eigen::Vector2d hi(runs.speed_rpm.maxCoeff(), runs.feed_m_s.maxCoeff());
   if (!(lo(0) < hi(0)) || !(lo(1) < hi(1)))
@@ -124,9 +129,11 @@ nlohmann::json optimize_torque_table(const TorqueRuns& runs, const TorqueTableOp
   // Several starts (corners and centre); the best successful local solution is kept.
   IpoptResult best;
   bool have = false;
-  for (const Eigen::Vector2d& start : {Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(0.1, 0.1), Eigen::Vector2d(0.9, 0.1),
-                                      Eigen::Vector2d(0.1, 0.9), Eigen::Vector2d(0.9, 0.9)}) {
-    const TablePowerProblem problem(*fit.model, lo, hi, options.depth_m, options.max_time_per_hole_s, start);
+  for (const Eigen::Vector2d& start :
+       {Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(0.1, 0.1), Eigen::Vector2d(0.9, 0.1),
+        Eigen::Vector2d(0.1, 0.9), Eigen::Vector2d(0.9, 0.9)}) {
+    const TablePowerProblem problem(*fit.model, lo, hi, options.depth_m,
+                                    options.max_time_per_hole_s, start);
     IpoptResult r = solve_with_ipopt(problem);
     if (!r.success) continue;
     if (!have || r.objective < best.objective) {
@@ -136,14 +143,16 @@ nlohmann::json optimize_torque_table(const TorqueRuns& runs, const TorqueTableOp
   }
   nlohmann::json s;
   s["evaluations"] = count;
-  s["surrogate"] = {{"chosen", fit.chosen}, {"loo_rmse_quadratic_nm", fit.loo_rmse_quadratic},
+  s["surrogate"] = {{"chosen", fit.chosen},
+                    {"loo_rmse_quadratic_nm", fit.loo_rmse_quadratic},
                     {"loo_rmse_gp_nm", fit.loo_rmse_gp}};
   if (!have) {
     s["ipopt_status"] = best.status.empty() ? "no_solution" : best.status;
     s["optimum"] = nullptr;
     return s;
   }
-  const double speed = lo(0) + best.x(0) * (hi(0) - lo(0)), feed = lo(1) + best.x(1) * (hi(1) - lo(1));
+  const double speed = lo(0) + best.x(0) * (hi(0) - lo(0)),
+               feed = lo(1) + best.x(1) * (hi(1) - lo(1));
   const double torque = fit.model->predict(best.x);
   const double time_s = options.depth_m / feed;
   s["optimum"] = {{"speed_rpm", speed}, {"feed_m_s", feed}};
@@ -154,16 +163,20 @@ nlohmann::json optimize_torque_table(const TorqueRuns& runs, const TorqueTableOp
   s["constraints"] = {{"time_per_hole_s",
                        {{"value", time_s},
                         {"limit", options.max_time_per_hole_s},
-                        {"active", options.max_time_per_hole_s - time_s <= kActiveRelativeSlack * options.max_time_per_hole_s},
+                        {"active", options.max_time_per_hole_s - time_s <=
+                                       kActiveRelativeSlack * options.max_time_per_hole_s},
                         {"multiplier_w_per_s", best.lambda(0)}}}};
-  s["bound_multipliers_w_per_scaled_unit"] = {{"speed_rpm_lower", best.z_lower(0)}, {"feed_m_s_lower", best.z_lower(1)},
-                            {"speed_rpm_upper", best.z_upper(0)}, {"feed_m_s_upper", best.z_upper(1)}};
+  s["bound_multipliers_w_per_scaled_unit"] = {{"speed_rpm_lower", best.z_lower(0)},
+                                              {"feed_m_s_lower", best.z_lower(1)},
+                                              {"speed_rpm_upper", best.z_upper(0)},
+                                              {"feed_m_s_upper", best.z_upper(1)}};
   s["ipopt_status"] = best.status;
   s["ipopt_iterations"] = best.iterations;
   return s;
 }
 
-nlohmann::json optimize_torque_table(const std::filesystem::path& csv, const TorqueTableOptions& options) {
+nlohmann::json optimize_torque_table(const std::filesystem::path& csv,
+                                     const TorqueTableOptions& options) {
   nlohmann::json s = optimize_torque_table(read_torque_runs(csv), options);
   s["table"] = csv.string();
   return s;

@@ -8,9 +8,8 @@
 // hole, depth / v, must not exceed `max_time_per_hole_s` (default 80 mm in 1.6 s, i.e. v >= 0.05
 // m/s, the paper's chosen feed). The paper's optimum is n = 100 rpm, v = 0.05 m/s, M = 30 N·m,
 // P = 0.314 kW. For a later `auger optimize --table CSV`.
-#include <filesystem>
-
 #include <Eigen/Dense>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "optimize/surrogate.hpp"
@@ -18,8 +17,8 @@
 namespace auger::optimize {
 
 struct TorqueTableOptions {
-  double depth_m = 0.080;             // drilling depth of the paper's runs
-  double max_time_per_hole_s = 1.6;   // productivity limit: 80 mm at 0.05 m/s
+  double depth_m = 0.080;            // drilling depth of the paper's runs
+  double max_time_per_hole_s = 1.6;  // productivity limit: 80 mm at 0.05 m/s
   SurrogateKind surrogate = SurrogateKind::automatic;
 };
 
@@ -35,7 +34,9 @@ TorqueRuns read_torque_runs(const std::filesystem::path& csv);
 /// {time_per_hole_s: {value, limit, active}}, evaluations (the runs), ipopt_status; and
 /// max_torque_nm (surrogate at the optimum), power_paper_kw (M n / 9550), surrogate (chosen
 /// model and leave-one-out RMSE of each, N·m), multipliers.
-nlohmann::json optimize_torque_table(const TorqueRuns& runs, const TorqueTableOptions& options = {});
-nlohmann::json optimize_torque_table(const std::filesystem::path& csv, const TorqueTableOptions& options = {});
+nlohmann::json optimize_torque_table(const TorqueRuns& runs,
+                                     const TorqueTableOptions& options = {});
+nlohmann::json optimize_torque_table(const std::filesystem::path& csv,
+                                     const TorqueTableOptions& options = {});
 
 }  // namespace auger::optimize

@@ -1,12 +1,12 @@
 #include "optimize/trust_region.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <unordered_map>
 #include <unordered_set>
-
-#include <spdlog/spdlog.h>
 
 #include "core/config.hpp"
 #include "core/progress.hpp"
@@ -25,20 +25,25 @@ TrustRegionSettings trust_region_settings_from_config(const Config& cfg, std::ui
   s.budget = static_cast<int>(cfg.integer("optimize.budget", 1, kMaxBudget));
   s.initial_points = static_cast<int>(cfg.integer("optimize.initial_points", 0, kMaxBudget));
   s.batch_size = static_cast<int>(cfg.integer("optimize.batch_size", 1, 1024));
-  s.surrogate = surrogate_kind_from_string(cfg.choice("optimize.surrogate", {"auto", "quadratic", "gp"}));
+  s.surrogate =
+      surrogate_kind_from_string(cfg.choice("optimize.surrogate", {"auto", "quadratic", "gp"}));
   s.radius = cfg.number("optimize.trust_radius", 1e-6, 1.0);
   s.radius_min = cfg.number("optimize.trust_radius_min", 1e-9, 1.0);
   s.radius_max = cfg.number("optimize.trust_radius_max", 1e-6, 1.0);
-  if (s.radius_min > s.radius) cfg.fail("optimize.trust_radius_min", "a value <= optimize.trust_radius");
-  if (s.radius_max < s.radius) cfg.fail("optimize.trust_radius_max", "a value >= optimize.trust_radius");
+  if (s.radius_min > s.radius)
+    cfg.fail("optimize.trust_radius_min", "a value <= optimize.trust_radius");
+  if (s.radius_max < s.radius)
+    cfg.fail("optimize.trust_radius_max", "a value >= optimize.trust_radius");
   s.shrink = cfg.number("optimize.shrink_factor", 0.01, 0.99);
   s.expand = cfg.number("optimize.expand_factor", 1.0, 10.0);
   s.ratio_poor = cfg.number("optimize.ratio_poor", 0.0, 1.0);
   s.ratio_good = cfg.number("optimize.ratio_good", 0.0, 10.0);
-  if (s.ratio_good < s.ratio_poor) cfg.fail("optimize.ratio_good", "a value >= optimize.ratio_poor");
+  if (s.ratio_good < s.ratio_poor)
+    cfg.fail("optimize.ratio_good", "a value >= optimize.ratio_poor");
   s.tolerance = cfg.number("optimize.tolerance", 1e-9, 1.0);
   s.penalty = cfg.number("optimize.penalty", 0.0, 1e9);
-  const std::int64_t seed = cfg.integer("optimize.seed", -1, std::numeric_limits<std::int64_t>::max());
+  const std::int64_t seed =
+      cfg.integer("optimize.seed", -1, std::numeric_limits<std::int64_t>::max());
   s.seed = seed < 0 ? run_seed : static_cast<std::uint64_t>(seed);
   return s;
 }
@@ -50,9 +55,15 @@ Eigen::Index idx(std::size_t i) { return static_cast<Eigen::Index>(i); }
 /// min f^(u)/f_scale s.t. g^_j(u)/scale_j <= limit_j/scale_j inside the trust-region box.
 class SurrogateSubproblem final : public SmoothProblem {
  public:
-  SurrogateSubproblem(const Surrogate& f, std::vector<const Surrogate*> g, const std::vector<ConstraintSpec>& specs,
-                      double f_scale, Eigen::VectorXd lo, Eigen::VectorXd hi, Eigen::VectorXd start)
-      : f_(f), g_(std::move(g)), specs_(specs), f_scale_(f_scale), lo_(std::move(lo)), hi_(std::move(hi)),
+  SurrogateSubproblem(const Surrogate& f, std::vector<const Surrogate*> g,
+                      const std::vector<ConstraintSpec>& specs, double f_scale, Eigen::VectorXd lo,
+                      Eigen::VectorXd hi, Eigen::VectorXd start)
+      : f_(f),
+        g_(std::move(g)),
+        specs_(specs),
+        f_scale_(f_scale),
+        lo_(std::move(lo)),
+        hi_(std::move(hi)),
         start_(std::move(start)) {}
   int n() const override { return static_cast<int>(lo_.size()); }
   int m() const override { return static_cast<int>(g_.size()); }
@@ -63,7 +74,9 @@ class SurrogateSubproblem final : public SmoothProblem {
   }
   Eigen::VectorXd g_upper() const override {
     Eigen::VectorXd u(m());
-    for (int j = 0; j < m(); ++j) u(j) = specs_[static_cast<std::size_t>(j)].limit / specs_[static_cast<std::size_t>(j)].effective_scale();
+    for (int j = 0; j < m(); ++j)
+      u(j) = specs_[static_cast<std::size_t>(j)].limit /
+             specs_[static_cast<std::size_t>(j)].effective_scale();
     return u;
   }
   Eigen::VectorXd start() const override { return start_; }
@@ -89,15 +102,21 @@ class SurrogateSubproblem final : public SmoothProblem {
   Eigen::VectorXd lo_, hi_, start_;
 };
 
-nlohmann::json vec_json(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+nlohmann::json vec_json(const Eigen::VectorXd& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
 
 class Study {
  public:
-  Study(const DesignSpace& space, Evaluator& evaluator, const TrustRegionSettings& s, const StudyOptions& o)
-      : space_(space), evaluator_(evaluator), s_(s), o_(o), specs_(evaluator.constraints()),
-        store_(o.store, space, specs_), progress_("optimize", s.budget, o.quiet) {
-    space_.check();
-  }
+  Study(const DesignSpace& space, Evaluator& evaluator, const TrustRegionSettings& s,
+        const StudyOptions& o)
+      : space_(space),
+        evaluator_(evaluator),
+        s_(s),
+        o_(o),
+        specs_(evaluator.constraints()),
+        store_(o.store, space, specs_),
+        progress_("optimize", s.budget, o.quiet) {}
 
   StudyResult run();
 
@@ -122,7 +141,8 @@ class Study {
   }
   std::size_t best_point(const std::vector<std::size_t>& ok) const {
     return *std::min_element(ok.begin(), ok.end(), [&](std::size_t a, std::size_t b) {
-      return merit(study_[a].objective, study_[a].constraints) < merit(study_[b].objective, study_[b].constraints);
+      return merit(study_[a].objective, study_[a].constraints) <
+             merit(study_[b].objective, study_[b].constraints);
     });
   }
 
@@ -177,7 +197,8 @@ void Study::run_points(const std::vector<Eigen::VectorXd>& scaled) {
 StudyResult Study::run() {
   StudyResult r;
   const int d = space_.free_count();
-  const int n0 = std::min(s_.initial_points > 0 ? s_.initial_points : default_initial_points(d), s_.budget);
+  const int n0 =
+      std::min(s_.initial_points > 0 ? s_.initial_points : default_initial_points(d), s_.budget);
   const Eigen::MatrixXd lhs = latin_hypercube(n0, d, s_.seed);
   std::vector<Eigen::VectorXd> first;
   for (Eigen::Index i = 0; i < lhs.rows(); ++i) first.push_back(lhs.row(i).transpose());
@@ -207,9 +228,11 @@ StudyResult Study::run() {
     if (ok.size() < min_fit) {
       // Too many failures to fit a model: more space-filling points over the whole space.
       Eigen::MatrixXd existing(static_cast<Eigen::Index>(study_.size()), d);
-      for (std::size_t i = 0; i < study_.size(); ++i) existing.row(idx(i)) = space_.to_scaled(study_[i].x).transpose();
-      const Eigen::MatrixXd more = maximin_infill(existing, Eigen::VectorXd::Zero(d), Eigen::VectorXd::Ones(d),
-                                                  static_cast<int>(min_fit - ok.size()), infill_seed++);
+      for (std::size_t i = 0; i < study_.size(); ++i)
+        existing.row(idx(i)) = space_.to_scaled(study_[i].x).transpose();
+      const Eigen::MatrixXd more =
+          maximin_infill(existing, Eigen::VectorXd::Zero(d), Eigen::VectorXd::Ones(d),
+                         static_cast<int>(min_fit - ok.size()), infill_seed++);
       const std::size_t before = study_.size();
       std::vector<Eigen::VectorXd> pts;
       for (Eigen::Index i = 0; i < more.rows(); ++i) pts.push_back(more.row(i).transpose());
@@ -261,7 +284,8 @@ StudyResult Study::run() {
     const Eigen::VectorXd lo = (c.array() - radius).max(0.0), hi = (c.array() + radius).min(1.0);
     const SurrogateSubproblem sub(*f_model, g_raw, specs_, f_scale_, lo, hi, c);
     r.last_ipopt = solve_with_ipopt(sub);
-    Eigen::VectorXd cand = r.last_ipopt.x.size() == d && r.last_ipopt.x.allFinite() ? r.last_ipopt.x : c;
+    Eigen::VectorXd cand =
+        r.last_ipopt.x.size() == d && r.last_ipopt.x.allFinite() ? r.last_ipopt.x : c;
     cand = cand.cwiseMax(lo).cwiseMin(hi);
     const double f_pred = f_model->predict(cand);
     const Eigen::VectorXd g_pred = predict_g(cand);
@@ -271,7 +295,8 @@ StudyResult Study::run() {
 
     // Evaluate the candidate with infill points inside the region (the batch of this round).
     Eigen::MatrixXd existing(idx(study_.size()), d);
-    for (std::size_t i = 0; i < study_.size(); ++i) existing.row(idx(i)) = space_.to_scaled(study_[i].x).transpose();
+    for (std::size_t i = 0; i < study_.size(); ++i)
+      existing.row(idx(i)) = space_.to_scaled(study_[i].x).transpose();
     const bool cand_new = in_study(cand) == nullptr;
     std::vector<Eigen::VectorXd> batch;
     if (cand_new) {
@@ -303,7 +328,8 @@ StudyResult Study::run() {
     bool held_by_region = false;
     for (int i = 0; i < d; ++i) {
       constexpr double kOnFace = 1e-6;
-      if ((cand(i) - lo(i) < kOnFace && lo(i) > kOnFace) || (hi(i) - cand(i) < kOnFace && hi(i) < 1.0 - kOnFace))
+      if ((cand(i) - lo(i) < kOnFace && lo(i) > kOnFace) ||
+          (hi(i) - cand(i) < kOnFace && hi(i) < 1.0 - kOnFace))
         held_by_region = true;
     }
     if (got != nullptr && got->ok) {
@@ -313,13 +339,22 @@ StudyResult Study::run() {
       constexpr double kNoPredictedReduction = 1e-12;
       rho = predicted_reduction > kNoPredictedReduction ? actual_reduction / predicted_reduction
                                                         : (actual_reduction >= 0.0 ? 1.0 : 0.0);
-      agree = std::abs(f_pred - got->objective) <= s_.tolerance * std::max(std::abs(got->objective), 1e-12 * f_scale_);
+      agree = std::abs(f_pred - got->objective) <=
+              s_.tolerance * std::max(std::abs(got->objective), 1e-12 * f_scale_);
       for (std::size_t j = 0; j < specs_.size(); ++j)
-        agree = agree && std::abs(g_pred(idx(j)) - got->constraints(idx(j))) <= s_.tolerance * specs_[j].effective_scale();
-      converged = agree && !held_by_region && merit_cand <= merit_centre + s_.tolerance;
-      h["actual"] = {{"objective", got->objective}, {"constraints", vec_json(got->constraints)}, {"ok", true}};
+        agree = agree && std::abs(g_pred(idx(j)) - got->constraints(idx(j))) <=
+                             s_.tolerance * specs_[j].effective_scale();
+      // The surrogate optimum must also have settled next to the best point: a step of at most
+      // `tolerance` of each variable's range (scaled units).
+      const double step = (cand - c).lpNorm<Eigen::Infinity>();
+      converged = agree && !held_by_region && step <= s_.tolerance &&
+                  merit_cand <= merit_centre + s_.tolerance;
+      h["step"] = step;
+      h["actual"] = {
+          {"objective", got->objective}, {"constraints", vec_json(got->constraints)}, {"ok", true}};
     } else {
-      h["actual"] = {{"ok", false}, {"error", got ? got->error : std::string("not evaluated (budget)")}};
+      h["actual"] = {{"ok", false},
+                     {"error", got ? got->error : std::string("not evaluated (budget)")}};
     }
     h["ratio"] = rho;
     h["agree"] = agree;
@@ -333,11 +368,18 @@ StudyResult Study::run() {
       radius = std::min(radius * s_.expand, s_.radius_max);
       action = "expand";
     }
+    if (!converged && study_.size() == before && action != "shrink") {
+      // Nothing new was learnt this round (every point already known): a smaller region is
+      // the only way forward, and it ends the loop through trust_radius_min.
+      radius *= s_.shrink;
+      action = "shrink";
+    }
     h["action"] = action;
     h["evaluations"] = study_.size();
     r.history.push_back(h);
-    spdlog::debug("optimize round {}: radius {:.4g}, predicted {:.6g}, actual {}, ratio {:.3g}, {}", round, radius,
-                  f_pred, got && got->ok ? got->objective : std::nan(""), rho, action);
+    spdlog::debug("optimize round {}: radius {:.4g}, predicted {:.6g}, actual {}, ratio {:.3g}, {}",
+                  round, radius, f_pred, got && got->ok ? got->objective : std::nan(""), rho,
+                  action);
 
     if (converged) {
       r.converged = true;
@@ -349,10 +391,6 @@ StudyResult Study::run() {
       r.stop_reason = "trust_region_collapsed";
       break;
     }
-    if (study_.size() == before && !cand_new && extra.rows() == 0) {
-      r.stop_reason = "budget";
-      break;
-    }
   }
 
   const auto ok = ok_points();
@@ -362,7 +400,8 @@ StudyResult Study::run() {
     if (f_model) {
       r.predicted_objective = f_model->predict(r.optimum_scaled);
       r.predicted_constraints.resize(idx(specs_.size()));
-      for (std::size_t j = 0; j < specs_.size(); ++j) r.predicted_constraints(idx(j)) = g_models[j]->predict(r.optimum_scaled);
+      for (std::size_t j = 0; j < specs_.size(); ++j)
+        r.predicted_constraints(idx(j)) = g_models[j]->predict(r.optimum_scaled);
     }
   }
   r.evaluations = static_cast<int>(study_.size());
@@ -376,8 +415,9 @@ StudyResult Study::run() {
 
 }  // namespace
 
-StudyResult run_trust_region(const DesignSpace& space, Evaluator& evaluator, const TrustRegionSettings& settings,
-                             const StudyOptions& options) {
+StudyResult run_trust_region(const DesignSpace& space, Evaluator& evaluator,
+                             const TrustRegionSettings& settings, const StudyOptions& options) {
+  space.check();  // before the store is opened with it
   Study study(space, evaluator, settings, options);
   return study.run();
 }

@@ -13,18 +13,18 @@
 //      together (in parallel); rho = actual / predicted merit reduction at the candidate;
 //      rho < ratio_poor shrinks r, rho > ratio_good with the step on the region's edge expands r;
 //   4. it stops when prediction and evaluation agree at the candidate within `tolerance`
-//      (relative, objective and every constraint), the candidate is no worse than the centre
-//      and it is not held back by the trust region (an interior point of the region, or on the
-//      design bounds), or r < trust_radius_min, or the budget is spent.
+//      (relative, objective and every constraint), the candidate lies within `tolerance` (scaled
+//      units) of the centre and is no worse than it, and it is not held back by the trust region
+//      (an interior point of the region, or on the design bounds); or when r < trust_radius_min;
+//      or when the budget is spent.
 //
 // Every evaluation goes through the store (cache by design vector, written as it finishes), so a
 // resumed study replays the same rounds from the store without re-evaluating a finished point.
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "optimize/design.hpp"
 #include "optimize/ipopt_adapter.hpp"
@@ -56,31 +56,31 @@ TrustRegionSettings trust_region_settings_from_config(const Config& cfg, std::ui
 int default_initial_points(int d);
 
 struct StudyOptions {
-  int threads = 1;               // parallel evaluations on this machine
-  std::uint64_t seed = 1;        // the run seed (--seed / run.seed)
-  std::filesystem::path store;   // evaluation store file; empty: in memory only
-  bool quiet = true;             // no progress output
+  int threads = 1;              // parallel evaluations on this machine
+  std::uint64_t seed = 1;       // the run seed (--seed / run.seed)
+  std::filesystem::path store;  // evaluation store file; empty: in memory only
+  bool quiet = true;            // no progress output
 };
 
 struct StudyResult {
   bool converged = false;
-  std::string stop_reason;          // "converged", "trust_region_collapsed", "budget", "no_feasible_model"
-  Evaluation optimum;               // evaluated (true) values at the reported optimum
+  std::string stop_reason;  // "converged", "trust_region_collapsed", "budget", "no_feasible_model"
+  Evaluation optimum;       // evaluated (true) values at the reported optimum
   Eigen::VectorXd optimum_scaled;
-  double predicted_objective = 0.0; // the surrogates at the optimum
+  double predicted_objective = 0.0;  // the surrogates at the optimum
   Eigen::VectorXd predicted_constraints;
-  IpoptResult last_ipopt;           // the last surrogate solve
-  int evaluations = 0;              // distinct points of this study (cached ones included)
-  int evaluations_new = 0;          // evaluated by this run
-  int evaluations_cached = 0;       // found in the store
+  IpoptResult last_ipopt;      // the last surrogate solve
+  int evaluations = 0;         // distinct points of this study (cached ones included)
+  int evaluations_new = 0;     // evaluated by this run
+  int evaluations_cached = 0;  // found in the store
   int evaluations_failed = 0;
   int rounds = 0;
   double final_radius = 0.0;
-  nlohmann::json surrogates;        // output name -> {chosen, loo_rmse_quadratic, loo_rmse_gp}
+  nlohmann::json surrogates;  // output name -> {chosen, loo_rmse_quadratic, loo_rmse_gp}
   nlohmann::json history = nlohmann::json::array();  // one entry per round
 };
 
-StudyResult run_trust_region(const DesignSpace& space, Evaluator& evaluator, const TrustRegionSettings& settings,
-                             const StudyOptions& options);
+StudyResult run_trust_region(const DesignSpace& space, Evaluator& evaluator,
+                             const TrustRegionSettings& settings, const StudyOptions& options);
 
 }  // namespace auger::optimize

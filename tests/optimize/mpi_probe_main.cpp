@@ -7,8 +7,8 @@
 #include <set>
 
 #include "optimize/batch.hpp"
-#include "optimize/trust_region.hpp"
 #include "optimize/study.hpp"
+#include "optimize/trust_region.hpp"
 
 namespace {
 using namespace auger::optimize;
