@@ -13,6 +13,8 @@
 #include "dem/scenarios.hpp"
 #include "dem/simulation.hpp"
 #include "dem/time_step.hpp"
+#include "dem/verification.hpp"
+#include "meshes/trimesh.hpp"
 
 using namespace auger;
 using namespace auger::dem;
@@ -260,4 +262,46 @@ TEST(Engine, NormalImpactOfTwoSpheresMatchesHertz) {
   EXPECT_NEAR(elastic.contact_time_s / elastic.hertz_contact_time_s, 1.0, 0.01);
   spec.pair.restitution = 0.65;
   EXPECT_NEAR(simulate_impact(spec).restitution / 0.65, 1.0, 0.01);
+}
+
+TEST(Engine, VerificationCasesPass) {
+  for (const auto& c : verification_cases(2)) EXPECT_TRUE(c.pass()) << c.name << ": expected " << c.expected << " got " << c.got;
+}
+
+TEST(Engine, RotatingBladePushesParticlesAndFeelsAnOpposingTorque) {
+  SimulationSettings s;
+  s.time_step_s = 2e-5;
+  Simulation sim(s);
+  Material soil{"soil", 1e6, 0.35, 1570}, steel{"steel", 7.94e10, 0.3, 7850};
+  const int m = sim.add_material(soil), w = sim.add_material(steel);
+  sim.set_pair(m, m, PairProperties{0.5, 0.3, 0.0, 0.0});
+  sim.set_pair(m, w, PairProperties{0.5, 0.5, 0.0, 0.0});
+  PlaneWall floor;
+  floor.material = w;
+  sim.add_plane(floor);
+  // Spheres resting on the floor ahead of the blade (blade along +x, turning +z).
+  for (int a = 1; a <= 5; ++a)
+    for (int k = 0; k < 6; ++k) {
+      const double phi = 0.12 * a, rr = 0.006 + 0.0045 * k;
+      sim.add_sphere(Vector3(rr * std::cos(phi), rr * std::sin(phi), 0.002), 0.002, m);
+    }
+  MeshWall blade;
+  blade.name = "blade";
+  blade.material = w;
+  blade.mesh = meshes::make_rectangle(Vector3(0.003, 0, 0.0005), Vector3(0.03, 0, 0), Vector3(0, 0, 0.01), 0.004);
+  blade.motion.axis = Vector3::UnitZ();
+  blade.motion.angular_speed_rad_s = 5.0;
+  const int b = sim.add_mesh(blade);
+  double torque_impulse = 0;
+  for (int k = 0; k < 10000; ++k) {  // 0.2 s: the blade turns 1 rad
+    sim.step();
+    torque_impulse += sim.meshes()[b].torque_nm.z() * s.time_step_s;
+  }
+  // The soil resists the rotation: the reaction torque about +z is negative; the particles gain
+  // angular momentum about +z, and some triangles have accumulated load and sliding.
+  EXPECT_LT(torque_impulse, 0.0);
+  EXPECT_GT(sim.energy().angular_momentum.z(), 0.0);
+  double impulse = 0;
+  for (double x : sim.meshes()[b].normal_impulse_ns) impulse += x;
+  EXPECT_GT(impulse, 0.0);
 }
