@@ -128,6 +128,11 @@ Signals crop_to_depth(const Signals& s, double min_depth_m, double max_depth_m) 
   return out;
 }
 
+/// Before contact the model has no load source but the rig: only the mean is compared there.
+/// The peak and the fluctuation of a record in air measure sensor noise and rig vibration,
+/// which no candidate effect models and which would otherwise dominate the gap.
+bool compared(const FeatureKey& k) { return k.phase != Phase::before_contact || k.statistic == Statistic::mean; }
+
 class GapEvaluator {
  public:
   GapEvaluator(const MeasuredData& data, CaseSimulator& sim, const GapOptions& o)
@@ -163,7 +168,7 @@ class GapEvaluator {
       baseline_[c] = prepare(c, sim_.simulate(data.cases[c].conditions, EffectSettings{}));
       const auto f = features_of(baseline_[c], scalar_mode_, o_);
       for (const auto& [k, v] : measured_[c])
-        if (f.count(k)) keys_[c].push_back(k);
+        if (f.count(k) && compared(k)) keys_[c].push_back(k);
       if (keys_[c].empty())
         throw RunError(fmt::format("case '{}': the simulation and the measurement share no compared quantity "
                                    "(signals, phases)",
@@ -582,8 +587,10 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
             [](const CandidateResult& a, const CandidateResult& b) { return a.held_out_gap_pct() < b.held_out_gap_pct(); });
 
   // Choice: the best significant candidate by held-out gap, replaced by one with fewer
-  // parameters whose mean held-out error is within one standard error of it (one-SE rule,
-  // Hastie, Tibshirani & Friedman, Elements of Statistical Learning, 7.10).
+  // parameters whose held-out error is within one standard error of it (the one-SE rule of
+  // Hastie, Tibshirani & Friedman, Elements of Statistical Learning, 7.10, with the standard
+  // error of the paired per-case differences, since the cases differ much more among
+  // themselves than the candidates do on one case).
   const CandidateResult* chosen = nullptr;
   for (const CandidateResult& c : cands)
     if (c.significant) {
@@ -591,16 +598,18 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
       break;
     }
   if (chosen != nullptr) {
-    const std::vector<double> m = chosen->held_mse();
-    const double mean = std::accumulate(m.begin(), m.end(), 0.0) / static_cast<double>(m.size());
-    double ss = 0.0;
-    for (double v : m) ss += (v - mean) * (v - mean);
-    const double se = std::sqrt(ss / static_cast<double>(m.size() - 1) / static_cast<double>(m.size()));
+    const CandidateResult* best = chosen;
+    const std::vector<double> mb = best->held_mse();
     for (const CandidateResult& c : cands) {
       if (!c.significant || c.k() >= chosen->k()) continue;
       const std::vector<double> mc = c.held_mse();
-      const double mean_c = std::accumulate(mc.begin(), mc.end(), 0.0) / static_cast<double>(mc.size());
-      if (mean_c <= mean + se) chosen = &c;
+      std::vector<double> diff(mc.size());
+      for (std::size_t i = 0; i < diff.size(); ++i) diff[i] = mc[i] - mb[i];
+      const double mean = std::accumulate(diff.begin(), diff.end(), 0.0) / static_cast<double>(diff.size());
+      double ss = 0.0;
+      for (double v : diff) ss += (v - mean) * (v - mean);
+      const double se = std::sqrt(ss / static_cast<double>(diff.size() - 1) / static_cast<double>(diff.size()));
+      if (mean <= se) chosen = &c;
     }
   }
 
@@ -693,7 +702,9 @@ nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, con
     std::vector<double> params;
     nlohmann::json pj = nlohmann::json::object();
     for (const auto& p : hidden.parameters()) {
-      std::uniform_real_distribution<double> u(p.lower + options.selftest_min_strength * (p.upper - p.lower), p.upper);
+      const double cut = options.selftest_min_strength * (p.upper - p.lower);
+      std::uniform_real_distribution<double> u(p.larger_is_stronger ? p.lower + cut : p.lower,
+                                               p.larger_is_stronger ? p.upper : p.upper - cut);
       params.push_back(u(rng));
       pj[p.name] = params.back();
     }

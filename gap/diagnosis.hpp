@@ -70,8 +70,8 @@ double aicc(double sse, std::size_t n, std::size_t k);
 nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapOptions& options);
 
 /// Blind self-test: options.selftest_trials trials, each hiding one candidate effect (a random
-/// permutation of the candidates, cycled) with random parameters in the upper part of its
-/// bounds, adding white measurement noise, and diagnosing n_cases generated cases.
+/// permutation of the candidates, cycled) with random parameters in the stronger part of its
+/// bounds (all but the weakest min_strength share), adding white measurement noise, and diagnosing n_cases generated cases.
 /// Returns `cases`, `trials`, `identified` (trials whose hidden effect was found),
 /// `identification_rate`, `mean_shrink_pct` (held-out gap reduction) and the trials in detail.
 nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, const GapOptions& options);

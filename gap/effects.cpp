@@ -104,7 +104,8 @@ std::unique_ptr<Effect> make_compaction_layer(double top_min_m, double top_max_m
   return std::make_unique<SoilEffect>(
       "layers", "a compacted layer (plough pan) below a depth: the cutting resistance steps up there",
       std::vector<EffectParameter>{
-          {"top_depth_m", "soil.layer.top_depth_m", top_min_m, top_max_m, "depth of the top of the compacted layer, m"},
+          {"top_depth_m", "soil.layer.top_depth_m", top_min_m, top_max_m, "depth of the top of the compacted layer, m",
+           false},
           {"stiffness_ratio", "soil.layer.stiffness_ratio", 1.0, ratio_max,
            "strength (cone index, bond stiffness) of the layer relative to the soil above, -"}});
 }

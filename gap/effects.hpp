@@ -47,6 +47,7 @@ struct EffectParameter {
   std::string config_key;  // where the simulator reads it ("soil.stones.volume_fraction"); "" for post-processing
   double lower = 0.0, upper = 1.0;  // bounds of the fit (gap.<effect>.<name> in the config)
   std::string meaning;     // physical meaning, with unit
+  bool larger_is_stronger = true;  // false where a smaller value makes the effect larger (a shallower layer)
 };
 
 class Effect {
