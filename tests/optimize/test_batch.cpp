@@ -13,9 +13,11 @@
 #include <nlohmann/json.hpp>
 
 #include "optimize/batch.hpp"
+#include "support_analytic_drill.hpp"
 
 namespace {
 using namespace auger::optimize;
+using auger::optimize::testing::AnalyticDrill;
 
 /// Each evaluation waits until `width` evaluations are running at once (or a generous
 /// deadline passes), so a serial pool shows up as a recorded overlap below `width`.
@@ -81,7 +83,8 @@ TEST(Batch, WithoutALauncherThereIsOneRank) {
 }
 
 TEST(Batch, TwoMpiRanksRankZeroCoordinatesRankOneEvaluates) {
-  // optimize_mpi_probe is built next to this executable (bin/).
+  // optimize_mpi_probe (tests/optimize/mpi_probe_main.cpp: run_study on the analytic drill)
+  // is built next to this executable (bin/).
   const auto probe =
       std::filesystem::read_symlink("/proc/self/exe").parent_path() / "optimize_mpi_probe";
   ASSERT_TRUE(std::filesystem::exists(probe)) << probe;
@@ -99,12 +102,15 @@ TEST(Batch, TwoMpiRanksRankZeroCoordinatesRankOneEvaluates) {
   ASSERT_EQ(status, 0) << text;
   const auto j = nlohmann::json::parse(text.substr(text.find('{')));
   EXPECT_EQ(j.at("size"), 2);
-  // Every point of rank 0's own batch was evaluated by rank 1.
+  // Rank 0 only coordinated: every stored evaluation came from rank 1.
+  EXPECT_EQ(j.at("rank0_evaluations"), 0);
   EXPECT_EQ(j.at("ranks"), nlohmann::json::array({1}));
-  EXPECT_GT(j.at("evaluations").get<int>(), 7);
-  // The study itself ran through the workers and found the minimum at (0.3, 0.6).
-  EXPECT_NEAR(j.at("optimum")[0].get<double>(), 0.3, 0.03);
-  EXPECT_NEAR(j.at("optimum")[1].get<double>(), 0.6, 0.03);
+  const auto& s = j.at("summary");
+  EXPECT_EQ(j.at("stored"), s.at("evaluations"));
+  // The study run through the worker found the analytic optimum.
+  EXPECT_NEAR(s.at("optimum").at("speed_rpm").get<double>() / AnalyticDrill::speed_opt(), 1.0,
+              0.05);
+  EXPECT_NEAR(s.at("optimum").at("feed_m_s").get<double>() / AnalyticDrill::feed_opt(), 1.0, 0.05);
 }
 
 }  // namespace
