@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <memory>
 
 #include "apps/command.hpp"
@@ -20,6 +21,40 @@ namespace {
 using namespace auger;
 using namespace auger::calibrate;
 
+/// A comma-separated list (one command-line argument, so a positional may follow it).
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  if (text.empty()) return out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    out.push_back(item);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+std::vector<double> number_list(const std::string& option, const std::string& text) {
+  std::vector<double> out;
+  for (const auto& item : split_list(text)) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(v))
+      throw InputError(fmt::format("{} = '{}': '{}' is not a number: expected comma-separated numbers", option, text, item));
+    out.push_back(v);
+  }
+  return out;
+}
+
 /// Design-Expert's default centre points: 5 for a 3-factor Box–Behnken, 6 for 4 and 5 factors;
 /// 6 for central composite designs up to 4 factors (Montgomery, §11.4.2) — a user value wins.
 int default_centre_points(const std::string& kind, std::size_t factors) {
@@ -29,8 +64,7 @@ int default_centre_points(const std::string& kind, std::size_t factors) {
 
 struct DesignOptions {
   std::string kind;
-  std::vector<std::string> factors;
-  std::vector<double> low, high, coef, start, step;
+  std::string factors, low, high, coef, start, step;  // comma-separated lists
   int centre = -1;
   std::string alpha = "rotatable";
   bool randomise = false, descent = false;
@@ -61,37 +95,42 @@ std::vector<Factor> factors_from(const std::vector<std::string>& names, const st
 }
 
 nlohmann::json run_design(const DesignOptions& o, app::RunContext& ctx) {
+  const auto names = split_list(o.factors);
+  const auto low = number_list("--low", o.low), high = number_list("--high", o.high);
+  const auto coef = number_list("--coef", o.coef);
+  const auto start_given = number_list("--start", o.start);
+  const auto step = number_list("--step", o.step);
   Design d;
   if (o.kind == "pb12") {
-    d = plackett_burman_12(factors_from(o.factors, o.low, o.high, 7));
+    d = plackett_burman_12(factors_from(names, low, high, 7));
   } else if (o.kind.rfind("bbd", 0) == 0) {
     const std::size_t k = o.kind == "bbd" ? 3 : static_cast<std::size_t>(o.kind.back() - '0');
-    auto f = factors_from(o.factors, o.low, o.high, k);
+    auto f = factors_from(names, low, high, k);
     if (o.kind != "bbd" && f.size() != k)
       throw InputError(fmt::format("doe design {}: {} factors given: expected {}", o.kind, f.size(), k));
     d = box_behnken(f, o.centre >= 0 ? o.centre : default_centre_points("bbd", f.size()));
   } else if (o.kind == "ccd") {
-    auto f = factors_from(o.factors, o.low, o.high, 3);
+    auto f = factors_from(names, low, high, 3);
     d = central_composite(f, o.alpha == "face" ? CcdKind::face_centred : CcdKind::rotatable,
                           o.centre >= 0 ? o.centre : default_centre_points("ccd", f.size()));
   } else {  // steepest
-    if (o.coef.empty()) throw InputError("doe design steepest: --coef not given: expected the coded first-order coefficients");
-    auto f = factors_from(o.factors, o.low, o.high, o.coef.size());
+    if (coef.empty()) throw InputError("doe design steepest: --coef not given: expected the coded first-order coefficients");
+    auto f = factors_from(names, low, high, coef.size());
     if (o.base_step > 0) {
-      std::vector<double> start = o.start;
+      std::vector<double> start = start_given;
       for (std::size_t j = 0; j < start.size() && j < f.size(); ++j) start[j] = f[j].to_coded(start[j]);
       if (start.empty()) start.assign(f.size(), 0.0);
-      d = steepest_path_gradient(f, o.coef, start, o.base_step, o.points, !o.descent);
+      d = steepest_path_gradient(f, coef, start, o.base_step, o.points, !o.descent);
     } else {
-      if (o.step.empty())
+      if (step.empty())
         throw InputError("doe design steepest: neither --step (actual units per factor) nor --base-step given: expected one");
-      if (o.coef.size() != f.size())
+      if (coef.size() != f.size())
         throw InputError(fmt::format("doe design steepest: {} coefficients for {} factors: expected one per factor",
-                                     o.coef.size(), f.size()));
-      std::vector<double> start = o.start;
+                                     coef.size(), f.size()));
+      std::vector<double> start = start_given;
       if (start.empty())
-        for (std::size_t j = 0; j < f.size(); ++j) start.push_back(o.descent == (o.coef[j] > 0) ? f[j].high : f[j].low);
-      d = steepest_path_fixed_steps(f, o.coef, start, o.step, o.points, !o.descent);
+        for (std::size_t j = 0; j < f.size(); ++j) start.push_back(o.descent == (coef[j] > 0) ? f[j].high : f[j].low);
+      d = steepest_path_fixed_steps(f, coef, start, step, o.points, !o.descent);
     }
   }
   if (o.randomise) randomise_run_order(d, ctx.seed);
@@ -109,8 +148,7 @@ nlohmann::json run_design(const DesignOptions& o, app::RunContext& ctx) {
 
 struct AnalyzeOptions {
   std::string csv, response, model = "quadratic", ss_type = "3";
-  std::vector<std::string> factors;
-  std::vector<double> low, high;
+  std::string factors, low, high;  // comma-separated lists
   std::optional<double> target;
   int starts = 200;
 };
@@ -118,7 +156,8 @@ struct AnalyzeOptions {
 nlohmann::json run_analyze(const AnalyzeOptions& o, app::RunContext& ctx) {
   const io::CsvTable table = io::read_csv(o.csv);
   const std::size_t response_col = table.column(o.response);
-  std::vector<std::string> names = o.factors;
+  std::vector<std::string> names = split_list(o.factors);
+  const auto low = number_list("--low", o.low), high = number_list("--high", o.high);
   if (names.empty()) {
     // Default: every column but the response and the run bookkeeping of `doe design`.
     for (std::size_t c = 0; c < table.columns.size(); ++c) {
@@ -142,8 +181,8 @@ nlohmann::json run_analyze(const AnalyzeOptions& o, app::RunContext& ctx) {
   Analysis a;
   try {
     ranges = ranges_from_data(data);
-    if (!o.low.empty() || !o.high.empty()) {
-      const auto given = factors_from(names, o.low, o.high, names.size());
+    if (!low.empty() || !high.empty()) {
+      const auto given = factors_from(names, low, high, names.size());
       ranges = given;
     }
     a = analyze(data, kind, ranges, parse_ss_type(o.ss_type));
@@ -184,18 +223,18 @@ AUGER_COMMAND("doe", "design of experiments: write designs, fit and analyse resp
                   d->add_option("kind", o->kind, "pb12, bbd3, bbd4, bbd5, ccd or steepest")
                       ->required()
                       ->check(CLI::IsMember({"pb12", "bbd", "bbd3", "bbd4", "bbd5", "ccd", "steepest"}));
-                  d->add_option("--factors", o->factors, "factor names (default A, B, C, ...)")->delimiter(',');
-                  d->add_option("--low", o->low, "low level of each factor, actual units (default -1)")->delimiter(',');
-                  d->add_option("--high", o->high, "high level of each factor, actual units (default 1)")->delimiter(',');
+                  d->add_option("--factors", o->factors, "factor names (default A, B, C, ...)");
+                  d->add_option("--low", o->low, "low level of each factor, actual units (default -1)");
+                  d->add_option("--high", o->high, "high level of each factor, actual units (default 1)");
                   d->add_option("--centre,--center", o->centre, "centre points (bbd: 5 for 3 factors, else 6; ccd: 6)")
                       ->check(CLI::Range(0, 100));
                   d->add_option("--alpha", o->alpha, "ccd axial distance: rotatable or face")
                       ->check(CLI::IsMember({"rotatable", "face"}));
                   d->add_flag("--randomise,--randomize", o->randomise, "randomise the run order with --seed");
-                  d->add_option("--coef", o->coef, "steepest: first-order coefficients in coded units")->delimiter(',');
+                  d->add_option("--coef", o->coef, "steepest: first-order coefficients in coded units");
                   d->add_option("--start", o->start, "steepest: start point, actual units (default: the low end "
-                                                    "up the slope)")->delimiter(',');
-                  d->add_option("--step", o->step, "steepest: step of each factor, actual units")->delimiter(',');
+                                                    "up the slope)");
+                  d->add_option("--step", o->step, "steepest: step of each factor, actual units");
                   d->add_option("--base-step", o->base_step, "steepest: coded step of the largest effect instead "
                                                              "of --step (gradient path)")->check(CLI::PositiveNumber);
                   d->add_option("--points", o->points, "steepest: points on the path including the start (default 4)")
@@ -210,13 +249,13 @@ AUGER_COMMAND("doe", "design of experiments: write designs, fit and analyse resp
                   an->add_option("csv", o->csv, "CSV with one row per run")->required();
                   an->add_option("--response", o->response, "response column")->required();
                   an->add_option("--factors", o->factors, "factor columns (default: all but the response, run, std_order)")
-                      ->delimiter(',');
+                      ;
                   an->add_option("--model", o->model, "linear, interaction, quadratic (default) or twoway")
                       ->check(CLI::IsMember({"linear", "interaction", "quadratic", "twoway"}));
                   an->add_option("--low", o->low, "coding: actual value of -1 per factor (default: column minimum)")
-                      ->delimiter(',');
+                      ;
                   an->add_option("--high", o->high, "coding: actual value of +1 per factor (default: column maximum)")
-                      ->delimiter(',');
+                      ;
                   an->add_option("--ss-type", o->ss_type, "term sums of squares: 3 partial (default), 2 hierarchical, 1 sequential")
                       ->check(CLI::IsMember({"1", "2", "3"}));
                   an->add_option("--target", o->target, "find every setting in the coded box whose prediction hits this value");

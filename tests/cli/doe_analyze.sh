@@ -55,6 +55,11 @@ assert t["speed_rpm*feed_m_s"]["df"] == 6 and abs(t["speed_rpm*feed_m_s"]["f"] -
 assert s["lack_of_fit"] is None and s["pure_error"]["df"] == 5 and s["r2_pred"] is None
 PY
 
+# Options before the positional CSV (lists are single arguments).
+"$AUGER" doe analyze --factors G,A,E --low 3.5,0.35,0.5 --high 8.2,0.65,0.7 "$SEED/table07_box_behnken.csv" \
+  --response repose_angle_deg --out "$TMP/t7b" --json > "$TMP/t7b.json" || fail "options before the CSV"
+python3 -c "import json; s=json.load(open('$TMP/t7b.json')); assert abs(s['r2']-0.9369)<5e-5 and s['factors'][0]['low']==3.5, s['factors']" || fail "explicit coding"
+
 # --- designs
 "$AUGER" doe design bbd3 --factors G,A,E --low 3.5,0.35,0.5 --high 8.2,0.65,0.7 --out "$TMP/bbd" --json > "$TMP/bbd.json" || fail "bbd3"
 python3 -c "import json,sys; s=json.load(open('$TMP/bbd.json')); assert s['runs']==17, s" || fail "bbd3 runs"
@@ -102,4 +107,5 @@ expect_bad "singular design" doe analyze "$TMP/sing.csv" --response y --model li
 grep -q "singular" "$TMP/bad.err" || fail "singular message: $(cat "$TMP/bad.err")"
 expect_bad "bbd with 6 factors" doe design bbd --factors a,b,c,d,e,f
 expect_bad "low/high count" doe design bbd3 --low 1,2 --high 3,4
+expect_bad "non-numeric list" doe design bbd3 --low 1,x,3 --high 3,4,5
 echo "doe_analyze: all checks passed"
