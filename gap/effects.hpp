@@ -113,7 +113,7 @@ class SoilEffect final : public Effect {
 };
 
 /// Stones in the soil: soil.stones.volume_fraction (-) and soil.stones.diameter_m (m).
-std::unique_ptr<Effect> make_stones(double fraction_max = 0.15, double d_min_m = 0.005, double d_max_m = 0.030);
+std::unique_ptr<Effect> make_stones(double fraction_max = 0.15, double d_min_m = 0.010, double d_max_m = 0.030);
 /// A compacted layer (plough pan; the seed paper's Table 1 cone index rises with depth):
 /// soil.layer.top_depth_m (m) and soil.layer.stiffness_ratio (-, soil strength below / above).
 std::unique_ptr<Effect> make_compaction_layer(double top_min_m = 0.02, double top_max_m = 0.15,
