@@ -14,6 +14,7 @@
 #include "core/progress.hpp"
 #include "dem/clump.hpp"
 #include "dem/output.hpp"
+#include "dem/scenario_drill.hpp"
 #include "dem/time_step.hpp"
 #include "io/csv.hpp"
 
@@ -46,7 +47,7 @@ double free_fall_speed_m_s(double g, double h) { return std::sqrt(2.0 * g * std:
 }  // namespace
 
 const std::vector<std::string_view>& scenario_kinds() {
-  static const std::vector<std::string_view> kinds{"bed", "impact"};
+  static const std::vector<std::string_view> kinds{"bed", "impact", "drill"};
   return kinds;
 }
 
@@ -295,6 +296,7 @@ ImpactResult simulate_impact(const ImpactSpec& spec) {
 nlohmann::json run_scenario(const Config& cfg, const ScenarioOptions& opt) {
   const std::string kind = cfg.choice("scenario.kind", scenario_kinds());
   const auto t0 = Clock::now();
+  if (kind == "drill") return run_drill(cfg, opt);  // dem/scenario_drill.hpp
   if (kind == "bed") {
     const BedResult b = run_bed(cfg, opt);
     return {{"scenario", kind},

@@ -1,0 +1,543 @@
+#include "dem/scenario_drill.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+#include <spdlog/spdlog.h>
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+#include <unistd.h>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "core/files.hpp"
+#include "core/progress.hpp"
+#include "dem/clump.hpp"
+#include "dem/output.hpp"
+#include "dem/time_step.hpp"
+#include "io/csv.hpp"
+#include "io/hdf5.hpp"
+#include "io/plot.hpp"
+#include "meshes/auger.hpp"
+#include "meshes/trimesh.hpp"
+
+namespace auger::dem {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+struct ThreadCountScope {  // the caller's OpenMP thread count comes back afterwards
+  int saved;
+  explicit ThreadCountScope(int n) : saved(omp_get_max_threads()) {
+    if (n > 0) omp_set_num_threads(n);
+  }
+  ~ThreadCountScope() { omp_set_num_threads(saved); }
+  ThreadCountScope(const ThreadCountScope&) = delete;
+  ThreadCountScope& operator=(const ThreadCountScope&) = delete;
+};
+
+constexpr double kGuardMargin_m = 0.5;           // instability guard box beyond the bin
+constexpr double kBinInnerFraction = 0.8;        // the surface is measured inside 0.8 R (away from the wall)
+constexpr int kProgressEverySteps = 200;
+constexpr double kMinBinEdgeParticleDiameters = 1.0;  // bin triangles no longer than a particle diameter
+
+struct DrillSpec {
+  double speed_rpm, feed_m_s, depth_m, clearance_m, bin_radius_m, bin_height_m, settle_s, sample_s;
+  Material wall;
+  PairProperties wall_pair;
+  std::string cache_dir, bed_csv;
+  bool load_series;
+  SoilSpec soil;
+};
+
+DrillSpec read_spec(const Config& cfg) {
+  DrillSpec d;
+  d.speed_rpm = cfg.number("drill.speed_rpm", 0.0, 5000.0);
+  d.feed_m_s = cfg.positive("drill.feed_m_s");
+  d.depth_m = cfg.positive("drill.depth_m");
+  d.clearance_m = cfg.number("drill.start_clearance_m", 0.0, 1.0);
+  d.bin_radius_m = 0.5 * cfg.positive("drill.bin_diameter_m");
+  d.bin_height_m = cfg.positive("drill.bin_height_m");
+  d.settle_s = cfg.positive("drill.settle_s");
+  d.sample_s = cfg.positive("drill.sample_interval_s");
+  d.wall = read_material(cfg, cfg.string("drill.wall_material"), "drill.wall_material");
+  d.wall_pair = read_pair(cfg, cfg.string("drill.wall_pair"), "drill.wall_pair");
+  d.cache_dir = cfg.string("drill.bed_cache_dir");
+  d.bed_csv = cfg.string("drill.bed_csv");
+  d.load_series = cfg.boolean("drill.load_series");
+  d.soil = read_soil(cfg);
+  const meshes::AugerGeometry g = meshes::read_auger(cfg);
+  if (!(g.outer_radius_m() < d.bin_radius_m - 4 * d.soil.radius_m))
+    cfg.fail("drill.bin_diameter_m",
+             fmt::format("a bin wider than the auger (Ø{} m) by at least four particle diameters", g.outer_diameter_m));
+  if (!(d.depth_m < d.soil.bed_depth_m))
+    cfg.fail("drill.depth_m", fmt::format("a depth less than soil.bed_depth_m = {}", d.soil.bed_depth_m));
+  return d;
+}
+
+/// FNV-1a, 64 bit: the bed cache key (stable across runs and machines).
+std::uint64_t fnv1a(std::string_view s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+/// Everything that shapes a settled bed: [soil], [materials], [pairs], [dem], the bin, the settle
+/// time, the time step and the seed (the auger, speed and feed do not).
+std::string bed_key_text(const Config& cfg, std::uint64_t seed, double dt) {
+  std::ostringstream o;
+  for (const char* section : {"soil", "materials", "pairs", "dem"})
+    if (const auto* t = cfg.table()[section].as_table()) o << "[" << section << "]\n" << *t << "\n";
+  o << fmt::format("bin {:.17g} {:.17g} settle {:.17g} dt {:.17g} wall {} {} seed {}\n",
+                   cfg.number("drill.bin_diameter_m"), cfg.number("drill.bin_height_m"), cfg.number("drill.settle_s"),
+                   dt, cfg.string("drill.wall_material"), cfg.string("drill.wall_pair"), seed);
+  return o.str();
+}
+
+std::unique_ptr<Simulation> new_simulation(const Config& cfg, const DrillSpec& d, double dt, double top_m,
+                                           int& wall_material, SoilMaterials& mats) {
+  SimulationSettings settings = read_dem_settings(cfg, dt);
+  settings.domain_lo_m = Vector3(-d.bin_radius_m - kGuardMargin_m, -d.bin_radius_m - kGuardMargin_m, -kGuardMargin_m);
+  settings.domain_hi_m = Vector3(d.bin_radius_m + kGuardMargin_m, d.bin_radius_m + kGuardMargin_m, top_m + kGuardMargin_m);
+  auto sim = std::make_unique<Simulation>(settings);
+  wall_material = sim->add_material(d.wall);
+  mats = add_soil_materials(*sim, d.soil, wall_material, d.wall_pair);
+  return sim;
+}
+
+void add_bin(Simulation& sim, const DrillSpec& d, double height_m, int wall_material) {
+  MeshWall bin;
+  bin.name = "bin";
+  const double edge = kMinBinEdgeParticleDiameters * 2 * d.soil.radius_m;
+  const int segments = std::max(16, static_cast<int>(std::ceil(2 * std::numbers::pi * d.bin_radius_m / edge)));
+  bin.mesh = meshes::make_cylinder_bin(d.bin_radius_m, 0.0, height_m, segments, true, edge);
+  bin.material = wall_material;
+  sim.add_mesh(std::move(bin));
+}
+
+/// Bed CSV: the engine's columns (x,y,z,radius,clump, readable by load_bed_csv) plus the body
+/// state that makes reloading exact and fast: `material` (0 soil, 1 stone), `kind` (spheres in
+/// the clump template, 1 for a free sphere), the clump's COM and body → world quaternion.
+void write_soil_bed(const Simulation& sim, const SoilMaterials& m, double level_z, const std::filesystem::path& path) {
+  const SphereArrays& s = sim.spheres();
+  const ClumpArrays& c = sim.clumps();
+  std::string text = "x,y,z,radius,clump,material,kind,com_x,com_y,com_z,qw,qx,qy,qz\n";
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const int ci = s.clump[i];
+    const Vector3 com = ci < 0 ? s.x[i] : c.x[static_cast<std::size_t>(ci)];
+    if (com.z() > level_z) continue;  // levelling
+    const Eigen::Quaterniond q = ci < 0 ? Eigen::Quaterniond::Identity() : c.q[static_cast<std::size_t>(ci)];
+    const std::size_t kind = ci < 0 ? 1 : sim.templates()[static_cast<std::size_t>(c.template_id[static_cast<std::size_t>(ci)])].radii.size();
+    text += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
+                        s.x[i].x(), s.x[i].y(), s.x[i].z(), s.radius[i], ci, s.material[i] == m.stone ? 1 : 0, kind,
+                        com.x(), com.y(), com.z(), q.w(), q.x(), q.y(), q.z());
+  }
+  write_file_atomic(path, text);
+}
+
+/// Loads a bed: the fast exact path for files written by write_soil_bed, load_bed_csv (soil
+/// material) for any other CSV of positions and radii.
+std::size_t load_soil_bed(Simulation& sim, const SoilSpec& spec, const SoilMaterials& m, const std::filesystem::path& path) {
+  const io::CsvTable t = io::read_csv(path);
+  if (!t.has_column("qw")) return load_bed_csv(sim, path, m.soil);
+  const auto x = t.numbers("x"), y = t.numbers("y"), z = t.numbers("z"), r = t.numbers("radius");
+  const auto clump = t.numbers("clump"), mat = t.numbers("material"), kind = t.numbers("kind");
+  const auto cx = t.numbers("com_x"), cy = t.numbers("com_y"), cz = t.numbers("com_z");
+  const auto qw = t.numbers("qw"), qx = t.numbers("qx"), qy = t.numbers("qy"), qz = t.numbers("qz");
+  const auto templates = seed_paper_templates(spec.radius_m);
+  std::map<int, int> tpl_of_kind;
+  std::map<long long, bool> done;
+  std::size_t bodies = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const auto ci = static_cast<long long>(std::llround(clump[k]));
+    if (ci < 0) {
+      sim.add_sphere({x[k], y[k], z[k]}, r[k], mat[k] > 0.5 ? m.stone : m.soil);
+      ++bodies;
+      continue;
+    }
+    if (done[ci]) continue;
+    done[ci] = true;
+    const int n = static_cast<int>(std::llround(kind[k]));
+    if (n < 2 || n > static_cast<int>(templates.size()))
+      throw InputError(fmt::format("{}: row {}: kind = {}: expected 2-4 spheres in a clump", path.string(), k + 2, n));
+    if (!tpl_of_kind.count(n)) tpl_of_kind[n] = sim.add_clump_template(templates[static_cast<std::size_t>(n - 1)]);
+    const Eigen::Quaterniond q(qw[k], qx[k], qy[k], qz[k]);
+    sim.add_clump(tpl_of_kind[n], {cx[k], cy[k], cz[k]}, q.normalized(), m.soil);
+    ++bodies;
+  }
+  return bodies;
+}
+
+}  // namespace
+
+double drill_time_step_s(const Config& cfg, const SoilSpec& soil) {
+  const double given = cfg.number("drill.time_step_s", 0.0, 1.0);
+  double t_r = rayleigh_step_s(soil.min_soil_radius_m(), soil.soil.density_kg_m3, soil.soil.shear_modulus_pa,
+                               soil.soil.poisson_ratio);
+  if (soil.has_layer())
+    t_r = std::min(t_r, rayleigh_step_s(soil.min_soil_radius_m(), soil.layer.density_kg_m3,
+                                        soil.layer.shear_modulus_pa, soil.layer.poisson_ratio));
+  if (soil.has_stones())
+    t_r = std::min(t_r, rayleigh_step_s(soil.stone_radius_m, soil.stone.density_kg_m3, soil.stone.shear_modulus_pa,
+                                        soil.stone.poisson_ratio));
+  const double dt = given > 0 ? given : cfg.number("dem.time_step_fraction", 1e-6, 1.0) * t_r;
+  // Fastest contact: the flight's rim at the auger's speed, or a particle of the bed dropping
+  // from the top of the insertion column (falls are slower than 2.5 m/s for 0.3 m).
+  const meshes::AugerGeometry g = meshes::read_auger(cfg);
+  const double tip_speed = rpm_to_rad_s(cfg.number("drill.speed_rpm")) * g.outer_radius_m();
+  const Material steel = read_material(cfg, cfg.string("drill.wall_material"), "drill.wall_material");
+  const PairConstants pc = make_pair_constants(soil.soil, steel, read_pair(cfg, cfg.string("drill.wall_pair")));
+  const double r = soil.min_soil_radius_m();
+  const double m = soil.soil.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  constexpr double kMinImpactSpeed_m_s = 0.5;
+  const double tc = hertz_contact_time_s(m, r, pc.e_star_pa, std::max(tip_speed, kMinImpactSpeed_m_s));
+  const TimeStepCheck chk = check_time_step(dt, t_r, tc, given > 0 ? "drill.time_step_s" : "dem.time_step_fraction");
+  if (!chk.warning.empty()) spdlog::warn("drill: {}", chk.warning);
+  return dt;
+}
+
+std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int threads, bool quiet, double& made_wall_s,
+                                  bool& from_cache) {
+  made_wall_s = 0;
+  from_cache = false;
+  const DrillSpec d = read_spec(cfg);
+  if (!d.bed_csv.empty()) return d.bed_csv;
+  const double dt = drill_time_step_s(cfg, d.soil);
+  const std::uint64_t key = fnv1a(bed_key_text(cfg, seed, dt));
+  std::filesystem::path path;
+  if (!d.cache_dir.empty()) {
+    path = std::filesystem::path(d.cache_dir) / fmt::format("bed_{:016x}.csv", key);
+    if (std::filesystem::exists(path)) {
+      from_cache = true;
+      if (!quiet) spdlog::info("drill: settled bed from the cache: {}", path.string());
+      return path;
+    }
+    ensure_directory(d.cache_dir);
+  } else {
+    path = std::filesystem::temp_directory_path() / fmt::format("auger_bed_{:016x}_{}.csv", key, ::getpid());
+  }
+  const ThreadCountScope scope(threads);
+  const auto t0 = Clock::now();
+  const BedCounts want = bed_counts(d.soil, d.bin_radius_m);
+  const double top = std::max(d.bin_height_m, want.column_height_m + 4 * d.soil.radius_m);
+  int wall = 0;
+  SoilMaterials mats;
+  auto sim = new_simulation(cfg, d, dt, top, wall, mats);
+  const BedCounts got = fill_cylinder(*sim, d.soil, mats, d.bin_radius_m, seed);
+  add_bin(*sim, d, top, wall);
+  const auto steps = static_cast<std::int64_t>(std::ceil(d.settle_s / dt));
+  Progress progress(fmt::format("drill bed ({} bodies, {} spheres)", got.soil_bodies + got.stones, sim->spheres().size()),
+                    static_cast<double>(steps), quiet);
+  for (std::int64_t k = 0; k < steps; ++k) {
+    sim->step();
+    if (k % kProgressEverySteps == 0) progress.update(static_cast<double>(k + 1), "settling");
+  }
+  progress.finish();
+  const double ke = sim->energy().kinetic_j();
+  write_soil_bed(*sim, mats, d.soil.level ? d.soil.bed_depth_m : std::numeric_limits<double>::infinity(), path);
+  made_wall_s = seconds_since(t0);
+  if (!quiet)
+    spdlog::info("drill: bed of {} spheres settled in {:.1f} s (kinetic energy {:.3g} J at {} s) -> {}",
+                 sim->spheres().size(), made_wall_s, ke, d.settle_s, path.string());
+  return path;
+}
+
+DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
+  const DrillSpec d = read_spec(cfg);
+  DrillResult res;
+  res.bed_csv = prepare_bed(cfg, opt.seed, opt.threads, opt.quiet, res.bed_wall_s, res.bed_from_cache);
+  const ThreadCountScope scope(opt.threads);
+  const double dt = drill_time_step_s(cfg, d.soil);
+  res.time_step_s = dt;
+  const meshes::AugerMesh parts = meshes::load_auger_parts(cfg);
+  const double auger_length = [&] {
+    double zmax = 0;
+    for (const auto& v : parts.mesh.vertices) zmax = std::max(zmax, v.z());
+    return zmax;
+  }();
+  const double top = std::max(d.bin_height_m, d.soil.bed_depth_m + d.clearance_m + auger_length);
+  int wall = 0;
+  SoilMaterials mats;
+  auto sim_ptr = new_simulation(cfg, d, dt, top, wall, mats);
+  Simulation& sim = *sim_ptr;
+  res.particles = load_soil_bed(sim, d.soil, mats, res.bed_csv);
+  res.spheres = sim.spheres().size();
+  if (res.spheres == 0) throw InputError(fmt::format("{}: the bed has no particles", res.bed_csv.string()));
+  for (std::size_t i = 0; i < res.spheres; ++i) res.stones += sim.spheres().material[i] == mats.stone ? 1 : 0;
+  res.surface_z_m = measure_surface_z(sim.spheres(), kBinInnerFraction * d.bin_radius_m,
+                                      2 * std::max(d.soil.max_soil_radius_m(), d.soil.radius_m));
+  res.layer_spheres = assign_soil_materials(sim, d.soil, mats, res.surface_z_m);
+  add_bin(sim, d, top, wall);
+
+  // The auger: the tip (z = 0 of the mesh frame) start_clearance_m above the surface.
+  const double z0 = res.surface_z_m + d.clearance_m;
+  MeshWall auger;
+  auger.name = "auger";
+  auger.mesh = parts.mesh;
+  for (auto& v : auger.mesh.vertices) v.z() += z0;
+  auger.material = wall;
+  const double omega = rpm_to_rad_s(d.speed_rpm);
+  auger.motion.velocity_m_s = Vector3(0, 0, -d.feed_m_s);
+  auger.motion.axis_point_m = Vector3(0, 0, z0);
+  auger.motion.axis = Vector3::UnitZ();
+  auger.motion.angular_speed_rad_s = -omega;  // clockwise seen from above (meshes/README.md)
+  const int auger_index = sim.add_mesh(std::move(auger));
+  const Vector3 omega_hat = -Vector3::UnitZ(), feed_hat = -Vector3::UnitZ();
+
+  const MeshWall& aw = sim.meshes()[static_cast<std::size_t>(auger_index)];
+  const std::size_t n_tri = aw.mesh.triangles.size();
+  std::vector<Vector3> centroid_ref(n_tri);  // mesh reference frame (z0 shifted)
+  std::vector<double> area(n_tri);
+  for (std::size_t t = 0; t < n_tri; ++t) {
+    const auto& tr = aw.mesh.triangles[t];
+    centroid_ref[t] = (aw.mesh.vertices[tr[0]] + aw.mesh.vertices[tr[1]] + aw.mesh.vertices[tr[2]]) / 3.0;
+    area[t] = aw.triangle_area_m2(static_cast<int>(t));
+  }
+
+  std::unique_ptr<RunOutput> out;
+  if (!opt.out_dir.empty()) out = std::make_unique<RunOutput>(cfg, opt.out_dir, opt.seed, sim);
+
+  const double t_end = (d.clearance_m + d.depth_m) / d.feed_m_s;
+  const auto steps = static_cast<std::int64_t>(std::ceil(t_end / dt));
+  // Interval accumulators (sums over the steps of one sample interval).
+  AugerLoads sum_blade;
+  double sum_torque = 0, sum_auger_fy = 0;
+  int n_in = 0;
+  std::vector<Vector3> f_ref_sum(d.load_series ? n_tri : 0, Vector3::Zero());
+  std::vector<std::vector<double>> force_series;  // per sample: 3 × triangles, reference frame
+  double next_sample = d.sample_s;
+  Progress progress(fmt::format("drill {} rpm {} m/s ({} spheres)", d.speed_rpm, d.feed_m_s, res.spheres),
+                    static_cast<double>(steps), opt.quiet);
+  const auto t0 = Clock::now();
+  for (std::int64_t k = 0; k < steps; ++k) {
+    sim.step();
+    const double t = sim.time_s();
+    const MeshWall& mw = sim.meshes()[static_cast<std::size_t>(auger_index)];
+    const Eigen::Matrix3d rot = mw.motion.rotation(t);
+    const Vector3 p = mw.motion.axis_point(t);
+    AugerLoadAccumulator blade(p, omega_hat, feed_hat);
+    for (std::size_t tri = 0; tri < n_tri; ++tri) {
+      const Vector3& f = mw.load_n[tri];
+      if (f.x() == 0 && f.y() == 0 && f.z() == 0) continue;
+      if (parts.part[tri] == meshes::kFlight) blade.add(rot * (centroid_ref[tri] - mw.motion.axis_point_m) + p, f);
+      if (d.load_series) f_ref_sum[tri] += rot.transpose() * f;
+    }
+    // mw.torque_nm is Σ (x_c − p) × F_on_auger; the drive torque is its negative about ω̂.
+    const double m_step = -mw.torque_nm.dot(omega_hat);
+    res.max_step_torque_nm = std::max(res.max_step_torque_nm, m_step);
+    sum_torque += m_step;
+    sum_auger_fy -= mw.force_n.dot(feed_hat);
+    sum_blade.torque_nm += blade.loads().torque_nm;
+    sum_blade.fx_n += blade.loads().fx_n;
+    sum_blade.fy_n += blade.loads().fy_n;
+    sum_blade.fz_n += blade.loads().fz_n;
+    ++n_in;
+    if (t + 1e-12 >= next_sample || k + 1 == steps) {
+      DrillSample s;
+      const double inv = 1.0 / n_in;
+      s.t_s = t;
+      s.depth_m = res.surface_z_m - (z0 - d.feed_m_s * t);
+      s.torque_nm = sum_torque * inv;
+      s.blade = {sum_blade.torque_nm * inv, sum_blade.fx_n * inv, sum_blade.fy_n * inv, sum_blade.fz_n * inv};
+      s.auger_fy_n = sum_auger_fy * inv;
+      s.power_w = s.torque_nm * omega + s.blade.fy_n * d.feed_m_s;
+      s.power_paper_kw = paper_power_kw(s.torque_nm, d.speed_rpm);
+      res.samples.push_back(s);
+      if (d.load_series) {
+        std::vector<double> row(3 * n_tri);
+        for (std::size_t tri = 0; tri < n_tri; ++tri)
+          for (int a = 0; a < 3; ++a) row[3 * tri + a] = f_ref_sum[tri][a] * inv;
+        force_series.push_back(std::move(row));
+        std::fill(f_ref_sum.begin(), f_ref_sum.end(), Vector3::Zero());
+      }
+      sum_blade = AugerLoads{};
+      sum_torque = sum_auger_fy = 0;
+      n_in = 0;
+      next_sample += d.sample_s;
+    }
+    if (out) out->after_step(sim);
+    if (k % kProgressEverySteps == 0) progress.update(static_cast<double>(k + 1), "drilling");
+  }
+  progress.finish();
+  res.wall_s = seconds_since(t0);
+  res.steps = steps;
+  res.particle_steps_per_s = static_cast<double>(res.spheres) * static_cast<double>(steps) / res.wall_s;
+  res.first_contact_depth_m = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& s : res.samples)
+    if (s.torque_nm != 0 || s.auger_fy_n != 0) {
+      res.first_contact_depth_m = s.depth_m;
+      break;
+    }
+
+  if (!opt.out_dir.empty()) {
+    // Time series as CSV.
+    std::string csv = "t_s,depth_m,torque_nm,blade_torque_nm,fx_n,fy_n,fz_n,total_n,auger_fy_n,power_w,power_paper_kw\n";
+    for (const auto& s : res.samples)
+      csv += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", s.t_s,
+                         s.depth_m, s.torque_nm, s.blade.torque_nm, s.blade.fx_n, s.blade.fy_n, s.blade.fz_n,
+                         s.blade.total_n(), s.auger_fy_n, s.power_w, s.power_paper_kw);
+    write_file_atomic(opt.out_dir / "drill_series.csv", csv);
+    // Per-triangle loads for the coupling step (reference frame = the auger mesh frame, tip at z = 0).
+    {
+      io::H5Results h5(opt.out_dir / "drill_loads.h5", cfg.to_toml(), opt.seed);
+      h5.define_series("series", {"t_s", "depth_m", "torque_nm", "blade_torque_nm", "fx_n", "fy_n", "fz_n", "total_n",
+                                  "auger_fy_n", "power_w", "power_paper_kw"});
+      for (const auto& s : res.samples)
+        h5.append_row("series", {s.t_s, s.depth_m, s.torque_nm, s.blade.torque_nm, s.blade.fx_n, s.blade.fy_n,
+                                 s.blade.fz_n, s.blade.total_n(), s.auger_fy_n, s.power_w, s.power_paper_kw});
+      std::vector<double> c, part, time;
+      for (std::size_t tri = 0; tri < n_tri; ++tri) {
+        for (int a = 0; a < 3; ++a) c.push_back(centroid_ref[tri][a] - (a == 2 ? z0 : 0.0));
+        part.push_back(parts.part[tri]);
+      }
+      for (const auto& s : res.samples) time.push_back(s.t_s);
+      const MeshWall& mw = sim.meshes()[static_cast<std::size_t>(auger_index)];
+      h5.write_array("triangles/centroid_m", c, 3);
+      h5.write_array("triangles/area_m2", area);
+      h5.write_array("triangles/part", part);
+      h5.write_array("triangles/wear_volume_m3", mw.wear_volume_m3);
+      h5.write_array("triangles/normal_impulse_ns", mw.normal_impulse_ns);
+      h5.write_array("triangles/sliding_distance_m", mw.sliding_distance_m);
+      std::vector<double> wear_depth(n_tri);
+      for (std::size_t tri = 0; tri < n_tri; ++tri) wear_depth[tri] = mw.wear_volume_m3[tri] / area[tri];
+      h5.write_array("triangles/wear_depth_m", wear_depth);
+      if (d.load_series && !force_series.empty()) {
+        std::vector<double> all, mean(3 * n_tri, 0.0), envelope(3 * n_tri, 0.0);
+        std::size_t peak = 0;
+        for (std::size_t k = 0; k < res.samples.size(); ++k)
+          if (res.samples[k].torque_nm > res.samples[peak].torque_nm) peak = k;
+        for (const auto& row : force_series) {
+          all.insert(all.end(), row.begin(), row.end());
+          for (std::size_t tri = 0; tri < n_tri; ++tri) {
+            const Vector3 f(row[3 * tri], row[3 * tri + 1], row[3 * tri + 2]);
+            for (int a = 0; a < 3; ++a) mean[3 * tri + a] += row[3 * tri + a] / static_cast<double>(force_series.size());
+            const Vector3 e(envelope[3 * tri], envelope[3 * tri + 1], envelope[3 * tri + 2]);
+            if (f.norm() > e.norm())
+              for (int a = 0; a < 3; ++a) envelope[3 * tri + a] = f[a];
+          }
+        }
+        h5.write_array("loads/time_s", time);
+        h5.write_array("loads/force_n", all, 3);  // samples × triangles rows of (x, y, z), ON the auger
+        h5.write_array("loads/peak_torque_force_n", force_series[peak], 3);
+        h5.write_array("loads/mean_force_n", mean, 3);
+        h5.write_array("loads/envelope_force_n", envelope, 3);
+        std::vector<double> pressure(n_tri);  // time-mean normal pressure |F·n| / A
+        for (std::size_t tri = 0; tri < n_tri; ++tri) {
+          const Vector3 f(mean[3 * tri], mean[3 * tri + 1], mean[3 * tri + 2]);
+          pressure[tri] = std::abs(f.dot(aw.mesh.normal(tri))) / area[tri];
+        }
+        h5.write_array("loads/mean_pressure_pa", pressure);
+        h5.set_attribute("peak_torque_sample", static_cast<double>(peak));
+        h5.set_attribute("peak_torque_time_s", res.samples[peak].t_s);
+      }
+      h5.close();
+    }
+    // Plots: torque and the three resistances against time and depth.
+    io::Plot pt{"Drive torque", "time (s)", "M (N m)", {}}, pd{"Drive torque against depth", "tip depth (m)", "M (N m)", {}};
+    io::Plot ft{"Blade resistances", "time (s)", "force (N)", {}}, fd{"Blade resistances against depth", "tip depth (m)", "force (N)", {}};
+    io::PlotSeries m_t{"M", {}, {}}, m_d{"M", {}, {}};
+    io::PlotSeries fx_t{"Fx horizontal", {}, {}}, fy_t{"Fy vertical", {}, {}}, fz_t{"Fz lateral", {}, {}}, tot_t{"total", {}, {}};
+    for (const auto& s : res.samples) {
+      m_t.x.push_back(s.t_s);
+      m_t.y.push_back(s.torque_nm);
+      m_d.x.push_back(s.depth_m);
+      m_d.y.push_back(s.torque_nm);
+      for (auto* ser : {&fx_t, &fy_t, &fz_t, &tot_t}) ser->x.push_back(s.t_s);
+      fx_t.y.push_back(s.blade.fx_n);
+      fy_t.y.push_back(s.blade.fy_n);
+      fz_t.y.push_back(s.blade.fz_n);
+      tot_t.y.push_back(s.blade.total_n());
+    }
+    pt.series = {m_t};
+    pd.series = {m_d};
+    ft.series = {fx_t, fy_t, fz_t, tot_t};
+    fd.series = ft.series;
+    for (auto& ser : fd.series) {
+      ser.x.clear();
+      for (const auto& s : res.samples) ser.x.push_back(s.depth_m);
+    }
+    io::write_svg_plot(opt.out_dir / "torque_vs_time.svg", pt);
+    io::write_svg_plot(opt.out_dir / "torque_vs_depth.svg", pd);
+    io::write_svg_plot(opt.out_dir / "forces_vs_time.svg", ft);
+    io::write_svg_plot(opt.out_dir / "forces_vs_depth.svg", fd);
+    out->finish(sim);
+  }
+  return res;
+}
+
+nlohmann::json drill_summary(const Config& cfg, const DrillResult& r) {
+  double max_m = 0, max_tot = 0, max_fx = 0, max_fy = 0, max_fz = 0, max_p = 0;
+  double sum_m = 0, sum_tot = 0, sum_p = 0, sum_fx = 0, sum_fy = 0, sum_fz = 0;
+  int n = 0;
+  for (const auto& s : r.samples) {
+    max_m = std::max(max_m, s.torque_nm);
+    max_tot = std::max(max_tot, s.blade.total_n());
+    max_fx = std::max(max_fx, s.blade.fx_n);
+    max_fy = std::max(max_fy, s.blade.fy_n);
+    max_fz = std::max(max_fz, s.blade.fz_n);
+    max_p = std::max(max_p, s.power_w);
+    if (s.depth_m > 0) {  // tip in the soil
+      sum_m += s.torque_nm;
+      sum_tot += s.blade.total_n();
+      sum_p += s.power_w;
+      sum_fx += s.blade.fx_n;
+      sum_fy += s.blade.fy_n;
+      sum_fz += s.blade.fz_n;
+      ++n;
+    }
+  }
+  const double inv = n ? 1.0 / n : 0.0;
+  const double speed = cfg.number("drill.speed_rpm");
+  return {{"scenario", "drill"},
+          {"particles", r.particles},
+          {"spheres", r.spheres},
+          {"stones", r.stones},
+          {"layer_spheres", r.layer_spheres},
+          {"steps", r.steps},
+          {"wall_s", r.wall_s + r.bed_wall_s},
+          {"drill_wall_s", r.wall_s},
+          {"bed_wall_s", r.bed_wall_s},
+          {"bed_from_cache", r.bed_from_cache},
+          {"bed_csv", r.bed_csv.string()},
+          {"particle_steps_per_s", r.particle_steps_per_s},
+          {"time_step_s", r.time_step_s},
+          {"surface_z_m", r.surface_z_m},
+          {"speed_rpm", speed},
+          {"feed_m_s", cfg.number("drill.feed_m_s")},
+          {"depth_m", cfg.number("drill.depth_m")},
+          {"samples", r.samples.size()},
+          {"max_torque_nm", max_m},
+          {"max_step_torque_nm", r.max_step_torque_nm},
+          {"mean_torque_nm", sum_m * inv},
+          {"max_total_force_n", max_tot},
+          {"mean_total_force_n", sum_tot * inv},
+          {"max_fx_n", max_fx},
+          {"max_fy_n", max_fy},
+          {"max_fz_n", max_fz},
+          {"mean_fx_n", sum_fx * inv},
+          {"mean_fy_n", sum_fy * inv},
+          {"mean_fz_n", sum_fz * inv},
+          {"power_w", sum_p * inv},
+          {"max_power_w", max_p},
+          {"power_paper_kw", paper_power_kw(max_m, speed)},
+          {"first_contact_depth_m", std::isnan(r.first_contact_depth_m) ? nlohmann::json(nullptr)
+                                                                        : nlohmann::json(r.first_contact_depth_m)}};
+}
+
+nlohmann::json run_drill(const Config& cfg, const ScenarioOptions& opt) {
+  const DrillResult r = simulate_drill(cfg, opt);
+  return drill_summary(cfg, r);
+}
+
+}  // namespace auger::dem

@@ -1,0 +1,76 @@
+#pragma once
+// The soil-bin drilling simulation (`scenario.kind = "drill"`, [drill] and [soil]): the seed
+// paper's §3.2 virtual test. A Ø200 mm cylinder bin (triangle mesh) is filled with the soil of
+// [soil] by random sequential addition and settles for drill.settle_s; bodies above
+// soil.bed_depth_m are removed (levelling) and the bed is saved as CSV in the bed cache, keyed by
+// a hash of every bed-relevant setting, so that a study makes each bed once and drills it many
+// times. A drilling run loads the bed, measures its surface, puts the [auger] tip
+// drill.start_clearance_m above it and turns it clockwise seen from above (−ω e_z, the flight
+// lifts the soil) at drill.speed_rpm while feeding it down at drill.feed_m_s until the tip is
+// drill.depth_m below the surface.
+//
+// Loads (dem/auger_loads.hpp, PHYSICS.md signs): M is the drive torque on the whole auger (the
+// exact Σ (x_c − p) × F of its contacts about the axis); Fx, Fy, Fz are the blade's (flight
+// triangles, each triangle's force of the step at its centroid) in the frame turning with the
+// blade: Fx > 0 opposes the rotation, Fy > 0 opposes the feed, Fz > 0 inward. Samples are means
+// over drill.sample_interval_s (a data logger's box filter); the time before the first contact
+// has exactly zero load.
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "dem/auger_loads.hpp"
+#include "dem/scenarios.hpp"
+#include "dem/soil.hpp"
+
+namespace auger {
+class Config;
+}
+
+namespace auger::dem {
+
+struct DrillSample {
+  double t_s = 0;
+  double depth_m = 0;          // tip below the surface (negative above it)
+  double torque_nm = 0;        // M of the whole auger (drive torque)
+  AugerLoads blade;            // flight: M (centroid lever arms), Fx, Fy, Fz
+  double auger_fy_n = 0;       // axial resistance of the whole auger (flight + tip + shaft)
+  double power_w = 0;          // M ω + Fy v (blade Fy, as the paper's three-way analysis)
+  double power_paper_kw = 0;   // M n / 9550
+};
+
+struct DrillResult {
+  std::vector<DrillSample> samples;
+  double surface_z_m = 0;
+  std::size_t particles = 0, spheres = 0, stones = 0, layer_spheres = 0;
+  std::int64_t steps = 0;
+  double time_step_s = 0, wall_s = 0, particle_steps_per_s = 0;
+  double max_step_torque_nm = 0;  // largest single-step M
+  double bed_wall_s = 0;          // making the bed (0 when it came from the cache or a CSV)
+  bool bed_from_cache = false;
+  std::filesystem::path bed_csv;
+  double first_contact_depth_m = 0;  // tip depth at the first sample with a load (NaN if none)
+};
+
+/// Δt of a drilling run: drill.time_step_s, or dem.time_step_fraction × the smallest Rayleigh
+/// step over the soil spheres (and stones). Warns (or refuses) by the contact time at the
+/// auger's tip speed.
+double drill_time_step_s(const Config& cfg, const SoilSpec& soil);
+
+/// The bed for this config: drill.bed_csv, else the cache entry, else made now (and cached).
+/// Returns the CSV path; `made_wall_s` gets the time spent making it (0 if reused).
+std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int threads, bool quiet,
+                                  double& made_wall_s, bool& from_cache);
+
+/// One drilling run; writes series CSV, drill_loads.h5, plots and the ParaView series into
+/// opt.out_dir unless it is empty.
+DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt);
+
+/// Summary keys of CLI.md from a result (max/mean over the samples with the tip in the soil).
+nlohmann::json drill_summary(const Config& cfg, const DrillResult& r);
+
+/// simulate_drill + drill_summary (the `auger run` entry).
+nlohmann::json run_drill(const Config& cfg, const ScenarioOptions& opt);
+
+}  // namespace auger::dem
