@@ -29,7 +29,7 @@ TEST(SelftestSlow, TenCasesEveryEffectHiddenOnce) {
       EXPECT_TRUE(t["identified"].get<bool>()) << t.dump();
     }
   // Soil effects may be confused (stones and adhesion both raise the torque; the stone spikes
-  // fall elsewhere in each realisation). Measured at seed 2026: 5 of 6, mean shrink 52 %.
+  // fall elsewhere in each realisation). Measured at seed 2026: 6 of 6, mean shrink 52.6 %.
   EXPECT_GE(r["identified"].get<int>(), 4);
   EXPECT_GT(r["mean_shrink_pct"].get<double>(), 35.0);
 }
