@@ -748,7 +748,13 @@ void BladeModel::Impl::output_results(ElasticityResult& result) {
     });
     result.files.push_back(pvd);
   }
-  MPI_Barrier(comm);
+  // Every rank reports the same file list (each writes the same summary).
+  std::string list;
+  for (const auto& f : result.files) list += f.string() + "\n";
+  list = broadcast_from_root(list);
+  result.files.clear();
+  for (std::size_t start = 0, end; (end = list.find('\n', start)) != std::string::npos; start = end + 1)
+    result.files.emplace_back(list.substr(start, end - start));
 }
 
 ElasticityResult BladeModel::Impl::run() {

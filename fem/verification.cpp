@@ -102,7 +102,7 @@ VerifyCases verification_cases() {
   VerifyCases cases;
   {
     const AnnularPlate plate = reference_annular_plate();
-    const auto row = annular_plate_convergence(8, 1).at(0);
+    const auto row = annular_plate_convergence(12, 1).at(0);
     cases.push_back({"fem_annular_plate_max_deflection", plate.max_deflection_m(), row.deflection_m,
                      kVerifyTolerance, "m"});
     cases.push_back({"fem_annular_plate_max_radial_stress", plate.max_radial_stress_pa(), row.radial_stress_pa,

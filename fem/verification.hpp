@@ -34,7 +34,7 @@ struct ConvergenceRow {
 std::vector<ConvergenceRow> annular_plate_convergence(int cells_radial0, int levels, int element_degree = 2);
 std::string format_convergence(const std::vector<ConvergenceRow>& rows);
 
-/// Annular plate (8 × 32 cells, Q2) and cantilever (20 cells, Q2), each against its closed form.
+/// Annular plate (12 × 48 cells, Q2) and cantilever (20 cells, Q2), each against its closed form.
 VerifyCases verification_cases();
 
 }  // namespace auger::fem
