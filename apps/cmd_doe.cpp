@@ -1,6 +1,6 @@
 // `auger doe design KIND` and `auger doe analyze CSV`: experimental designs and their analysis
 // (calibrate/ statistics; CLI.md fixes the summary keys).
-#ifdef HAVE_AUGER_CALIBRATE
+#if defined(HAVE_AUGER_CALIBRATE) && defined(HAVE_AUGER_IO)  // io::read_csv reads the runs
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
