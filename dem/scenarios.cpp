@@ -15,6 +15,7 @@
 #include "dem/clump.hpp"
 #include "dem/output.hpp"
 #include "dem/scenario_drill.hpp"
+#include "dem/scenario_repose.hpp"
 #include "dem/time_step.hpp"
 #include "io/csv.hpp"
 
@@ -47,7 +48,7 @@ double free_fall_speed_m_s(double g, double h) { return std::sqrt(2.0 * g * std:
 }  // namespace
 
 const std::vector<std::string_view>& scenario_kinds() {
-  static const std::vector<std::string_view> kinds{"bed", "impact", "drill"};
+  static const std::vector<std::string_view> kinds{"bed", "impact", "repose", "drill"};
   return kinds;
 }
 
@@ -296,7 +297,8 @@ ImpactResult simulate_impact(const ImpactSpec& spec) {
 nlohmann::json run_scenario(const Config& cfg, const ScenarioOptions& opt) {
   const std::string kind = cfg.choice("scenario.kind", scenario_kinds());
   const auto t0 = Clock::now();
-  if (kind == "drill") return run_drill(cfg, opt);  // dem/scenario_drill.hpp
+  if (kind == "repose") return run_repose(cfg, opt);  // dem/scenario_repose.hpp
+  if (kind == "drill") return run_drill(cfg, opt);    // dem/scenario_drill.hpp
   if (kind == "bed") {
     const BedResult b = run_bed(cfg, opt);
     return {{"scenario", kind},

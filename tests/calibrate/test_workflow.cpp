@@ -1,0 +1,155 @@
+// The calibration workflow on a cheap analytic virtual test whose calls are counted: stages,
+// stored runs, resume after a failure part-way (no finished run is repeated), report and keys.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+
+#include "calibrate/workflow.hpp"
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "core/files.hpp"
+
+namespace {
+
+using namespace auger;
+using namespace auger::calibrate;
+
+/// A smooth repose-like response of the seven factors with a small seed-dependent scatter.
+double analytic_angle(const Config& c, std::uint64_t seed) {
+  const double g = c.number("pairs.soil_soil.surface_energy_j_m2");
+  const double a = c.number("pairs.soil_soil.restitution");
+  const double e = c.number("pairs.soil_steel.static_friction");
+  const double b = c.number("pairs.soil_soil.static_friction");
+  return 29.0 + 10.0 * g + 4.0 * a + 3.0 * e + 0.1 * b - 2.0 * g * g + 0.02 * std::sin(static_cast<double>(seed));
+}
+
+struct Counting {
+  std::atomic<int> calls{0};
+  int fail_after = -1;  // throw on call number fail_after + 1 (a killed run)
+  std::mutex mutex;
+  std::multiset<std::string> done;  // hash of every finished run
+
+  VirtualTest test() {
+    return [this](const RunRequest& r) {
+      const int n = ++calls;
+      if (fail_after >= 0 && n > fail_after) throw RunError("killed");
+      const double y = analytic_angle(*r.config, r.seed);
+      std::map<std::string, double> p;
+      for (const char* k : {"pairs.soil_soil.restitution", "pairs.soil_soil.static_friction",
+                            "pairs.soil_soil.rolling_friction", "pairs.soil_steel.restitution",
+                            "pairs.soil_steel.static_friction", "pairs.soil_steel.rolling_friction",
+                            "pairs.soil_soil.surface_energy_j_m2"})
+        p[k] = r.config->number(k);
+      const std::lock_guard<std::mutex> lock(mutex);
+      done.insert(RunStore::hash(p, r.seed));
+      return y;
+    };
+  }
+};
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("auger_test_workflow_" + name);
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+// PB12 (working) + PB12 (paper) + 4 path points + BBD 12 + 5 centre + 3 validation.
+constexpr int kRunsPerCalibration = 12 + 12 + 4 + 17 + 3;
+
+TEST(Workflow, FindsTheTargetOnAnAnalyticResponse) {
+  const Config cfg = Config::defaults();
+  const WorkflowSettings s = read_workflow_settings(cfg, 1);
+  Counting c;
+  const auto dir = fresh_dir("full");
+  const WorkflowResult r = run_workflow(cfg, s, c.test(), dir);
+  // Every (parameter set, seed) runs once; a run another stage already made (the path start can
+  // be the Box–Behnken centre) is read back, not repeated.
+  EXPECT_EQ(c.calls.load(), r.runs_executed);
+  EXPECT_EQ(r.runs_executed + r.runs_reused, kRunsPerCalibration);
+  EXPECT_LE(r.runs_reused, 1);
+  for (const auto& h : c.done) EXPECT_EQ(c.done.count(h), 1u) << h;
+  // G, A and E carry the largest effects of the analytic response.
+  EXPECT_EQ(r.chosen, (std::vector<std::string>{"A", "E", "G"}));
+  ASSERT_EQ(r.validation.size(), 3u);
+  EXPECT_NEAR(r.predicted, 35.55, 0.05);
+  EXPECT_NEAR(r.validation_mean, 35.55, 0.1);
+  EXPECT_LT(r.relative_error_pct, 0.3);
+  // Non-chosen factors stay at their hold values (Table 10).
+  EXPECT_DOUBLE_EQ(r.calibrated.at("B"), 0.36);
+  EXPECT_TRUE(std::filesystem::exists(dir / "report.md"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "pareto_screening.svg"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "surface_slices.svg"));
+  const auto j = workflow_json(s, r);
+  for (const char* key : {"calibrated", "predicted_angle_deg", "validation_angles_deg", "relative_error_pct"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  const std::string md = read_file(dir / "report.md");
+  EXPECT_NE(md.find("Box–Behnken"), std::string::npos);
+  EXPECT_NE(md.find("screening_paper_ranges"), std::string::npos);
+}
+
+TEST(Workflow, ResumesWithoutRepeatingFinishedRuns) {
+  const Config cfg = Config::defaults();
+  const WorkflowSettings s = read_workflow_settings(cfg, 1);
+  Counting reference;
+  const WorkflowResult clean = run_workflow(cfg, s, reference.test(), fresh_dir("resume_reference"));
+  const auto dir = fresh_dir("resume");
+  Counting first;
+  constexpr int kKilledAfter = 17;  // inside the paper-range screening
+  first.fail_after = kKilledAfter;
+  EXPECT_THROW(run_workflow(cfg, s, first.test(), dir), RunError);
+  EXPECT_EQ(first.done.size(), static_cast<std::size_t>(kKilledAfter));
+  Counting second;
+  const WorkflowResult r = run_workflow(cfg, s, second.test(), dir);
+  EXPECT_EQ(r.runs_reused, clean.runs_reused + kKilledAfter);
+  EXPECT_EQ(r.runs_executed, clean.runs_executed - kKilledAfter);
+  // No finished run ran again: the two sets of runs are disjoint and together the clean run's.
+  for (const auto& h : second.done) EXPECT_EQ(first.done.count(h), 0u) << h;
+  EXPECT_EQ(first.done.size() + second.done.size(), reference.done.size());
+  EXPECT_DOUBLE_EQ(r.validation_mean, clean.validation_mean);
+  // A third start has everything stored and runs nothing.
+  Counting third;
+  const WorkflowResult again = run_workflow(cfg, s, third.test(), dir);
+  EXPECT_EQ(third.calls.load(), 0);
+  EXPECT_DOUBLE_EQ(again.validation_mean, r.validation_mean);
+}
+
+TEST(Workflow, StoreMatchesParametersAndSeed) {
+  const auto dir = fresh_dir("store");
+  const RunStore store(dir);
+  const std::map<std::string, double> p{{"a.x", 0.5}, {"a.y", 2.0}};
+  EXPECT_FALSE(store.find(p, 3).has_value());
+  store.put(p, 3, 31.5, 1.0);
+  ASSERT_TRUE(store.find(p, 3).has_value());
+  EXPECT_DOUBLE_EQ(*store.find(p, 3), 31.5);
+  EXPECT_FALSE(store.find(p, 4).has_value());
+  EXPECT_FALSE(store.find({{"a.x", 0.5}, {"a.y", 2.0000001}}, 3).has_value());
+  EXPECT_NE(RunStore::hash(p, 3), RunStore::hash(p, 4));
+  EXPECT_EQ(RunStore::hash(p, 3).size(), 16u);
+}
+
+TEST(Workflow, RefusesAFactorKeyThatIsNotInTheConfig) {
+  const Config cfg = Config::from_string(R"(
+[[calibrate.factors]]
+name = "X"
+key = "pairs.soil_soil.nonsense"
+[[calibrate.factors]]
+name = "Y"
+key = "pairs.soil_soil.restitution"
+[[calibrate.factors]]
+name = "Z"
+key = "pairs.soil_soil.static_friction"
+)", "test.toml");
+  try {
+    read_workflow_settings(cfg, 1);
+    FAIL() << "accepted an unknown key";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("nonsense"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
