@@ -36,6 +36,8 @@ constexpr double kFishtailNotchFraction = 0.5;
 constexpr int kVolumeSimpsonIntervals = 2000;
 // Angles closer than this are one column.
 constexpr double kSameAngle_rad = 1e-9;
+// A column closer to the flight's end angle than this fraction of the step is avoided.
+constexpr double kSliverFraction = 0.1;
 
 // ∫ sqrt(r² + c²) dr antiderivative.
 double sqrt_r2_c2_integral(double r, double c) {
@@ -84,7 +86,7 @@ class AugerBuilder {
     AugerMesh out;
     out.mesh = std::move(soup_.mesh);
     out.mesh.name = "auger";
-    const double size = g_.shaft_top_z_m() + r_o_;
+    const double size = shaft_top_z() + r_o_;
     const auto kept = weld_tracked(out.mesh, 1e-9 * size);
     std::vector<int> part(kept.size());
     for (std::size_t t = 0; t < kept.size(); ++t) part[t] = soup_.part[kept[t]];
@@ -105,10 +107,38 @@ class AugerBuilder {
     // Chord error of the quadratic lead Z(θ) (variable pitch): Δ² |Z''| / 8 ≤ tolerance.
     const double z2 = std::abs(h_.dz_dtheta(theta_end_) - h_.dz_dtheta(0)) / theta_end_;
     if (z2 > 0) dtheta = std::min(dtheta, std::sqrt(8 * g_.chord_tolerance_m / z2));
-    int n = std::max(kMinColumnsPerTurn, at_least_one(kTwoPi / dtheta));
-    n += n % 2;  // even: the grid is symmetric under θ → −θ (the fishtail needs mirror columns)
-    for (int j = 0; j < n; ++j) columns_.push_back(kTwoPi * j / n);
+    // A grid 2πj/n is symmetric under θ → −θ for any n (the fishtail needs mirror columns).
+    const int n0 = std::max(kMinColumnsPerTurn, at_least_one(kTwoPi / dtheta));
+    int n = n0;
+    // The end angle a_end and its mirror −a_end join the grid. Columns beside them would leave
+    // sliver strips. Column 0 (the flight start) cannot move, and −a_end comes close to a_end
+    // when a_end is near π: in those two cases an end angle within the chord tolerance (the end
+    // face moves by r_o·gap ≤ tolerance) is moved onto 0 or π. Otherwise take the first of a few
+    // finer counts for which a_end is on a column or a tenth of a step clear of them.
+    auto snap_if_close = [&](double target_rad) {
+      const double a = std::fmod(theta_end_, kTwoPi), d = std::abs(a - target_rad);
+      if (d < kSameAngle_rad || d >= kSliverFraction * kTwoPi / n0 || d * r_o_ > g_.chord_tolerance_m) return false;
+      theta_end_ += target_rad - a;
+      return true;
+    };
+    if (snap_if_close(0.0) || snap_if_close(kTwoPi)) {
+    } else if (snap_if_close(kPi)) {
+      n = n0 + n0 % 2;  // π must be a column
+    } else {
+      auto gap_of = [&](int count) {
+        const double step = kTwoPi / count, off = std::fmod(std::fmod(theta_end_, kTwoPi), step);
+        return std::min(off, step - off);
+      };
+      constexpr int kCountsTried = 8;
+      for (int m = n0; m <= n0 + kCountsTried; ++m)
+        if (const double gap = gap_of(m); gap < kSameAngle_rad || gap >= kSliverFraction * kTwoPi / m) {
+          n = m;
+          break;
+        }
+    }
+    h_.turns = theta_end_ / kTwoPi;
     const double a_end = std::fmod(theta_end_, kTwoPi);
+    for (int j = 0; j < n; ++j) columns_.push_back(kTwoPi * j / n);
     for (double a : {a_end, std::fmod(kTwoPi - a_end, kTwoPi)}) columns_.push_back(a);
     std::sort(columns_.begin(), columns_.end());
     std::vector<double> unique;
@@ -150,7 +180,12 @@ class AugerBuilder {
   Eigen::Vector3d at(int column, double r, double z) const {
     return {r * std::cos(columns_[column]), r * std::sin(columns_[column]), z};
   }
-  double w(double r, double theta) const { return g_.half_axial_thickness_m(r, theta); }
+  // The builder's own helicoid (its turns may be snapped onto a column): w(r, θ) of auger.hpp.
+  double w(double r, double theta) const {
+    const double c = h_.dz_dtheta(theta);
+    return 0.5 * g_.blade_thickness_m * std::sqrt(1 + c * c / (r * r));
+  }
+  double shaft_top_z() const { return h_.z_mid(theta_end_) + w(r_s_, theta_end_) + g_.shaft_extension_m; }
   Eigen::Vector3d flight_point(const Sample& s, double r, int side) const {
     return at(s.column, r, h_.z_mid(s.theta) + side * w(r, s.theta));
   }
@@ -198,7 +233,7 @@ class AugerBuilder {
 
   void shaft() {
     const int nc = static_cast<int>(columns_.size());
-    const double z_bot = g_.tip_length_m, z_top = g_.shaft_top_z_m();
+    const double z_bot = g_.tip_length_m, z_top = shaft_top_z();
     const double dz = vertical_step();
     // Per column: sorted heights; band intervals [z−, z+] are not subdivided (their edge is the
     // flight root or an end face's root edge).
@@ -297,7 +332,7 @@ class AugerBuilder {
     }
   }
 
-  void top_disc() { disc(g_.shaft_top_z_m(), true, kShaft); }
+  void top_disc() { disc(shaft_top_z(), true, kShaft); }
 
   // A surface of revolution-like tip on the columns: point(k, s) for s ∈ [0, 1] (s = 1 the ring
   // at the shaft's bottom), oriented like the shaft (column, then up).

@@ -154,6 +154,20 @@ TEST(Auger, OddTurnCountsAndTipsStayWatertight) {
     }
 }
 
+TEST(Auger, NoSliverColumnsBesideTheFlightEnd) {
+  // 2.5000001 turns puts the end angle 6e-7 rad past a grid column: the column set must move
+  // instead of leaving a strip nanometres wide.
+  for (const char* turns : {"2.5000001", "2.4999999", "1.0000001"}) {
+    const AugerGeometry g = read_auger(Config::from_string("", "t", {std::string("auger.turns=") + turns}));
+    const TriMesh m = make_auger_mesh(g);
+    EXPECT_TRUE(m.is_watertight()) << turns;
+    double shortest = 1;
+    for (const auto& t : m.triangles)
+      for (int k = 0; k < 3; ++k) shortest = std::min(shortest, (m.vertices[t[(k + 1) % 3]] - m.vertices[t[k]]).norm());
+    EXPECT_GT(shortest, 1e-4) << turns;
+  }
+}
+
 TEST(Auger, RangeChecksNameTheKey) {
   const std::string shaft = error_of("shaft_diameter_m = 0.125");
   EXPECT_NE(shaft.find("t.toml: auger.shaft_diameter_m = 0.125: expected less than auger.outer_diameter_m"),
