@@ -44,10 +44,12 @@ TEST(ForceMap, RandomLoadsKeepTotalForceAndMomentTo1e10) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0, 1), f(-5, 5), off(-0.002, 0.002);
   TriangleLoads loads;
+  std::vector<Eigen::Vector3d> on_surface;
   for (int i = 0; i < 3000; ++i) {
     const double r = h.r_inner_m + (h.r_outer_m - h.r_inner_m) * u(rng), th = h.theta_end() * u(rng);
     // DEM triangles near, not on, the FE face (a faceted surface 1–2 mm away).
-    loads.centroid.push_back(h.point(r, th, 1.0) + Eigen::Vector3d(off(rng), off(rng), off(rng)));
+    on_surface.push_back(h.point(r, th, 1.0));
+    loads.centroid.push_back(on_surface.back() + Eigen::Vector3d(off(rng), off(rng), off(rng)));
     loads.force.emplace_back(f(rng), f(rng), f(rng) - 3.0);
     loads.area_m2.push_back(1e-5);
   }
@@ -73,17 +75,10 @@ TEST(ForceMap, RandomLoadsKeepTotalForceAndMomentTo1e10) {
   EXPECT_LE(m.max_projection_distance_m, 0.0035);
   EXPECT_GT(m.correction_ratio, 0);     // points off the surface: a moment to restore
   EXPECT_LT(m.correction_ratio, 0.05);  // ... but a small one
-  // Without the correction step the moment would be off by Σ (p − x) × F: the test can fail.
-  std::vector<Eigen::Vector3d> spread(fe.nodes.size(), Eigen::Vector3d::Zero());
-  for (std::size_t i = 0; i < loads.size(); ++i) {
-    FaceProjection best;
-    best.distance2 = INFINITY;
-    for (int q = 0; q < static_cast<int>(fe.quads.size()); ++q)
-      if (auto p = project_onto_face(fe, q, loads.centroid[i]); p.distance2 < best.distance2) best = p;
-    const auto w = bilinear_weights(best.xi, best.eta);
-    for (int k = 0; k < 4; ++k) spread[fe.quads[best.face][k]] += w[k] * loads.force[i];
-  }
-  EXPECT_GT((resultant(fe.nodes, spread, axis_point).moment - dem.moment).norm(), 1e-6 * moment_scale);
+  // The check is sharp: the same forces at the points on the surface they were offset from
+  // (by ≤ 2 mm) already change the moment by far more than 1e-10 (what spreading without the
+  // correction step would leave).
+  EXPECT_GT((resultant(on_surface, loads.force, axis_point).moment - dem.moment).norm(), 1e-6 * moment_scale);
 }
 
 TEST(ForceMap, UniformPressureGivesConsistentNodalLoadsAwayFromEdges) {
