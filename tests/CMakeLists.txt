@@ -1,6 +1,6 @@
 # tests: GoogleTest per module. tests/<module>/*.cpp become the executable test_<module>
-# (linked to auger_<module>); files named slow_*.cpp become test_<module>_slow with the CTest
-# label "slow", so `ctest -LE slow` runs the quick suite and `ctest -L slow` the long cases.
+# (linked to auger_<module>, CTest label <module>); files named slow_*.cpp become
+# test_<module>_slow with the CTest label "slow", so `ctest -LE slow` runs the quick suite and `ctest -L slow` the long cases.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -21,16 +21,17 @@ foreach(dir ${module_dirs})
       continue()
     endif()
     set(exe test_${module})
+    # One label each: gtest_discover_tests cannot pass a list-valued property through.
     set(labels ${module})
     if(kind STREQUAL "slow")
       set(exe test_${module}_slow)
-      list(APPEND labels slow)
+      set(labels slow)
     endif()
     add_executable(${exe} ${${kind}} ${support})
     target_link_libraries(${exe} PRIVATE auger_${module} GTest::gtest GTest::gtest_main auger_warnings)
     target_compile_definitions(${exe} PRIVATE
       AUGER_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AUGER_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
-    gtest_discover_tests(${exe} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${exe} PROPERTIES LABELS ${labels} DISCOVERY_TIMEOUT 60)
   endforeach()
 endforeach()
 
