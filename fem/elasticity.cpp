@@ -508,12 +508,12 @@ void BladeModel::Impl::solve() {
   } else {
     petsc_check(PCSetType(pc, PCHYPRE), "PCSetType(hypre)");
     petsc_check(PCHYPRESetType(pc, "boomeramg"), "PCHYPRESetType");
-    // Systems AMG for elasticity: 3 unknowns per node, nodal coarsening, interpolation that
-    // reproduces the rigid-body modes (the near-null space set above); a high strength
-    // threshold as hypre recommends in 3-D.
+    // Systems AMG for elasticity: 3 unknowns per node, nodal coarsening; a high strength
+    // threshold as hypre recommends in 3-D. Interpolation of the rigid-body modes
+    // (-pc_hypre_boomeramg_vec_interp_variant) fails in hypre's setup (error 12) with this
+    // Debian build, so hypre does not see the near-null space.
     set_default("-pc_hypre_boomeramg_numfunctions", "3");
     set_default("-pc_hypre_boomeramg_nodal_coarsen", "6");
-    set_default("-pc_hypre_boomeramg_vec_interp_variant", "2");
     set_default("-pc_hypre_boomeramg_strong_threshold", "0.5");
     set_default("-pc_hypre_boomeramg_coarsen_type", "HMIS");
     set_default("-pc_hypre_boomeramg_interp_type", "ext+i");
@@ -547,8 +547,11 @@ void BladeModel::Impl::solve() {
 void BladeModel::Impl::postprocess(ElasticityResult& result) {
   dl::TimerOutput::Scope scope(timer, "postprocess");
   const dl::QGauss<kDim> quadrature(quadrature_points_1d(prm.element_degree));
-  dl::FEValues<kDim> fv(mapping, fe, quadrature, dl::update_gradients | dl::update_quadrature_points);
-  std::vector<dl::Tensor<2, kDim>> grads(quadrature.size());
+  // Peak stress is at the plate surfaces: sample von Mises on Gauss–Lobatto points, which lie on
+  // the cell faces (interior Gauss points of one cell through t read ~25 % low in bending).
+  const dl::QGaussLobatto<kDim> stress_points(prm.element_degree + 1);
+  dl::FEValues<kDim> fv(mapping, fe, stress_points, dl::update_gradients | dl::update_quadrature_points);
+  std::vector<dl::Tensor<2, kDim>> grads(stress_points.size());
   const dl::FEValuesExtractors::Vector u(0);
   auto stress_of = [&](const dl::Tensor<2, kDim>& g) {
     const auto e = dl::symmetrize(g);
@@ -690,9 +693,9 @@ void BladeModel::Impl::postprocess(ElasticityResult& result) {
 void BladeModel::Impl::output_results(ElasticityResult& result) {
   if (prm.output_dir.empty()) return;
   dl::TimerOutput::Scope scope(timer, "output_results");
-  const dl::QGauss<kDim> quadrature(quadrature_points_1d(prm.element_degree));
-  dl::FEValues<kDim> fv(mapping, fe, quadrature, dl::update_gradients);
-  std::vector<dl::Tensor<2, kDim>> grads(quadrature.size());
+  const dl::QGaussLobatto<kDim> stress_points(prm.element_degree + 1);  // as in postprocess()
+  dl::FEValues<kDim> fv(mapping, fe, stress_points, dl::update_gradients);
+  std::vector<dl::Tensor<2, kDim>> grads(stress_points.size());
   const dl::FEValuesExtractors::Vector u(0);
   dl::Vector<float> vm_cell(tria.n_active_cells()), sf_cell(tria.n_active_cells()), rank_cell(tria.n_active_cells());
   const int rank = int(dl::Utilities::MPI::this_mpi_process(comm));

@@ -111,7 +111,7 @@ struct ElasticityResult {
   long long dofs = 0;
   long long cells = 0;
   int ranks = 1;
-  double max_von_mises_pa = 0;          // over the quadrature points of all cells
+  double max_von_mises_pa = 0;          // over the Gauss–Lobatto points (cell faces included)
   Eigen::Vector3d max_von_mises_at = Eigen::Vector3d::Zero();
   double max_displacement_m = 0;        // largest nodal |u|
   double safety_factor = 0;             // yield strength / max von Mises

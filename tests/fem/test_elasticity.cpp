@@ -39,6 +39,22 @@ TEST(Cantilever, LinearElementsLockAndQ2DoesNot) {
   EXPECT_LT(e2, 0.015);
 }
 
+TEST(Solver, AmgPreconditionersAgreeWithDirect) {
+  // CG + hypre BoomerAMG and CG + PETSc GAMG (rigid-body modes) reach the MUMPS solution.
+  auto p = cantilever_parameters(10);
+  p.preconditioner = "mumps";
+  const auto direct = solve_elasticity(p);
+  for (const char* pc : {"boomeramg", "gamg"}) {
+    SCOPED_TRACE(pc);
+    p.preconditioner = pc;
+    const auto r = solve_elasticity(p);
+    EXPECT_GT(r.solver_iterations, 1);
+    EXPECT_LE(r.solver_residual, 1e-9);
+    EXPECT_NEAR(r.probes.at(0).displacement_m.z() / direct.probes.at(0).displacement_m.z(), 1.0, 1e-6);
+    EXPECT_NEAR(r.max_von_mises_pa / direct.max_von_mises_pa, 1.0, 1e-6);
+  }
+}
+
 TEST(AnnularPlate, VerificationMeshWithinTwoPercentOfKirchhoff) {
   const AnnularPlate plate = reference_annular_plate();
   const auto rows = annular_plate_convergence(12, 1);
