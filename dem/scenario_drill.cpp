@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <omp.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <toml++/toml.h>
 
@@ -43,6 +44,16 @@ struct ThreadCountScope {  // the caller's OpenMP thread count comes back afterw
   ThreadCountScope(const ThreadCountScope&) = delete;
   ThreadCountScope& operator=(const ThreadCountScope&) = delete;
 };
+
+/// The drill's log on stderr (stdout is reserved for --json). A logger of its own, because the
+/// default logger this library sees need not be the one the executable redirected.
+spdlog::logger& drill_log() {
+  static const std::shared_ptr<spdlog::logger> log = [] {
+    auto existing = spdlog::get("drill");
+    return existing ? existing : spdlog::stderr_color_mt("drill");
+  }();
+  return *log;
+}
 
 constexpr double kGuardMargin_m = 0.5;           // instability guard box beyond the bin
 constexpr double kBinInnerFraction = 0.8;        // the surface is measured inside 0.8 R (away from the wall)
@@ -203,7 +214,7 @@ double drill_time_step_s(const Config& cfg, const SoilSpec& soil) {
   constexpr double kMinImpactSpeed_m_s = 0.5;
   const double tc = hertz_contact_time_s(m, r, pc.e_star_pa, std::max(tip_speed, kMinImpactSpeed_m_s));
   const TimeStepCheck chk = check_time_step(dt, t_r, tc, given > 0 ? "drill.time_step_s" : "dem.time_step_fraction");
-  if (!chk.warning.empty()) spdlog::warn("drill: {}", chk.warning);
+  if (!chk.warning.empty()) drill_log().warn("drill: {}", chk.warning);
   return dt;
 }
 
@@ -220,7 +231,7 @@ std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int thr
     path = std::filesystem::path(d.cache_dir) / fmt::format("bed_{:016x}.csv", key);
     if (std::filesystem::exists(path)) {
       from_cache = true;
-      if (!quiet) spdlog::info("drill: settled bed from the cache: {}", path.string());
+      if (!quiet) drill_log().info("drill: settled bed from the cache: {}", path.string());
       return path;
     }
     ensure_directory(d.cache_dir);
@@ -248,7 +259,7 @@ std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int thr
   write_soil_bed(*sim, mats, d.soil.level ? d.soil.bed_depth_m : std::numeric_limits<double>::infinity(), path);
   made_wall_s = seconds_since(t0);
   if (!quiet)
-    spdlog::info("drill: bed of {} spheres settled in {:.1f} s (kinetic energy {:.3g} J at {} s) -> {}",
+    drill_log().info("drill: bed of {} spheres settled in {:.1f} s (kinetic energy {:.3g} J at {} s) -> {}",
                  sim->spheres().size(), made_wall_s, ke, d.settle_s, path.string());
   return path;
 }
