@@ -322,7 +322,12 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
   a.leverage = (X * XtX_inv).cwiseProduct(X).rowwise().sum();
   a.intercept_coded = beta(0);
   a.intercept_se = std::sqrt(ms_res * XtX_inv(0, 0));
-  if (df_res > 0) a.t_crit_95 = boost::math::quantile(boost::math::complement(boost::math::students_t(df_res), 0.025));
+  if (df_res > 0) {
+    const boost::math::students_t t_dist(df_res);
+    a.t_crit_95 = boost::math::quantile(boost::math::complement(t_dist, 0.025));
+    const double terms = static_cast<double>(std::max<std::size_t>(a.terms.size(), 1));
+    a.bonferroni_t_95 = boost::math::quantile(boost::math::complement(t_dist, 0.025 / terms));
+  }
 
   // ---- term sums of squares
   std::vector<Eigen::Index> all(static_cast<std::size_t>(p));

@@ -118,7 +118,10 @@ struct Analysis {
   std::optional<double> r2_pred, press;
   double std_dev = 0, mean = 0, cv_pct = 0;
   std::optional<double> adeq_precision;
-  double t_crit_95 = 0;                      // two-sided 95 % t quantile on df_res (confidence intervals)
+  double t_crit_95 = 0;                      // two-sided 95 % t quantile on df_res (confidence intervals;
+                                             // the "t-value limit" of a Design-Expert Pareto chart)
+  double bonferroni_t_95 = 0;                // the same at 5 %/(number of terms): the Pareto chart's
+                                             // "Bonferroni limit"
 
   Eigen::MatrixXd x_coded;                   // runs × factors
   Eigen::VectorXd y, fitted, leverage;

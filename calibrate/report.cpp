@@ -49,6 +49,7 @@ nlohmann::json analysis_json(const Analysis& a) {
       j["std_error"] = t.std_error(0);
       j["ci95_low"] = t.coef_coded(0) - a.t_crit_95 * t.std_error(0);
       j["ci95_high"] = t.coef_coded(0) + a.t_crit_95 * t.std_error(0);
+      j["t"] = t.std_error(0) > 0 ? nlohmann::json(t.coef_coded(0) / t.std_error(0)) : nlohmann::json(nullptr);
     } else {
       j["coef_coded"] = std::vector<double>(t.coef_coded.data(), t.coef_coded.data() + t.df);
       j["std_error"] = std::vector<double>(t.std_error.data(), t.std_error.data() + t.df);
@@ -84,7 +85,9 @@ nlohmann::json analysis_json(const Analysis& a) {
                    {"std_dev", a.std_dev},
                    {"mean", a.mean},
                    {"cv_pct", a.cv_pct},
-                   {"adeq_precision", opt(a.adeq_precision)}};
+                   {"adeq_precision", opt(a.adeq_precision)},
+                   {"t_value_limit", a.t_crit_95},
+                   {"bonferroni_limit", a.bonferroni_t_95}};
   if (a.kind == ModelKind::two_way) {
     nlohmann::json cells = nlohmann::json::array();
     for (const auto& c : a.cells) cells.push_back({{"levels", c.levels}, {"mean", c.mean}, {"count", c.count}});

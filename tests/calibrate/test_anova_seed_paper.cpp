@@ -241,6 +241,16 @@ TEST(Table4PlackettBurman, MainEffectsAnovaFromTable4) {
   EXPECT_LT(*term(a, "G").anova.p, 0.01);
   for (const char* n : {"A", "B", "C", "D", "E", "F"}) EXPECT_GT(*term(a, n).anova.p, 0.05) << n;
   EXPECT_NEAR(*term(a, "G").anova.f, 38.1992, 1e-4);
+  // Pareto chart limits (Design-Expert): t(0.025, 4) = 2.7764 and Bonferroni t(0.025/7, 4) =
+  // 5.0675 (upper-tail areas 0.025 and 0.003571, checked by numerical integration of the t(4)
+  // density). From Table 4, G's |t| = 6.18 exceeds both (as the paper says), but A's 1.40 and
+  // E's 1.59 stay under the t-value limit, which the paper reports them above.
+  EXPECT_NEAR(a.t_crit_95, 2.7764, 1e-4);
+  EXPECT_NEAR(a.bonferroni_t_95, 5.0675, 1e-4);
+  const auto t_of = [&](const char* n) { return std::abs(term(a, n).coef_coded(0) / term(a, n).std_error(0)); };
+  EXPECT_GT(t_of("G"), a.bonferroni_t_95);
+  EXPECT_LT(t_of("A"), a.t_crit_95);
+  EXPECT_LT(t_of("E"), a.t_crit_95);
   EXPECT_FALSE(a.lack_of_fit);  // no replicated runs
   EXPECT_FALSE(a.pure_error);
 }
