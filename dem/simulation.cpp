@@ -324,7 +324,17 @@ inline ContactResult evaluate_pair(const PairConstants& pc, const ContactGeometr
 }
 }  // namespace
 
-void Simulation::pair_forces() {
+struct Simulation::WallStep {
+  struct MeshFrame {
+    Eigen::Matrix3d r;
+    Vector3 p_ref, p_world;
+  };
+  int nthreads = 1;
+  std::vector<Vector3> plane_reaction, plane_point;
+  std::vector<MeshFrame> frames;
+};
+
+bool Simulation::pair_forces(bool fused) {
   // Half list with Newton's third law, no atomics: thread t owns the contiguous sphere range
   // [lo_t, hi_t) (split by pair count) and writes forces of both partners straight into the
   // global arrays when the partner is its own; a partner beyond hi_t (rows near the end of the
@@ -366,7 +376,14 @@ void Simulation::pair_forces() {
   const Vector3* com = c_.x.data();
   Vector3* gf = s_.f.data();
   Vector3* gt = s_.torque.data();
-#pragma omp parallel num_threads(nthreads)
+  WallStep ws;
+  if (fused) wall_prepare(ws, nthreads);
+  const Vector3 gravity = settings_.gravity_m_s2;
+  const double half_dt = 0.5 * dt;
+  const Vector3 lo_box = settings_.domain_lo_m, hi_box = settings_.domain_hi_m;
+  const double vmax2 = settings_.max_speed_m_s * settings_.max_speed_m_s;
+  int bad = 0;
+#pragma omp parallel num_threads(nthreads) reduction(max : bad)
   {
     const int t = omp_get_thread_num();
     const int lo = bounds[t], hi = bounds[t + 1];
@@ -442,38 +459,88 @@ void Simulation::pair_forces() {
         UT[i].setZero();
       }
     }
+    if (fused) {
+      // This thread's spheres now have their complete pair forces: walls, gravity, the second
+      // half kick and the guard check, with no further synchronisation.
+      wall_range(ws, lo, hi, t);
+      Vector3* vv = s_.v.data();
+      Vector3* ww = s_.omega.data();
+      const double* inv_i = s_.inv_inertia.data();
+      for (int i = lo; i < hi; ++i) {
+        gf[i] += mass[i] * gravity;
+        vv[i] += (half_dt / mass[i]) * gf[i];
+        ww[i] += (half_dt * inv_i[i]) * gt[i];
+        const double v2 = vv[i].squaredNorm();
+        const bool ok = std::isfinite(v2) && v2 <= vmax2 && ww[i].allFinite() && x[i].allFinite() &&
+                        (x[i].array() >= lo_box.array()).all() && (x[i].array() <= hi_box.array()).all();
+        if (!ok) bad = 1;
+      }
+    }
+  }
+  if (fused) wall_finish(ws);
+  return bad != 0;
+}
+
+bool Simulation::first_half_fused() {
+  const double dt = settings_.time_step_s, h = 0.5 * dt;
+  const int n = static_cast<int>(s_.size());
+  const double limit2 = 0.25 * settings_.skin_m * settings_.skin_m;
+  const bool have_ref = list_valid_ && x_ref_.size() == s_.size();
+  int moved = have_ref ? 0 : 1;
+#pragma omp parallel for schedule(static) reduction(max : moved) if (n >= kMinParallelSpheres)
+  for (int i = 0; i < n; ++i) {
+    s_.v[i] += (h / s_.mass[i]) * s_.f[i];
+    s_.omega[i] += (h * s_.inv_inertia[i]) * s_.torque[i];
+    s_.x[i] += dt * s_.v[i];
+    if (have_ref && (s_.x[i] - x_ref_[i]).squaredNorm() > limit2) moved = 1;
+  }
+  return moved != 0;
+}
+
+void Simulation::wall_prepare(WallStep& w, int nthreads) const {
+  const double t = time_s_;
+  const std::size_t np = planes_.size(), nmesh = meshes_.size();
+  w.nthreads = nthreads;
+  w.plane_reaction.assign(nthreads * np, Vector3::Zero());
+  w.plane_point.resize(np);
+  for (std::size_t p = 0; p < np; ++p) w.plane_point[p] = planes_[p].point_m + planes_[p].motion.displacement(t);
+  w.frames.resize(nmesh);
+  for (std::size_t m = 0; m < nmesh; ++m) {
+    const auto& mo = meshes_[m].motion;
+    w.frames[m] = {mo.rotation(t), mo.axis_point_m, mo.axis_point(t)};
   }
 }
 
 void Simulation::wall_forces() {
   const int n = static_cast<int>(s_.size());
+  if (planes_.empty() && meshes_.empty()) return;
+  const int nthreads = n >= kMinParallelSpheres ? omp_get_max_threads() : 1;
+  WallStep ws;
+  wall_prepare(ws, nthreads);
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int th = omp_get_thread_num(), nt = omp_get_num_threads();
+    wall_range(ws, static_cast<int>(static_cast<long>(n) * th / nt), static_cast<int>(static_cast<long>(n) * (th + 1) / nt), th);
+  }
+  wall_finish(ws);
+}
+
+void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
   const std::size_t np = planes_.size(), nmesh = meshes_.size();
   if (np == 0 && nmesh == 0) return;
   const double t = time_s_;
   const double dt = settings_.time_step_s;
-  const int nthreads = n >= kMinParallelSpheres ? omp_get_max_threads() : 1;
-  std::vector<Vector3> plane_reaction(nthreads * np, Vector3::Zero());
-  std::vector<Vector3> plane_point(np);
-  for (std::size_t p = 0; p < np; ++p) plane_point[p] = planes_[p].point_m + planes_[p].motion.displacement(t);
-  struct MeshFrame {
-    Eigen::Matrix3d r;
-    Vector3 p_ref, p_world;
-  };
-  std::vector<MeshFrame> frames(nmesh);
-  for (std::size_t m = 0; m < nmesh; ++m) {
-    const auto& mo = meshes_[m].motion;
-    frames[m] = {mo.rotation(t), mo.axis_point_m, mo.axis_point(t)};
-  }
-#pragma omp parallel num_threads(nthreads)
+  auto& plane_reaction = ws.plane_reaction;
+  const auto& plane_point = ws.plane_point;
+  const auto& frames = ws.frames;
+  using MeshFrame = WallStep::MeshFrame;
   {
-    const int th = omp_get_thread_num();
     std::vector<int> cand;
 #ifdef AUGER_DEM_MESH_CONTACT
     std::vector<MeshContactPoint> points;
 #endif
     std::vector<MeshContact> fresh;
-#pragma omp for schedule(static)
-    for (int i = 0; i < n; ++i) {
+    for (int i = lo; i < hi; ++i) {
       const Vector3 xi = s_.x[i];
       const double ri = s_.radius[i];
       const int mi = s_.material[i];
@@ -562,9 +629,16 @@ void Simulation::wall_forces() {
       mine.assign(fresh.begin(), fresh.end());
     }
   }
+}
+
+void Simulation::wall_finish(WallStep& ws) {
+  const int n = static_cast<int>(s_.size());
+  const std::size_t np = planes_.size(), nmesh = meshes_.size();
+  const double dt = settings_.time_step_s;
+  const auto& frames = ws.frames;
   for (std::size_t p = 0; p < np; ++p) {
     Vector3 f = Vector3::Zero();
-    for (int u = 0; u < nthreads; ++u) f += plane_reaction[u * np + p];
+    for (int u = 0; u < ws.nthreads; ++u) f += ws.plane_reaction[u * np + p];
     planes_[p].force_n = f;
   }
   if (nmesh == 0) return;
@@ -594,7 +668,7 @@ void Simulation::wall_forces() {
 }
 
 void Simulation::compute_forces() {
-  pair_forces();
+  pair_forces(false);
   wall_forces();
   const int n = static_cast<int>(s_.size());
   const Vector3 g = settings_.gravity_m_s2;
@@ -799,13 +873,22 @@ void Simulation::step() {
     compute_forces();
   }
   insert_from_factory();
-  first_half();
-  ensure_neighbors();
-  time_s_ += settings_.time_step_s;
-  compute_forces();
-  second_half();
-  ++step_;
-  guard();
+  if (c_.size() == 0) {
+    // Free spheres only: two parallel regions per step (drift + check, forces + kick).
+    if (first_half_fused()) rebuild(step_ - last_sort_step_ >= settings_.sort_interval_steps);
+    time_s_ += settings_.time_step_s;
+    const bool bad = pair_forces(true);
+    ++step_;
+    if (bad) guard();  // names the first bad sphere
+  } else {
+    first_half();
+    ensure_neighbors();
+    time_s_ += settings_.time_step_s;
+    compute_forces();
+    second_half();
+    ++step_;
+    guard();
+  }
   for (auto& h : hooks_) h(*this);
 }
 

@@ -122,8 +122,18 @@ class Simulation {
   void ensure_neighbors();
   void rebuild(bool resort);
   void compute_forces();
-  void pair_forces();
+  struct WallStep;  // per-step wall data (plane positions, mesh frames, per-thread reactions)
+  /// Pair loop. `fused` (no clumps): each thread also applies walls, gravity, the second half
+  /// kick and the guard check to its own sphere range, so a step has few synchronisation points.
+  /// Returns true when the guard found a bad sphere (fused only).
+  bool pair_forces(bool fused);
   void wall_forces();
+  void wall_prepare(WallStep& w, int nthreads) const;
+  void wall_range(WallStep& w, int lo, int hi, int thread);
+  void wall_finish(WallStep& w);
+  /// Fused first half for free spheres only: kick, drift and the displacement check in one
+  /// pass. Returns true when the list must be rebuilt.
+  bool first_half_fused();
   void first_half();
   void second_half();
   void set_clump_members(int c, bool positions);

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <omp.h>
+
 #include <random>
 
 #include "core/config.hpp"
@@ -305,3 +307,4 @@ TEST(Engine, RotatingBladePushesParticlesAndFeelsAnOpposingTorque) {
   for (double x : sim.meshes()[b].normal_impulse_ns) impulse += x;
   EXPECT_GT(impulse, 0.0);
 }
+
