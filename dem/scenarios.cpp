@@ -14,6 +14,7 @@
 #include "core/progress.hpp"
 #include "dem/clump.hpp"
 #include "dem/output.hpp"
+#include "dem/scenario_cone.hpp"
 #include "dem/scenario_drill.hpp"
 #include "dem/scenario_repose.hpp"
 #include "dem/time_step.hpp"
@@ -48,7 +49,7 @@ double free_fall_speed_m_s(double g, double h) { return std::sqrt(2.0 * g * std:
 }  // namespace
 
 const std::vector<std::string_view>& scenario_kinds() {
-  static const std::vector<std::string_view> kinds{"bed", "impact", "repose", "drill"};
+  static const std::vector<std::string_view> kinds{"bed", "impact", "repose", "drill", "cone"};
   return kinds;
 }
 
@@ -299,6 +300,7 @@ nlohmann::json run_scenario(const Config& cfg, const ScenarioOptions& opt) {
   const auto t0 = Clock::now();
   if (kind == "repose") return run_repose(cfg, opt);  // dem/scenario_repose.hpp
   if (kind == "drill") return run_drill(cfg, opt);    // dem/scenario_drill.hpp
+  if (kind == "cone") return run_cone(cfg, opt);      // dem/scenario_cone.hpp
   if (kind == "bed") {
     const BedResult b = run_bed(cfg, opt);
     return {{"scenario", kind},

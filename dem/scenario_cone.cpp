@@ -1,0 +1,318 @@
+#include "dem/scenario_cone.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "core/files.hpp"
+#include "core/progress.hpp"
+#include "dem/output.hpp"
+#include "dem/soil.hpp"
+#include "dem/time_step.hpp"
+#include "io/csv.hpp"
+#include "io/plot.hpp"
+#include "meshes/cone.hpp"
+#include "meshes/trimesh.hpp"
+
+namespace auger::dem {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+struct ThreadCountScope {  // the caller's OpenMP thread count comes back afterwards
+  int saved;
+  explicit ThreadCountScope(int n) : saved(omp_get_max_threads()) {
+    if (n > 0) omp_set_num_threads(n);
+  }
+  ~ThreadCountScope() { omp_set_num_threads(saved); }
+  ThreadCountScope(const ThreadCountScope&) = delete;
+  ThreadCountScope& operator=(const ThreadCountScope&) = delete;
+};
+
+spdlog::logger& cone_log() {  // stderr: stdout is reserved for --json
+  static const std::shared_ptr<spdlog::logger> log = [] {
+    auto existing = spdlog::get("cone");
+    return existing ? existing : spdlog::stderr_color_mt("cone");
+  }();
+  return *log;
+}
+
+constexpr double kGuardMargin_m = 0.5;       // instability guard box beyond the bin
+constexpr double kBinInnerFraction = 0.8;    // the surface is measured inside 0.8 R (away from the wall)
+constexpr int kProgressEverySteps = 200;
+constexpr double kPaPerKpa = 1e3;
+constexpr double kMinWallGapDiameters = 2.0;  // the cone must clear the wall by two particle diameters
+
+struct ConeSpec {
+  meshes::ConeGeometry geometry;
+  double speed_m_s, depth_m, clearance_m, bin_radius_m, bin_height_m, settle_s, sample_depth_m;
+  Material wall;
+  PairProperties wall_pair;
+  std::string reference_csv;
+  SoilSpec soil;
+};
+
+ConeSpec read_spec(const Config& cfg) {
+  ConeSpec c;
+  c.geometry.base_diameter_m = cfg.positive("cone.base_diameter_m");
+  c.geometry.included_angle_deg = cfg.number("cone.included_angle_deg", 1.0, 179.0);
+  c.geometry.shaft_diameter_m = cfg.positive("cone.shaft_diameter_m");
+  if (!(c.geometry.shaft_diameter_m < c.geometry.base_diameter_m))
+    cfg.fail("cone.shaft_diameter_m", fmt::format("a diameter below cone.base_diameter_m = {}", c.geometry.base_diameter_m));
+  c.geometry.shaft_length_m = cfg.positive("cone.shaft_length_m");
+  c.geometry.max_edge_m = cfg.positive("cone.max_edge_m");
+  c.speed_m_s = cfg.positive("cone.speed_m_s");
+  c.depth_m = cfg.positive("cone.depth_m");
+  c.clearance_m = cfg.number("cone.start_clearance_m", 0.0, 1.0);
+  c.bin_radius_m = 0.5 * cfg.positive("cone.bin_diameter_m");
+  c.bin_height_m = cfg.positive("cone.bin_height_m");
+  c.settle_s = cfg.positive("cone.settle_s");
+  c.sample_depth_m = cfg.positive("cone.sample_depth_m");
+  c.wall = read_material(cfg, cfg.string("cone.wall_material"), "cone.wall_material");
+  c.wall_pair = read_pair(cfg, cfg.string("cone.wall_pair"), "cone.wall_pair");
+  c.reference_csv = cfg.string("cone.reference_csv");
+  c.soil = read_soil(cfg);
+  const double rmax = std::max(c.soil.max_soil_radius_m(), c.soil.radius_m);
+  if (!(0.5 * c.geometry.base_diameter_m + kMinWallGapDiameters * 2 * rmax < c.bin_radius_m))
+    cfg.fail("cone.bin_diameter_m", fmt::format("a bin wider than the cone (Ø{} m) by at least {} particle diameters",
+                                                c.geometry.base_diameter_m, 2 * kMinWallGapDiameters));
+  if (!(c.depth_m + c.geometry.height_m() < c.soil.bed_depth_m))
+    cfg.fail("cone.depth_m", fmt::format("a base depth with the tip (cone height {:.4g} m) above the bin floor: "
+                                         "less than soil.bed_depth_m − {:.4g} = {:.4g}",
+                                         c.geometry.height_m(), c.geometry.height_m(),
+                                         c.soil.bed_depth_m - c.geometry.height_m()));
+  return c;
+}
+
+void add_bin(Simulation& sim, const ConeSpec& c, double height_m, int wall_material) {
+  MeshWall bin;
+  bin.name = "bin";
+  const double edge = 2 * c.soil.radius_m;  // bin triangles no longer than a particle diameter
+  const int segments = std::max(16, static_cast<int>(std::ceil(2 * std::numbers::pi * c.bin_radius_m / edge)));
+  bin.mesh = meshes::make_cylinder_bin(c.bin_radius_m, 0.0, height_m, segments, true, edge);
+  bin.material = wall_material;
+  sim.add_mesh(std::move(bin));
+}
+
+std::vector<std::pair<double, std::vector<double>>> read_reference(const std::string& path) {
+  // Table 1 layout: depth_cm, then one column per repeat.
+  const io::CsvTable t = io::read_csv(path);
+  std::vector<std::pair<double, std::vector<double>>> rows;
+  const auto depth = t.numbers("depth_cm");
+  std::vector<std::vector<double>> cols;
+  for (const auto& name : t.columns)
+    if (name != "depth_cm") cols.push_back(t.numbers(name));
+  if (cols.empty()) throw InputError(fmt::format("{}: expected repeat columns beside depth_cm", path));
+  for (std::size_t k = 0; k < depth.size(); ++k) {
+    std::vector<double> v;
+    for (const auto& c : cols) v.push_back(c[k]);
+    rows.emplace_back(depth[k] / 100.0, std::move(v));
+  }
+  return rows;
+}
+
+void write_outputs(const ConeSpec& c, const ConeResult& res, const std::filesystem::path& dir) {
+  std::string csv = "base_depth_m,tip_depth_m,cone_force_n,shaft_force_n,cone_index_kpa\n";
+  for (const auto& s : res.samples)
+    csv += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", s.base_depth_m, s.tip_depth_m, s.cone_force_n,
+                       s.shaft_force_n, s.cone_index_kpa);
+  write_file_atomic(dir / "cone_profile.csv", csv);
+  io::Plot p{"Cone index against depth", "depth of the cone base (m)", "cone index (kPa)", {}};
+  io::PlotSeries dem{"DEM", {}, {}};
+  for (const auto& s : res.samples) {
+    dem.x.push_back(s.base_depth_m);
+    dem.y.push_back(s.cone_index_kpa);
+  }
+  p.series.push_back(dem);
+  if (!c.reference_csv.empty()) {
+    // Field reference (Table 1): mean of the repeats and mean ± half the range (the spread).
+    io::PlotSeries mean{"field mean", {}, {}, true}, lo{"field min", {}, {}, true}, hi{"field max", {}, {}, true};
+    for (const auto& [d, v] : read_reference(c.reference_csv)) {
+      double sum = 0;
+      for (double x : v) sum += x;
+      for (auto* s : {&mean, &lo, &hi}) s->x.push_back(d);
+      mean.y.push_back(sum / static_cast<double>(v.size()));
+      lo.y.push_back(*std::min_element(v.begin(), v.end()));
+      hi.y.push_back(*std::max_element(v.begin(), v.end()));
+    }
+    p.series.push_back(mean);
+    p.series.push_back(lo);
+    p.series.push_back(hi);
+  }
+  io::write_svg_plot(dir / "cone_index.svg", p);
+}
+
+}  // namespace
+
+double cone_time_step_s(const Config& cfg) {
+  const SoilSpec soil = read_soil(cfg);
+  const double given = cfg.number("cone.time_step_s", 0.0, 1.0);
+  const double r = soil.min_soil_radius_m();
+  double t_r = rayleigh_step_s(r, soil.soil.density_kg_m3, soil.soil.shear_modulus_pa, soil.soil.poisson_ratio);
+  if (soil.has_layer())
+    t_r = std::min(t_r, rayleigh_step_s(r, soil.layer.density_kg_m3, soil.layer.shear_modulus_pa, soil.layer.poisson_ratio));
+  const double dt = given > 0 ? given : cfg.number("dem.time_step_fraction", 1e-6, 1.0) * t_r;
+  const Material steel = read_material(cfg, cfg.string("cone.wall_material"), "cone.wall_material");
+  const PairConstants pc = make_pair_constants(soil.soil, steel, read_pair(cfg, cfg.string("cone.wall_pair")));
+  const double m = soil.soil.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  // Settling impacts are faster than the push (a fall through the column): 0.5 m/s bounds them.
+  constexpr double kMinImpactSpeed_m_s = 0.5;
+  const double tc = hertz_contact_time_s(m, r, pc.e_star_pa, std::max(cfg.positive("cone.speed_m_s"), kMinImpactSpeed_m_s));
+  const TimeStepCheck chk = check_time_step(dt, t_r, tc, given > 0 ? "cone.time_step_s" : "dem.time_step_fraction");
+  if (!chk.warning.empty()) cone_log().warn("cone: {}", chk.warning);
+  return dt;
+}
+
+ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
+  const ConeSpec c = read_spec(cfg);
+  const ThreadCountScope scope(opt.threads);
+  ConeResult res;
+  const double dt = cone_time_step_s(cfg);
+  res.time_step_s = dt;
+  const meshes::ConeMesh tool = meshes::make_cone_penetrometer(c.geometry);
+  res.base_area_m2 = c.geometry.base_area_m2();
+  const double h = c.geometry.height_m();
+  const BedCounts want = bed_counts(c.soil, c.bin_radius_m);
+  const double tool_top = c.soil.bed_depth_m + c.clearance_m + h + c.geometry.shaft_length_m;
+  const double top = std::max({c.bin_height_m, want.column_height_m + 4 * c.soil.radius_m, tool_top});
+
+  SimulationSettings settings = read_dem_settings(cfg, dt);
+  settings.domain_lo_m = Vector3(-c.bin_radius_m - kGuardMargin_m, -c.bin_radius_m - kGuardMargin_m, -kGuardMargin_m);
+  settings.domain_hi_m = Vector3(c.bin_radius_m + kGuardMargin_m, c.bin_radius_m + kGuardMargin_m, top + kGuardMargin_m);
+  Simulation sim(settings);
+  const int wall = sim.add_material(c.wall);
+  const SoilMaterials mats = add_soil_materials(sim, c.soil, wall, c.wall_pair);
+  const BedCounts got = fill_cylinder(sim, c.soil, mats, c.bin_radius_m, opt.seed);
+  res.particles = static_cast<std::size_t>(got.soil_bodies + got.stones);
+  res.spheres = sim.spheres().size();
+  add_bin(sim, c, top, wall);
+
+  // Settle (the bed's own weight compacts it; no levelling: the surface is measured instead).
+  const auto settle_steps = static_cast<std::int64_t>(std::ceil(c.settle_s / dt));
+  const auto t0 = Clock::now();
+  {
+    Progress progress(fmt::format("cone bed ({} spheres)", res.spheres), static_cast<double>(settle_steps), opt.quiet);
+    for (std::int64_t k = 0; k < settle_steps; ++k) {
+      sim.step();
+      if (k % kProgressEverySteps == 0) progress.update(static_cast<double>(k + 1), "settling");
+    }
+    progress.finish();
+  }
+  res.settle_wall_s = seconds_since(t0);
+  res.surface_z_m = measure_surface_z(sim.spheres(), kBinInnerFraction * c.bin_radius_m,
+                                      2 * std::max(c.soil.max_soil_radius_m(), c.soil.radius_m));
+  res.layer_spheres = assign_soil_materials(sim, c.soil, mats, res.surface_z_m);
+  if (!(res.surface_z_m > c.depth_m + h))
+    throw RunError(fmt::format("cone: the settled surface at z = {:.4g} m is too low for cone.depth_m = {} m and a {:.4g} m "
+                               "cone (raise soil.bed_depth_m)", res.surface_z_m, c.depth_m, h));
+
+  // The tool: tip start_clearance_m above the surface, pushed along −z.
+  const double z0 = res.surface_z_m + c.clearance_m;
+  MeshWall cone;
+  cone.name = "cone";
+  cone.mesh = tool.mesh;
+  for (auto& v : cone.mesh.vertices) v.z() += z0;
+  cone.material = wall;
+  cone.motion.velocity_m_s = Vector3(0, 0, -c.speed_m_s);
+  cone.motion.translation_start_s = sim.time_s();
+  const int cone_index = sim.add_mesh(std::move(cone));
+  const std::size_t n_tri = tool.part.size();
+
+  std::unique_ptr<RunOutput> out;
+  if (!opt.out_dir.empty()) out = std::make_unique<RunOutput>(cfg, opt.out_dir, opt.seed, sim);
+
+  const double t_start = sim.time_s();
+  const double travel = c.clearance_m + h + c.depth_m;  // tip from its start until the base is at depth_m
+  const auto steps = static_cast<std::int64_t>(std::ceil(travel / c.speed_m_s / dt));
+  double sum_cone = 0, sum_shaft = 0;
+  int n_in = 0;
+  // Depth intervals of the base: the first interval ends at the first multiple of sample_depth_m
+  // above the starting base depth.
+  const double base_depth0 = -(c.clearance_m + h);
+  double interval_lo = base_depth0;
+  double next_edge = (std::floor(base_depth0 / c.sample_depth_m) + 1) * c.sample_depth_m;
+  res.first_contact_base_depth_m = std::numeric_limits<double>::quiet_NaN();
+  Progress progress(fmt::format("cone {} m/s ({} spheres)", c.speed_m_s, res.spheres), static_cast<double>(steps), opt.quiet);
+  const auto t1 = Clock::now();
+  for (std::int64_t k = 0; k < steps; ++k) {
+    sim.step();
+    const MeshWall& mw = sim.meshes()[static_cast<std::size_t>(cone_index)];
+    double f_cone = 0, f_shaft = 0;
+    for (std::size_t t = 0; t < n_tri; ++t) {
+      const double fz = mw.load_n[t].z();  // force ON the tool; +z opposes the push
+      (tool.part[t] == meshes::kConePart ? f_cone : f_shaft) += fz;
+    }
+    const double base_depth = base_depth0 + c.speed_m_s * (sim.time_s() - t_start);
+    if (std::isnan(res.first_contact_base_depth_m) && (f_cone != 0 || f_shaft != 0))
+      res.first_contact_base_depth_m = base_depth;
+    sum_cone += f_cone;
+    sum_shaft += f_shaft;
+    ++n_in;
+    if (base_depth + 1e-12 >= next_edge || k + 1 == steps) {
+      ConeSample s;
+      s.base_depth_m = 0.5 * (interval_lo + base_depth);
+      s.tip_depth_m = s.base_depth_m + h;
+      s.cone_force_n = sum_cone / n_in;
+      s.shaft_force_n = sum_shaft / n_in;
+      s.cone_index_kpa = s.cone_force_n / res.base_area_m2 / kPaPerKpa;
+      res.samples.push_back(s);
+      res.max_cone_index_kpa = std::max(res.max_cone_index_kpa, s.cone_index_kpa);
+      sum_cone = sum_shaft = 0;
+      n_in = 0;
+      interval_lo = base_depth;
+      next_edge += c.sample_depth_m;
+    }
+    if (out) out->after_step(sim);
+    if (k % kProgressEverySteps == 0) progress.update(static_cast<double>(k + 1), "pushing");
+  }
+  progress.finish();
+  res.push_wall_s = seconds_since(t1);
+  res.steps = settle_steps + steps;
+  res.particle_steps_per_s = static_cast<double>(res.spheres) * static_cast<double>(steps) / res.push_wall_s;
+  if (!opt.out_dir.empty()) {
+    write_outputs(c, res, opt.out_dir);
+    out->finish(sim);
+  }
+  return res;
+}
+
+nlohmann::json cone_summary(const Config& cfg, const ConeResult& r) {
+  nlohmann::json profile = nlohmann::json::array();
+  for (const auto& s : r.samples)
+    profile.push_back({{"depth_m", s.base_depth_m},
+                       {"tip_depth_m", s.tip_depth_m},
+                       {"cone_index_kpa", s.cone_index_kpa},
+                       {"shaft_force_n", s.shaft_force_n}});
+  return {{"scenario", "cone"},
+          {"particles", r.particles},
+          {"spheres", r.spheres},
+          {"layer_spheres", r.layer_spheres},
+          {"steps", r.steps},
+          {"wall_s", r.settle_wall_s + r.push_wall_s},
+          {"settle_wall_s", r.settle_wall_s},
+          {"push_wall_s", r.push_wall_s},
+          {"particle_steps_per_s", r.particle_steps_per_s},
+          {"time_step_s", r.time_step_s},
+          {"surface_z_m", r.surface_z_m},
+          {"base_area_m2", r.base_area_m2},
+          {"speed_m_s", cfg.number("cone.speed_m_s")},
+          {"max_cone_index_kpa", r.max_cone_index_kpa},
+          {"first_contact_depth_m", std::isnan(r.first_contact_base_depth_m)
+                                        ? nlohmann::json(nullptr)
+                                        : nlohmann::json(r.first_contact_base_depth_m)},
+          {"cone_index_profile", profile}};
+}
+
+nlohmann::json run_cone(const Config& cfg, const ScenarioOptions& opt) { return cone_summary(cfg, simulate_cone(cfg, opt)); }
+
+}  // namespace auger::dem

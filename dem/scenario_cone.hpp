@@ -1,0 +1,59 @@
+#pragma once
+// The virtual cone penetrometer (`scenario.kind = "cone"`, [cone] and [soil]): the seed paper's
+// cone meter (Table 1: cone index at 10-40 cm) as a DEM test. A cylinder bin (triangle mesh) is
+// filled with the soil of [soil] by random sequential addition (dem/soil.hpp) and settles for
+// cone.settle_s; the surface is measured and the compacted layer of [soil.layer] assigned by
+// depth. A 30° cone of 20 mm base diameter on a thinner shaft (meshes/cone.hpp) starts
+// cone.start_clearance_m above the surface and is pushed down at cone.speed_m_s.
+//
+// Cone index (ASABE EP542): the axial force on the cone body alone (lateral surface and base
+// annulus; the shaft's friction is excluded, as the meter's load cell behind the cone does)
+// divided by the base area, positive when the soil resists the push (F_z on the cone > 0 for a
+// push along −z). Samples are means over depth intervals of cone.sample_depth_m of the cone
+// base below the surface (ASABE references depth to the base); before the first contact the
+// force is exactly zero.
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "dem/scenarios.hpp"
+
+namespace auger {
+class Config;
+}
+
+namespace auger::dem {
+
+struct ConeSample {
+  double base_depth_m = 0;   // cone base below the surface at the interval's centre (negative above)
+  double tip_depth_m = 0;    // tip below the surface
+  double cone_force_n = 0;   // mean axial force on the cone, N (+ opposing the push)
+  double shaft_force_n = 0;  // mean axial force on the shaft (friction), N
+  double cone_index_kpa = 0; // cone_force / base area, kPa
+};
+
+struct ConeResult {
+  std::vector<ConeSample> samples;
+  double surface_z_m = 0, base_area_m2 = 0, time_step_s = 0;
+  std::size_t particles = 0, spheres = 0, layer_spheres = 0;
+  std::int64_t steps = 0;
+  double settle_wall_s = 0, push_wall_s = 0, particle_steps_per_s = 0;
+  double max_cone_index_kpa = 0;
+  double first_contact_base_depth_m = 0;  // NaN if the cone never touched
+};
+
+/// Δt of a cone run: cone.time_step_s, or dem.time_step_fraction × the smallest Rayleigh step of
+/// the soil (and layer); warns by the Hertz contact time at the push speed.
+double cone_time_step_s(const Config& cfg);
+
+/// One cone run; writes cone_profile.csv and cone_index.svg (beside cone.reference_csv when
+/// given) into opt.out_dir unless it is empty.
+ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt);
+
+/// Summary: cone_index_profile [{depth_m, cone_index_kpa}], max_cone_index_kpa, counts, timing.
+nlohmann::json cone_summary(const Config& cfg, const ConeResult& r);
+
+/// simulate_cone + cone_summary (the `auger run` entry).
+nlohmann::json run_cone(const Config& cfg, const ScenarioOptions& opt);
+
+}  // namespace auger::dem
