@@ -26,6 +26,8 @@ std::string render(const toml::node& n) {
   std::ostringstream os;
   if (auto s = n.as_string()) {
     os << '"' << s->get() << '"';
+  } else if (auto f = n.as_floating_point()) {
+    os << fmt::format("{}", f->get());  // shortest round-trip form: 0.09, not 0.0899999...
   } else if (n.is_table()) {
     os << "{table}";
   } else {

@@ -49,6 +49,12 @@ TEST(Config, WrongTypeNamesValueAndExpectedType) {
   EXPECT_NE(m2.find("expected true or false"), std::string::npos) << m2;
 }
 
+TEST(Config, MessagesPrintNumbersInShortestForm) {
+  Config c = Config::from_string("[output]\nsnapshot_interval_s = 0.09\n", "g.toml");
+  const std::string m = message_of([&] { c.number("output.snapshot_interval_s", 1.0, 2.0); });
+  EXPECT_NE(m.find("output.snapshot_interval_s = 0.09:"), std::string::npos) << m;
+}
+
 TEST(Config, IntegerAcceptedForFloat) {
   Config c = Config::from_string("[output]\nsnapshot_interval_s = 1\n", "c.toml");
   EXPECT_DOUBLE_EQ(c.number("output.snapshot_interval_s"), 1.0);
