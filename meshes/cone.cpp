@@ -81,13 +81,17 @@ ConeMesh make_cone_penetrometer(const ConeGeometry& g) {
   add_band(m, out.part, kConePart, R, h, r, h, n, annulus_rows);
   // Shaft: profile going up, normals away from the axis.
   add_band(m, out.part, kShaftPart, r, h, r, top, n, shaft_rows);
-  // Top cap facing +z.
+  // Top cap facing +z: rings stepping inward (normal θ̂ × (−r̂) = +z), then a fan at the centre,
+  // so no edge is longer than max_edge.
+  const int cap_rows = std::max(1, static_cast<int>(std::ceil(r / g.max_edge_m)));
+  const double r_cap = r / cap_rows;
+  if (cap_rows > 1) add_band(m, out.part, kShaftPart, r, top, r_cap, top, n, cap_rows - 1);
   const int centre = static_cast<int>(m.vertices.size());
   m.vertices.emplace_back(0.0, 0.0, top);
   const int ring = static_cast<int>(m.vertices.size());
   for (int j = 0; j < n; ++j) {
     const double a = 2 * std::numbers::pi * j / n;
-    m.vertices.emplace_back(r * std::cos(a), r * std::sin(a), top);
+    m.vertices.emplace_back(r_cap * std::cos(a), r_cap * std::sin(a), top);
   }
   for (int j = 0; j < n; ++j) {
     m.triangles.push_back({centre, ring + j, ring + (j + 1) % n});
