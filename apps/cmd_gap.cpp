@@ -1,0 +1,66 @@
+// `auger gap --measured DIR [CONFIG]` and `auger gap selftest [--cases N] [CONFIG]`: sim-to-real
+// gap diagnosis of measured drilling data against the DEM drilling scenario (CLI.md, gap/README.md).
+// The DEM runs of a diagnosis are cached in OUT/dem-runs (keyed by case and effect settings), so a
+// rerun with the same --out resumes without redoing them.
+#if defined(HAVE_AUGER_GAP) && defined(HAVE_AUGER_DEM)
+#include <memory>
+#include <spdlog/spdlog.h>
+
+#include "apps/command.hpp"
+#include "core/error.hpp"
+#include "gap/dem_simulator.hpp"
+#include "gap/diagnosis.hpp"
+#include "gap/measured.hpp"
+
+namespace {
+
+struct GapCli {
+  std::string measured;
+  int cases = 10;
+};
+
+auger::gap::DemCaseSimulator make_simulator(const auger::app::RunContext& ctx) {
+  return auger::gap::DemCaseSimulator(ctx.config, ctx.out_dir / "dem-runs", ctx.threads, ctx.seed, ctx.quiet);
+}
+
+nlohmann::json add_run_counts(nlohmann::json j, const auger::gap::DemCaseSimulator& sim) {
+  j["dem_runs"] = sim.runs();
+  j["dem_cache_hits"] = sim.cache_hits();
+  j["dem_wall_s"] = sim.dem_wall_s();
+  return j;
+}
+
+nlohmann::json run_diagnosis(auger::app::RunContext& ctx, const GapCli& cli) {
+  if (cli.measured.empty())
+    throw auger::InputError("auger gap: --measured DIR is required (or use `auger gap selftest`)");
+  const auto data = auger::gap::read_measured(cli.measured);
+  auto opts = auger::gap::GapOptions::from_config(ctx.config);
+  opts.report_dir = ctx.out_dir;
+  auto sim = make_simulator(ctx);
+  spdlog::info("gap: {} measured cases from {}", data.cases.size(), cli.measured);
+  nlohmann::json j = auger::gap::diagnose(data, sim, opts);
+  j["measured"] = cli.measured;
+  return add_run_counts(std::move(j), sim);
+}
+
+nlohmann::json run_selftest(auger::app::RunContext& ctx, const GapCli& cli) {
+  auto opts = auger::gap::GapOptions::from_config(ctx.config);
+  opts.report_dir = ctx.out_dir;
+  auto sim = make_simulator(ctx);
+  nlohmann::json j = auger::gap::selftest(sim, cli.cases, ctx.seed, opts);
+  return add_run_counts(std::move(j), sim);
+}
+
+}  // namespace
+
+AUGER_COMMAND("gap", "sim-to-real gap diagnosis of measured drilling data against the DEM", 70,
+              [](CLI::App& sub, auger::app::Leaves& leaves) {
+                auto o = std::make_shared<GapCli>();
+                sub.add_option("--measured", o->measured,
+                               "folder with conditions.csv + <case>.csv time series, or scalars.csv");
+                leaves.add(&sub, "gap", [o](auger::app::RunContext& ctx) { return run_diagnosis(ctx, *o); });
+                CLI::App* st = sub.add_subcommand("selftest", "blind self-test on DEM data with a withheld effect");
+                st->add_option("--cases", o->cases, "generated cases (default 10)")->check(CLI::Range(2, 1000));
+                leaves.add(st, "gap selftest", [o](auger::app::RunContext& ctx) { return run_selftest(ctx, *o); });
+              });
+#endif

@@ -1,0 +1,116 @@
+// DEM drilling runs as the gap diagnosis's simulator, with a run cache (see dem_simulator.hpp).
+#include "gap/dem_simulator.hpp"
+
+#include <chrono>
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "core/error.hpp"
+#include "core/files.hpp"
+#include "dem/scenario_drill.hpp"
+#include "gap/measured.hpp"
+
+namespace auger::gap {
+namespace {
+
+constexpr const char* kAdhesionKey = "soil.adhesion.surface_energy_j_m2";
+
+std::uint64_t fnv1a64(std::string_view s) {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a offset basis
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;  // FNV prime
+  }
+  return h;
+}
+
+std::string signals_csv(const Signals& s) {
+  std::string out = "t_s,depth_m,torque_nm,fx_n,fy_n,fz_n\n";
+  for (std::size_t i = 0; i < s.t_s.size(); ++i)
+    out += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", s.t_s[i], s.depth_m[i], s.torque_nm[i],
+                       s.fx_n[i], s.fy_n[i], s.fz_n[i]);
+  return out;
+}
+
+}  // namespace
+
+DemCaseSimulator::DemCaseSimulator(Config base, std::filesystem::path cache_dir, int threads, std::uint64_t seed,
+                                   bool quiet)
+    : base_(std::move(base)), cache_dir_(std::move(cache_dir)), threads_(threads), seed_(seed), quiet_(quiet) {
+  base_text_ = base_.to_toml();
+}
+
+Config DemCaseSimulator::case_config(const CaseConditions& c, const EffectSettings& settings) const {
+  Config cfg = base_;
+  cfg.set_number("drill.speed_rpm", c.speed_rpm, "gap case " + c.name);
+  cfg.set_number("drill.feed_m_s", c.feed_m_s, "gap case " + c.name);
+  for (const auto& [key, value] : settings.values) {
+    if (key.rfind("soil.", 0) != 0)
+      throw InputError(fmt::format("gap DEM simulator: effect key '{}' is not a [soil] key", key));
+    cfg.set_number(key, value, "gap effect");
+  }
+  return cfg;
+}
+
+std::filesystem::path DemCaseSimulator::cache_file(const CaseConditions& c, const EffectSettings& settings) const {
+  // The key holds everything the run depends on; the case name does not (equal operating points
+  // share one run).
+  std::string key = base_text_;
+  key += fmt::format("\nspeed {:.17g} feed {:.17g} seed {} realisation {} threads {}\n", c.speed_rpm, c.feed_m_s, seed_,
+                     settings.realisation, threads_);
+  for (const auto& [k, v] : settings.values) key += fmt::format("{} {:.17g}\n", k, v);
+  return cache_dir_ / fmt::format("dem_{:016x}.csv", fnv1a64(key));
+}
+
+Signals DemCaseSimulator::simulate(const CaseConditions& c, const EffectSettings& settings) {
+  std::filesystem::path file;
+  if (!cache_dir_.empty()) {
+    file = cache_file(c, settings);
+    if (std::filesystem::exists(file)) {
+      ++hits_;
+      return read_signals_csv(file);
+    }
+  }
+  Config cfg = case_config(c, settings);
+  dem::ScenarioOptions opt;
+  opt.threads = threads_;
+  // Another realisation is another bed seed (packing, clump orientations, stone positions).
+  opt.seed = seed_ + 7919ull * settings.realisation;
+  opt.quiet = true;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (settings.has(kAdhesionKey) && cfg.string("drill.bed_csv").empty() && !cfg.string("drill.bed_cache_dir").empty()) {
+    // Soil-steel adhesion acts on the auger only, but the drill scenario's bed key hashes all of
+    // [soil]: take the bed made without it (the same settled soil) so every adhesion value of a
+    // fit drills one bed instead of settling a new one.
+    Config bed_cfg = cfg;
+    bed_cfg.set_number(kAdhesionKey, base_.number(kAdhesionKey), "gap bed");
+    double made_s = 0.0;
+    bool cached = false;
+    const auto bed = dem::prepare_bed(bed_cfg, opt.seed, threads_, true, made_s, cached);
+    cfg.set_string("drill.bed_csv", bed.string(), "gap bed");
+  }
+  const dem::DrillResult r = dem::simulate_drill(cfg, opt);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  wall_s_ += wall;
+  ++runs_;
+  if (!quiet_)
+    spdlog::info("gap DEM: {} ({} rpm, {} m/s){} in {:.1f} s", c.name, c.speed_rpm, c.feed_m_s,
+                 settings.values.empty() ? std::string() : fmt::format(", {} soil settings", settings.values.size()),
+                 wall);
+  Signals s;
+  for (const auto& smp : r.samples) {
+    s.t_s.push_back(smp.t_s);
+    s.depth_m.push_back(smp.depth_m);
+    s.torque_nm.push_back(smp.torque_nm);
+    s.fx_n.push_back(smp.blade.fx_n);
+    s.fy_n.push_back(smp.blade.fy_n);
+    s.fz_n.push_back(smp.blade.fz_n);
+  }
+  if (!file.empty()) {
+    ensure_directory(cache_dir_);
+    write_file_atomic(file, signals_csv(s));
+  }
+  return s;
+}
+
+}  // namespace auger::gap

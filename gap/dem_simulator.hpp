@@ -1,0 +1,49 @@
+#pragma once
+// The DEM drilling scenario (dem/scenario_drill.hpp) as the gap diagnosis's CaseSimulator: one
+// case's speed and feed become drill.speed_rpm and drill.feed_m_s, the soil-effect settings
+// (soil.stones.*, soil.layer.*, soil.psd.log_sd, soil.adhesion.surface_energy_j_m2) become config
+// overrides of [soil], and EffectSettings::realisation shifts the seed of the bed (another random
+// packing and stone placement). Post-processing effects stay in gap/ (effects.cpp).
+//
+// Every run is cached as a CSV in `cache_dir`, keyed by a hash of the base config, the case and
+// the settings, so that a rerun or a resumed diagnosis does not redo it. The drill scenario's own
+// bed cache (drill.bed_cache_dir) means each bed (per soil-effect setting and realisation) is made
+// once and drilled at every speed and feed.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "core/config.hpp"
+#include "gap/effects.hpp"
+
+namespace auger::gap {
+
+class DemCaseSimulator final : public CaseSimulator {
+ public:
+  /// `base`: the full config (with [drill], [soil], [auger]); `cache_dir`: "" = no run cache.
+  DemCaseSimulator(Config base, std::filesystem::path cache_dir, int threads, std::uint64_t seed, bool quiet);
+
+  Signals simulate(const CaseConditions& conditions, const EffectSettings& settings) override;
+
+  /// The config one run uses (base + case + settings); exposed for tests and the report.
+  Config case_config(const CaseConditions& conditions, const EffectSettings& settings) const;
+  /// Cache file of one run.
+  std::filesystem::path cache_file(const CaseConditions& conditions, const EffectSettings& settings) const;
+
+  std::size_t runs() const { return runs_; }          // DEM runs done by this object
+  std::size_t cache_hits() const { return hits_; }    // runs taken from the cache
+  double dem_wall_s() const { return wall_s_; }       // wall time in DEM runs
+
+ private:
+  Config base_;
+  std::filesystem::path cache_dir_;
+  int threads_;
+  std::uint64_t seed_;
+  bool quiet_;
+  std::string base_text_;
+  std::size_t runs_ = 0, hits_ = 0;
+  double wall_s_ = 0.0;
+};
+
+
+}  // namespace auger::gap

@@ -1,0 +1,86 @@
+// The DEM drilling scenario as the gap's CaseSimulator, on a tiny bed (examples/gap.toml's
+// reduced case drilled to 15 mm at 0.1 m/s): zero load before contact, positive torque in the
+// soil, the run cache (a second call reads the file, equal signals), settings as [soil] overrides.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "gap/dem_simulator.hpp"
+
+namespace {
+
+std::filesystem::path temp_dir(const std::string& name) {
+  auto d = std::filesystem::temp_directory_path() / ("auger_test_gapdem_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+auger::Config tiny_config(const std::filesystem::path& dir) {
+  return auger::Config::load(std::filesystem::path(AUGER_SOURCE_DIR) / "examples/gap.toml",
+                             {"drill.depth_m=0.015", "soil.bed_depth_m=0.025", "drill.settle_s=0.2",
+                              "drill.bed_cache_dir=\"" + (dir / "beds").string() + "\""});
+}
+
+TEST(DemCaseSimulator, ZeroBeforeContactPositiveInSoilAndCached) {
+  const auto dir = temp_dir("basic");
+  auger::gap::DemCaseSimulator sim(tiny_config(dir), dir / "runs", 1, 3, true);
+  const auger::gap::CaseConditions c{"c1", 200.0, 0.1, {}};
+  const auger::gap::Signals s = sim.simulate(c, {});
+  ASSERT_GT(s.t_s.size(), 10u);
+  ASSERT_EQ(s.t_s.size(), s.depth_m.size());
+  ASSERT_EQ(s.t_s.size(), s.torque_nm.size());
+  ASSERT_EQ(s.t_s.size(), s.fz_n.size());
+  double max_soil_torque = 0.0;
+  std::size_t before = 0;
+  for (std::size_t i = 0; i < s.t_s.size(); ++i) {
+    // Samples are interval means: a sample that ends above the surface is wholly in air.
+    if (s.depth_m[i] < -0.001) {
+      ++before;
+      EXPECT_EQ(s.torque_nm[i], 0.0) << "t = " << s.t_s[i];
+      EXPECT_EQ(s.fy_n[i], 0.0);
+    }
+    if (s.depth_m[i] > 0.005) max_soil_torque = std::max(max_soil_torque, s.torque_nm[i]);
+  }
+  EXPECT_GT(before, 0u);
+  EXPECT_GT(max_soil_torque, 0.0);
+  EXPECT_LT(s.depth_m.back(), 0.0155);
+  EXPECT_GT(s.depth_m.back(), 0.0145);
+  EXPECT_EQ(sim.runs(), 1u);
+  EXPECT_TRUE(std::filesystem::exists(sim.cache_file(c, {})));
+
+  // Same operating point under another name: the cache answers, with the same numbers.
+  const auger::gap::Signals again = sim.simulate({"other", 200.0, 0.1, {}}, {});
+  EXPECT_EQ(sim.runs(), 1u);
+  EXPECT_EQ(sim.cache_hits(), 1u);
+  ASSERT_EQ(again.torque_nm.size(), s.torque_nm.size());
+  for (std::size_t i = 0; i < s.torque_nm.size(); ++i) EXPECT_DOUBLE_EQ(again.torque_nm[i], s.torque_nm[i]);
+}
+
+TEST(DemCaseSimulator, SettingsBecomeSoilOverrides) {
+  const auto dir = temp_dir("cfg");
+  auger::gap::DemCaseSimulator sim(tiny_config(dir), dir / "runs", 1, 3, true);
+  auger::gap::EffectSettings e;
+  e.values["soil.adhesion.surface_energy_j_m2"] = 4.0;
+  e.values["soil.layer.top_depth_m"] = 0.01;
+  const auger::gap::CaseConditions c{"c", 300.0, 0.04, {}};
+  const auger::Config cfg = sim.case_config(c, e);
+  EXPECT_DOUBLE_EQ(cfg.number("drill.speed_rpm"), 300.0);
+  EXPECT_DOUBLE_EQ(cfg.number("drill.feed_m_s"), 0.04);
+  EXPECT_DOUBLE_EQ(cfg.number("soil.adhesion.surface_energy_j_m2"), 4.0);
+  EXPECT_DOUBLE_EQ(cfg.number("soil.layer.top_depth_m"), 0.01);
+  // Another realisation or setting is another cache entry.
+  auger::gap::EffectSettings r = e;
+  r.realisation = 1;
+  EXPECT_NE(sim.cache_file(c, e), sim.cache_file(c, r));
+  EXPECT_NE(sim.cache_file(c, e), sim.cache_file(c, {}));
+  // A key outside [soil] is refused.
+  auger::gap::EffectSettings bad;
+  bad.values["drill.depth_m"] = 0.1;
+  EXPECT_THROW(sim.case_config(c, bad), auger::InputError);
+}
+
+}  // namespace
