@@ -6,7 +6,7 @@ if(NOT AUGER_DEM_SOURCES)
 endif()
 add_library(auger_dem ${AUGER_DEM_SOURCES})
 target_include_directories(auger_dem PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(auger_dem PUBLIC auger_core Eigen3::Eigen OpenMP::OpenMP_CXX
+target_link_libraries(auger_dem PUBLIC auger_core Eigen3::Eigen OpenMP::OpenMP_CXX spdlog::spdlog
                                 PRIVATE auger_warnings)
 foreach(dep auger_meshes auger_io)
   if(TARGET ${dep})
