@@ -603,7 +603,7 @@ void BladeModel::Impl::postprocess(ElasticityResult& result) {
     dl::Tensor<1, kDim> edge_traction;
     if (edge_area_m2 > 0)
       for (int d = 0; d < kDim; ++d) edge_traction[d] = prm.edge_force_n[d] / edge_area_m2;
-    std::map<dl::types::global_dof_index, double> reaction;  // clamped DoF → R (locally owned)
+    std::map<dl::types::global_dof_index, double> reaction;  // clamped DoF → this rank's part of R
     for (const auto& cell : dof_handler.active_cell_iterators()) {
       if (!cell->is_locally_owned()) continue;
       bool touches = false;
@@ -632,14 +632,14 @@ void BladeModel::Impl::postprocess(ElasticityResult& result) {
             r(i) -= t[fe.system_to_component_index(i).first] * ffv.shape_value(i, q) * ffv.JxW(q);
         }
       }
+      // Every cell adds its share once (on the rank that owns the cell), also to clamped DoFs
+      // owned by a neighbour rank: the sums below are over cells, not DoF owners.
       for (unsigned i = 0; i < n; ++i)
-        if (constraints.is_constrained(dof_indices[i]) && locally_owned.is_element(dof_indices[i]))
-          reaction[dof_indices[i]] += r(i);
+        if (constraints.is_constrained(dof_indices[i])) reaction[dof_indices[i]] += r(i);
     }
     std::map<dl::types::global_dof_index, Point3> support;
     dl::DoFTools::map_dofs_to_support_points(mapping, dof_handler, support);
     double force[3] = {0, 0, 0}, moment = 0;
-    std::map<dl::types::global_dof_index, double> node_r;  // node's first DoF → R·e_1
     for (const auto& [dof, value] : reaction) {
       force[dof % kDim] += value;
       const Point3& x = support.at(dof);

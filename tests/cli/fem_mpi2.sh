@@ -20,6 +20,9 @@ assert one["dofs"] == two["dofs"], (one["dofs"], two["dofs"])
 for key in ("max_von_mises_pa", "max_displacement_m", "safety_factor"):
     a, b = one[key], two[key]
     assert a > 0 and abs(a - b) <= 1e-6 * abs(a), (key, a, b)
+# Weld reactions are sums over cells of both ranks (a DoF-owner sum would lose interface cells).
+for a, b in zip(one["clamp_force_n"], two["clamp_force_n"]):
+    assert abs(a - b) <= 1e-6 * max(abs(x) for x in one["clamp_force_n"]), (one["clamp_force_n"], two["clamp_force_n"])
 s = json.load(open(f"{tmp}/two/summary.json"))
 assert s["ranks"] == 2
 files = sorted(os.listdir(f"{tmp}/two"))
