@@ -1,0 +1,117 @@
+// Virtual cone penetrometer: one small cohesionless run (zero force before contact, sign and
+// units of the cone index, growth with depth), as a slow test (about 50 s of CPU).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "dem/scenario_cone.hpp"
+#include "meshes/cone.hpp"
+
+using namespace auger;
+using namespace auger::dem;
+
+namespace {
+
+constexpr double kRadius_m = 0.0025;
+
+/// A Ø60 mm bin of ~1700 spheres of 2.5 mm (cone-to-particle diameter ratio 4), cohesionless
+/// (γ = 0 soil-soil: the cone index then follows the overburden, q_c ∝ depth), pushed 25 mm deep
+/// at 0.1 m/s from 15 mm above the surface.
+Config small_cone(std::vector<std::string> extra = {}) {
+  std::vector<std::string> sets{"scenario.kind=\"cone\"", "cone.bin_diameter_m=0.06", "cone.bin_height_m=0.12",
+                                "soil.radius_m=0.0025", "soil.clump_weights=[1.0, 0.0, 0.0, 0.0]",
+                                "soil.bed_depth_m=0.07", "pairs.soil_soil.surface_energy_j_m2=0.0",
+                                "cone.depth_m=0.025", "cone.speed_m_s=0.1", "cone.start_clearance_m=0.015",
+                                "cone.settle_s=0.3", "cone.sample_depth_m=0.005", "cone.shaft_length_m=0.06",
+                                "output.paraview=false"};
+  sets.insert(sets.end(), extra.begin(), extra.end());
+  return Config::from_string("", "test", sets);
+}
+
+const ConeResult& small_result() {
+  static const ConeResult r = [] {
+    ScenarioOptions opt;
+    opt.threads = 2;
+    opt.quiet = true;
+    return simulate_cone(small_cone(), opt);
+  }();
+  return r;
+}
+
+}  // namespace
+
+TEST(ConeScenario, ZeroForceBeforeContact) {
+  const ConeResult& r = small_result();
+  ASSERT_GT(r.spheres, 1000u);
+  ASSERT_FALSE(std::isnan(r.first_contact_base_depth_m));
+  const double h = meshes::ConeGeometry{}.height_m();
+  // The first touch is near the surface: no sphere top stands more than a diameter or so above
+  // the mean column top, and the tip is in the bed by then.
+  const double first_tip = r.first_contact_base_depth_m + h;
+  EXPECT_GT(first_tip, -3 * kRadius_m);
+  EXPECT_LT(first_tip, 2 * kRadius_m);
+  int in_air = 0;
+  for (const auto& s : r.samples)
+    if (s.tip_depth_m + 0.5 * 0.005 < first_tip) {  // whole interval before the first contact
+      EXPECT_EQ(s.cone_force_n, 0.0) << s.tip_depth_m;
+      EXPECT_EQ(s.shaft_force_n, 0.0);
+      ++in_air;
+    }
+  EXPECT_GE(in_air, 2);
+}
+
+TEST(ConeScenario, UnitsAndSignOfTheConeIndex) {
+  const ConeResult& r = small_result();
+  EXPECT_NEAR(r.base_area_m2, std::numbers::pi * 0.01 * 0.01, 1e-15);
+  double deepest = 0;
+  for (const auto& s : r.samples) {
+    EXPECT_DOUBLE_EQ(s.cone_index_kpa, s.cone_force_n / r.base_area_m2 / 1e3);
+    EXPECT_NEAR(s.tip_depth_m - s.base_depth_m, meshes::ConeGeometry{}.height_m(), 1e-12);
+    if (s.base_depth_m > 0.01) {
+      // The soil resists the downward push: positive force on the cone, positive index.
+      EXPECT_GT(s.cone_force_n, 0.0) << s.base_depth_m;
+      deepest = s.cone_index_kpa;
+    }
+  }
+  EXPECT_GT(deepest, 0.0);
+  EXPECT_GE(r.max_cone_index_kpa, deepest);
+  const nlohmann::json j = cone_summary(small_cone(), r);
+  EXPECT_EQ(j["scenario"], "cone");
+  ASSERT_EQ(j["cone_index_profile"].size(), r.samples.size());
+  EXPECT_DOUBLE_EQ(j["cone_index_profile"].back()["cone_index_kpa"].get<double>(), r.samples.back().cone_index_kpa);
+  EXPECT_DOUBLE_EQ(j["max_cone_index_kpa"].get<double>(), r.max_cone_index_kpa);
+}
+
+TEST(ConeScenario, CohesionlessIndexGrowsAboutLinearlyWithDepth) {
+  // Cohesionless bearing capacity q_c = γ' z N_q: proportional to the depth once the cone is in.
+  const ConeResult& r = small_result();
+  std::vector<double> z, q;
+  for (const auto& s : r.samples)
+    if (s.tip_depth_m > 0.5 * meshes::ConeGeometry{}.height_m()) {
+      z.push_back(s.tip_depth_m);
+      q.push_back(s.cone_index_kpa);
+    }
+  ASSERT_GE(z.size(), 6u);
+  // Least-squares line and its correlation.
+  const double n = static_cast<double>(z.size());
+  double mz = 0, mq = 0;
+  for (std::size_t k = 0; k < z.size(); ++k) mz += z[k] / n, mq += q[k] / n;
+  double szz = 0, sqq = 0, szq = 0;
+  for (std::size_t k = 0; k < z.size(); ++k) {
+    szz += (z[k] - mz) * (z[k] - mz);
+    sqq += (q[k] - mq) * (q[k] - mq);
+    szq += (z[k] - mz) * (q[k] - mq);
+  }
+  const double slope = szq / szz, corr = szq / std::sqrt(szz * sqq);
+  EXPECT_GT(slope, 0.0);
+  EXPECT_GT(corr, 0.8);
+  // Roughly proportional: the line's intercept at the surface is small beside the deepest value.
+  const double intercept = mq - slope * mz;
+  EXPECT_LT(std::abs(intercept), 0.5 * q.back());
+}
+
