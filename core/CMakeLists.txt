@@ -15,4 +15,7 @@ add_library(auger_core
 target_include_directories(auger_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auger_core
   PUBLIC PkgConfig::TOMLPP fmt::fmt nlohmann_json::nlohmann_json Eigen3::Eigen
-  PRIVATE auger_warnings spdlog::spdlog)
+  PRIVATE auger_warnings
+  # PUBLIC: every module logs through the one compiled spdlog registry (a header-only copy in a
+  # module would keep its own default logger and print to stdout, breaking --json).
+  PUBLIC spdlog::spdlog)

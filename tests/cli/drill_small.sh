@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # auger run with scenario.kind = "drill" on a tiny bin: exit 0, the CLI.md summary keys, the
-# series and load files; a bad [soil] value exits 2 naming the key.
+# series and load files; its loads drive `auger fem --loads`; a bad [soil] value exits 2 naming the key.
 set -euo pipefail
 AUGER=$1
 OUT=$(mktemp -d)
@@ -25,6 +25,26 @@ PY
 test -s "$OUT/run/drill_series.csv"
 test -s "$OUT/run/drill_loads.h5"
 test -s "$OUT/run/forces_vs_depth.svg"
+# The run's blade loads drive the FE model (auger fem --loads): sums kept, stress and wear life out.
+if "$AUGER" info --json --out "$OUT/info" | grep -q '"fem"'; then
+  "$AUGER" fem --loads "$OUT/run" --set fem.cells_per_turn=16 --set fem.cells_radial=2 --json --out "$OUT/fem" \
+    > "$OUT/fem.json" 2> "$OUT/fem.txt"
+  python3 - "$OUT/fem.json" "$OUT/stdout.json" <<'PY'
+import json, sys
+f = json.load(open(sys.argv[1]))
+c = f["coupling"]
+assert c["mapped_force_rel_error"] < 1e-10 and c["mapped_moment_rel_error"] < 1e-10, c
+assert c["blade_triangles"] > 0 and c["dem_torque_nm"] > 0, c
+assert c["max_projection_distance_m"] < 0.002, c   # DEM flight and FE blade in one frame
+assert f["max_von_mises_pa"] > 0 and f["safety_factor"] > 0, f
+PY
+  set +e
+  "$AUGER" fem --loads "$OUT/nothing-here" --quiet --out "$OUT/fem-bad" > /dev/null 2> "$OUT/fem-bad.txt"
+  rc=$?
+  set -e
+  test "$rc" -eq 2
+  grep -q "drill_loads.h5" "$OUT/fem-bad.txt"
+fi
 set +e
 "$AUGER" run "${SETS[@]}" --set soil.stones.volume_fraction=0.1 --set soil.stones.diameter_m=0.004 --quiet \
   --out "$OUT/bad" > /dev/null 2> "$OUT/bad.txt"
