@@ -14,6 +14,6 @@ nlohmann::json run(auger::app::RunContext& ctx) {
 }
 }  // namespace
 
-AUGER_COMMAND("run", "run one DEM scenario (scenario.kind: bed, impact)", 10,
+AUGER_COMMAND("run", "run one DEM scenario (scenario.kind: bed, impact, repose, drill, cone)", 10,
               [](CLI::App& sub, auger::app::Leaves& leaves) { leaves.add(&sub, "run", run); });
 #endif
