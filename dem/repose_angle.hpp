@@ -1,7 +1,7 @@
 #pragma once
 // Angle of repose measured from the particles themselves (issue: virtual repose-angle test).
 //
-// Method (documented in dem/REPOSE.md): the heap is cut into columns of width `column_width_m`
+// Method: the heap is cut into columns of width `column_width_m`
 // along the flow axis; in each column the free-surface height is the highest sphere top
 // (z + r) among the particles whose centre lies in it (and inside the lateral band that keeps
 // away from the side walls). A straight line z = a + b s is fitted by least squares to the
