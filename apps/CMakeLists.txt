@@ -3,7 +3,12 @@
 file(GLOB AUGER_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(auger main.cpp ${AUGER_COMMAND_SOURCES})
 set(AUGER_APP_LIBS auger_core)
-foreach(lib auger_meshes auger_io auger_dem auger_calibrate auger_coupling auger_fem auger_optimize auger_gap)
+# auger_optimize is not linked yet: no subcommand uses it, and Ipopt brings the sequential MUMPS
+# (libdmumps_seq, with its fake MPI) whose symbols then shadow PETSc's parallel MUMPS, so
+# `mpirun -np 2 auger fem` fails in the direct solver (PETSc reason -11). The coming
+# `auger optimize` must keep Ipopt and PETSc's MUMPS apart (e.g. run FEM evaluations in a child
+# `auger fem` process); tests/cli/fem_mpi2.sh catches the clash.
+foreach(lib auger_meshes auger_io auger_dem auger_calibrate auger_coupling auger_fem auger_gap)
   if(TARGET ${lib})
     list(APPEND AUGER_APP_LIBS ${lib})
     string(TOUPPER ${lib} upper)
