@@ -23,21 +23,11 @@
 #include "meshes/cone.hpp"
 #include "meshes/trimesh.hpp"
 
+#include "dem/run_scope.hpp"
+
 namespace auger::dem {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-struct ThreadCountScope {  // the caller's OpenMP thread count comes back afterwards
-  int saved;
-  explicit ThreadCountScope(int n) : saved(omp_get_max_threads()) {
-    if (n > 0) omp_set_num_threads(n);
-  }
-  ~ThreadCountScope() { omp_set_num_threads(saved); }
-  ThreadCountScope(const ThreadCountScope&) = delete;
-  ThreadCountScope& operator=(const ThreadCountScope&) = delete;
-};
 
 spdlog::logger& cone_log() {  // stderr: stdout is reserved for --json
   static const std::shared_ptr<spdlog::logger> log = [] {

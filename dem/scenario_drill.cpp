@@ -29,21 +29,11 @@
 #include "meshes/auger.hpp"
 #include "meshes/trimesh.hpp"
 
+#include "dem/run_scope.hpp"
+
 namespace auger::dem {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-struct ThreadCountScope {  // the caller's OpenMP thread count comes back afterwards
-  int saved;
-  explicit ThreadCountScope(int n) : saved(omp_get_max_threads()) {
-    if (n > 0) omp_set_num_threads(n);
-  }
-  ~ThreadCountScope() { omp_set_num_threads(saved); }
-  ThreadCountScope(const ThreadCountScope&) = delete;
-  ThreadCountScope& operator=(const ThreadCountScope&) = delete;
-};
 
 /// The drill's log on stderr (stdout is reserved for --json). A logger of its own, because the
 /// default logger this library sees need not be the one the executable redirected.

@@ -17,22 +17,11 @@
 #include "dem/time_step.hpp"
 #include "meshes/trimesh.hpp"
 
+#include "dem/run_scope.hpp"
+
 namespace auger::dem {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-/// Restores the OpenMP thread count of the caller (a calibration runs several repose runs at
-/// once, each with its own count).
-struct ThreadCountScope {
-  int saved;
-  explicit ThreadCountScope(int n) : saved(omp_get_max_threads()) {
-    if (n > 0) omp_set_num_threads(n);
-  }
-  ~ThreadCountScope() { omp_set_num_threads(saved); }
-  ThreadCountScope(const ThreadCountScope&) = delete;
-  ThreadCountScope& operator=(const ThreadCountScope&) = delete;
-};
 
 struct ReposeSpec {
   double box_m, plate_height_m, fill_height_m, radius_m, rate_per_s;
