@@ -30,10 +30,7 @@ namespace {
 
 
 spdlog::logger& cone_log() {  // stderr: stdout is reserved for --json
-  static const std::shared_ptr<spdlog::logger> log = [] {
-    auto existing = spdlog::get("cone");
-    return existing ? existing : spdlog::stderr_color_mt("cone");
-  }();
+  static const std::shared_ptr<spdlog::logger> log = stderr_logger("cone");
   return *log;
 }
 

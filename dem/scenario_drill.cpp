@@ -38,10 +38,7 @@ namespace {
 /// The drill's log on stderr (stdout is reserved for --json). A logger of its own, because the
 /// default logger this library sees need not be the one the executable redirected.
 spdlog::logger& drill_log() {
-  static const std::shared_ptr<spdlog::logger> log = [] {
-    auto existing = spdlog::get("drill");
-    return existing ? existing : spdlog::stderr_color_mt("drill");
-  }();
+  static const std::shared_ptr<spdlog::logger> log = stderr_logger("drill");
   return *log;
 }
 

@@ -2,6 +2,8 @@
 // diffable and open in any browser.
 #include "io/plot.hpp"
 
+#include "io/xml.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
@@ -37,20 +39,6 @@ constexpr const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", 
                                     "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
 constexpr std::size_t kPaletteSize = sizeof(kPalette) / sizeof(kPalette[0]);
 
-std::string escaped(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 /// Heckbert's nice number: 1, 2, 5 or 10 times a power of ten near `x`.
 double nice_number(double x, bool round) {
@@ -100,7 +88,7 @@ std::string svg_header(double width, double height) {
 std::string svg_text(double x, double y, const std::string& text, const char* anchor, double size = kFontPx,
                      const std::string& extra = "") {
   return fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"{}\" font-size=\"{:.0f}\"{}>{}</text>\n", x, y,
-                     anchor, size, extra, escaped(text));
+                     anchor, size, extra, xml_escaped(text));
 }
 
 /// Vertical grid lines and labels of an x axis along the bottom of the plot area.
@@ -223,12 +211,12 @@ void write_svg_plot(const fs::path& path, const Plot& plot) {
     }
     if (s.markers) {
       svg += fmt::format("<path class=\"series\" d=\"{}\" fill=\"{}\" stroke=\"none\"><title>{}</title></path>\n", d,
-                         color, escaped(s.label));
+                         color, xml_escaped(s.label));
     } else {
       svg += fmt::format(
           "<path class=\"series\" d=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{:.1f}\" "
           "stroke-linejoin=\"round\"><title>{}</title></path>\n",
-          d, color, kLineWidthPx, escaped(s.label));
+          d, color, kLineWidthPx, xml_escaped(s.label));
     }
   }
 
@@ -315,7 +303,7 @@ void write_svg_bars(const fs::path& path, const std::string& title, const std::v
     const double x = std::min(zero, end), w = std::abs(end - zero);
     svg += fmt::format("<rect class=\"bar\" x=\"{:.2f}\" y=\"{:.2f}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"{}\">"
                        "<title>{}: {:g}</title></rect>\n",
-                       x, y, w, kBarHeightPx, kPalette[0], escaped(labels[i]), values[i]);
+                       x, y, w, kBarHeightPx, kPalette[0], xml_escaped(labels[i]), values[i]);
     svg += svg_text(left - 8.0, y + kBarHeightPx / 2 + kFontPx * 0.35, labels[i], "end");
     // The value beside the bar's end, inside the plot when the bar reaches the edge.
     const bool negative = values[i] < 0.0;

@@ -2,6 +2,8 @@
 // written under a temporary name and renamed into place (core/files.hpp).
 #include "io/vtk.hpp"
 
+#include "io/xml.hpp"
+
 #include <vtkCellArray.h>
 #include <vtkCellArrayIterator.h>
 #include <vtkCellData.h>
@@ -178,19 +180,6 @@ std::vector<double> coordinates_of(vtkPolyData* data) {
   return xyz;
 }
 
-std::string xml_escaped(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 }  // namespace
 
