@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "core/error.hpp"
+#include "io/plot.hpp"
 
 namespace auger::dem {
 
@@ -47,6 +48,8 @@ ReposeMeasurement measure_repose_angle(const std::vector<Eigen::Vector3d>& x,
   m.toe_z_m = zmin;
   const double lo = zmin + opt.lower_fraction * (zmax - zmin);
   const double hi = zmin + opt.upper_fraction * (zmax - zmin);
+  m.band_lo_z_m = lo;
+  m.band_hi_z_m = hi;
   double sw = 0, ss = 0, sz = 0, sss = 0, ssz = 0;
   std::vector<std::pair<double, double>> used;
   for (auto [s, z] : m.profile) {
@@ -59,21 +62,27 @@ ReposeMeasurement measure_repose_angle(const std::vector<Eigen::Vector3d>& x,
     throw RunError(fmt::format("repose angle: crest and toe differ by {:.4f} m, less than two particle "
                                "diameters: no heap to measure", zmax - zmin));
   }
-  if (used.size() < 3) {
-    // A standing face: the steepest step between neighbouring columns gives the angle.
-    double step = 0;
-    for (std::size_t k = 1; k < m.profile.size(); ++k)
-      step = std::max(step, std::abs(m.profile[k].second - m.profile[k - 1].second));
+  // The steepest step between neighbouring columns: a heap that kept a near-vertical face (a
+  // cohesive block that slid out and stands, an irregular wedge) has one; a flowing heap does not.
+  double step = 0;
+  for (std::size_t k = 1; k < m.profile.size(); ++k)
+    step = std::max(step, std::abs(m.profile[k].second - m.profile[k - 1].second));
+  m.steepest_step_deg = std::atan(step / opt.column_width_m) * 180.0 / std::numbers::pi;
+  if (used.size() < 3 || step > kStandingStepDiameters * 2 * r_mean) {
+    // A standing face: the line fit through the band would average a cliff with the plateaus
+    // around it (a meaningless, often shallow angle); the steepest step gives the angle instead.
     m.standing_face = true;
     m.slope = -step / opt.column_width_m;
     m.r2 = 0;
-    m.angle_deg = std::atan(step / opt.column_width_m) * 180.0 / std::numbers::pi;
+    m.angle_deg = m.steepest_step_deg;
+    m.intercept_m = NAN;
     return m;
   }
   const double det = sw * sss - ss * ss;
   if (!(std::abs(det) > 0)) throw RunError("repose angle: surface points all in one column");
   m.slope = (sw * ssz - ss * sz) / det;
   const double a = (sz - m.slope * ss) / sw;
+  m.intercept_m = a;
   const double zbar = sz / sw;
   double ss_res = 0, ss_tot = 0;
   for (auto [s, z] : used) {
@@ -83,6 +92,35 @@ ReposeMeasurement measure_repose_angle(const std::vector<Eigen::Vector3d>& x,
   m.r2 = ss_tot > 0 ? 1 - ss_res / ss_tot : 0;
   m.angle_deg = std::atan(std::abs(m.slope)) * 180.0 / std::numbers::pi;
   return m;
+}
+
+void write_repose_profile_svg(const std::filesystem::path& path, const ReposeMeasurement& m,
+                              const std::string& title) {
+  io::Plot p;
+  p.title = m.standing_face ? fmt::format("{}: standing face, steepest step {:.1f}°", title, m.angle_deg)
+                            : fmt::format("{}: {:.2f}° (R² {:.3f}, {} columns)", title, m.angle_deg, m.r2, m.columns_used);
+  p.x_label = "distance from the back wall, mm";
+  p.y_label = "surface height, mm";
+  io::PlotSeries surface{"surface (highest sphere top per column)", {}, {}, true};
+  double s_lo = HUGE_VAL, s_hi = -HUGE_VAL;
+  for (auto [s, z] : m.profile) {
+    surface.x.push_back(1e3 * s);
+    surface.y.push_back(1e3 * z);
+    if (z >= m.band_lo_z_m && z <= m.band_hi_z_m) s_lo = std::min(s_lo, s), s_hi = std::max(s_hi, s);
+  }
+  p.series.push_back(surface);
+  if (!m.profile.empty()) {
+    const double s0 = 1e3 * m.profile.front().first, s1 = 1e3 * m.profile.back().first;
+    p.series.push_back({"fitting band (lower)", {s0, s1}, {1e3 * m.band_lo_z_m, 1e3 * m.band_lo_z_m}, false});
+    p.series.push_back({"fitting band (upper)", {s0, s1}, {1e3 * m.band_hi_z_m, 1e3 * m.band_hi_z_m}, false});
+  }
+  if (!m.standing_face && s_lo <= s_hi) {
+    p.series.push_back({fmt::format("fitted line, {:.2f}°", m.angle_deg),
+                        {1e3 * s_lo, 1e3 * s_hi},
+                        {1e3 * (m.intercept_m + m.slope * s_lo), 1e3 * (m.intercept_m + m.slope * s_hi)},
+                        false});
+  }
+  io::write_svg_plot(path, p);
 }
 
 std::pair<double, double> mean_and_spread(const std::vector<double>& v) {

@@ -167,6 +167,14 @@ ReposeRun simulate_repose(const Config& cfg, std::uint64_t seed, int threads, bo
   res.particle_steps_per_s = sphere_steps / res.wall_s;
   res.spheres = sim.spheres().size();
   res.bodies = sim.bodies();
+  res.bodies_requested = static_cast<std::size_t>(s.bodies);
+  res.overfilled = res.fill_height_m > s.plate_height_m;
+  if (!quiet && res.bodies < res.bodies_requested)
+    spdlog::warn("repose seed {}: only {} of repose.bodies = {} bodies found room in the factory region (up to "
+                 "repose.fill_height_m = {} m)", seed, res.bodies, res.bodies_requested, s.fill_height_m);
+  if (!quiet && res.overfilled)
+    spdlog::warn("repose seed {}: the soil stands {:.0f} mm high, above the {:.0f} mm plate (the paper filled the "
+                 "cube to its top): fewer repose.bodies fill it", seed, 1e3 * res.fill_height_m, 1e3 * s.plate_height_m);
 
   // Bodies beyond the box: free spheres by centre, clumps by centre of mass.
   std::size_t outside = 0;
@@ -222,9 +230,17 @@ nlohmann::json run_repose(const Config& cfg, const ScenarioOptions& opt) {
                         {"standing_face", r.standing_face},
                         {"outflow_fraction", r.outflow_fraction},
                         {"fill_height_m", r.fill_height_m},
+                        {"overfilled", r.overfilled},
+                        {"bodies", r.bodies},
+                        {"bodies_requested", r.bodies_requested},
                         {"wall_s", r.wall_s},
                         {"particle_steps_per_s", r.particle_steps_per_s},
+                        {"fit_intercept_m", r.angle.intercept_m},
+                        {"fit_band_z_m", {r.angle.band_lo_z_m, r.angle.band_hi_z_m}},
                         {"surface_profile_m", profile}});
+    if (!opt.out_dir.empty())
+      write_repose_profile_svg(opt.out_dir / fmt::format("profile_seed_{}.svg", seed), r.angle,
+                               fmt::format("repose seed {}", seed));
     if (!opt.quiet)
       spdlog::info("repose seed {}: {:.2f}° (R² {:.3f}, {:.0f} % flowed out{}), {:.1f} s", seed, r.angle.angle_deg,
                    r.angle.r2, 100 * r.outflow_fraction, r.standing_face ? ", STANDING FACE" : "", r.wall_s);

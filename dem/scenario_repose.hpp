@@ -15,7 +15,10 @@
 // (its crest) down to the toe of the run-out outside the box (s from 0 to box_m + runout_m).
 // That is the slope the paper's tilt gauge reads on Figure 3: the back wall holds its crest, so
 // it is a single straight face; the outer heap has no wall behind it and its shape depends on
-// how far the flow ran, which the paper does not give. The flow is one-sided, so only one side
+// how far the flow ran, which the paper does not give. The paper poured soil "until the cube was
+// completely filled"; with this clump mix (1.9 sphere volumes per body on average) 2000 bodies
+// fill the 100 mm cube to about 190 mm and only ~1700 find room in the factory region, so the run
+// reports `bodies_requested` against `bodies`, and `overfilled` when the fill is above the plate. The flow is one-sided, so only one side
 // exists. A run is flagged `standing_face` when fewer than `standing_outflow_fraction` of the
 // particles left the box (the soil did not flow) or when the angle measurement found no slope.
 #include <cstdint>
@@ -38,7 +41,11 @@ struct ReposeRun {
   bool standing_face = false;   // no flow, or no slope found
   double outflow_fraction = 0;  // particles (bodies) with their centre of mass beyond the box
   double fill_height_m = 0;     // highest sphere top before the lift
+  bool overfilled = false;      // fill_height_m above the plate: soil above the plate top is
+                                // unsupported from the start (the paper filled the cube to its top)
   std::size_t bodies = 0, spheres = 0;
+  std::size_t bodies_requested = 0;  // repose.bodies; more than `bodies` when the factory region
+                                     // was full (a skipped body is logged as a warning)
   std::int64_t steps = 0;
   double time_step_s = 0;
   double wall_s = 0;

@@ -2,6 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <iterator>
 #include <numbers>
 #include <random>
 
@@ -49,6 +53,13 @@ TEST_P(SyntheticHeap, RecoversKnownAngleWithinOneDegree) {
   EXPECT_NEAR(m.angle_deg, angle, 1.0) << "r2 " << m.r2 << " columns " << m.columns_used;
   EXPECT_GT(m.r2, 0.95);
   EXPECT_LT(m.slope, 0.0);  // the heap falls towards +s
+  // The fitted line lies on the surface: in the middle of the fitting band it is within a
+  // particle diameter of the heap's surface line (column tops sit up to one diameter below it).
+  const double t = std::tan(angle * std::numbers::pi / 180.0);
+  const double z_mid = 0.5 * (m.band_lo_z_m + m.band_hi_z_m);
+  const double s_mid = std::max(0.0, crest) + (h - z_mid) / t;
+  EXPECT_NEAR(m.intercept_m + m.slope * s_mid, z_mid, 2 * kRadius_m);
+  EXPECT_LT(m.band_lo_z_m, m.band_hi_z_m);
 }
 
 INSTANTIATE_TEST_SUITE_P(Angles, SyntheticHeap, ::testing::Values(25.0, 35.55, 45.0, 60.0));
@@ -66,6 +77,41 @@ TEST(ReposeAngle, FlatBedIsNoHeapAndStandingFaceIsSteep) {
   opt.column_width_m = 0.004;  // one diameter: the face falls within one column step
   const auto m = measure_repose_angle(x, r, opt);
   EXPECT_GT(m.angle_deg, 80.0) << "standing face " << m.standing_face;
+}
+
+// A block that slid out and stands: a terrace (80 mm to s = 30 mm, 50 mm to s = 70 mm) and a
+// vertical front. A line through the 20-80 % band would lie along the 50 mm terrace (a few
+// degrees); the 50 mm cliff makes it a standing face measured by its steepest step.
+TEST(ReposeAngle, TerraceWithACliffIsAStandingFaceNotAShallowSlope) {
+  std::vector<Eigen::Vector3d> x;
+  std::vector<double> r;
+  const double d = 2 * kRadius_m;
+  for (double s = kRadius_m; s < 0.07; s += d)
+    for (double l = kRadius_m; l < 0.1; l += d)
+      for (double z = kRadius_m; z + kRadius_m <= (s < 0.03 ? 0.08 : 0.05); z += d) {
+        x.emplace_back(s, l, z);
+        r.push_back(kRadius_m);
+      }
+  const auto m = measure_repose_angle(x, r, ReposeOptions{});
+  EXPECT_TRUE(m.standing_face);
+  EXPECT_GT(m.angle_deg, 80.0);
+  EXPECT_DOUBLE_EQ(m.angle_deg, m.steepest_step_deg);
+}
+
+TEST(ReposeAngle, ProfilePictureShowsSurfaceBandAndFit) {
+  std::vector<Eigen::Vector3d> x;
+  std::vector<double> r;
+  make_heap(35.0, 0.06, 0.01, 5, x, r);
+  const auto m = measure_repose_angle(x, r, ReposeOptions{});
+  const auto path = std::filesystem::path(::testing::TempDir()) / "repose_profile.svg";
+  std::filesystem::remove(path);
+  auger::dem::write_repose_profile_svg(path, m, "synthetic 35°");
+  std::ifstream in(path);
+  const std::string svg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(svg.find("fitted line"), std::string::npos);
+  EXPECT_NE(svg.find("fitting band"), std::string::npos);
+  EXPECT_NE(svg.find("surface"), std::string::npos);
+  EXPECT_NE(svg.find(fmt::format("{:.2f}°", m.angle_deg)), std::string::npos);
 }
 
 TEST(ReposeAngle, MeanAndSpread) {
