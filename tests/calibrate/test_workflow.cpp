@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cmath>
 #include <filesystem>
 #include <mutex>
@@ -130,6 +132,38 @@ TEST(Workflow, StoreMatchesParametersAndSeed) {
   EXPECT_FALSE(store.find({{"a.x", 0.5}, {"a.y", 2.0000001}}, 3).has_value());
   EXPECT_NE(RunStore::hash(p, 3), RunStore::hash(p, 4));
   EXPECT_EQ(RunStore::hash(p, 3).size(), 16u);
+}
+
+// The runs of a stage go out in parallel batches of `parallel_runs` (3 here): a call waits (up
+// to 200 ms, so a serial runner fails instead of hanging) until three calls are in flight, which
+// releases them together; the most calls ever in flight and the calls that waited in vain count.
+TEST(Workflow, RunsOfAStageRunInParallelBatches) {
+  const Config cfg = Config::defaults();
+  WorkflowSettings s = read_workflow_settings(cfg, 1);
+  s.parallel_runs = 3;
+  s.screen_paper_ranges = false;
+  std::mutex m;
+  std::condition_variable cv;
+  int in_flight = 0, most = 0, waited_out = 0, batch = 0;
+  const VirtualTest test = [&](const RunRequest& r) {
+    std::unique_lock<std::mutex> lock(m);
+    const int mine = batch;
+    most = std::max(most, ++in_flight);
+    if (in_flight == 3) {  // a full batch: release it
+      ++batch;
+      in_flight = 0;
+      cv.notify_all();
+    } else if (!cv.wait_for(lock, std::chrono::milliseconds(200), [&] { return batch != mine; })) {
+      ++waited_out;  // the tail of a stage (fewer than three runs left), or a serial runner
+      --in_flight;
+    }
+    return analytic_angle(*r.config, r.seed);
+  };
+  const WorkflowResult r = run_workflow(cfg, s, test, fresh_dir("parallel"));
+  EXPECT_EQ(most, 3);
+  // A serial runner would wait out every call (12 + 4 + 17 + 3 of them); batches of three wait
+  // out only the stragglers at the end of a stage.
+  EXPECT_LT(waited_out, 12) << r.runs_executed << " runs";
 }
 
 TEST(Workflow, RefusesAFactorKeyThatIsNotInTheConfig) {
