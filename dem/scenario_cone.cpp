@@ -43,6 +43,7 @@ constexpr double kMinWallGapDiameters = 2.0;  // the cone must clear the wall by
 struct ConeSpec {
   meshes::ConeGeometry geometry;
   double speed_m_s, depth_m, clearance_m, bin_radius_m, bin_height_m, settle_s, sample_depth_m;
+  double compaction_pa, compaction_relax_s, compaction_hold_s, compaction_speed_m_s;
   Material wall;
   PairProperties wall_pair;
   std::string reference_csv;
@@ -65,6 +66,10 @@ ConeSpec read_spec(const Config& cfg) {
   c.bin_height_m = cfg.positive("cone.bin_height_m");
   c.settle_s = cfg.positive("cone.settle_s");
   c.sample_depth_m = cfg.positive("cone.sample_depth_m");
+  c.compaction_pa = cfg.number("cone.compaction_pressure_pa", 0.0, 1e9);
+  c.compaction_relax_s = cfg.number("cone.compaction_relax_s", 0.0, 100.0);
+  c.compaction_hold_s = cfg.number("cone.compaction_hold_s", 0.0, 100.0);
+  c.compaction_speed_m_s = cfg.positive("cone.compaction_speed_m_s");
   c.wall = read_material(cfg, cfg.string("cone.wall_material"), "cone.wall_material");
   c.wall_pair = read_pair(cfg, cfg.string("cone.wall_pair"), "cone.wall_pair");
   c.reference_csv = cfg.string("cone.reference_csv");
@@ -89,6 +94,101 @@ void add_bin(Simulation& sim, const ConeSpec& c, double height_m, int wall_mater
   bin.mesh = meshes::make_cylinder_bin(c.bin_radius_m, 0.0, height_m, segments, true, edge);
   bin.material = wall_material;
   sim.add_mesh(std::move(bin));
+}
+
+/// Solid fraction of the bed: sphere volume with centres inside r < inner_radius and
+/// z ∈ [0.2, 0.8] × surface_z over that cylinder's volume (the floor, wall and surface layers
+/// left out; a sphere counts whole by its centre).
+double solid_fraction(const SphereArrays& s, double inner_radius_m, double surface_z_m) {
+  const double z0 = 0.2 * surface_z_m, z1 = 0.8 * surface_z_m;
+  double v = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const Vector3& x = s.x[i];
+    if (x.z() < z0 || x.z() > z1 || x.x() * x.x() + x.y() * x.y() > inner_radius_m * inner_radius_m) continue;
+    v += 4.0 / 3.0 * std::numbers::pi * std::pow(s.radius[i], 3);
+  }
+  return v / (std::numbers::pi * inner_radius_m * inner_radius_m * (z1 - z0));
+}
+
+struct CompactionResult {
+  double peak_pressure_pa = 0, hold_pressure_pa = 0, travel_m = 0;
+  std::int64_t steps = 0;
+};
+
+/// Pre-compaction by a surcharge piston: a horizontal plane over the whole bin (normal −z, the
+/// wall material) starts just above the highest sphere and moves down at compaction_speed_m_s
+/// until the bed pushes back with p·A (p = compaction_pressure_pa), stops there for
+/// compaction_hold_s, rises at the same speed until it carries no load, and is parked above
+/// everything; the bed then relaxes for compaction_relax_s. Displacement control, not a force
+/// servo: a stiff granular bed under a fast force loop oscillates (the loop must be slower than
+/// a contact, ~1 ms here), while a slow constant-speed piston is quasi-static (inertial number
+/// ~1e-3 at 0.05 m/s) and stable. The held pressure relaxes somewhat; its mean is reported.
+CompactionResult compact_bed(Simulation& sim, const ConeSpec& c, int wall, double surface_z_m, double park_z_m,
+                             double d_max_m, bool quiet) {
+  CompactionResult res;
+  const double area = std::numbers::pi * c.bin_radius_m * c.bin_radius_m;
+  const double f_max = c.compaction_pa * area;
+  // Start just above the highest sphere (the measured surface is a mean of column tops).
+  double z_start = surface_z_m;
+  const SphereArrays& s = sim.spheres();
+  for (std::size_t i = 0; i < s.size(); ++i) z_start = std::max(z_start, s.x[i].z() + s.radius[i]);
+  z_start += 0.1 * d_max_m;
+  PlaneWall piston;
+  piston.name = "piston";
+  piston.point_m = Vector3(0, 0, z_start);
+  piston.normal = -Vector3::UnitZ();
+  piston.material = wall;
+  const auto index = static_cast<std::size_t>(sim.add_plane(piston));
+  const double v = c.compaction_speed_m_s;
+  auto set_speed = [&](double vz) {  // new constant speed from now on, continuing the position
+    PlaneWall& p = sim.planes()[index];
+    p.point_m += p.motion.displacement(sim.time_s());
+    p.motion.translation_start_s = sim.time_s();
+    p.motion.velocity_m_s = Vector3(0, 0, vz);
+  };
+  auto piston_z = [&] {
+    const PlaneWall& p = sim.planes()[index];
+    return (p.point_m + p.motion.displacement(sim.time_s())).z();
+  };
+  const double max_travel = 0.5 * surface_z_m;  // a bed that yields this much never reaches p
+  Progress progress(fmt::format("piston {:.4g} kPa", c.compaction_pa / kPaPerKpa), 1.0, quiet);
+  auto step = [&] {
+    sim.step();
+    ++res.steps;
+    if (res.steps % kProgressEverySteps == 0) progress.update(0.0, "compacting");
+  };
+  // Load.
+  set_speed(-v);
+  while (sim.planes()[index].force_n.z() < f_max) {  // the soil pushes the piston up (+z)
+    step();
+    res.travel_m = z_start - piston_z();
+    if (res.travel_m > max_travel)
+      throw RunError(fmt::format("cone: the compaction piston travelled {:.4g} m (half the bed) without reaching "
+                                 "cone.compaction_pressure_pa = {} Pa (the bed carries {:.4g} Pa)",
+                                 res.travel_m, c.compaction_pa, sim.planes()[index].force_n.z() / area));
+  }
+  // Hold.
+  set_speed(0.0);
+  const auto hold_steps = static_cast<std::int64_t>(std::ceil(c.compaction_hold_s / sim.time_step_s()));
+  double hold_sum = 0;
+  for (std::int64_t k = 0; k < hold_steps; ++k) {
+    step();
+    hold_sum += sim.planes()[index].force_n.z();
+    res.peak_pressure_pa = std::max(res.peak_pressure_pa, sim.planes()[index].force_n.z() / area);
+  }
+  res.hold_pressure_pa = hold_steps > 0 ? hold_sum / static_cast<double>(hold_steps) / area : f_max / area;
+  res.peak_pressure_pa = std::max(res.peak_pressure_pa, f_max / area);
+  // Unload until the piston is free, then park it.
+  set_speed(v);
+  while (sim.planes()[index].force_n.z() > 0 && piston_z() < z_start) step();
+  PlaneWall& p = sim.planes()[index];
+  p.point_m = Vector3(0, 0, park_z_m);
+  p.motion = RigidMotion{};
+  // Relax.
+  const auto relax_steps = static_cast<std::int64_t>(std::ceil(c.compaction_relax_s / sim.time_step_s()));
+  for (std::int64_t k = 0; k < relax_steps; ++k) step();
+  progress.finish();
+  return res;
 }
 
 std::vector<std::pair<double, std::vector<double>>> read_reference(const std::string& path) {
@@ -195,9 +295,23 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
     }
     progress.finish();
   }
+  const double d_max = 2 * std::max(c.soil.max_soil_radius_m(), c.soil.radius_m);
+  res.surface_z_m = measure_surface_z(sim.spheres(), kBinInnerFraction * c.bin_radius_m, d_max);
+  res.solid_fraction_settled = solid_fraction(sim.spheres(), kBinInnerFraction * c.bin_radius_m, res.surface_z_m);
+  std::int64_t compaction_steps = 0;
+  if (c.compaction_pa > 0) {
+    const CompactionResult cr = compact_bed(sim, c, wall, res.surface_z_m, top + 0.5 * kGuardMargin_m, d_max, opt.quiet);
+    res.compaction_peak_pa = cr.peak_pressure_pa;
+    res.compaction_hold_pa = cr.hold_pressure_pa;
+    res.piston_travel_m = cr.travel_m;
+    compaction_steps = cr.steps;
+    res.surface_z_settled_m = res.surface_z_m;
+    res.surface_z_m = measure_surface_z(sim.spheres(), kBinInnerFraction * c.bin_radius_m, d_max);
+  } else {
+    res.surface_z_settled_m = res.surface_z_m;
+  }
+  res.solid_fraction = solid_fraction(sim.spheres(), kBinInnerFraction * c.bin_radius_m, res.surface_z_m);
   res.settle_wall_s = seconds_since(t0);
-  res.surface_z_m = measure_surface_z(sim.spheres(), kBinInnerFraction * c.bin_radius_m,
-                                      2 * std::max(c.soil.max_soil_radius_m(), c.soil.radius_m));
   res.layer_spheres = assign_soil_materials(sim, c.soil, mats, res.surface_z_m);
   if (!(res.surface_z_m > c.depth_m + h))
     throw RunError(fmt::format("cone: the settled surface at z = {:.4g} m is too low for cone.depth_m = {} m and a {:.4g} m "
@@ -264,7 +378,7 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   }
   progress.finish();
   res.push_wall_s = seconds_since(t1);
-  res.steps = settle_steps + steps;
+  res.steps = settle_steps + compaction_steps + steps;
   res.particle_steps_per_s = static_cast<double>(res.spheres) * static_cast<double>(steps) / res.push_wall_s;
   if (!opt.out_dir.empty()) {
     write_outputs(c, res, opt.out_dir);
@@ -291,6 +405,13 @@ nlohmann::json cone_summary(const Config& cfg, const ConeResult& r) {
           {"particle_steps_per_s", r.particle_steps_per_s},
           {"time_step_s", r.time_step_s},
           {"surface_z_m", r.surface_z_m},
+          {"surface_z_settled_m", r.surface_z_settled_m},
+          {"solid_fraction_settled", r.solid_fraction_settled},
+          {"solid_fraction", r.solid_fraction},
+          {"compaction_pressure_pa", cfg.number("cone.compaction_pressure_pa")},
+          {"compaction_peak_pa", r.compaction_peak_pa},
+          {"compaction_hold_pa", r.compaction_hold_pa},
+          {"piston_travel_m", r.piston_travel_m},
           {"base_area_m2", r.base_area_m2},
           {"speed_m_s", cfg.number("cone.speed_m_s")},
           {"max_cone_index_kpa", r.max_cone_index_kpa},

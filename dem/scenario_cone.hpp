@@ -12,6 +12,10 @@
 // push along −z). Samples are means over depth intervals of cone.sample_depth_m of the cone
 // base below the surface (ASABE references depth to the base); before the first contact the
 // force is exactly zero.
+//
+// Pre-compaction (cone.compaction_pressure_pa > 0): after settling, a surcharge piston over the
+// whole bin loads the bed to the pressure under a force servo, holds it and unloads; the piston
+// is removed and the cone pushed into the overconsolidated bed (dem/CONE.md).
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -35,6 +39,12 @@ struct ConeSample {
 struct ConeResult {
   std::vector<ConeSample> samples;
   double surface_z_m = 0, base_area_m2 = 0, time_step_s = 0;
+  // Packing and pre-compaction (cone.compaction_pressure_pa > 0): the surface after settling
+  // and after the piston, the solid fraction of the bed's core (r < 0.8 R, 20-80 % of the
+  // height) after settling and before the push, the piston's highest and mean held pressure
+  // (Pa) and its travel from first position to unloading (m).
+  double surface_z_settled_m = 0, solid_fraction_settled = 0, solid_fraction = 0;
+  double compaction_peak_pa = 0, compaction_hold_pa = 0, piston_travel_m = 0;
   std::size_t particles = 0, spheres = 0, layer_spheres = 0;
   std::int64_t steps = 0;
   double settle_wall_s = 0, push_wall_s = 0, particle_steps_per_s = 0;

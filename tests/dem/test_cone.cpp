@@ -47,4 +47,7 @@ TEST(ConeScenario, InputErrorsNameTheKey) {
   EXPECT_NE(message({"cone.bin_diameter_m=0.03"}).find("cone.bin_diameter_m"), std::string::npos);
   EXPECT_NE(message({"cone.depth_m=0.05"}).find("cone.depth_m"), std::string::npos);
   EXPECT_NE(message({"cone.speed_m_s=-1"}).find("cone.speed_m_s"), std::string::npos);
+  EXPECT_NE(message({"cone.compaction_pressure_pa=-1"}).find("cone.compaction_pressure_pa"), std::string::npos);
+  EXPECT_NE(message({"cone.compaction_speed_m_s=0"}).find("cone.compaction_speed_m_s"), std::string::npos);
+  EXPECT_NE(message({"cone.compaction_hold_s=-0.1"}).find("cone.compaction_hold_s"), std::string::npos);
 }
