@@ -14,7 +14,7 @@
 // force is exactly zero.
 //
 // Pre-compaction (cone.compaction_pressure_pa > 0): after settling, a surcharge piston over the
-// whole bin loads the bed to the pressure under a force servo, holds it and unloads; the piston
+// whole bin is pushed down until the bed carries the pressure, held there and lifted off; the piston
 // is removed and the cone pushed into the overconsolidated bed (dem/CONE.md).
 #include <cstdint>
 #include <nlohmann/json.hpp>

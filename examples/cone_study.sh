@@ -4,21 +4,27 @@
 # examples/cone.toml with one knob changed from the base case; a table of the mean cone index
 # over base depths DMIN..DMAX and the wall time goes to $OUT/table.csv.
 # Environment: AUGER (binary), OUT (folder), PARALLEL (runs at a time, one thread each),
-# EXTRA (more --set arguments, e.g. "--set pairs.soil_soil.surface_energy_j_m2=0.0").
+# EXTRA (more --set arguments, e.g. "--set pairs.soil_soil.surface_energy_j_m2=0.0"), ONLY (a
+# space-separated list of case names to run, e.g. "base bin0.06"; empty: all). Cost on the shared
+# 2-core machine (one thread, loaded): base 11 min, bin0.06 6 min (dem/CONE.md); a case whose
+# summary.json exists is not run again.
 set -euo pipefail
 AUGER=${AUGER:-build/bin/auger}
 OUT=${OUT:-results/cone-study}
-PARALLEL=${PARALLEL:-2}
+PARALLEL=${PARALLEL:-1}
+ONLY=${ONLY:-}
 DMIN=${DMIN:-0.01}
 DMAX=${DMAX:-0.04}
 EXTRA=${EXTRA:-}
 mkdir -p "$OUT"
-# Base: Ø80 mm bin, 2.5 mm spheres, 0.1 m/s, 40 mm push, cohesionless-free defaults of [soil].
+# Base: Ø80 mm bin, 2.5 mm single spheres of the paper's soil (JKR γ = 5.85 J/m²), 0.1 m/s, 40 mm push.
 BASE=(--set cone.bin_diameter_m=0.08 --set soil.radius_m=0.0025 --set 'soil.clump_weights=[1.0,0.0,0.0,0.0]'
       --set cone.speed_m_s=0.1 --set cone.depth_m=0.04 --set soil.bed_depth_m=0.085 --set cone.settle_s=0.4)
 run_case() {  # name, then --set overrides
   local name=$1
   shift
+  if [ -n "$ONLY" ] && [[ " $ONLY " != *" $name "* ]]; then return 0; fi
+  if [ -f "$OUT/$name/summary.json" ]; then return 0; fi
   # shellcheck disable=SC2086
   "$AUGER" run examples/cone.toml "${BASE[@]}" "$@" $EXTRA --threads 1 --quiet --out "$OUT/$name" \
     > "$OUT/$name.log" 2>&1 || echo "case $name failed (see $OUT/$name.log)"

@@ -1,5 +1,6 @@
-// Virtual cone penetrometer: one small cohesionless run (zero force before contact, sign and
-// units of the cone index, growth with depth), as a slow test (about 50 s of CPU).
+// Virtual cone penetrometer: small cohesionless runs (zero force before contact, sign and units
+// of the cone index, growth with depth; a piston-compacted bed is stronger), as a slow test
+// (about 2 min of CPU).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -115,3 +116,42 @@ TEST(ConeScenario, CohesionlessIndexGrowsAboutLinearlyWithDepth) {
   EXPECT_LT(std::abs(intercept), 0.5 * q.back());
 }
 
+
+namespace {
+
+/// Mean cone index over the samples whose cone base is between the surface and `max_depth_m`.
+double mean_index_base_in(const ConeResult& r, double max_depth_m) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& s : r.samples)
+    if (s.base_depth_m >= 0 && s.base_depth_m <= max_depth_m) sum += s.cone_index_kpa, ++n;
+  return n > 0 ? sum / n : std::nan("");
+}
+
+}  // namespace
+
+TEST(ConeScenario, PistonCompactionRaisesTheConeIndex) {
+  // The same bed, loaded by a piston to 20 kPa (about 20 times the overburden at its floor),
+  // unloaded and removed before the push: denser and stronger than the bed settled by gravity.
+  // The compacted surface is lower, so the cone stops 20 mm deep (the tip above the floor).
+  constexpr double kPressure_pa = 20000, kDepth_m = 0.02;
+  ScenarioOptions opt;
+  opt.threads = 2;
+  opt.quiet = true;
+  const ConeResult c = simulate_cone(small_cone({"cone.compaction_pressure_pa=20000", "cone.depth_m=0.02"}), opt);
+  const ConeResult& loose = small_result();
+  EXPECT_EQ(loose.compaction_peak_pa, 0.0);
+  EXPECT_EQ(loose.surface_z_settled_m, loose.surface_z_m);
+  EXPECT_GE(c.compaction_peak_pa, kPressure_pa);
+  EXPECT_GT(c.compaction_hold_pa, 0.5 * kPressure_pa);  // relaxes while held, but stays loaded
+  EXPECT_LE(c.compaction_hold_pa, 1.5 * kPressure_pa);
+  EXPECT_GT(c.piston_travel_m, 0.0);
+  // Same fill (same seed): the piston lowered the surface and densified the core.
+  EXPECT_EQ(c.solid_fraction_settled, loose.solid_fraction_settled);
+  EXPECT_LT(c.surface_z_m, c.surface_z_settled_m - 0.2 * kRadius_m);
+  EXPECT_GT(c.solid_fraction, c.solid_fraction_settled);
+  // Still zero before the first contact; then a clearly higher index once the base is in.
+  EXPECT_EQ(c.samples.front().cone_force_n, 0.0);
+  const double q_loose = mean_index_base_in(loose, kDepth_m), q_dense = mean_index_base_in(c, kDepth_m);
+  EXPECT_GT(q_dense, 1.2 * q_loose) << q_dense << " vs " << q_loose << " kPa";
+}
