@@ -37,6 +37,8 @@ struct RunContext {
 };
 
 /// A leaf returns its summary object; main adds the common keys and writes DIR/summary.json.
+/// A leaf that returns a discarded value (nlohmann::json::value_t::discarded) writes nothing:
+/// a worker rank of an MPI study, whose rank 0 writes the summary.
 using Runner = std::function<nlohmann::json(RunContext&)>;
 
 class Leaves {
@@ -72,6 +74,9 @@ struct Registrar {
     command_specs().push_back({std::move(name), std::move(help), order, std::move(setup)});
   }
 };
+
+/// The command line main() was called with (argv[0] first).
+const std::vector<std::string>& command_line();
 
 /// Build the context: load and check the config, apply --set, create the output folder.
 RunContext make_context(const CommonOptions& opts, const std::string& command);

@@ -19,6 +19,15 @@
 
 namespace auger::app {
 
+namespace {
+std::vector<std::string>& stored_command_line() {
+  static std::vector<std::string> args;
+  return args;
+}
+}  // namespace
+
+const std::vector<std::string>& command_line() { return stored_command_line(); }
+
 std::vector<CommandSpec>& command_specs() {
   static std::vector<CommandSpec> specs;
   return specs;
@@ -74,6 +83,7 @@ RunContext make_context(const CommonOptions& opts, const std::string& command) {
 int main(int argc, char** argv) {
   using namespace auger;
   using namespace auger::app;
+  for (int i = 0; i < argc; ++i) auger::app::stored_command_line().emplace_back(argv[i]);
   CLI::App cli{"auger: design soil augers by simulation (DEM soil, FEM blade, optimizer)"};
   cli.set_version_flag("--version", std::string(version()));
   cli.require_subcommand(1);
@@ -114,6 +124,7 @@ int main(int argc, char** argv) {
                       : level == "debug"           ? spdlog::level::debug
                                                    : spdlog::level::info);
     nlohmann::json summary = chosen->run(ctx);
+    if (summary.is_discarded()) return kExitOk;  // a worker rank: rank 0 writes the summary
     if (!summary.is_object()) summary = nlohmann::json::object();
     if (!summary.contains("wall_s")) {
       summary["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -6,21 +6,13 @@
 #include <numbers>
 #include <random>
 
+#include "core/hash.hpp"
+
 namespace auger::gap {
 
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-
-/// FNV-1a: a portable per-case seed (std::hash differs between libraries).
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char ch : s) {
-    h ^= ch;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 /// Logistic step 0 -> 1 around z0 with width w, and its integral from 0 to z.
 double logistic(double z, double z0, double w) { return 1.0 / (1.0 + std::exp(-(z - z0) / w)); }
@@ -66,7 +58,7 @@ Signals AnalyticDrillSimulator::simulate(const CaseConditions& c, const EffectSe
   const double fluct = m.fluctuation * (1.0 + m.psd_fluctuation_per_log_sd * log_sd);
   const double adhesive_stress_pa = gamma / m.adhesion_range_m;
 
-  std::mt19937_64 rng(fnv1a(c.name) ^ (0x9E3779B97F4A7C15ull * (e.realisation + 1)));
+  std::mt19937_64 rng(fnv1a64(c.name) ^ (0x9E3779B97F4A7C15ull * (e.realisation + 1)));
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   const double phase1 = 2.0 * kPi * uni(rng), phase2 = 2.0 * kPi * uni(rng);

@@ -7,6 +7,7 @@
 
 #include "core/error.hpp"
 #include "core/files.hpp"
+#include "core/hash.hpp"
 #include "dem/scenario_drill.hpp"
 #include "gap/measured.hpp"
 
@@ -14,15 +15,6 @@ namespace auger::gap {
 namespace {
 
 constexpr const char* kAdhesionKey = "soil.adhesion.surface_energy_j_m2";
-
-std::uint64_t fnv1a64(std::string_view s) {
-  std::uint64_t h = 1469598103934665603ull;  // FNV-1a offset basis
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;  // FNV prime
-  }
-  return h;
-}
 
 std::string signals_csv(const Signals& s) {
   std::string out = "t_s,depth_m,torque_nm,fx_n,fy_n,fz_n\n";

@@ -13,9 +13,12 @@ add_library(auger_optimize
   batch.cpp
   trust_region.cpp
   study.cpp
-  torque_table.cpp)
+  torque_table.cpp
+  child_process.cpp
+  drill_chain.cpp
+  report.cpp)
 target_link_libraries(auger_optimize
-  PUBLIC auger_core Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC auger_core auger_io Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::IPOPT MPI::MPI_CXX Threads::Threads spdlog::spdlog fmt::fmt auger_warnings)
 
 # A small MPI program for the two-rank batch test (tests/optimize/test_mpi_batch.cpp runs it

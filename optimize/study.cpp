@@ -24,11 +24,28 @@ nlohmann::json study_summary(const DesignSpace& space, const std::vector<Constra
     const double value = have ? r.optimum.constraints(jj) : std::nan("");
     // Active: the slack is within the study's tolerance of the constraint's scale.
     const bool active = have && (specs[j].limit - value) <= tolerance * specs[j].effective_scale();
+    // Ipopt's multiplier of the constraint in the last surrogate solve, in the scaled units of
+    // that subproblem (objective / its scale per constraint / its scale): how much the scaled
+    // objective would fall per unit of relaxed scaled constraint.
+    const bool have_lambda = r.last_ipopt.lambda.size() == static_cast<Eigen::Index>(specs.size());
     cons[specs[j].name] = {{"value", have ? nlohmann::json(value) : nlohmann::json()},
                            {"limit", specs[j].limit},
-                           {"active", active}};
+                           {"active", active},
+                           {"multiplier", have_lambda ? nlohmann::json(r.last_ipopt.lambda(jj)) : nlohmann::json()}};
   }
   s["constraints"] = cons;
+  // Free variables whose optimum lies on a bound of the design space (within 1e-6 of the range).
+  nlohmann::json bounds = nlohmann::json::array();
+  if (r.optimum.x.size() == static_cast<Eigen::Index>(space.size())) {
+    for (std::size_t i = 0; i < space.size(); ++i) {
+      const auto ii = static_cast<Eigen::Index>(i);
+      if (space.fixed[i]) continue;
+      const double range = space.upper(ii) - space.lower(ii);
+      if (r.optimum.x(ii) - space.lower(ii) <= 1e-6 * range) bounds.push_back(space.names[i] + " lower");
+      if (space.upper(ii) - r.optimum.x(ii) <= 1e-6 * range) bounds.push_back(space.names[i] + " upper");
+    }
+  }
+  s["active_bounds"] = bounds;
   s["evaluations"] = r.evaluations;
   s["ipopt_status"] = r.last_ipopt.status;
   s["ipopt_iterations"] = r.last_ipopt.iterations;
