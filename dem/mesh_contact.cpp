@@ -49,6 +49,10 @@ void resolve_mesh_contacts(const Vec3& centre, double radius, double range_m,
     const Vec3& a = mesh.vertices[static_cast<std::size_t>(tri[0])];
     const Vec3& b = mesh.vertices[static_cast<std::size_t>(tri[1])];
     const Vec3& c = mesh.vertices[static_cast<std::size_t>(tri[2])];
+    // Cheap reject: the centre farther than `reach` outside the triangle's bounding box.
+    if ((centre.array() + reach < a.array().min(b.array()).min(c.array())).any() ||
+        (centre.array() - reach > a.array().max(b.array()).max(c.array())).any())
+      continue;
     const TrianglePoint q = closest_point_on_triangle(centre, a, b, c);
     const Vec3 d = centre - q.point;
     const double dist2 = d.squaredNorm();

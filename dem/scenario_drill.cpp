@@ -45,7 +45,7 @@ spdlog::logger& drill_log() {
 constexpr double kGuardMargin_m = 0.5;           // instability guard box beyond the bin
 constexpr double kBinInnerFraction = 0.8;        // the surface is measured inside 0.8 R (away from the wall)
 constexpr int kProgressEverySteps = 200;
-constexpr double kMinBinEdgeParticleDiameters = 1.0;  // bin triangles no longer than a particle diameter
+constexpr double kBinCellParticleDiameters = 1.0;  // bin wall cells (two triangles) about a particle diameter square
 
 struct DrillSpec {
   double speed_rpm, feed_m_s, depth_m, clearance_m, bin_radius_m, bin_height_m, settle_s, sample_s;
@@ -92,14 +92,15 @@ std::uint64_t fnv1a(std::string_view s) {
 }
 
 /// Everything that shapes a settled bed: [soil], [materials], [pairs], [dem], the bin, the settle
-/// time, the time step and the seed (the auger, speed and feed do not).
+/// time, the time step, the seed and the fill method (the auger, speed and feed do not).
+constexpr const char* kBedFillMethod = "fcc-lattice-1";  // change with fill_cylinder: beds of an old fill are not reused
 std::string bed_key_text(const Config& cfg, std::uint64_t seed, double dt) {
   std::ostringstream o;
   for (const char* section : {"soil", "materials", "pairs", "dem"})
     if (const auto* t = cfg.table()[section].as_table()) o << "[" << section << "]\n" << *t << "\n";
-  o << fmt::format("bin {:.17g} {:.17g} settle {:.17g} dt {:.17g} wall {} {} seed {}\n",
+  o << fmt::format("bin {:.17g} {:.17g} settle {:.17g} dt {:.17g} wall {} {} seed {} fill {}\n",
                    cfg.number("drill.bin_diameter_m"), cfg.number("drill.bin_height_m"), cfg.number("drill.settle_s"),
-                   dt, cfg.string("drill.wall_material"), cfg.string("drill.wall_pair"), seed);
+                   dt, cfg.string("drill.wall_material"), cfg.string("drill.wall_pair"), seed, kBedFillMethod);
   return o.str();
 }
 
@@ -117,9 +118,14 @@ std::unique_ptr<Simulation> new_simulation(const Config& cfg, const DrillSpec& d
 void add_bin(Simulation& sim, const DrillSpec& d, double height_m, int wall_material) {
   MeshWall bin;
   bin.name = "bin";
-  const double edge = kMinBinEdgeParticleDiameters * 2 * d.soil.radius_m;
+  // Wall cells about one particle diameter square: the chord is the edge and rows of the same
+  // height (a diagonal of √2 edges). Passing the chord itself as the longest edge cut the wall
+  // into rows below 1 mm (sqrt(edge² − chord²)), tens of thousands of slivers in every sphere's
+  // candidate list.
+  const double edge = kBinCellParticleDiameters * 2 * d.soil.radius_m;
   const int segments = std::max(16, static_cast<int>(std::ceil(2 * std::numbers::pi * d.bin_radius_m / edge)));
-  bin.mesh = meshes::make_cylinder_bin(d.bin_radius_m, 0.0, height_m, segments, true, edge);
+  const double chord = 2 * d.bin_radius_m * std::sin(std::numbers::pi / segments);
+  bin.mesh = meshes::make_cylinder_bin(d.bin_radius_m, 0.0, height_m, segments, true, std::numbers::sqrt2 * chord * (1 + 1e-9));
   bin.material = wall_material;
   sim.add_mesh(std::move(bin));
 }

@@ -19,7 +19,8 @@ namespace auger::dem {
 namespace {
 
 constexpr int kClumpKinds = 4;                // the seed paper's 1-, 2-, 3- and 4-sphere clumps
-constexpr int kMaxAttemptsPerBody = 2000;     // RSA tries before the column counts as jammed
+constexpr int kMaxAttemptsPerBody = 2000;     // RSA tries per stone before the column counts as jammed
+constexpr double kLatticeGap = 0.02;          // fcc site spacing ≥ (1 + gap) × the largest body's bounding diameter
 constexpr double kLevelExcess = 1.1;          // insert 10 % more than the nominal count when levelling
 constexpr double kStoneRadiusTolerance = 1e-6;  // relative: a free sphere this close to the stone radius is a stone
 
@@ -74,6 +75,92 @@ class PlacedSpheres {
   std::vector<Vector3> x_;
   std::vector<double> radius_;
 };
+
+
+/// The soil's body kinds: templates, mass properties (grid-integrated once), the mean body
+/// volume and the largest bounding radius about a body's centre of mass.
+struct SoilMix {
+  std::vector<ClumpTemplate> tpl;
+  std::vector<ClumpMassProperties> props;  // of the kinds with weight > 0 (clumps only)
+  double mean_volume_m3 = 0, bound_m = 0;
+};
+
+SoilMix soil_mix(const SoilSpec& s) {
+  SoilMix mix;
+  mix.tpl = seed_paper_templates(s.radius_m);
+  mix.props.resize(kClumpKinds);
+  if (s.has_psd()) {
+    // E[r³] of a lognormal: r_m³ exp(9 σ² / 2) (truncation lowers it slightly).
+    mix.mean_volume_m3 = sphere_volume_m3(s.radius_m) * std::exp(4.5 * s.log_sd * s.log_sd);
+    mix.bound_m = s.max_soil_radius_m();
+    return mix;
+  }
+  double wsum = 0;
+  for (int k = 0; k < kClumpKinds; ++k) {
+    if (!(s.clump_weights[k] > 0)) continue;
+    const ClumpTemplate& t = mix.tpl[static_cast<std::size_t>(k)];
+    ClumpMassProperties& p = mix.props[static_cast<std::size_t>(k)];
+    p = clump_mass_properties(t);
+    mix.mean_volume_m3 += s.clump_weights[k] * p.volume_m3;
+    wsum += s.clump_weights[k];
+    for (std::size_t q = 0; q < t.radii.size(); ++q) mix.bound_m = std::max(mix.bound_m, p.body_offsets[q].norm() + t.radii[q]);
+  }
+  mix.mean_volume_m3 /= wsum;
+  return mix;
+}
+
+/// The soil bodies' insertion lattice: face-centred cubic sites (hexagonal layers stacked ABC)
+/// whose nearest-neighbour spacing exceeds the bounding diameter of the largest soil body, so
+/// that bodies on distinct sites cannot overlap whatever their orientation and jitter.
+struct InsertionLattice {
+  double bound_m = 0;    // largest bounding radius of a soil body
+  double spacing_m = 0;  // nearest-neighbour distance a
+  double layer_m = 0;    // layer spacing a √(2/3)
+  double disc_m = 0;     // sites lie within this radius of the axis
+  double jitter_m = 0;   // each site moves by at most this (a ball), keeping 2 bound apart
+  std::vector<std::vector<Eigen::Vector2d>> layers;  // sites of the three stacking positions A, B, C
+
+  std::size_t sites_in(int layer) const { return layers[static_cast<std::size_t>(layer % 3)].size(); }
+  double z_of(int layer, double base_m) const { return base_m + bound_m + jitter_m + layer * layer_m; }
+};
+
+InsertionLattice insertion_lattice(const SoilSpec& s, const SoilMix& mix, double bin_radius_m) {
+  InsertionLattice L;
+  L.bound_m = mix.bound_m;
+  // An fcc site holds a³/√2 of space; insertion_packing caps the lattice's solid fraction.
+  const double a_packing = std::cbrt(std::numbers::sqrt2 * mix.mean_volume_m3 / s.insertion_packing);
+  L.spacing_m = std::max(2 * L.bound_m * (1 + kLatticeGap), a_packing);
+  L.layer_m = L.spacing_m * std::sqrt(2.0 / 3.0);
+  L.jitter_m = 0.5 * (L.spacing_m - 2 * L.bound_m);
+  L.disc_m = bin_radius_m - L.bound_m - L.jitter_m;
+  if (!(L.disc_m > 0)) throw InputError("soil: the bin is smaller than a particle");
+  const double a = L.spacing_m, row = a * std::sqrt(3.0) / 2.0;
+  const int n = static_cast<int>(std::ceil(L.disc_m / a)) + 2;
+  L.layers.resize(3);
+  for (int c = 0; c < 3; ++c) {
+    const Eigen::Vector2d shift = static_cast<double>(c) * Eigen::Vector2d(0.5 * a, row / 3.0);
+    for (int j = -n; j <= n; ++j)
+      for (int i = -n; i <= n; ++i) {
+        const Eigen::Vector2d p = Eigen::Vector2d(a * (i + 0.5 * (j & 1)), row * j) + shift;
+        if (p.norm() <= L.disc_m) L.layers[static_cast<std::size_t>(c)].push_back(p);
+      }
+  }
+  if (L.layers[0].empty() || L.layers[1].empty() || L.layers[2].empty())
+    throw InputError("soil: the bin is smaller than a particle");
+  return L;
+}
+
+/// Height of the insertion column for `soil_bodies` lattice sites plus those a stone blocks
+/// (every site within stone radius + body bound of a stone centre), m.
+double lattice_column_height_m(const InsertionLattice& L, std::int64_t soil_bodies, std::int64_t stones,
+                               double stone_radius_m) {
+  const double site_volume = L.spacing_m * L.spacing_m * L.spacing_m / std::numbers::sqrt2;
+  const double blocked = static_cast<double>(stones) * sphere_volume_m3(stone_radius_m + L.bound_m) / site_volume;
+  const auto need = static_cast<std::int64_t>(std::ceil(static_cast<double>(soil_bodies) + blocked));
+  int layers = 0;
+  for (std::int64_t have = 0; have < need; ++layers) have += static_cast<std::int64_t>(L.sites_in(layers));
+  return 2 * L.bound_m + std::max(0, layers - 1) * L.layer_m + 2 * L.jitter_m;
+}
 
 }  // namespace
 
@@ -146,99 +233,114 @@ std::vector<double> lognormal_radii(const SoilSpec& s, std::size_t n, std::uint6
   return r;
 }
 
-BedCounts bed_counts(const SoilSpec& s, double bin_radius_m) {
+namespace {
+BedCounts bed_counts(const SoilSpec& s, const SoilMix& mix, double bin_radius_m) {
   BedCounts c;
   const double solid = s.settled_packing * std::numbers::pi * bin_radius_m * bin_radius_m * s.bed_depth_m *
                        (s.level ? kLevelExcess : 1.0);
   const double stone_v = sphere_volume_m3(s.stone_radius_m);
   c.stones = s.has_stones() ? static_cast<std::int64_t>(std::llround(s.stone_fraction * solid / stone_v)) : 0;
-  double body_v = 0;
-  if (s.has_psd()) {
-    // E[r³] of a lognormal: r_m³ exp(9 σ² / 2) (truncation lowers it slightly).
-    body_v = sphere_volume_m3(s.radius_m) * std::exp(4.5 * s.log_sd * s.log_sd);
-  } else {
-    const auto tpl = seed_paper_templates(s.radius_m);
-    double wsum = 0;
-    for (int k = 0; k < kClumpKinds; ++k) {
-      body_v += s.clump_weights[k] * clump_mass_properties(tpl[k]).volume_m3;
-      wsum += s.clump_weights[k];
-    }
-    body_v /= wsum;
-  }
-  c.soil_bodies = static_cast<std::int64_t>(std::llround((solid - static_cast<double>(c.stones) * stone_v) / body_v));
-  c.column_height_m = solid / (s.insertion_packing * std::numbers::pi * bin_radius_m * bin_radius_m);
+  c.soil_bodies =
+      static_cast<std::int64_t>(std::llround((solid - static_cast<double>(c.stones) * stone_v) / mix.mean_volume_m3));
+  c.column_height_m = lattice_column_height_m(insertion_lattice(s, mix, bin_radius_m), c.soil_bodies, c.stones,
+                                              s.stone_radius_m);
   return c;
 }
+}  // namespace
+
+BedCounts bed_counts(const SoilSpec& s, double bin_radius_m) { return bed_counts(s, soil_mix(s), bin_radius_m); }
 
 BedCounts fill_cylinder(Simulation& sim, const SoilSpec& s, const SoilMaterials& m, double bin_radius_m,
                         std::uint64_t seed) {
-  const BedCounts want = bed_counts(s, bin_radius_m);
+  const SoilMix mix = soil_mix(s);
+  const BedCounts want = bed_counts(s, mix, bin_radius_m);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  const auto tpl = seed_paper_templates(s.radius_m);
+  const auto& tpl = mix.tpl;
+  const auto& props = mix.props;
   std::vector<int> tpl_id(kClumpKinds, -1);
-  std::vector<ClumpMassProperties> props(kClumpKinds);
-  for (int k = 1; k < kClumpKinds; ++k) {  // k = 0 (one sphere) is a free sphere
-    if (!(s.clump_weights[k] > 0) || s.has_psd()) continue;
-    tpl_id[k] = sim.add_clump_template(tpl[k]);
-    props[k] = clump_mass_properties(tpl[k]);
-  }
+  for (int k = 1; k < kClumpKinds; ++k)  // k = 0 (one sphere) is a free sphere
+    if (s.clump_weights[k] > 0 && !s.has_psd()) tpl_id[k] = sim.add_clump_template(tpl[k]);
+  const InsertionLattice L = insertion_lattice(s, mix, bin_radius_m);
   const double r_max = std::max(s.has_stones() ? s.stone_radius_m : 0.0, s.max_soil_radius_m());
-  PlacedSpheres placed(2 * std::max(r_max, 2.5 * s.radius_m));
+  PlacedSpheres stones(2 * std::max(r_max, 2.5 * s.radius_m));
   const std::vector<double> psd = s.has_psd() ? lognormal_radii(s, static_cast<std::size_t>(want.soil_bodies), seed + 1)
                                               : std::vector<double>{};
   std::discrete_distribution<int> pick(s.clump_weights.begin(), s.clump_weights.end());
   BedCounts got;
-  got.column_height_m = want.column_height_m;
-  auto place = [&](const std::vector<Vector3>& offs, const std::vector<double>& radii) -> std::optional<Vector3> {
-    double bound = 0;
-    for (std::size_t k = 0; k < offs.size(); ++k) bound = std::max(bound, offs[k].norm() + radii[k]);
-    const double rr = bin_radius_m - bound, h = want.column_height_m - 2 * bound;
-    if (rr <= 0 || h <= 0) throw InputError("soil: the bin is smaller than a particle");
-    for (int attempt = 0; attempt < kMaxAttemptsPerBody; ++attempt) {
-      const double rho = rr * std::sqrt(u01(rng)), phi = 2 * std::numbers::pi * u01(rng);
-      const Vector3 p(rho * std::cos(phi), rho * std::sin(phi), bound + h * u01(rng));
+
+  // Stones first, by random sequential addition over the column (few, and they must not lie on
+  // the soil's lattice); a stone that finds no room in kMaxAttemptsPerBody tries is an input error.
+  {
+    const double rr = bin_radius_m - s.stone_radius_m, h = want.column_height_m - 2 * s.stone_radius_m;
+    if (want.stones > 0 && (rr <= 0 || h <= 0)) throw InputError("soil: the bin is smaller than a stone");
+    for (std::int64_t k = 0; k < want.stones; ++k) {
+      bool done = false;
+      for (int attempt = 0; attempt < kMaxAttemptsPerBody && !done; ++attempt) {
+        const double rho = rr * std::sqrt(u01(rng)), phi = 2 * std::numbers::pi * u01(rng);
+        const Vector3 p(rho * std::cos(phi), rho * std::sin(phi), s.stone_radius_m + h * u01(rng));
+        if (stones.overlaps(p, s.stone_radius_m)) continue;
+        stones.add(p, s.stone_radius_m);
+        sim.add_sphere(p, s.stone_radius_m, m.stone);
+        ++got.stones;
+        done = true;
+      }
+      if (!done)
+        throw InputError(fmt::format("soil.stones.volume_fraction = {}: no room for stone {} of {} in the insertion column",
+                                     s.stone_fraction, k + 1, want.stones));
+    }
+  }
+
+  // Soil bodies on the fcc lattice, bottom layer first, in random order within a layer (a
+  // partly filled top layer is spread over the disc), each turned at random and jittered within
+  // the lattice's slack. Bodies on distinct sites cannot overlap, so the fill cannot jam; sites
+  // overlapping a stone are skipped.
+  std::vector<std::size_t> order;
+  int layer = 0;
+  std::size_t next = 0;
+  double top = 0;
+  auto next_site = [&]() -> Vector3 {
+    if (next == order.size()) {
+      if (next > 0) ++layer;
+      order.resize(L.sites_in(layer));
+      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+      std::shuffle(order.begin(), order.end(), rng);
+      next = 0;
+    }
+    const Eigen::Vector2d& xy = L.layers[static_cast<std::size_t>(layer % 3)][order[next++]];
+    Vector3 j;
+    do j = Vector3(2 * u01(rng) - 1, 2 * u01(rng) - 1, 2 * u01(rng) - 1);
+    while (j.squaredNorm() > 1);
+    return Vector3(xy.x(), xy.y(), L.z_of(layer, 0.0)) + L.jitter_m * j;
+  };
+  auto put = [&](const std::vector<Vector3>& offs, const std::vector<double>& radii) -> Vector3 {
+    for (;;) {
+      const Vector3 p = next_site();
       bool free = true;
-      for (std::size_t k = 0; k < offs.size() && free; ++k) free = !placed.overlaps(p + offs[k], radii[k]);
+      for (std::size_t k = 0; k < offs.size() && free && want.stones > 0; ++k) free = !stones.overlaps(p + offs[k], radii[k]);
       if (!free) continue;
-      for (std::size_t k = 0; k < offs.size(); ++k) placed.add(p + offs[k], radii[k]);
+      top = std::max(top, p.z() + L.bound_m);
       return p;
     }
-    return std::nullopt;
   };
-  auto jammed = [&](const char* what) {
-    throw InputError(fmt::format("soil.insertion_packing = {}: the insertion column jammed placing {} (lower it)",
-                                 s.insertion_packing, what));
-  };
-  for (std::int64_t k = 0; k < want.stones; ++k) {
-    const auto p = place({Vector3::Zero()}, {s.stone_radius_m});
-    if (!p) jammed("stones");
-    sim.add_sphere(*p, s.stone_radius_m, m.stone);
-    ++got.stones;
-  }
   for (std::int64_t b = 0; b < want.soil_bodies; ++b) {
     if (s.has_psd()) {
       const double r = psd[static_cast<std::size_t>(b)];
-      const auto p = place({Vector3::Zero()}, {r});
-      if (!p) jammed("soil spheres");
-      sim.add_sphere(*p, r, m.soil);
+      sim.add_sphere(put({Vector3::Zero()}, {r}), r, m.soil);
     } else {
       const int kind = pick(rng);
       if (kind == 0) {
-        const auto p = place({Vector3::Zero()}, {s.radius_m});
-        if (!p) jammed("soil spheres");
-        sim.add_sphere(*p, s.radius_m, m.soil);
+        sim.add_sphere(put({Vector3::Zero()}, {s.radius_m}), s.radius_m, m.soil);
       } else {
         const Eigen::Quaterniond q = random_rotation(rng);
         std::vector<Vector3> offs;
         for (const auto& o : props[kind].body_offsets) offs.push_back(q * o);
-        const auto p = place(offs, tpl[kind].radii);
-        if (!p) jammed("soil clumps");
-        sim.add_clump(tpl_id[kind], *p, q, m.soil);
+        sim.add_clump(tpl_id[kind], put(offs, tpl[kind].radii), q, m.soil);
       }
     }
     ++got.soil_bodies;
   }
+  got.column_height_m = std::max(top, want.column_height_m);
   return got;
 }
 

@@ -4,8 +4,11 @@
 // distribution), stones as stiffer, larger spheres of a second material at a volume fraction, a
 // compacted layer below a depth (stiffer, more cohesive), and soil–steel adhesion.
 //
-// The bed is built by random sequential addition (RSA) of bodies into a tall cylinder column
-// (no overlaps, uniform in the column), which then settles under gravity. The engine's factory
+// The bed is built in a tall cylinder column which then settles under gravity: stones by random
+// sequential addition (RSA), the soil bodies on a face-centred cubic lattice spaced by the largest
+// body's bounding diameter (random orientation and jitter, bottom layer first). RSA of the
+// seed paper's clumps jammed at a solid fraction near 0.23 (a clump's excluded volume is far
+// larger than its volume); the lattice cannot jam. The engine's factory
 // is not used: it inserts one material with a uniform radius, and with a radius distribution it
 // would compute clump mass properties for every distinct scale.
 #include <cstdint>
@@ -57,13 +60,13 @@ SoilMaterials add_soil_materials(Simulation& sim, const SoilSpec& s, int wall, P
 /// Bodies to insert for a bed of `bed_depth_m` in a bin of radius `bin_radius_m`.
 struct BedCounts {
   std::int64_t soil_bodies = 0, stones = 0;
-  double column_height_m = 0;  // RSA column height
+  double column_height_m = 0;  // insertion column height (lattice layers needed, with the sites stones block)
 };
 BedCounts bed_counts(const SoilSpec& s, double bin_radius_m);
 
-/// Random sequential addition into the cylinder r < bin_radius_m, z ∈ [0, column height]: the
-/// stones first, then the soil bodies. Returns the counts actually placed (an InputError when
-/// the column is too dense to place them in max_attempts each).
+/// Fills the cylinder r < bin_radius_m from z = 0: the stones first by RSA over the column, then
+/// the soil bodies on the fcc lattice (sites a stone blocks are skipped). Returns the counts
+/// placed and the column's top (an InputError only when the stones find no room).
 BedCounts fill_cylinder(Simulation& sim, const SoilSpec& s, const SoilMaterials& m, double bin_radius_m,
                         std::uint64_t seed);
 

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "dem/mesh_contact.hpp"
 
 namespace auger::dem {
 
@@ -37,7 +38,9 @@ void MeshWall::prepare(double margin, double cell_m) {
   }
   lo -= Vector3::Constant(margin);
   hi += Vector3::Constant(margin);
-  grid_cell_m = cell_m;
+  // Cells of half the requested size: a centre's candidates are the triangles within margin of
+  // its cell, and a smaller cell lists fewer beyond the sphere's reach.
+  grid_cell_m = 0.5 * cell_m;
   const Vector3 ext = hi - lo;
   while ((std::floor(ext.x() / grid_cell_m) + 1) * (std::floor(ext.y() / grid_cell_m) + 1) *
              (std::floor(ext.z() / grid_cell_m) + 1) > kMaxMeshGridCells)
@@ -61,10 +64,21 @@ void MeshWall::prepare(double margin, double cell_m) {
     const Eigen::Vector3i b = ((thi - grid_origin) / grid_cell_m)
                                   .cast<int>()
                                   .cwiseMin(Eigen::Vector3i(gx - 1, gy - 1, gz - 1));
+    // A cell lists the triangle when the triangle comes within margin of some point of the
+    // cell: tested conservatively as the distance from the cell centre to the triangle against
+    // margin + half the cell diagonal. The bounding box alone lists a long slanted triangle
+    // (a bin wall strip, a flight edge) in every cell of its box.
+    const Vector3& va = mesh.vertices[mesh.triangles[t][0]];
+    const Vector3& vb = mesh.vertices[mesh.triangles[t][1]];
+    const Vector3& vc = mesh.vertices[mesh.triangles[t][2]];
+    const double reach = margin + 0.5 * std::sqrt(3.0) * grid_cell_m;
     for (int z = a.z(); z <= b.z(); ++z)
       for (int y = a.y(); y <= b.y(); ++y)
-        for (int x = a.x(); x <= b.x(); ++x)
+        for (int x = a.x(); x <= b.x(); ++x) {
+          const Vector3 centre = grid_origin + grid_cell_m * Vector3(x + 0.5, y + 0.5, z + 0.5);
+          if ((closest_point_on_triangle(centre, va, vb, vc).point - centre).squaredNorm() > reach * reach) continue;
           lists[(static_cast<std::size_t>(z) * gy + y) * gx + x].push_back(static_cast<int>(t));
+        }
   }
   cell_start.assign(ncell + 1, 0);
   for (std::size_t c = 0; c < ncell; ++c) cell_start[c + 1] = cell_start[c] + static_cast<int>(lists[c].size());

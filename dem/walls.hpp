@@ -74,7 +74,8 @@ struct MeshWall {
   double margin_m = 0;
 
   /// Set up the accumulators and the broad-phase grid. `margin_m` ≥ the largest sphere radius
-  /// plus interaction range; `cell_m` of about a sphere diameter.
+  /// plus interaction range; `cell_m` of about a sphere diameter (the grid uses cells of half
+  /// that, grown while the grid would exceed its memory bound).
   void prepare(double margin_m, double cell_m);
   /// Candidate triangles for a sphere centre `x_ref` in the reference frame (empty when far).
   std::pair<const int*, const int*> candidates(const Vector3& x_ref) const;

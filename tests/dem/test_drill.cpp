@@ -2,16 +2,22 @@
 // cache, the sign of the drive torque on a turning mesh, and the [soil] building blocks.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <random>
+#include <set>
 
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "dem/auger_loads.hpp"
+#include "dem/mesh_contact.hpp"
 #include "dem/scenario_drill.hpp"
 #include "dem/simulation.hpp"
 #include "dem/soil.hpp"
+#include "io/csv.hpp"
+#include "meshes/auger.hpp"
 #include "meshes/trimesh.hpp"
 
 using namespace auger;
@@ -189,4 +195,139 @@ TEST(Soil, BadInputNamesTheKey) {
             std::string::npos);
   EXPECT_NE(msg({"soil.clump_weights=[1.0, 1.0]"}).find("soil.clump_weights"), std::string::npos);
   EXPECT_NE(msg({"soil.psd.log_sd=-0.1"}).find("soil.psd.log_sd"), std::string::npos);
+}
+
+namespace {
+
+/// Largest overlap (sum of radii − distance, > 0 overlapping) between spheres of different
+/// bodies, by a sweep along z; and whether every sphere lies inside the cylinder r < R, z > 0.
+struct FillCheck {
+  double max_overlap_m = -1;
+  bool inside = true;
+  double top_m = 0;
+};
+FillCheck check_fill(const SphereArrays& s, double bin_radius_m) {
+  FillCheck c;
+  std::vector<std::size_t> idx(s.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return s.x[a].z() < s.x[b].z(); });
+  double r_max = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) r_max = std::max(r_max, s.radius[i]);
+  for (std::size_t a = 0; a < idx.size(); ++a) {
+    const std::size_t i = idx[a];
+    c.inside = c.inside && s.x[i].head<2>().norm() + s.radius[i] <= bin_radius_m && s.x[i].z() - s.radius[i] >= 0;
+    c.top_m = std::max(c.top_m, s.x[i].z() + s.radius[i]);
+    for (std::size_t b = a + 1; b < idx.size() && s.x[idx[b]].z() - s.x[i].z() < 2 * r_max; ++b) {
+      const std::size_t j = idx[b];
+      if (s.clump[i] >= 0 && s.clump[i] == s.clump[j]) continue;
+      c.max_overlap_m = std::max(c.max_overlap_m, s.radius[i] + s.radius[j] - (s.x[i] - s.x[j]).norm());
+    }
+  }
+  return c;
+}
+
+}  // namespace
+
+TEST(Soil, DefaultClumpMixFillsTheDefaultBinWithoutOverlap) {
+  // The default [soil] (1-4-sphere clumps, insertion_packing 0.25) in the default Ø200 mm bin:
+  // random sequential addition jammed here; the insertion lattice places every body, none
+  // overlapping another or the bin, below the column height the domain was sized for.
+  const Config cfg = Config::from_string("", "test", {});
+  const SoilSpec s = read_soil(cfg);
+  const double radius = 0.5 * cfg.number("drill.bin_diameter_m");
+  Simulation sim{SimulationSettings{}};
+  const int wall = sim.add_material(Material{"steel", 7.94e10, 0.3, 7850});
+  const SoilMaterials m = add_soil_materials(sim, s, wall, PairProperties{});
+  const BedCounts want = bed_counts(s, radius);
+  const BedCounts got = fill_cylinder(sim, s, m, radius, 7);
+  EXPECT_EQ(got.soil_bodies, want.soil_bodies);
+  EXPECT_GT(sim.clumps().size(), static_cast<std::size_t>(want.soil_bodies) / 2);  // 3 of 4 kinds are clumps
+  const FillCheck c = check_fill(sim.spheres(), radius);
+  EXPECT_LT(c.max_overlap_m, 0.0);
+  EXPECT_TRUE(c.inside);
+  EXPECT_LE(c.top_m, want.column_height_m + 1e-12);
+  // Solid fraction of the column: the lattice is as dense as the largest clump allows.
+  double solid = 0;
+  for (std::size_t b = 0; b < sim.clumps().size(); ++b) solid += sim.clumps().mass[b] / s.soil.density_kg_m3;
+  for (std::size_t i = 0; i < sim.spheres().size(); ++i)
+    if (sim.spheres().clump[i] < 0) solid += 4.0 / 3.0 * std::numbers::pi * std::pow(sim.spheres().radius[i], 3);
+  EXPECT_GT(solid / (std::numbers::pi * radius * radius * c.top_m), 0.2);
+}
+
+TEST(Soil, StonesAndClumpsShareTheColumnWithoutOverlap) {
+  Config cfg = Config::from_string("", "test", {"soil.stones.volume_fraction=0.15"});
+  const SoilSpec s = read_soil(cfg);
+  const double radius = 0.05;
+  Simulation sim{SimulationSettings{}};
+  const int wall = sim.add_material(Material{"steel", 7.94e10, 0.3, 7850});
+  const SoilMaterials m = add_soil_materials(sim, s, wall, PairProperties{});
+  const BedCounts want = bed_counts(s, radius);
+  ASSERT_GT(want.stones, 10);
+  const BedCounts got = fill_cylinder(sim, s, m, radius, 3);
+  EXPECT_EQ(got.stones, want.stones);
+  EXPECT_EQ(got.soil_bodies, want.soil_bodies);
+  const FillCheck c = check_fill(sim.spheres(), radius);
+  EXPECT_LT(c.max_overlap_m, 0.0);
+  EXPECT_TRUE(c.inside);
+}
+
+TEST(DrillScenario, DefaultClumpBedIsMadeAndLevelled) {
+  // A small version of the default bed (default soil: clump mix of 4 mm spheres) through
+  // prepare_bed: made, settled briefly, levelled, and read back.
+  const auto cache = temp_dir("clump_bed");
+  const Config cfg = Config::from_string(
+      "", "test",
+      {"scenario.kind=\"drill\"", "auger.outer_diameter_m=0.03", "auger.shaft_diameter_m=0.01", "auger.pitch_m=0.02",
+       "auger.turns=1.5", "auger.tip_length_m=0.01", "drill.bin_diameter_m=0.07", "soil.bed_depth_m=0.04",
+       "drill.depth_m=0.02", "drill.settle_s=0.3", "drill.bed_cache_dir=\"" + cache.string() + "\""});
+  double made = 0;
+  bool cached = true;
+  const auto path = prepare_bed(cfg, 1, 1, true, made, cached);
+  EXPECT_FALSE(cached);
+  EXPECT_GT(made, 0.0);
+  ASSERT_TRUE(std::filesystem::exists(path));
+  const io::CsvTable t = io::read_csv(path);
+  const auto z = t.numbers("com_z"), clump = t.numbers("clump");
+  ASSERT_GT(z.size(), 200u);
+  std::size_t in_clumps = 0;
+  for (std::size_t k = 0; k < z.size(); ++k) {
+    EXPECT_LE(z[k], 0.04 + 1e-12);  // levelled: no body centre above bed_depth_m
+    in_clumps += clump[k] >= 0 ? 1 : 0;
+  }
+  EXPECT_GT(in_clumps, z.size() / 2);
+}
+
+TEST(MeshWallBroadPhase, ListsEveryTriangleWithinTheMargin) {
+  // The broad phase lists a triangle in a cell only when it comes near the cell (not its whole
+  // bounding box): it must still hold every triangle within `margin` of any centre, here for
+  // the default auger and a bin wall of long strips, at random points around them (brute force).
+  const Config cfg = Config::from_string("", "test", {});
+  std::vector<meshes::TriMesh> meshes{meshes::load_auger_parts(cfg).mesh,
+                                      meshes::make_cylinder_bin(0.1, 0.0, 0.2, 40, true, 0.05)};
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (auto& m : meshes) {
+    MeshWall w;
+    w.mesh = m;
+    const double margin = 0.0085;
+    w.prepare(margin, 0.008);
+    Vector3 lo = Vector3::Constant(1e300), hi = Vector3::Constant(-1e300);
+    for (const auto& v : m.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+    const Vector3 mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo) + Vector3::Constant(margin);
+    int near = 0;
+    for (int k = 0; k < 6000; ++k) {
+      const Vector3 x = mid + Vector3(u(rng) * half.x(), u(rng) * half.y(), u(rng) * half.z());
+      auto [b, e] = w.candidates(x);
+      const std::set<int> listed(b, e);
+      for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+        const auto& tr = m.triangles[t];
+        const Vector3 q = closest_point_on_triangle(x, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]).point;
+        if ((q - x).norm() < margin) {
+          ++near;
+          ASSERT_TRUE(listed.count(static_cast<int>(t))) << m.name << " triangle " << t << " at " << x.transpose();
+        }
+      }
+    }
+    EXPECT_GT(near, 300) << m.name;
+  }
 }
