@@ -221,6 +221,43 @@ void write_surface_slices(const std::filesystem::path& path, const Analysis& a, 
   io::write_svg_plot(path, plot);
 }
 
+/// Response-surface pictures of a pair of factors (i, j): the predicted response against factor i
+/// (actual units, over the Box–Behnken range) at factor j's low, centre and high level, the other
+/// factors at the chosen setting; with the target as a line (Design-Expert's interaction plot,
+/// the 2-D reading of its 3-D surface). Returns the file names written.
+std::vector<std::string> write_surface_pairs(const std::filesystem::path& dir, const Analysis& a,
+                                             const Eigen::VectorXd& opt_coded, double target) {
+  std::vector<std::string> files;
+  constexpr int kPoints = 41;
+  const int n = static_cast<int>(opt_coded.size());
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {  // one picture per pair: i along the axis, j the curves
+      const Factor& fi = a.factors[i];
+      const Factor& fj = a.factors[j];
+      io::Plot plot;
+      plot.title = fmt::format("Response surface: {} × {} (others at the chosen setting)", fi.name, fj.name);
+      plot.x_label = fmt::format("{} (actual units)", fi.name);
+      plot.y_label = "predicted repose angle, deg";
+      for (double cj : {-1.0, 0.0, 1.0}) {
+        io::PlotSeries sr;
+        sr.label = fmt::format("{} = {:.4g}", fj.name, fj.to_actual(cj));
+        for (int k = 0; k < kPoints; ++k) {
+          Eigen::VectorXd x = opt_coded;
+          x[i] = -1.0 + 2.0 * k / (kPoints - 1);
+          x[j] = cj;
+          sr.x.push_back(fi.to_actual(x[i]));
+          sr.y.push_back(a.predict_coded(x));
+        }
+        plot.series.push_back(sr);
+      }
+      plot.series.push_back({fmt::format("target {:.2f}", target), {fi.low, fi.high}, {target, target}, false});
+      const std::string name = fmt::format("surface_{}_{}.svg", fi.name, fj.name);
+      io::write_svg_plot(dir / name, plot);
+      files.push_back(name);
+    }
+  return files;
+}
+
 std::string report_markdown(const WorkflowSettings& s, const WorkflowResult& r) {
   std::string md = "# Calibration report\n\n";
   md += fmt::format("Target response {:.2f}°; {} virtual test(s) per point; {} runs executed, {} read back from "
@@ -250,14 +287,16 @@ std::string report_markdown(const WorkflowSettings& s, const WorkflowResult& r) 
     md += "\n```\n" + analysis_text(*r.box_behnken.analysis) + "```\n";
     md += "\n## Target search\n\n```\n" + solutions_text(*r.box_behnken.analysis, r.solutions) + "```\n";
     md += "\n![Response-surface slices](surface_slices.svg)\n";
+    for (const auto& f : r.surface_plots) md += fmt::format("\n![Response surface]({})\n", f);
   } else {
     md += "\nNo quadratic model (the response does not vary); the chosen point is the design run closest to "
           "the target.\n";
   }
   md += "\n## Chosen setting and validation\n\n| factor | value |\n|---|---|\n";
   for (const auto& [name, v] : r.calibrated) md += fmt::format("| {} | {:.4g} |\n", name, v);
-  md += fmt::format("\nPredicted {:.2f}°; validation runs: {}; mean {:.2f}°; relative error to the target {:.2f} %.\n",
-                    r.predicted, fmt::join(r.validation, ", "), r.validation_mean, r.relative_error_pct);
+  md += fmt::format("\nPredicted {:.2f}°; validation runs: {:.2f}°; mean {:.2f}° ± {:.2f}° (sample sd); relative "
+                    "error of the mean to the target {:.2f} %.\n",
+                    r.predicted, fmt::join(r.validation, "°, "), r.validation_mean, r.validation_sd, r.relative_error_pct);
   return md;
 }
 
@@ -466,6 +505,7 @@ WorkflowResult run_workflow(const Config& base, const WorkflowSettings& s, const
     chosen_actual = r.solutions.front().actual;
     r.predicted = r.solutions.front().predicted;
     write_surface_slices(out_dir / "surface_slices.svg", a, r.solutions.front().coded, s.target);
+    r.surface_plots = write_surface_pairs(out_dir, a, r.solutions.front().coded, s.target);
   } else {
     int best = 0;
     for (int i = 0; i < r.box_behnken.response.size(); ++i)
@@ -484,6 +524,11 @@ WorkflowResult run_workflow(const Config& base, const WorkflowSettings& s, const
   r.validation = v.front();
   r.validation_mean = std::accumulate(r.validation.begin(), r.validation.end(), 0.0) / static_cast<double>(r.validation.size());
   r.relative_error_pct = 100.0 * std::abs(r.validation_mean - s.target) / s.target;
+  if (r.validation.size() > 1) {
+    double ss = 0;
+    for (double v : r.validation) ss += (v - r.validation_mean) * (v - r.validation_mean);
+    r.validation_sd = std::sqrt(ss / static_cast<double>(r.validation.size() - 1));
+  }
   r.wall_s = seconds_since(t0);
   write_file_atomic(out_dir / "report.md", report_markdown(s, r));
   return r;
@@ -497,6 +542,7 @@ nlohmann::json workflow_json(const WorkflowSettings& s, const WorkflowResult& r)
           {"predicted_angle_deg", r.predicted},
           {"validation_angles_deg", r.validation},
           {"validation_mean_deg", r.validation_mean},
+          {"validation_sd_deg", r.validation_sd},
           {"relative_error_pct", r.relative_error_pct},
           {"target_angle_deg", s.target},
           {"significant_factors", r.significant},

@@ -99,6 +99,8 @@ struct WorkflowResult {
   double predicted = 0;
   std::vector<double> validation;
   double validation_mean = 0, relative_error_pct = 0;
+  double validation_sd = 0;                  // sample standard deviation of the validation runs
+  std::vector<std::string> surface_plots;    // surface_<X>_<Y>.svg written beside the report
   int runs_executed = 0, runs_reused = 0;
   double wall_s = 0;
 };

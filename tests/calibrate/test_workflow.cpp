@@ -86,12 +86,20 @@ TEST(Workflow, FindsTheTargetOnAnAnalyticResponse) {
   EXPECT_TRUE(std::filesystem::exists(dir / "report.md"));
   EXPECT_TRUE(std::filesystem::exists(dir / "pareto_screening.svg"));
   EXPECT_TRUE(std::filesystem::exists(dir / "surface_slices.svg"));
+  // One response-surface picture per pair of chosen factors, linked from the report.
+  EXPECT_EQ(r.surface_plots, (std::vector<std::string>{"surface_A_E.svg", "surface_A_G.svg", "surface_E_G.svg"}));
+  for (const auto& f : r.surface_plots) EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  // The validation spread: sample sd of the three runs (the analytic test's seed scatter).
+  EXPECT_GT(r.validation_sd, 0.0);
+  EXPECT_LT(r.validation_sd, 0.05);
   const auto j = workflow_json(s, r);
-  for (const char* key : {"calibrated", "predicted_angle_deg", "validation_angles_deg", "relative_error_pct"})
+  for (const char* key : {"calibrated", "predicted_angle_deg", "validation_angles_deg", "relative_error_pct",
+                          "validation_sd_deg"})
     EXPECT_TRUE(j.contains(key)) << key;
   const std::string md = read_file(dir / "report.md");
   EXPECT_NE(md.find("Box–Behnken"), std::string::npos);
   EXPECT_NE(md.find("screening_paper_ranges"), std::string::npos);
+  EXPECT_NE(md.find("](surface_E_G.svg)"), std::string::npos);
 }
 
 TEST(Workflow, ResumesWithoutRepeatingFinishedRuns) {
