@@ -17,9 +17,12 @@ add_library(auger_optimize
   child_process.cpp
   drill_chain.cpp
   report.cpp)
+# MPI before Ipopt, on purpose: Debian's libdmumps_seq (Ipopt's linear solver) exports a fake
+# MPI_Comm_rank that returns 0; listed first it would win the symbol lookup, and every rank of
+# `mpirun -np K auger optimize` would think it is rank 0 (both ranks then ran the study).
 target_link_libraries(auger_optimize
   PUBLIC auger_core auger_io Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE PkgConfig::IPOPT MPI::MPI_CXX Threads::Threads spdlog::spdlog fmt::fmt auger_warnings)
+  PRIVATE MPI::MPI_CXX PkgConfig::IPOPT Threads::Threads spdlog::spdlog fmt::fmt auger_warnings)
 
 # A small MPI program for the two-rank batch test (tests/optimize/test_mpi_batch.cpp runs it
 # under mpirun); built beside the test executables in bin/.

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <spdlog/spdlog.h>
+
 #include "core/config.hpp"
 #include "optimize/batch.hpp"
 
@@ -65,6 +67,7 @@ nlohmann::json study_summary(const DesignSpace& space, const std::vector<Constra
 nlohmann::json run_study(const Config& cfg, Evaluator& evaluator, const StudyOptions& options) {
   const DesignSpace space = design_space_from_config(cfg);
   const TrustRegionSettings settings = trust_region_settings_from_config(cfg, options.seed);
+  if (mpi_size() > 1) spdlog::info("optimize: MPI rank {} of {}", mpi_rank(), mpi_size());
   if (mpi_size() > 1 && mpi_rank() != 0) {
     serve_evaluations(evaluator);
     return nullptr;

@@ -81,6 +81,17 @@ json drill_study(auger::app::RunContext& ctx) {
   options.store = ctx.out_dir / "evaluations.json";
   json summary = run_study(ctx.config, evaluator, options);
   if (summary.is_null()) return json(json::value_t::discarded);  // an MPI worker rank
+  if (summary.value("evaluations_failed", 0) == summary.value("evaluations", 0)) {
+    std::string first = "none was run";
+    std::ifstream in(options.store);
+    if (in) {
+      const json store = json::parse(in, nullptr, false);
+      if (store.is_object() && !store.value("evaluations", json::array()).empty())
+        first = store["evaluations"][0].value("error", std::string("?"));
+    }
+    throw auger::RunError(fmt::format("optimize: every evaluation failed (stored in {}); the first: {}",
+                                      options.store.string(), first));
+  }
   summary["study_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   summary["objective"] = s.objective;
   summary["evaluation_set"] = s.evaluation_sets;
