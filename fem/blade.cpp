@@ -83,6 +83,9 @@ void ElasticityParameters::check() const {
   if (!(solver_relative_tolerance > 0 && solver_relative_tolerance < 1))
     bad("solver_relative_tolerance", solver_relative_tolerance, "in (0, 1)");
   if (solver_max_iterations < 1) bad("solver_max_iterations", solver_max_iterations, ">= 1");
+  for (const auto& f : extra_pvd_files)
+    if (f.empty() || f.find_first_of("\"<>&/") != std::string::npos)
+      throw InputError(fmt::format("fem parameters: extra_pvd_files entry '{}': expected a plain file name in output_dir", f));
 }
 
 }  // namespace auger::fem

@@ -559,15 +559,49 @@ void BladeModel::Impl::postprocess(ElasticityResult& result) {
   };
   double vm_max = 0;
   Point3 vm_at;
+  const int n_1d = prm.element_degree + 1;
+  // Per cell: width lo/hi, along lo/hi, max von Mises, where (3), then the n² in-plane maxima.
+  const std::size_t cell_numbers = 8 + std::size_t(n_1d * n_1d);
+  std::vector<double> cells_local;
   for (const auto& cell : dof_handler.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     fv.reinit(cell);
     fv[u].get_function_gradients(solution, grads);
+    double cell_vm = 0;
+    Point3 cell_at;
+    // Gauss–Lobatto points are a tensor grid, ξ0 fastest: q = i + n j + n² k.
+    std::vector<double> in_plane(std::size_t(n_1d * n_1d), 0.0);
     for (unsigned q = 0; q < grads.size(); ++q) {
       const double vm = von_mises(stress_of(grads[q]));
-      if (vm > vm_max) vm_max = vm, vm_at = fv.quadrature_point(q);
+      if (vm > cell_vm) cell_vm = vm, cell_at = fv.quadrature_point(q);
+      double& slot = in_plane[q % unsigned(n_1d * n_1d)];
+      slot = std::max(slot, vm);
     }
+    if (cell_vm > vm_max) vm_max = cell_vm, vm_at = cell_at;
+    // The cell's box in chart coordinates, for maps of the unrolled blade.
+    double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300}, along[8];
+    for (const auto v : cell->vertex_indices()) {
+      const Point3 q = chart.pull_back(cell->vertex(v));
+      lo[0] = std::min(lo[0], q[0]), hi[0] = std::max(hi[0], q[0]);
+      along[v] = q[1];
+    }
+    // A closed annulus (pitch 0) pulls θ back into [0, 2π): the cell at the seam spans the jump.
+    const double span = *std::max_element(along, along + 8) - *std::min_element(along, along + 8);
+    for (double& a : along)
+      if (!chart.strip && chart.c_m == 0 && span > std::numbers::pi && a < std::numbers::pi) a += 2 * std::numbers::pi;
+    lo[1] = *std::min_element(along, along + 8), hi[1] = *std::max_element(along, along + 8);
+    cells_local.insert(cells_local.end(), {lo[0], hi[0], lo[1], hi[1], cell_vm, cell_at[0], cell_at[1], cell_at[2]});
+    cells_local.insert(cells_local.end(), in_plane.begin(), in_plane.end());
   }
+  for (const auto& part : dl::Utilities::MPI::all_gather(comm, cells_local))
+    for (std::size_t i = 0; i + cell_numbers <= part.size(); i += cell_numbers) {
+      CellStress c{part[i], part[i + 1], part[i + 2], part[i + 3], part[i + 4],
+                   Eigen::Vector3d(part[i + 5], part[i + 6], part[i + 7]), n_1d, {}};
+      c.sample_max_pa.assign(part.begin() + std::ptrdiff_t(i + 8), part.begin() + std::ptrdiff_t(i + cell_numbers));
+      result.cell_stress.push_back(std::move(c));
+    }
+  const dl::QGaussLobatto<1> points_1d(static_cast<unsigned>(n_1d));
+  for (const auto& x : points_1d.get_points()) result.cell_sample_points_1d.push_back(x[0]);
   // Largest von Mises over ranks, and where it is (the rank holding the maximum sends it).
   const double global_vm = dl::Utilities::MPI::max(vm_max, comm);
   const int rank = int(dl::Utilities::MPI::this_mpi_process(comm));
@@ -745,9 +779,17 @@ void BladeModel::Impl::output_results(ElasticityResult& result) {
     }
     fs::remove(tmp);
     const fs::path pvd = dir / (prm.output_name + ".pvd");
+    // The FE blade is part 0; the caller's files (DEM loads, wear) follow as parts 1, 2, ….
     write_atomically(pvd, [&](const fs::path& t) {
       std::ofstream out(t);
-      dl::DataOutBase::write_pvd_record(out, std::vector<std::pair<double, std::string>>{{0.0, pvtu}});
+      out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+             "  <Collection>\n";
+      out << "    <DataSet timestep=\"0\" group=\"\" part=\"0\" file=\"" << pvtu << "\"/>\n";
+      for (std::size_t i = 0; i < prm.extra_pvd_files.size(); ++i)
+        out << "    <DataSet timestep=\"0\" group=\"\" part=\"" << i + 1 << "\" file=\"" << prm.extra_pvd_files[i]
+            << "\"/>\n";
+      out << "  </Collection>\n</VTKFile>\n";
+      if (!out) throw RunError(fmt::format("fem: cannot write {}", t.string()));
     });
     result.files.push_back(pvd);
   }

@@ -94,6 +94,9 @@ struct ElasticityParameters {
   /// Where .pvd/.vtu go ("" = no output files).
   std::filesystem::path output_dir;
   std::string output_name = "blade";
+  /// Files the caller has written into output_dir (e.g. the DEM loads and wear as .vtp), listed
+  /// in the .pvd as parts 1, 2, … beside the FE blade (part 0), so ParaView opens them together.
+  std::vector<std::string> extra_pvd_files;
   void check() const;
 };
 
@@ -105,6 +108,21 @@ struct ProbeResult {
   bool found = false;
   Eigen::Vector3d displacement_m = Eigen::Vector3d::Zero();
   Eigen::Matrix3d stress_pa = Eigen::Matrix3d::Zero();
+};
+
+/// One cell's stress, for maps of the blade: its box in chart coordinates (blade: r across the
+/// width, θ along the helix, unwrapped; strip: x, y) and its largest von Mises stress over the
+/// Gauss–Lobatto points (the value the .vtu shows), with the point where it is reached.
+struct CellStress {
+  double width_lo_m = 0, width_hi_m = 0;  // r (blade) or x (strip)
+  double along_lo = 0, along_hi = 0;      // θ in rad (blade) or y in m (strip)
+  double max_von_mises_pa = 0;
+  Eigen::Vector3d at_m = Eigen::Vector3d::Zero();
+  /// The same over the cell's n × n × n Gauss–Lobatto grid (n = degree + 1), as the largest
+  /// through the thickness at each of the n × n in-plane positions; index i + n j, i across the
+  /// width (ξ0: r), j along (ξ1: θ), the points at reference coordinates 0, …, 1 of the box.
+  int samples_1d = 0;
+  std::vector<double> sample_max_pa;
 };
 
 struct ElasticityResult {
@@ -127,6 +145,8 @@ struct ElasticityResult {
   double solver_residual = 0;
   std::map<std::string, double> timings_s;  // TimerOutput sections (wall, max over ranks)
   std::vector<ProbeResult> probes;
+  std::vector<CellStress> cell_stress;       // every active cell, the same on every rank
+  std::vector<double> cell_sample_points_1d; // reference coordinates (0 … 1) of CellStress samples
   std::vector<std::filesystem::path> files;  // written output
 };
 

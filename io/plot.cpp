@@ -53,16 +53,6 @@ double nice_number(double x, bool round) {
   return nice * std::pow(10.0, exponent);
 }
 
-/// Tick labels with as many decimals as the step needs ("0.25", "100"), or %g when the numbers
-/// are very large or very small.
-std::string tick_label(double value, double step) {
-  if (std::abs(value) < step * 1e-9) value = 0.0;  // no "-0" or "1e-17" at the origin
-  const double magnitude = std::max(std::abs(value), step);
-  if (magnitude >= 1e6 || step < 1e-4) return fmt::format("{:g}", value);
-  const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
-  return fmt::format("{:.{}f}", value, decimals);
-}
-
 struct Axis {
   std::vector<double> ticks;
   double lo() const { return ticks.front(); }
@@ -127,6 +117,14 @@ std::string frame(double left, double top, double right, double bottom) {
 double text_width_px(const std::string& text) { return kCharWidthPx * static_cast<double>(text.size()); }
 
 }  // namespace
+
+std::string tick_label(double value, double step) {
+  if (std::abs(value) < step * 1e-9) value = 0.0;  // no "-0" or "1e-17" at the origin
+  const double magnitude = std::max(std::abs(value), step);
+  if (magnitude >= 1e6 || step < 1e-4) return fmt::format("{:g}", value);
+  const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
+  return fmt::format("{:.{}f}", value, decimals);
+}
 
 std::vector<double> nice_ticks(double lo, double hi, int max_ticks) {
   if (!std::isfinite(lo) || !std::isfinite(hi)) {

@@ -33,4 +33,8 @@ void write_svg_bars(const std::filesystem::path& path, const std::string& title,
 /// labels", Graphics Gems, 1990). A degenerate range is widened around its value.
 std::vector<double> nice_ticks(double lo, double hi, int max_ticks = 6);
 
+/// Tick label with as many decimals as the step needs ("0.25", "100"), or %g when the numbers are
+/// very large or very small; no "-0" at the origin. (Also used by coupling's blade maps.)
+std::string tick_label(double value, double step);
+
 }  // namespace auger::io

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # `auger fem` on 2 MPI ranks gives the 1-rank result (small blade mesh), prints only one JSON
-# object, and writes one summary and the .pvd/.pvtu/.vtu into one folder.
+# object, and writes one summary, the .pvd/.pvtu/.vtu and the stress/safety maps into one folder.
 set -euo pipefail
 AUGER=$1
 command -v mpirun >/dev/null || { echo "mpirun not found"; exit 1; }
@@ -28,5 +28,15 @@ assert s["ranks"] == 2
 files = sorted(os.listdir(f"{tmp}/two"))
 assert "blade.pvd" in files and any(f.endswith(".pvtu") for f in files) and any(f.endswith(".vtu") for f in files), files
 assert not any(f.startswith(".") for f in files), files  # no temporary left behind
+# Maps: written once (by rank 0), their peak is the reported maximum, at the reported point.
+assert "stress_map.svg" in files and "safety_map.svg" in files, files
+for run in (one, two):
+    m = run["maps"]
+    assert abs(m["stress"]["value"] - run["max_von_mises_pa"]) <= 1e-9 * run["max_von_mises_pa"], m["stress"]
+    assert abs(m["safety"]["value"] - run["safety_factor"]) <= 1e-9 * run["safety_factor"], m["safety"]
+    assert m["stress"]["at_m"] == run["max_von_mises_at_m"], (m["stress"]["at_m"], run["max_von_mises_at_m"])
+    assert abs(run["max_von_mises_at_helix"]["r_m"] - m["stress"]["r_m"]) < 1e-12
+svg = open(f"{tmp}/two/stress_map.svg").read()
+assert svg.count('id="peak"') == 1 and "max " in svg and "MPa" in svg
 print("fem 1 vs 2 ranks:", {k: (one[k], two[k]) for k in ("dofs", "max_von_mises_pa", "max_displacement_m")})
 PY
