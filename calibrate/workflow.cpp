@@ -61,6 +61,7 @@ class Runner {
         if (auto v = store_.find(points[i], seed)) {
           out[i][k] = *v;
           ++totals_.runs_reused;
+          totals_.runs_wall_s += store_.find_wall_s(points[i], seed).value_or(0.0);
         } else {
           todo.push_back({i, k, seed});
         }
@@ -90,6 +91,7 @@ class Runner {
           const std::lock_guard<std::mutex> lock(mutex);
           out[job.point][job.k] = y;
           ++totals_.runs_executed;
+          totals_.runs_wall_s += seconds_since(t0);
           spdlog::info("calibrate {}: run {} seed {} → {:.3f} ({:.1f} s)", stage, job.point + 1, job.seed, y,
                        seconds_since(t0));
         } catch (...) {
@@ -258,11 +260,15 @@ std::vector<std::string> write_surface_pairs(const std::filesystem::path& dir, c
   return files;
 }
 
+std::string anova_p_text(const std::optional<double>& p) { return p ? fmt::format("{:.4f}", *p) : std::string("n/a"); }
+
 std::string report_markdown(const WorkflowSettings& s, const WorkflowResult& r) {
   std::string md = "# Calibration report\n\n";
   md += fmt::format("Target response {:.2f}°; {} virtual test(s) per point; {} runs executed, {} read back from "
-                    "runs/; {:.0f} s wall.\n\n",
-                    s.target, s.seeds_per_point, r.runs_executed, r.runs_reused, r.wall_s);
+                    "runs/; this start took {:.0f} s wall; the runs themselves took {:.0f} s of wall time in all "
+                    "({} at once, {} thread(s) each).\n\n",
+                    s.target, s.seeds_per_point, r.runs_executed, r.runs_reused, r.wall_s, r.runs_wall_s,
+                    s.parallel_runs, s.threads_per_run);
   md += "## Factors\n\n| factor | key | working range | paper range | held at |\n|---|---|---|---|---|\n";
   for (const auto& f : s.factors)
     md += fmt::format("| {} | `{}` | {:.4g} … {:.4g} | {:.4g} … {:.4g} | {:.4g} |\n", f.name, f.key, f.low, f.high,
@@ -285,6 +291,16 @@ std::string report_markdown(const WorkflowSettings& s, const WorkflowResult& r) 
   md += "\n## Box–Behnken design\n\n" + markdown_design_table(r.box_behnken);
   if (r.box_behnken.analysis) {
     md += "\n```\n" + analysis_text(*r.box_behnken.analysis) + "```\n";
+    if (!r.surface_significant)
+      md += fmt::format("\n**Warning: the quadratic model does not describe the response** (model p {}, lack of fit p "
+                        "{}; significant means p < {}). The target search below reads a surface the runs do not "
+                        "support: the chosen setting is then about the design centre, and only the validation "
+                        "runs say what it gives. More virtual tests per point (calibrate.seeds_per_point) or a "
+                        "narrower region help.\n",
+                        anova_p_text(r.box_behnken.analysis->model.p),
+                        anova_p_text(r.box_behnken.analysis->lack_of_fit ? r.box_behnken.analysis->lack_of_fit->p
+                                                                         : std::nullopt),
+                        s.significance);
     md += "\n## Target search\n\n```\n" + solutions_text(*r.box_behnken.analysis, r.solutions) + "```\n";
     md += "\n![Response-surface slices](surface_slices.svg)\n";
     for (const auto& f : r.surface_plots) md += fmt::format("\n![Response surface]({})\n", f);
@@ -370,6 +386,12 @@ std::string RunStore::hash(const Params& params, std::uint64_t seed) {
     h *= 1099511628211ull;
   }
   return fmt::format("{:016x}", h);
+}
+
+std::optional<double> RunStore::find_wall_s(const Params& params, std::uint64_t seed) const {
+  if (!find(params, seed)) return std::nullopt;
+  const auto j = nlohmann::json::parse(read_file(dir_ / (hash(params, seed) + ".json")), nullptr, false);
+  return j.is_object() && j.contains("wall_s") && j["wall_s"].is_number() ? j["wall_s"].get<double>() : 0.0;
 }
 
 std::optional<double> RunStore::find(const Params& params, std::uint64_t seed) const {
@@ -486,6 +508,16 @@ WorkflowResult run_workflow(const Config& base, const WorkflowSettings& s, const
   r.box_behnken = run_stage(runner, s, "box_behnken", box_behnken(bbd_f, s.centre_points), chosen,
                             s.seeds_per_point, s.seed);
   r.box_behnken.analysis = try_analyze(r.box_behnken, ModelKind::quadratic);
+  if (r.box_behnken.analysis) {
+    // The surface is worth reading when the model is significant and its lack of fit is not.
+    const Analysis& a = *r.box_behnken.analysis;
+    const bool lof_ok = !a.lack_of_fit || !a.lack_of_fit->p || *a.lack_of_fit->p >= s.significance;
+    r.surface_significant = a.model.p && *a.model.p < s.significance && lof_ok;
+    if (!r.surface_significant)
+      spdlog::warn("calibrate: the Box–Behnken quadratic model does not describe the response (model p {}, lack of "
+                   "fit p {}); the target search reads it anyway", anova_p_text(a.model.p),
+                   anova_p_text(a.lack_of_fit ? a.lack_of_fit->p : std::nullopt));
+  }
 
   // ---- 4. target search on the quadratic surface: every near-equivalent solution
   Eigen::VectorXd chosen_actual(static_cast<int>(chosen.size()));
@@ -554,6 +586,8 @@ nlohmann::json workflow_json(const WorkflowSettings& s, const WorkflowResult& r)
           {"target_solutions", sol},
           {"runs_executed", r.runs_executed},
           {"runs_reused", r.runs_reused},
+          {"runs_wall_s", r.runs_wall_s},
+          {"surface_significant", r.surface_significant},
           {"calibration_wall_s", r.wall_s}};
 }
 

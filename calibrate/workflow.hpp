@@ -71,6 +71,8 @@ class RunStore {
   /// File name for a parameter set and seed: FNV-1a 64 of "key=value;...;seed=N" (%.17g).
   static std::string hash(const std::map<std::string, double>& params, std::uint64_t seed);
   std::optional<double> find(const std::map<std::string, double>& params, std::uint64_t seed) const;
+  /// The wall time the stored run took when it ran (0 when the file does not record it).
+  std::optional<double> find_wall_s(const std::map<std::string, double>& params, std::uint64_t seed) const;
   void put(const std::map<std::string, double>& params, std::uint64_t seed, double response, double wall_s) const;
   const std::filesystem::path& dir() const { return dir_; }
 
@@ -102,7 +104,9 @@ struct WorkflowResult {
   double validation_sd = 0;                  // sample standard deviation of the validation runs
   std::vector<std::string> surface_plots;    // surface_<X>_<Y>.svg written beside the report
   int runs_executed = 0, runs_reused = 0;
-  double wall_s = 0;
+  double wall_s = 0;                         // this start of the calibration
+  double runs_wall_s = 0;                    // sum of every run's own wall time, stored ones included
+  bool surface_significant = false;          // Box–Behnken model p < significance and lack of fit not
 };
 
 /// Run the whole workflow; stores runs under out_dir/runs and writes out_dir/report.md with the

@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <mutex>
 #include <set>
+#include <random>
 #include <stdexcept>
+#include <thread>
 
 #include "calibrate/workflow.hpp"
 #include "core/config.hpp"
@@ -40,6 +42,7 @@ struct Counting {
     return [this](const RunRequest& r) {
       const int n = ++calls;
       if (fail_after >= 0 && n > fail_after) throw RunError("killed");
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));  // every run takes some wall time
       const double y = analytic_angle(*r.config, r.seed);
       std::map<std::string, double> p;
       for (const char* k : {"pairs.soil_soil.restitution", "pairs.soil_soil.static_friction",
@@ -83,6 +86,7 @@ TEST(Workflow, FindsTheTargetOnAnAnalyticResponse) {
   EXPECT_LT(r.relative_error_pct, 0.3);
   // Non-chosen factors stay at their hold values (Table 10).
   EXPECT_DOUBLE_EQ(r.calibrated.at("B"), 0.36);
+  EXPECT_TRUE(r.surface_significant);  // a smooth quadratic response: the surface holds
   EXPECT_TRUE(std::filesystem::exists(dir / "report.md"));
   EXPECT_TRUE(std::filesystem::exists(dir / "pareto_screening.svg"));
   EXPECT_TRUE(std::filesystem::exists(dir / "surface_slices.svg"));
@@ -126,6 +130,12 @@ TEST(Workflow, ResumesWithoutRepeatingFinishedRuns) {
   const WorkflowResult again = run_workflow(cfg, s, third.test(), dir);
   EXPECT_EQ(third.calls.load(), 0);
   EXPECT_DOUBLE_EQ(again.validation_mean, r.validation_mean);
+  // Its report gives the runs' own wall time read back from the store, not the ~0 s it took.
+  double stored_wall = 0;
+  for (const auto& f : std::filesystem::directory_iterator(dir / "runs"))
+    stored_wall += nlohmann::json::parse(read_file(f.path()))["wall_s"].get<double>();
+  EXPECT_GT(stored_wall, 0.04);  // 48 runs of at least 1 ms
+  EXPECT_GE(again.runs_wall_s, stored_wall * (1 - 1e-12));
 }
 
 TEST(Workflow, StoreMatchesParametersAndSeed) {
@@ -138,6 +148,8 @@ TEST(Workflow, StoreMatchesParametersAndSeed) {
   EXPECT_DOUBLE_EQ(*store.find(p, 3), 31.5);
   EXPECT_FALSE(store.find(p, 4).has_value());
   EXPECT_FALSE(store.find({{"a.x", 0.5}, {"a.y", 2.0000001}}, 3).has_value());
+  EXPECT_DOUBLE_EQ(*store.find_wall_s(p, 3), 1.0);
+  EXPECT_FALSE(store.find_wall_s(p, 4).has_value());
   EXPECT_NE(RunStore::hash(p, 3), RunStore::hash(p, 4));
   EXPECT_EQ(RunStore::hash(p, 3).size(), 16u);
 }
@@ -172,6 +184,34 @@ TEST(Workflow, RunsOfAStageRunInParallelBatches) {
   // A serial runner would wait out every call (12 + 4 + 17 + 3 of them); batches of three wait
   // out only the stragglers at the end of a stage.
   EXPECT_LT(waited_out, 12) << r.runs_executed << " runs";
+}
+
+// A response that is noise (as the real 600-body repose runs were: flowing heaps and standing
+// faces from seed to seed): the Box–Behnken model is not significant, and the report says so
+// above the target search instead of presenting its solutions as a calibration.
+TEST(Workflow, WarnsWhenTheSurfaceDoesNotDescribeTheResponse) {
+  const Config cfg = Config::defaults();
+  WorkflowSettings s = read_workflow_settings(cfg, 1);
+  s.screen_paper_ranges = false;
+  const VirtualTest noise = [](const RunRequest& r) {
+    std::uint64_t h = r.seed;
+    for (const char* k : {"pairs.soil_soil.restitution", "pairs.soil_soil.rolling_friction",
+                          "pairs.soil_soil.surface_energy_j_m2", "pairs.soil_steel.static_friction"})
+      h = h * 1000003u + static_cast<std::uint64_t>(std::llround(r.config->number(k) * 1e6));
+    std::mt19937_64 rng(h);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    // A flowing heap of 30-40°, or (one time in three) a standing face near 75°.
+    const double flowing = 30.0 + 10.0 * u(rng);
+    return u(rng) < 1.0 / 3.0 ? 75.0 + u(rng) : flowing;
+  };
+  const auto dir = fresh_dir("noise");
+  const WorkflowResult r = run_workflow(cfg, s, noise, dir);
+  ASSERT_TRUE(r.box_behnken.analysis.has_value());
+  const Analysis& a = *r.box_behnken.analysis;
+  EXPECT_FALSE(r.surface_significant) << "model p " << a.model.p.value_or(-1) << ", lack of fit p "
+                                      << (a.lack_of_fit ? a.lack_of_fit->p.value_or(-1) : -1);
+  EXPECT_NE(read_file(dir / "report.md").find("does not describe the response"), std::string::npos);
+  EXPECT_FALSE(workflow_json(s, r)["surface_significant"].get<bool>());
 }
 
 TEST(Workflow, RefusesAFactorKeyThatIsNotInTheConfig) {
