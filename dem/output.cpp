@@ -28,6 +28,8 @@ RunOutput::RunOutput(const Config& cfg, std::filesystem::path out_dir, std::uint
     particles_pvd_ = std::make_unique<io::PvdSeries>(dir_ / "particles.pvd");
     if (!sim.meshes().empty()) ensure_directory(dir_ / "meshes");
     for (const auto& m : sim.meshes()) mesh_pvd_.push_back(std::make_unique<io::PvdSeries>(dir_ / (m.name + ".pvd")));
+    last_impulse_ns_.resize(sim.meshes().size());
+    last_snapshot_s_ = sim.time_s();
   }
 }
 
@@ -97,16 +99,24 @@ void RunOutput::snapshot(const Simulation& sim) {
       for (int k = 0; k < 3; ++k) sm.triangles.push_back(t[k]);
     io::Field load{"load_n", 3, {}}, fn{"normal_impulse_ns", 1, mw.normal_impulse_ns},
         ft{"tangential_impulse_ns", 1, mw.tangential_impulse_ns}, slide{"sliding_distance_m", 1, mw.sliding_distance_m},
-        wear{"wear_depth_m", 1, {}};
+        wear{"wear_depth_m", 1, {}}, wear_v{"wear_volume_m3", 1, mw.wear_volume_m3}, pressure{"pressure_pa", 1, {}};
+    // pressure_pa: mean normal pressure since the previous snapshot, ΔΣ F_n Δt / (Δt_snapshot A).
+    std::vector<double>& prev = last_impulse_ns_[m];
+    prev.resize(mw.normal_impulse_ns.size(), 0.0);
+    const double window = sim.time_s() - last_snapshot_s_;
     for (std::size_t t = 0; t < mw.mesh.triangles.size(); ++t) {
+      const double area = mw.triangle_area_m2(static_cast<int>(t));
       for (int a = 0; a < 3; ++a) load.values.push_back(mw.load_n[t][a]);
-      wear.values.push_back(mw.wear_volume_m3[t] / mw.triangle_area_m2(static_cast<int>(t)));  // depth = Q / A
+      wear.values.push_back(mw.wear_volume_m3[t] / area);  // depth = Q / A
+      pressure.values.push_back(window > 0 ? (mw.normal_impulse_ns[t] - prev[t]) / (window * area) : 0.0);
+      prev[t] = mw.normal_impulse_ns[t];
     }
-    sm.cell_fields = {load, fn, ft, slide, wear};
+    sm.cell_fields = {load, fn, ft, slide, wear, wear_v, pressure};
     const std::string rel = fmt::format("meshes/{}_{:06d}.vtp", mw.name, snapshots_);
     io::write_vtp_mesh(dir_ / rel, sm);
     mesh_pvd_[m]->add(sim.time_s(), rel);
   }
+  last_snapshot_s_ = sim.time_s();
   ++snapshots_;
 }
 

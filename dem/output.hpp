@@ -1,7 +1,8 @@
 #pragma once
 // Run output of a scenario (ARCHITECTURE.md io/): HDF5 results (config stored, per-step series,
 // snapshots), ParaView .pvd series of .vtp particles (radius, velocity, clump id, contact count)
-// and meshes (per-triangle load, impulses, sliding distance, wear depth), checkpoints.
+// and meshes (cell data per triangle and snapshot: load of the last step, impulses, sliding
+// distance, wear depth and volume, mean normal pressure since the previous snapshot), checkpoints.
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -42,6 +43,8 @@ class RunOutput {
   std::unique_ptr<io::H5Results> h5_;
   std::unique_ptr<io::PvdSeries> particles_pvd_;
   std::vector<std::unique_ptr<io::PvdSeries>> mesh_pvd_;
+  std::vector<std::vector<double>> last_impulse_ns_;  // per mesh: normal impulses at the previous snapshot
+  double last_snapshot_s_ = 0;
 };
 
 }  // namespace auger::dem

@@ -48,7 +48,7 @@ constexpr int kProgressEverySteps = 200;
 constexpr double kBinCellParticleDiameters = 1.0;  // bin wall cells (two triangles) about a particle diameter square
 
 struct DrillSpec {
-  double speed_rpm, feed_m_s, depth_m, clearance_m, bin_radius_m, bin_height_m, settle_s, sample_s;
+  double speed_rpm, feed_m_s, depth_m, dwell_s, withdraw_m_s, clearance_m, bin_radius_m, bin_height_m, settle_s, sample_s;
   Material wall;
   PairProperties wall_pair;
   std::string cache_dir, bed_csv;
@@ -61,6 +61,8 @@ DrillSpec read_spec(const Config& cfg) {
   d.speed_rpm = cfg.number("drill.speed_rpm", 0.0, 5000.0);
   d.feed_m_s = cfg.positive("drill.feed_m_s");
   d.depth_m = cfg.positive("drill.depth_m");
+  d.dwell_s = cfg.number("drill.dwell_s", 0.0, 1e3);
+  d.withdraw_m_s = cfg.number("drill.withdraw_m_s", 0.0, 10.0);
   d.clearance_m = cfg.number("drill.start_clearance_m", 0.0, 1.0);
   d.bin_radius_m = 0.5 * cfg.positive("drill.bin_diameter_m");
   d.bin_height_m = cfg.positive("drill.bin_height_m");
@@ -184,6 +186,16 @@ std::size_t load_soil_bed(Simulation& sim, const SoilSpec& spec, const SoilMater
 }
 
 }  // namespace
+
+const char* drill_phase_name(DrillPhase p) {
+  switch (p) {
+    case DrillPhase::kApproach: return "approach";
+    case DrillPhase::kCutting: return "cutting";
+    case DrillPhase::kDwell: return "dwell";
+    case DrillPhase::kWithdraw: return "withdraw";
+  }
+  return "?";
+}
 
 double drill_time_step_s(const Config& cfg, const SoilSpec& soil) {
   const double given = cfg.number("drill.time_step_s", 0.0, 1.0);
@@ -312,22 +324,82 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
   std::unique_ptr<RunOutput> out;
   if (!opt.out_dir.empty()) out = std::make_unique<RunOutput>(cfg, opt.out_dir, opt.seed, sim);
 
-  const double t_end = (d.clearance_m + d.depth_m) / d.feed_m_s;
+  // Motion in pieces: feed down to depth, dwell (turning, no feed), withdraw up to the start
+  // height. Each piece starts at a step boundary and continues the previous displacement.
+  const double t_feed = (d.clearance_m + d.depth_m) / d.feed_m_s;
+  const double t_dwell = t_feed + d.dwell_s;
+  const double t_end = d.withdraw_m_s > 0 ? t_dwell + (d.clearance_m + d.depth_m) / d.withdraw_m_s : t_dwell;
   const auto steps = static_cast<std::int64_t>(std::ceil(t_end / dt));
-  // Interval accumulators (sums over the steps of one sample interval).
+  // Interval accumulators (sums over the steps of one sample interval; an interval never spans
+  // two phases).
   AugerLoads sum_blade;
   double sum_torque = 0, sum_auger_fy = 0;
   int n_in = 0;
   std::vector<Vector3> f_ref_sum(d.load_series ? n_tri : 0, Vector3::Zero());
   std::vector<std::vector<double>> force_series;  // per sample: 3 × triangles, reference frame
   double next_sample = d.sample_s;
+  DrillPhase motion_phase = DrillPhase::kCutting;  // of the motion: feeding (approach or cutting), dwell, withdraw
+  DrillPhase cur = DrillPhase::kApproach;
+  double last_t = 0, last_depth = 0, last_v = d.feed_m_s;
+  auto flush = [&]() {
+    DrillSample s;
+    const double inv = 1.0 / n_in;
+    s.t_s = last_t;
+    s.depth_m = last_depth;
+    s.phase = cur;
+    s.torque_nm = sum_torque * inv;
+    s.blade = {sum_blade.torque_nm * inv, sum_blade.fx_n * inv, sum_blade.fy_n * inv, sum_blade.fz_n * inv};
+    s.auger_fy_n = sum_auger_fy * inv;
+    s.power_w = s.torque_nm * omega + s.blade.fy_n * last_v;
+    s.power_paper_kw = paper_power_kw(s.torque_nm, d.speed_rpm);
+    res.samples.push_back(s);
+    if (d.load_series) {
+      std::vector<double> row(3 * n_tri);
+      for (std::size_t tri = 0; tri < n_tri; ++tri)
+        for (int a = 0; a < 3; ++a) row[3 * tri + a] = f_ref_sum[tri][a] * inv;
+      force_series.push_back(std::move(row));
+      std::fill(f_ref_sum.begin(), f_ref_sum.end(), Vector3::Zero());
+    }
+    sum_blade = AugerLoads{};
+    sum_torque = sum_auger_fy = 0;
+    n_in = 0;
+  };
   Progress progress(fmt::format("drill {} rpm {} m/s ({} spheres)", d.speed_rpm, d.feed_m_s, res.spheres),
                     static_cast<double>(steps), opt.quiet);
   const auto t0 = Clock::now();
+  auto t_phase = t0;
   for (std::int64_t k = 0; k < steps; ++k) {
+    {  // the next piece of the motion, at the step boundary nearest its start
+      const double tk = sim.time_s();
+      RigidMotion& mo = sim.meshes()[static_cast<std::size_t>(auger_index)].motion;
+      auto switch_to = [&](DrillPhase p, double velocity_z) {
+        mo.displacement_offset_m = mo.displacement(tk);
+        mo.translation_start_s = tk;
+        mo.velocity_m_s = Vector3(0, 0, velocity_z);
+        motion_phase = p;
+      };
+      if (motion_phase == DrillPhase::kCutting && tk >= t_feed - 0.5 * dt) {
+        if (d.dwell_s > 0) switch_to(DrillPhase::kDwell, 0.0);
+        else if (d.withdraw_m_s > 0) switch_to(DrillPhase::kWithdraw, d.withdraw_m_s);
+      }
+      if (motion_phase == DrillPhase::kDwell && tk >= t_dwell - 0.5 * dt && d.withdraw_m_s > 0)
+        switch_to(DrillPhase::kWithdraw, d.withdraw_m_s);
+    }
     sim.step();
     const double t = sim.time_s();
     const MeshWall& mw = sim.meshes()[static_cast<std::size_t>(auger_index)];
+    const double depth = res.surface_z_m - (z0 + mw.motion.displacement(t).z());
+    const DrillPhase phase = motion_phase != DrillPhase::kCutting ? motion_phase
+                             : depth < 0                           ? DrillPhase::kApproach
+                                                                   : DrillPhase::kCutting;
+    if (phase != cur) {
+      if (n_in > 0) flush();
+      const auto now = Clock::now();
+      res.phases[static_cast<std::size_t>(cur)].wall_s += std::chrono::duration<double>(now - t_phase).count();
+      t_phase = now;
+      cur = phase;
+    }
+    ++res.phases[static_cast<std::size_t>(cur)].steps;
     const Eigen::Matrix3d rot = mw.motion.rotation(t);
     const Vector3 p = mw.motion.axis_point(t);
     AugerLoadAccumulator blade(p, omega_hat, feed_hat);
@@ -347,32 +419,15 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
     sum_blade.fy_n += blade.loads().fy_n;
     sum_blade.fz_n += blade.loads().fz_n;
     ++n_in;
-    if (t + 1e-12 >= next_sample || k + 1 == steps) {
-      DrillSample s;
-      const double inv = 1.0 / n_in;
-      s.t_s = t;
-      s.depth_m = res.surface_z_m - (z0 - d.feed_m_s * t);
-      s.torque_nm = sum_torque * inv;
-      s.blade = {sum_blade.torque_nm * inv, sum_blade.fx_n * inv, sum_blade.fy_n * inv, sum_blade.fz_n * inv};
-      s.auger_fy_n = sum_auger_fy * inv;
-      s.power_w = s.torque_nm * omega + s.blade.fy_n * d.feed_m_s;
-      s.power_paper_kw = paper_power_kw(s.torque_nm, d.speed_rpm);
-      res.samples.push_back(s);
-      if (d.load_series) {
-        std::vector<double> row(3 * n_tri);
-        for (std::size_t tri = 0; tri < n_tri; ++tri)
-          for (int a = 0; a < 3; ++a) row[3 * tri + a] = f_ref_sum[tri][a] * inv;
-        force_series.push_back(std::move(row));
-        std::fill(f_ref_sum.begin(), f_ref_sum.end(), Vector3::Zero());
-      }
-      sum_blade = AugerLoads{};
-      sum_torque = sum_auger_fy = 0;
-      n_in = 0;
-      next_sample += d.sample_s;
-    }
+    last_t = t;
+    last_depth = depth;
+    last_v = -mw.motion.translational_velocity(t).z();  // feed speed, > 0 down
+    if (t + 1e-12 >= next_sample || k + 1 == steps) flush();
+    while (next_sample <= t + 1e-12) next_sample += d.sample_s;
     if (out) out->after_step(sim);
     if (k % kProgressEverySteps == 0) progress.update(static_cast<double>(k + 1), "drilling");
   }
+  res.phases[static_cast<std::size_t>(cur)].wall_s += seconds_since(t_phase);
   progress.finish();
   res.wall_s = seconds_since(t0);
   res.steps = steps;
@@ -386,11 +441,11 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
 
   if (!opt.out_dir.empty()) {
     // Time series as CSV.
-    std::string csv = "t_s,depth_m,torque_nm,blade_torque_nm,fx_n,fy_n,fz_n,total_n,auger_fy_n,power_w,power_paper_kw\n";
+    std::string csv = "t_s,depth_m,torque_nm,blade_torque_nm,fx_n,fy_n,fz_n,total_n,auger_fy_n,power_w,power_paper_kw,phase\n";
     for (const auto& s : res.samples)
-      csv += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", s.t_s,
+      csv += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{}\n", s.t_s,
                          s.depth_m, s.torque_nm, s.blade.torque_nm, s.blade.fx_n, s.blade.fy_n, s.blade.fz_n,
-                         s.blade.total_n(), s.auger_fy_n, s.power_w, s.power_paper_kw);
+                         s.blade.total_n(), s.auger_fy_n, s.power_w, s.power_paper_kw, drill_phase_name(s.phase));
     write_file_atomic(opt.out_dir / "drill_series.csv", csv);
     // Per-triangle loads for the coupling step (reference frame = the auger mesh frame, tip at z = 0).
     {
@@ -405,7 +460,12 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
         for (int a = 0; a < 3; ++a) c.push_back(centroid_ref[tri][a] - (a == 2 ? z0 : 0.0));
         part.push_back(parts.part[tri]);
       }
-      for (const auto& s : res.samples) time.push_back(s.t_s);
+      std::vector<double> phase_code;
+      for (const auto& s : res.samples) {
+        time.push_back(s.t_s);
+        phase_code.push_back(static_cast<double>(s.phase));
+      }
+      h5.write_array("series_phase", phase_code);  // per series row: 0 approach, 1 cutting, 2 dwell, 3 withdraw
       const MeshWall& mw = sim.meshes()[static_cast<std::size_t>(auger_index)];
       h5.write_array("triangles/centroid_m", c, 3);
       h5.write_array("triangles/area_m2", area);
@@ -484,6 +544,26 @@ nlohmann::json drill_summary(const Config& cfg, const DrillResult& r) {
   double max_m = 0, max_tot = 0, max_fx = 0, max_fy = 0, max_fz = 0, max_p = 0;
   double sum_m = 0, sum_tot = 0, sum_p = 0, sum_fx = 0, sum_fy = 0, sum_fz = 0;
   int n = 0;
+  // Per phase: means over its samples, its duration, steps and wall time.
+  nlohmann::json phases = nlohmann::json::object();
+  for (int ph = 0; ph < kDrillPhases; ++ph) {
+    double m = 0, tot = 0, fx = 0, fy = 0, fz = 0, pw = 0, depth = 0;
+    int k = 0;
+    for (const auto& s : r.samples)
+      if (static_cast<int>(s.phase) == ph) {
+        m += s.torque_nm, tot += s.blade.total_n(), fx += s.blade.fx_n, fy += s.blade.fy_n, fz += s.blade.fz_n;
+        pw += s.power_w, depth += s.depth_m;
+        ++k;
+      }
+    const PhaseTiming& pt = r.phases[static_cast<std::size_t>(ph)];
+    if (k == 0 && pt.steps == 0) continue;
+    const double inv = k ? 1.0 / k : 0.0;
+    phases[drill_phase_name(static_cast<DrillPhase>(ph))] = {
+        {"samples", k},         {"steps", pt.steps},           {"duration_s", static_cast<double>(pt.steps) * r.time_step_s},
+        {"wall_s", pt.wall_s},  {"mean_torque_nm", m * inv},   {"mean_total_force_n", tot * inv},
+        {"mean_fx_n", fx * inv}, {"mean_fy_n", fy * inv},      {"mean_fz_n", fz * inv},
+        {"mean_power_w", pw * inv}, {"mean_depth_m", depth * inv}};
+  }
   for (const auto& s : r.samples) {
     max_m = std::max(max_m, s.torque_nm);
     max_tot = std::max(max_tot, s.blade.total_n());
@@ -491,7 +571,7 @@ nlohmann::json drill_summary(const Config& cfg, const DrillResult& r) {
     max_fy = std::max(max_fy, s.blade.fy_n);
     max_fz = std::max(max_fz, s.blade.fz_n);
     max_p = std::max(max_p, s.power_w);
-    if (s.depth_m > 0) {  // tip in the soil
+    if (s.depth_m > 0 && s.phase == DrillPhase::kCutting) {  // tip in the soil, feeding
       sum_m += s.torque_nm;
       sum_tot += s.blade.total_n();
       sum_p += s.power_w;
@@ -535,6 +615,9 @@ nlohmann::json drill_summary(const Config& cfg, const DrillResult& r) {
           {"power_w", sum_p * inv},
           {"max_power_w", max_p},
           {"power_paper_kw", paper_power_kw(max_m, speed)},
+          {"dwell_s", cfg.number("drill.dwell_s")},
+          {"withdraw_m_s", cfg.number("drill.withdraw_m_s")},
+          {"phases", phases},
           {"first_contact_depth_m", std::isnan(r.first_contact_depth_m) ? nlohmann::json(nullptr)
                                                                         : nlohmann::json(r.first_contact_depth_m)}};
 }

@@ -7,7 +7,8 @@
 // times. A drilling run loads the bed, measures its surface, puts the [auger] tip
 // drill.start_clearance_m above it and turns it clockwise seen from above (−ω e_z, the flight
 // lifts the soil) at drill.speed_rpm while feeding it down at drill.feed_m_s until the tip is
-// drill.depth_m below the surface.
+// drill.depth_m below the surface; then it may turn there for drill.dwell_s and withdraw at
+// drill.withdraw_m_s to its start height. Samples never span two phases (DrillPhase).
 //
 // Loads (dem/auger_loads.hpp, PHYSICS.md signs): M is the drive torque on the whole auger (the
 // exact Σ (x_c − p) × F of its contacts about the axis); Fx, Fy, Fz are the blade's (flight
@@ -15,6 +16,7 @@
 // blade: Fx > 0 opposes the rotation, Fy > 0 opposes the feed, Fz > 0 inward. Samples are means
 // over drill.sample_interval_s (a data logger's box filter); the time before the first contact
 // has exactly zero load.
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -30,13 +32,26 @@ class Config;
 
 namespace auger::dem {
 
+/// Phases of a run: the tip above the mean surface while feeding (approach), feeding in the soil
+/// (cutting), turning at depth without feed (drill.dwell_s), moving up at drill.withdraw_m_s until
+/// the tip is back at its start height.
+enum class DrillPhase : int { kApproach = 0, kCutting = 1, kDwell = 2, kWithdraw = 3 };
+constexpr int kDrillPhases = 4;
+const char* drill_phase_name(DrillPhase p);
+
+struct PhaseTiming {
+  std::int64_t steps = 0;
+  double wall_s = 0;
+};
+
 struct DrillSample {
   double t_s = 0;
   double depth_m = 0;          // tip below the surface (negative above it)
   double torque_nm = 0;        // M of the whole auger (drive torque)
   AugerLoads blade;            // flight: M (centroid lever arms), Fx, Fy, Fz
   double auger_fy_n = 0;       // axial resistance of the whole auger (flight + tip + shaft)
-  double power_w = 0;          // M ω + Fy v (blade Fy, as the paper's three-way analysis)
+  double power_w = 0;          // M ω + Fy v (blade Fy, v the feed speed of the phase: 0 in dwell, < 0 withdrawing)
+  DrillPhase phase = DrillPhase::kApproach;
   double power_paper_kw = 0;   // M n / 9550
 };
 
@@ -51,6 +66,7 @@ struct DrillResult {
   bool bed_from_cache = false;
   std::filesystem::path bed_csv;
   double first_contact_depth_m = 0;  // tip depth at the first sample with a load (NaN if none)
+  std::array<PhaseTiming, kDrillPhases> phases{};  // steps and wall time per DrillPhase
 };
 
 /// Δt of a drilling run: drill.time_step_s, or dem.time_step_fraction × the smallest Rayleigh

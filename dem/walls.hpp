@@ -12,7 +12,8 @@ namespace auger::dem {
 
 /// Rigid motion: a translation at constant velocity from `translation_start_s`, and a rotation
 /// at constant angular speed about the axis through `axis_point_m` (reference position) along
-/// `axis` from `rotation_start_s`. Positions: x(t) = R(θ(t)) (x_ref − p) + p + d(t).
+/// `axis` from `rotation_start_s`. Positions: x(t) = R(θ(t)) (x_ref − p) + p + d(t), with
+/// d(t) = displacement_offset_m + velocity (t − translation_start_s)⁺.
 struct RigidMotion {
   Vector3 velocity_m_s = Vector3::Zero();
   double translation_start_s = 0;
@@ -20,8 +21,13 @@ struct RigidMotion {
   Vector3 axis = Vector3::UnitZ();  // unit
   double angular_speed_rad_s = 0;   // right-hand rule about `axis`
   double rotation_start_s = 0;
+  // Displacement reached before translation_start_s: a piecewise-constant velocity (feed, dwell,
+  // withdraw) continues from where the previous piece ended.
+  Vector3 displacement_offset_m = Vector3::Zero();
 
-  Vector3 displacement(double t) const { return velocity_m_s * std::max(0.0, t - translation_start_s); }
+  Vector3 displacement(double t) const {
+    return displacement_offset_m + velocity_m_s * std::max(0.0, t - translation_start_s);
+  }
   double angle(double t) const { return angular_speed_rad_s * std::max(0.0, t - rotation_start_s); }
   Eigen::Matrix3d rotation(double t) const;
   Vector3 translational_velocity(double t) const {

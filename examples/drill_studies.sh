@@ -20,8 +20,9 @@ run_case() {  # name speed feed
     --set drill.depth_m="$DEPTH" --set soil.bed_depth_m="$BED_DEPTH" --set output.paraview=false \
     $EXTRA --threads 1 --quiet --out "$OUT/$name" > "$OUT/$name.log" 2>&1 || echo "case $name failed (see $OUT/$name.log)"
 }
-cases=("n200_v0.05 200 0.05" "n100_v0.05 100 0.05" "n300_v0.05 300 0.05" "n400_v0.05 400 0.05"
-       "n200_v0.03 200 0.03" "n200_v0.07 200 0.07")
+# Shortest first, the slow feed (most steps) last: a run cut short by time keeps the most cases.
+cases=("n200_v0.05 200 0.05" "n100_v0.05 100 0.05" "n400_v0.05 400 0.05" "n200_v0.07 200 0.07"
+       "n300_v0.05 300 0.05" "n200_v0.03 200 0.03")
 # The first case makes (and caches) the bed; the rest reuse it.
 run_case ${cases[0]}
 running=0

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <numbers>
 #include <random>
 #include <set>
@@ -17,6 +18,7 @@
 #include "dem/simulation.hpp"
 #include "dem/soil.hpp"
 #include "io/csv.hpp"
+#include "io/vtk.hpp"
 #include "meshes/auger.hpp"
 #include "meshes/trimesh.hpp"
 
@@ -330,4 +332,83 @@ TEST(MeshWallBroadPhase, ListsEveryTriangleWithinTheMargin) {
     }
     EXPECT_GT(near, 300) << m.name;
   }
+}
+
+TEST(DrillScenario, DwellAndWithdrawPhasesAndParaViewLoads) {
+  // The small case, then 0.03 s turning at depth and a withdraw at 0.3 m/s: the series runs
+  // through approach, cutting, dwell and withdraw in that order, no sample spans two phases, the
+  // tip holds its depth in the dwell and ends at its start height; the summary has per-phase
+  // means. The ParaView series of the auger and the bin carry per-triangle pressure and wear.
+  const auto cache = temp_dir("cache");  // the bed of SmallCaseSignsUnitsAndZeroBeforeContact
+  const auto out = temp_dir("dwell");
+  const Config cfg = small_drill(cache, {"drill.dwell_s=0.03", "drill.withdraw_m_s=0.3", "output.paraview=true",
+                                         "output.snapshot_interval_s=0.02"});
+  ScenarioOptions opt;
+  opt.threads = 1;
+  opt.quiet = true;
+  opt.out_dir = out;
+  const DrillResult r = simulate_drill(cfg, opt);
+  ASSERT_FALSE(r.samples.empty());
+  int last = -1;
+  double dwell_depth_lo = 1, dwell_depth_hi = -1;
+  std::map<int, int> count;
+  for (const auto& s : r.samples) {
+    const int p = static_cast<int>(s.phase);
+    EXPECT_GE(p, last) << "t = " << s.t_s;
+    last = p;
+    ++count[p];
+    if (s.phase == DrillPhase::kDwell) {
+      dwell_depth_lo = std::min(dwell_depth_lo, s.depth_m);
+      dwell_depth_hi = std::max(dwell_depth_hi, s.depth_m);
+      EXPECT_NEAR(s.power_w, s.torque_nm * 200.0 * 2 * std::numbers::pi / 60.0, 1e-12);  // no feed: P = M ω
+    }
+    if (s.phase == DrillPhase::kApproach) EXPECT_LT(s.depth_m, 0.0);
+    if (s.phase == DrillPhase::kCutting) EXPECT_GE(s.depth_m, 0.0);
+  }
+  for (int p = 0; p < kDrillPhases; ++p) EXPECT_GE(count[p], 1) << drill_phase_name(static_cast<DrillPhase>(p));
+  EXPECT_EQ(dwell_depth_lo, dwell_depth_hi);                        // no feed in the dwell
+  EXPECT_NEAR(dwell_depth_lo, 0.018, 0.5 * r.time_step_s * 0.1 + 1e-12);  // stopped at the step nearest the depth
+  EXPECT_NEAR(r.samples.back().depth_m, -0.012, 0.3 * 1.5e-4 + 1e-9);  // start height, within one step of withdraw
+  // Phase steps add up; the dwell lasts dwell_s.
+  std::int64_t steps = 0;
+  for (const auto& p : r.phases) steps += p.steps;
+  EXPECT_EQ(steps, r.steps);
+  EXPECT_NEAR(static_cast<double>(r.phases[2].steps) * r.time_step_s, 0.03, r.time_step_s);
+  const nlohmann::json sum = drill_summary(cfg, r);
+  for (const char* p : {"approach", "cutting", "dwell", "withdraw"}) {
+    ASSERT_TRUE(sum["phases"].contains(p)) << p;
+    EXPECT_TRUE(sum["phases"][p].contains("mean_torque_nm"));
+  }
+  EXPECT_GT(sum["phases"]["dwell"]["mean_torque_nm"].get<double>(), 0.0);  // turning in the soil
+  // The CSV series has the phase column.
+  const io::CsvTable csv = io::read_csv(out / "drill_series.csv");
+  ASSERT_TRUE(csv.has_column("phase"));
+  // ParaView: every mesh snapshot has pressure and wear per triangle (cell data).
+  for (const char* mesh : {"auger", "bin"}) {
+    double max_pressure = 0;
+    int files = 0;
+    for (const auto& e : std::filesystem::directory_iterator(out / "meshes")) {
+      if (e.path().filename().string().rfind(std::string(mesh) + "_", 0) != 0) continue;
+      const io::SurfaceMesh m = io::read_vtp_mesh(e.path());
+      const std::size_t nt = m.triangles.size() / 3;
+      bool has_p = false, has_w = false;
+      for (const auto& f : m.cell_fields) {
+        if (f.name == "pressure_pa") {
+          has_p = true;
+          ASSERT_EQ(f.values.size(), nt);
+          for (double v : f.values) {
+            EXPECT_GE(v, 0.0);
+            max_pressure = std::max(max_pressure, v);
+          }
+        }
+        if (f.name == "wear_depth_m") has_w = f.values.size() == nt;
+      }
+      EXPECT_TRUE(has_p && has_w) << e.path();
+      ++files;
+    }
+    EXPECT_GE(files, 5) << mesh;
+    EXPECT_GT(max_pressure, 0.0) << mesh;
+  }
+  EXPECT_TRUE(std::filesystem::exists(out / "auger.pvd"));
+  EXPECT_TRUE(std::filesystem::exists(out / "bin.pvd"));
 }
