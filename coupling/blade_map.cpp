@@ -284,7 +284,9 @@ MapPeak write_blade_map(const std::filesystem::path& path, const BladeMap& map) 
     std::string d;
     for (std::size_t c = 0; c < cp.corners.size(); ++c)
       d += fmt::format("{}{:.2f} {:.2f}", c == 0 ? "M" : " L", px(cp.corners[c].x()), py(cp.panel, cp.corners[c].y()));
-    s += fmt::format("<path id=\"peak-patch\" d=\"{}Z\" fill=\"none\" stroke=\"black\" stroke-width=\"1.5\"/>\n", d);
+    s += fmt::format("<path id=\"peak-patch\" d=\"{}Z\" fill=\"none\" stroke=\"black\" stroke-width=\"1.5\" "
+                     "clip-path=\"url(#clip-{})\"/>\n",
+                     d, cp.panel);
     s += fmt::format("<circle id=\"peak\" cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.1f}\" fill=\"none\" stroke=\"white\" "
                      "stroke-width=\"4\"/>\n",
                      peak.x_px, peak.y_px, kMarkerRadiusPx);
