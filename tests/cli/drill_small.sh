@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # auger run with scenario.kind = "drill" on a tiny bin: exit 0, the CLI.md summary keys, the
-# series and load files; its loads drive `auger fem --loads`; a bad [soil] value exits 2 naming the key.
+# series and load files; its loads drive `auger fem --loads`; `auger bench drill` times it from the
+# bed cache; a bad [soil] value exits 2 naming the key.
 set -euo pipefail
 AUGER=$1
 OUT=$(mktemp -d)
@@ -45,6 +46,17 @@ PY
   test "$rc" -eq 2
   grep -q "drill_loads.h5" "$OUT/fem-bad.txt"
 fi
+# auger bench drill: the same case from the bed cache, timed per phase, nothing but the summary.
+"$AUGER" bench drill "${SETS[@]}" --threads 1 --json --quiet --out "$OUT/bench" > "$OUT/bench.json"
+python3 - "$OUT/bench.json" <<'PY'
+import json, sys
+b = json.load(open(sys.argv[1]))
+assert b["bed_from_cache"] is True and b["spheres"] > 0 and b["steps"] > 0, b
+assert b["particle_steps_per_s"] > 0 and b["drill_wall_s"] > 0, b
+assert set(b["phases"]) == {"approach", "cutting"}, b["phases"]
+assert sum(p["steps"] for p in b["phases"].values()) == b["steps"], b
+PY
+test ! -e "$OUT/bench/drill_series.csv"
 set +e
 "$AUGER" run "${SETS[@]}" --set soil.stones.volume_fraction=0.1 --set soil.stones.diameter_m=0.004 --quiet \
   --out "$OUT/bad" > /dev/null 2> "$OUT/bad.txt"
