@@ -2,6 +2,8 @@
 // load balance, the blade under the default test load, nodal forces and bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <numbers>
 
@@ -107,6 +109,26 @@ TEST(Blade, DefaultBladeUnderTestLoad) {
   const double strip_root_stress = 3 * p.pressure_pa * w * w / (g.thickness_m * g.thickness_m);
   EXPECT_GT(r.max_von_mises_pa, 0.3 * strip_root_stress);
   EXPECT_LT(r.max_von_mises_pa, 3.0 * strip_root_stress);
+  // Per-cell stress for the maps: one entry per cell, chart boxes tiling r × θ of the blade,
+  // in-plane samples bounded by the cell maximum, and the largest cell value the reported maximum.
+  ASSERT_EQ(static_cast<long long>(r.cell_stress.size()), r.cells);
+  ASSERT_EQ(r.cell_sample_points_1d.size(), std::size_t(p.element_degree + 1));
+  EXPECT_DOUBLE_EQ(r.cell_sample_points_1d.front(), 0.0);
+  EXPECT_DOUBLE_EQ(r.cell_sample_points_1d.back(), 1.0);
+  double box_area = 0, cell_max = 0;
+  for (const auto& c : r.cell_stress) {
+    EXPECT_GE(c.width_lo_m, g.r_inner_m - 1e-12);
+    EXPECT_LE(c.width_hi_m, g.r_outer_m + 1e-12);
+    EXPECT_GE(c.along_lo, -1e-12);
+    EXPECT_LE(c.along_hi, 2 * std::numbers::pi * g.turns + 1e-12);
+    box_area += (c.width_hi_m - c.width_lo_m) * (c.along_hi - c.along_lo);
+    ASSERT_EQ(c.sample_max_pa.size(), std::size_t(c.samples_1d * c.samples_1d));
+    const double sample_max = *std::max_element(c.sample_max_pa.begin(), c.sample_max_pa.end());
+    EXPECT_DOUBLE_EQ(sample_max, c.max_von_mises_pa);
+    cell_max = std::max(cell_max, c.max_von_mises_pa);
+  }
+  EXPECT_NEAR(box_area, (g.r_outer_m - g.r_inner_m) * 2 * std::numbers::pi * g.turns, 1e-9);
+  EXPECT_DOUBLE_EQ(cell_max, r.max_von_mises_pa);
 }
 
 TEST(Blade, NodalForcesKeepTheirResultant) {
