@@ -317,8 +317,21 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
     throw RunError(fmt::format("cone: the settled surface at z = {:.4g} m is too low for cone.depth_m = {} m and a {:.4g} m "
                                "cone (raise soil.bed_depth_m)", res.surface_z_m, c.depth_m, h));
 
-  // The tool: tip start_clearance_m above the surface, pushed along −z.
-  const double z0 = res.surface_z_m + c.clearance_m;
+  // The tool: tip start_clearance_m above the surface, pushed along −z; higher when a sphere
+  // under the cone stands above that (a loose cohesive surface is rough: a cone placed into a
+  // sphere starts with a huge overlap and the run blows up).
+  double top_under_cone = res.surface_z_m;
+  const double reach = 0.5 * c.geometry.base_diameter_m + d_max;
+  for (std::size_t i = 0; i < sim.spheres().size(); ++i) {
+    const Vector3& x = sim.spheres().x[i];
+    if (x.x() * x.x() + x.y() * x.y() < reach * reach)
+      top_under_cone = std::max(top_under_cone, x.z() + sim.spheres().radius[i]);
+  }
+  const double clearance = std::max(c.clearance_m, top_under_cone - res.surface_z_m + 0.1 * d_max);
+  if (clearance > c.clearance_m)
+    cone_log().info("cone: start {:.4g} m above the surface (a sphere under the cone stands {:.4g} m above it)",
+                    clearance, top_under_cone - res.surface_z_m);
+  const double z0 = res.surface_z_m + clearance;
   MeshWall cone;
   cone.name = "cone";
   cone.mesh = tool.mesh;
@@ -333,13 +346,13 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   if (!opt.out_dir.empty()) out = std::make_unique<RunOutput>(cfg, opt.out_dir, opt.seed, sim);
 
   const double t_start = sim.time_s();
-  const double travel = c.clearance_m + h + c.depth_m;  // tip from its start until the base is at depth_m
+  const double travel = clearance + h + c.depth_m;  // tip from its start until the base is at depth_m
   const auto steps = static_cast<std::int64_t>(std::ceil(travel / c.speed_m_s / dt));
   double sum_cone = 0, sum_shaft = 0;
   int n_in = 0;
   // Depth intervals of the base: the first interval ends at the first multiple of sample_depth_m
   // above the starting base depth.
-  const double base_depth0 = -(c.clearance_m + h);
+  const double base_depth0 = -(clearance + h);
   double interval_lo = base_depth0;
   double next_edge = (std::floor(base_depth0 / c.sample_depth_m) + 1) * c.sample_depth_m;
   res.first_contact_base_depth_m = std::numeric_limits<double>::quiet_NaN();
