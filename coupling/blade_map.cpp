@@ -200,8 +200,14 @@ MapPeak write_blade_map(const std::filesystem::path& path, const BladeMap& map) 
   const double r_mm = std::hypot(cp.at_m.x(), cp.at_m.y()) * 1e3;
   const std::string value_with_unit = value_text(cp.value * map.value_display_scale) +
                                       (map.value_unit.empty() ? "" : " " + map.value_unit);
+  // No "-0" for a value that rounds to zero.
+  const auto rounded = [](double v, int decimals) {
+    const double unit = std::pow(10.0, -decimals);
+    return std::abs(v) < 0.5 * unit ? 0.0 : v;
+  };
   peak.label = fmt::format("{} {} at r = {:.1f} mm, θ = {:.0f}°, z = {:.1f} mm{}", map.mark_minimum ? "min" : "max",
-                           value_with_unit, r_mm, cp.mark.x() * map.x_display_scale, cp.at_m.z() * 1e3,
+                           value_with_unit, r_mm, rounded(cp.mark.x() * map.x_display_scale, 0),
+                           rounded(cp.at_m.z() * 1e3, 1),
                            map.panels.size() > 1 ? " (" + map.panels[std::size_t(cp.panel)].title + ")" : "");
 
   std::string s = fmt::format(
