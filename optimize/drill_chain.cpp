@@ -55,6 +55,11 @@ DrillChainSettings drill_chain_settings_from_config(const Config& cfg) {
   const double required_holes = cfg.number("optimize.required_holes", 1.0, 1e12);
   s.wear_limit_m = cfg.positive("coupling.wear_allowance_m") / required_holes;
   s.time_limit_s = cfg.positive("optimize.max_time_per_hole_s");
+  // A hole also takes the dwell at depth and the way back up (from the depth to the start height).
+  const double withdraw = cfg.number("drill.withdraw_m_s", 0.0, 100.0);
+  s.extra_time_per_hole_s = cfg.number("drill.dwell_s", 0.0, 1e3) +
+                            (withdraw > 0 ? (s.hole_depth_m + cfg.number("drill.start_clearance_m", 0.0, 10.0)) / withdraw
+                                          : 0.0);
   const double hole_d = cfg.positive("optimize.hole_diameter_m");
   if (cfg.number("optimize.outer_diameter_m.lower") < hole_d)
     cfg.fail("optimize.outer_diameter_m.lower",
@@ -148,14 +153,14 @@ Evaluation DrillChainEvaluator::evaluate(const Eigen::VectorXd& x) {
   const nlohmann::json& cs = fs["coupling"];
 
   const double feed = x(1);
-  const double time_per_hole = s.hole_depth_m / feed;
+  const double time_per_hole = s.hole_depth_m / feed + s.extra_time_per_hole_s;
   const double mean_power = number_at(ds, "power_w", dem_dir);
   if (s.objective == "mean_power") {
     e.objective = mean_power;
   } else if (s.objective == "peak_power") {
     e.objective = number_at(ds, "power_paper_kw", dem_dir) * 1e3;
   } else {
-    e.objective = mean_power * time_per_hole;
+    e.objective = mean_power * s.hole_depth_m / feed;  // the cutting part of the hole
   }
   e.constraints.resize(3);
   e.constraints(0) = number_at(fs, "max_von_mises_pa", fem_dir);

@@ -10,7 +10,8 @@
 //                                  "energy_per_hole" mean power × hole depth / feed, J
 //   constraints  stress_pa             ≤ fem.yield_strength_pa / fem.required_safety_factor
 //                wear_depth_per_hole_m ≤ coupling.wear_allowance_m / optimize.required_holes
-//                time_per_hole_s       ≤ optimize.max_time_per_hole_s  (hole depth / feed)
+//                time_per_hole_s       ≤ optimize.max_time_per_hole_s  (hole depth / feed
+//                                        + drill.dwell_s + withdraw time, when configured)
 // The hole is drill.depth_m of the study's config; the evaluations may drill a cheaper, reduced
 // case (optimize.evaluation.set, e.g. a shallower hole in coarser soil): their wear per run is
 // then scaled to one full hole by coupling.holes_per_run = evaluation depth / hole depth.
@@ -39,6 +40,7 @@ struct DrillChainSettings {
   double stress_limit_pa = 0.0;        // yield / required safety factor
   double wear_limit_m = 0.0;           // allowance / required holes, per hole
   double time_limit_s = 0.0;
+  double extra_time_per_hole_s = 0.0;  // drill.dwell_s + the withdraw (drill.withdraw_m_s) of one hole
   int dem_threads = 1;                 // --threads of each child
   bool write_vtu = false;              // the blade's ParaView files (fem.write_vtu) of each point
 };

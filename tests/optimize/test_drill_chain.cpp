@@ -120,6 +120,13 @@ TEST_F(DrillChain, EvaluatesThroughTheChildren) {
   EXPECT_NE(ev.point_dir(point(200, 0.05)), ev.point_dir(point(200, 0.0500001)));
 }
 
+TEST_F(DrillChain, DwellAndWithdrawCountInTheTimePerHole) {
+  DrillChainEvaluator ev(settings({"drill.dwell_s=0.5", "drill.withdraw_m_s=0.1"}));
+  const Evaluation e = ev.evaluate(point(200, 0.05));
+  ASSERT_TRUE(e.ok) << e.error;
+  EXPECT_NEAR(e.constraints(2), 0.08 / 0.05 + 0.5 + (0.08 + 0.005) / 0.1, 1e-12);
+}
+
 TEST_F(DrillChain, ObjectivesAreSelectable) {
   DrillChainSettings s = settings({"optimize.objective=\"peak_power\""});
   DrillChainEvaluator peak(s);
