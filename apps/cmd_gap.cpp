@@ -11,6 +11,7 @@
 #include "gap/dem_simulator.hpp"
 #include "gap/diagnosis.hpp"
 #include "gap/measured.hpp"
+#include "gap/surrogate.hpp"
 
 namespace {
 
@@ -23,11 +24,26 @@ auger::gap::DemCaseSimulator make_simulator(const auger::app::RunContext& ctx) {
   return auger::gap::DemCaseSimulator(ctx.config, ctx.out_dir / "dem-runs", ctx.threads, ctx.seed, ctx.quiet);
 }
 
-nlohmann::json add_run_counts(nlohmann::json j, const auger::gap::DemCaseSimulator& sim) {
+nlohmann::json add_run_counts(nlohmann::json j, const auger::gap::DemCaseSimulator& sim,
+                              const auger::gap::SurrogateSimulator* surrogate) {
   j["dem_runs"] = sim.runs();
   j["dem_cache_hits"] = sim.cache_hits();
   j["dem_wall_s"] = sim.dem_wall_s();
+  if (surrogate != nullptr)
+    j["surrogate"] = {{"levels", surrogate->levels()},
+                      {"node_records", surrogate->node_runs()},
+                      {"exact_records", surrogate->exact_runs()},
+                      {"interpolations", surrogate->interpolations()}};
   return j;
+}
+
+/// gap.surrogate.levels >= 2: the soil-effect fits interpolate a grid of DEM runs (surrogate.hpp).
+std::unique_ptr<auger::gap::SurrogateSimulator> make_surrogate(const auger::app::RunContext& ctx,
+                                                               auger::gap::DemCaseSimulator& sim,
+                                                               const auger::gap::GapOptions& opts) {
+  const auto levels = static_cast<int>(ctx.config.integer("gap.surrogate.levels", 0, 9));
+  if (levels == 0) return nullptr;
+  return std::make_unique<auger::gap::SurrogateSimulator>(sim, opts.effects, levels);
 }
 
 nlohmann::json run_diagnosis(auger::app::RunContext& ctx, const GapCli& cli) {
@@ -37,18 +53,21 @@ nlohmann::json run_diagnosis(auger::app::RunContext& ctx, const GapCli& cli) {
   auto opts = auger::gap::GapOptions::from_config(ctx.config);
   opts.report_dir = ctx.out_dir;
   auto sim = make_simulator(ctx);
+  const auto surrogate = make_surrogate(ctx, sim, opts);
   spdlog::info("gap: {} measured cases from {}", data.cases.size(), cli.measured);
-  nlohmann::json j = auger::gap::diagnose(data, sim, opts);
+  nlohmann::json j = auger::gap::diagnose(data, surrogate ? static_cast<auger::gap::CaseSimulator&>(*surrogate) : sim, opts);
   j["measured"] = cli.measured;
-  return add_run_counts(std::move(j), sim);
+  return add_run_counts(std::move(j), sim, surrogate.get());
 }
 
 nlohmann::json run_selftest(auger::app::RunContext& ctx, const GapCli& cli) {
   auto opts = auger::gap::GapOptions::from_config(ctx.config);
   opts.report_dir = ctx.out_dir;
   auto sim = make_simulator(ctx);
-  nlohmann::json j = auger::gap::selftest(sim, cli.cases, ctx.seed, opts);
-  return add_run_counts(std::move(j), sim);
+  const auto surrogate = make_surrogate(ctx, sim, opts);
+  nlohmann::json j =
+      auger::gap::selftest(surrogate ? static_cast<auger::gap::CaseSimulator&>(*surrogate) : sim, cli.cases, ctx.seed, opts);
+  return add_run_counts(std::move(j), sim, surrogate.get());
 }
 
 }  // namespace

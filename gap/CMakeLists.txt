@@ -12,7 +12,8 @@ add_library(auger_gap
   least_squares.cpp
   measured.cpp
   report.cpp
-  signals.cpp)
+  signals.cpp
+  surrogate.cpp)
 target_include_directories(auger_gap PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auger_gap
   PUBLIC auger_core nlohmann_json::nlohmann_json Eigen3::Eigen

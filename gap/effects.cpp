@@ -59,21 +59,30 @@ std::vector<double> first_order_lowpass(const std::vector<double>& t_s, const st
   return y;
 }
 
+std::vector<double> resample(const std::vector<double>& t_from, const std::vector<double>& x,
+                             const std::vector<double>& t_to) {
+  if (x.empty()) return {};
+  std::vector<double> out(t_to.size());
+  for (std::size_t i = 0; i < t_to.size(); ++i) {
+    const double t = t_to[i];
+    if (t <= t_from.front()) {
+      out[i] = x.front();
+    } else if (t >= t_from.back()) {
+      out[i] = x.back();
+    } else {
+      const std::size_t j = static_cast<std::size_t>(std::upper_bound(t_from.begin(), t_from.end(), t) - t_from.begin());
+      const double w = (t - t_from[j - 1]) / (t_from[j] - t_from[j - 1]);
+      out[i] = (1.0 - w) * x[j - 1] + w * x[j];
+    }
+  }
+  return out;
+}
+
 std::vector<double> delayed(const std::vector<double>& t_s, const std::vector<double>& x, double delay_s) {
   if (x.empty() || delay_s <= 0.0) return x;
-  std::vector<double> y(x.size());
-  std::size_t j = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    const double t = t_s[i] - delay_s;
-    if (t <= t_s[0]) {
-      y[i] = x[0];
-      continue;
-    }
-    while (j + 1 < x.size() && t_s[j + 1] < t) ++j;
-    const double w = (t - t_s[j]) / (t_s[j + 1] - t_s[j]);
-    y[i] = (1.0 - w) * x[j] + w * x[j + 1];
-  }
-  return y;
+  std::vector<double> shifted(t_s.size());
+  for (std::size_t i = 0; i < t_s.size(); ++i) shifted[i] = t_s[i] - delay_s;
+  return resample(t_s, x, shifted);
 }
 
 void SensorDynamics::apply(const CaseConditions&, std::span<const double> params, Signals& s) const {

@@ -97,6 +97,9 @@ class SensorDynamics final : public Effect {
 /// Exact first-order low-pass for a piecewise-linear input (first-order-hold exponential
 /// integrator, exact for any time step): y(t0) = x(t0).
 std::vector<double> first_order_lowpass(const std::vector<double>& t_s, const std::vector<double>& x, double tau_s);
+/// x(t) of a record sampled at t_from, at the times t_to (linear; the end values hold outside).
+std::vector<double> resample(const std::vector<double>& t_from, const std::vector<double>& x,
+                             const std::vector<double>& t_to);
 /// x(t - delay) by linear interpolation; before the first sample the first value holds.
 std::vector<double> delayed(const std::vector<double>& t_s, const std::vector<double>& x, double delay_s);
 
