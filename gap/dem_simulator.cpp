@@ -2,6 +2,7 @@
 #include "gap/dem_simulator.hpp"
 
 #include <chrono>
+#include <sstream>
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -29,7 +30,13 @@ std::string signals_csv(const Signals& s) {
 DemCaseSimulator::DemCaseSimulator(Config base, std::filesystem::path cache_dir, int threads, std::uint64_t seed,
                                    bool quiet)
     : base_(std::move(base)), cache_dir_(std::move(cache_dir)), threads_(threads), seed_(seed), quiet_(quiet) {
-  base_text_ = base_.to_toml();
+  // The run cache's key: the config without [gap] (fit bounds, self-test and surrogate settings
+  // do not change a DEM run), so a rediagnosis with other bounds reuses the runs.
+  toml::table t = base_.table();
+  t.erase("gap");
+  std::ostringstream os;
+  os << t;
+  base_text_ = os.str();
 }
 
 Config DemCaseSimulator::case_config(const CaseConditions& c, const EffectSettings& settings) const {

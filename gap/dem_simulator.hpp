@@ -5,8 +5,8 @@
 // overrides of [soil], and EffectSettings::realisation shifts the seed of the bed (another random
 // packing and stone placement). Post-processing effects stay in gap/ (effects.cpp).
 //
-// Every run is cached as a CSV in `cache_dir`, keyed by a hash of the base config, the case and
-// the settings, so that a rerun or a resumed diagnosis does not redo it. The drill scenario's own
+// Every run is cached as a CSV in `cache_dir`, keyed by a hash of the base config without its
+// [gap] section (which no run reads), the case and the settings, so that a rerun or a resumed diagnosis does not redo it. The drill scenario's own
 // bed cache (drill.bed_cache_dir) means each bed (per soil-effect setting and realisation) is made
 // once and drilled at every speed and feed.
 #include <cstdint>

@@ -77,6 +77,14 @@ TEST(DemCaseSimulator, SettingsBecomeSoilOverrides) {
   r.realisation = 1;
   EXPECT_NE(sim.cache_file(c, e), sim.cache_file(c, r));
   EXPECT_NE(sim.cache_file(c, e), sim.cache_file(c, {}));
+  // The [gap] section (bounds, surrogate) is not part of a run: same cache entry; [soil] is.
+  auger::Config other_bounds = tiny_config(dir);
+  other_bounds.set("gap.drivetrain.c0_nm=[0.0, 1.0]");
+  other_bounds.set("gap.surrogate.levels=3");
+  EXPECT_EQ(auger::gap::DemCaseSimulator(other_bounds, dir / "runs", 1, 3, true).cache_file(c, e), sim.cache_file(c, e));
+  auger::Config other_soil = tiny_config(dir);
+  other_soil.set_number("soil.radius_m", 0.0031);
+  EXPECT_NE(auger::gap::DemCaseSimulator(other_soil, dir / "runs", 1, 3, true).cache_file(c, e), sim.cache_file(c, e));
   // A key outside [soil] is refused.
   auger::gap::EffectSettings bad;
   bad.values["drill.depth_m"] = 0.1;
