@@ -16,6 +16,7 @@
 
 #include <unistd.h>
 
+#include "core/hash.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
@@ -81,16 +82,6 @@ DrillSpec read_spec(const Config& cfg) {
   if (!(d.depth_m < d.soil.bed_depth_m))
     cfg.fail("drill.depth_m", fmt::format("a depth less than soil.bed_depth_m = {}", d.soil.bed_depth_m));
   return d;
-}
-
-/// FNV-1a, 64 bit: the bed cache key (stable across runs and machines).
-std::uint64_t fnv1a(std::string_view s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
 }
 
 /// Everything that shapes a settled bed: [soil], [materials], [pairs], [dem], the bin, the settle
@@ -230,7 +221,7 @@ std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int thr
   const DrillSpec d = read_spec(cfg);
   if (!d.bed_csv.empty()) return d.bed_csv;
   const double dt = drill_time_step_s(cfg, d.soil);
-  const std::uint64_t key = fnv1a(bed_key_text(cfg, seed, dt));
+  const std::uint64_t key = fnv1a64(bed_key_text(cfg, seed, dt));  // stable across runs and machines
   std::filesystem::path path;
   if (!d.cache_dir.empty()) {
     path = std::filesystem::path(d.cache_dir) / fmt::format("bed_{:016x}.csv", key);

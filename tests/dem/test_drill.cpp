@@ -1,6 +1,7 @@
 // Soil-bin drilling: a small end-to-end case (signs, units, zero load before contact), the bed
 // cache, the sign of the drive torque on a turning mesh, and the [soil] building blocks.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -28,7 +29,8 @@ using namespace auger::dem;
 namespace {
 
 std::filesystem::path temp_dir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("auger_test_drill_" + name);
+  // The process id keeps two builds running this test at once (several build folders) apart.
+  const auto d = std::filesystem::temp_directory_path() / ("auger_test_drill_" + std::to_string(::getpid()) + "_" + name);
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
