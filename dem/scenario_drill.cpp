@@ -16,10 +16,10 @@
 
 #include <unistd.h>
 
-#include "core/hash.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
+#include "core/hash.hpp"
 #include "core/progress.hpp"
 #include "dem/clump.hpp"
 #include "dem/output.hpp"
