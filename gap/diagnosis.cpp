@@ -8,6 +8,7 @@
 
 #include <boost/math/distributions/students_t.hpp>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include "core/config.hpp"
@@ -36,6 +37,8 @@ GapOptions GapOptions::from_config(const Config& cfg) {
   if (o.folds == 1) cfg.fail("gap.folds", "0 (leave one case out) or at least 2 folds");
   o.significance = cfg.number("gap.significance", 1e-6, 0.5);
   o.confidence = cfg.number("gap.confidence", 0.5, 0.9999);
+  o.max_realisation_scatter = cfg.number("gap.max_realisation_scatter", 0.0, 1e6);
+  o.min_explained_shrink = cfg.number("gap.min_explained_shrink", 0.0, 1.0);
   o.selftest_trials = static_cast<int>(cfg.integer("gap.selftest.trials", 1, 1000));
   o.selftest_noise_fraction = cfg.number("gap.selftest.noise_fraction", 0.0, 0.5);
   o.selftest_min_strength = cfg.number("gap.selftest.min_strength", 0.0, 0.95);
@@ -174,7 +177,13 @@ class GapEvaluator {
                                    "(signals, phases)",
                                    data.cases[c].conditions.name));
     }
+    if (o.max_realisation_scatter > 0.0) drop_irreproducible();
   }
+
+  /// Scatter of each compared quantity between two soil realisations of the baseline (RMS over
+  /// cases of the scaled difference / sqrt 2: one realisation's standard deviation), and whether
+  /// it was compared (scatter <= gap.max_realisation_scatter).
+  const std::map<FeatureKey, std::pair<double, bool>>& scatter() const { return scatter_; }
 
   std::size_t cases() const { return data_.cases.size(); }
   bool scalar_mode() const { return scalar_mode_; }
@@ -221,6 +230,43 @@ class GapEvaluator {
   }
 
  private:
+  /// A quantity whose value changes more between two random soil realisations of the model than
+  /// the allowed scatter is not reproducible by the model: no effect fit can match it, and its
+  /// realisation noise would outweigh the effects' signatures. It is left out of the comparison.
+  void drop_irreproducible() {
+    std::map<FeatureKey, std::pair<double, int>> acc;
+    for (std::size_t c = 0; c < data_.cases.size(); ++c) {
+      EffectSettings other;
+      other.realisation = kScatterRealisation;
+      const auto f0 = features_of(baseline_[c], scalar_mode_, o_);
+      const auto f1 = features_of(prepare(c, sim_.simulate(data_.cases[c].conditions, other)), scalar_mode_, o_);
+      for (const FeatureKey& k : keys_[c]) {
+        const auto it = f1.find(k);
+        if (it == f1.end()) continue;
+        const double d = (f0.at(k) - it->second) / scale(c, k);
+        acc[k].first += 0.5 * d * d;
+        acc[k].second += 1;
+      }
+    }
+    for (const auto& [k, a] : acc) {
+      const double sd = std::sqrt(a.first / a.second);
+      scatter_[k] = {sd, sd <= o_.max_realisation_scatter};
+    }
+    for (std::size_t c = 0; c < data_.cases.size(); ++c) {
+      std::erase_if(keys_[c], [&](const FeatureKey& k) {
+        const auto it = scatter_.find(k);
+        return it != scatter_.end() && !it->second.second;
+      });
+      if (keys_[c].empty())
+        throw RunError(fmt::format("case '{}': every compared quantity scatters between soil realisations by more "
+                                   "than gap.max_realisation_scatter = {}",
+                                   data_.cases[c].conditions.name, o_.max_realisation_scatter));
+    }
+  }
+
+  /// The realisation the scatter check draws (the self-test's "measured" data use 1, 2, ...).
+  static constexpr std::uint64_t kScatterRealisation = 1000003;
+
   Signals prepare(std::size_t c, Signals s) const {
     const MeasuredCase& mc = data_.cases[c];
     if (!mc.signals) return s;
@@ -236,6 +282,7 @@ class GapEvaluator {
   std::map<Signal, double> reference_;
   std::vector<Signals> baseline_;
   std::vector<std::vector<FeatureKey>> keys_;
+  std::map<FeatureKey, std::pair<double, bool>> scatter_;
 };
 
 double sum_sq(const std::vector<double>& r) {
@@ -533,6 +580,19 @@ nlohmann::json parameters_json(const CandidateResult& c) {
   return p;
 }
 
+/// Names of the parameters fitted at (within 1e-6 of the range from) one of their bounds: the
+/// data push the effect to the edge of its physical range and would take more of it.
+std::vector<std::string> parameters_at_bounds(const CandidateResult& c) {
+  std::vector<std::string> names;
+  if (!c.effect) return names;
+  for (std::size_t i = 0; i < c.params.size(); ++i) {
+    const EffectParameter& p = c.effect->parameters()[i];
+    const double tol = 1e-6 * (p.upper - p.lower);
+    if (c.params[i] <= p.lower + tol || c.params[i] >= p.upper - tol) names.push_back(p.name);
+  }
+  return names;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- diagnose
@@ -549,6 +609,16 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
   std::size_t features = 0;
   for (std::size_t c = 0; c < ev.cases(); ++c) features += ev.keys(c).size();
   out["compared_quantities"] = features;
+  if (!ev.scatter().empty()) {
+    nlohmann::json sc = nlohmann::json::array();
+    std::size_t dropped = 0;
+    for (const auto& [k, v] : ev.scatter()) {
+      sc.push_back({{"quantity", feature_name(k)}, {"scatter_pct", 100.0 * v.first}, {"compared", v.second}});
+      dropped += v.second ? 0 : 1;
+    }
+    out["realisation_scatter"] = sc;
+    out["irreproducible_quantities"] = dropped;
+  }
 
   // Where.
   std::vector<Regime> regimes;
@@ -621,6 +691,7 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
                          {"meaning", c.effect->meaning()},
                          {"parameters", parameters_json(c)},
                          {"parameter_count", c.k()},
+                         {"at_bounds", parameters_at_bounds(c)},
                          {"gap_pct", c.train_gap_pct()},
                          {"held_out_gap_pct", c.held_out_gap_pct()},
                          {"p_value", c.p_value},
@@ -640,22 +711,43 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
   // How far.
   out["gap_before_pct"] = baseline.train_gap_pct();
   out["held_out_gap_before_pct"] = baseline.held_out_gap_pct();
+  const double before = baseline.held_out_gap_pct();
   if (chosen != nullptr) {
+    // Significant is not enough: a candidate that beats the model on every held-out case but
+    // closes only a sliver of the gap (the seed paper's Table 11 against our soil: 100.0 % ->
+    // 99.9 %) does not explain it. It is still named as the best candidate.
+    const double after = chosen->held_out_gap_pct();
+    const double shrink = before > 0.0 ? (before - after) / before : 0.0;
+    const bool enough = shrink >= o.min_explained_shrink;
+    const auto bounds = parameters_at_bounds(*chosen);
     out["effect"] = chosen->name();
-    out["explained"] = true;
+    out["explained"] = enough;
+    out["held_out_shrink_pct"] = 100.0 * shrink;
     out["fitted"] = parameters_json(*chosen);
+    out["fitted_at_bounds"] = bounds;
     out["gap_after_pct"] = chosen->train_gap_pct();
-    out["held_out_gap_after_pct"] = chosen->held_out_gap_pct();
-    out["conclusion"] = fmt::format(
-        "{} explains the gap best: held-out gap {:.1f} % -> {:.1f} % (p = {:.2g}, {} parameter{})", chosen->name(),
-        baseline.held_out_gap_pct(), chosen->held_out_gap_pct(), chosen->p_value, chosen->k(),
-        chosen->k() == 1 ? "" : "s");
+    out["held_out_gap_after_pct"] = after;
+    const std::string at_bounds =
+        bounds.empty() ? std::string()
+                       : fmt::format("; fitted at the bound of {} (the data want more of it than its range allows)",
+                                     fmt::join(bounds, ", "));
+    if (enough)
+      out["conclusion"] = fmt::format(
+          "{} explains the gap best: held-out gap {:.1f} % -> {:.1f} % (p = {:.2g}, {} parameter{}){}",
+          chosen->name(), before, after, chosen->p_value, chosen->k(), chosen->k() == 1 ? "" : "s", at_bounds);
+    else
+      out["conclusion"] = fmt::format(
+          "no candidate explains the gap: the best, {}, beats the model significantly (p = {:.2g}) but closes only "
+          "{:.1f} % of the held-out gap ({:.1f} % -> {:.1f} %; gap.min_explained_shrink = {:g} %){}",
+          chosen->name(), chosen->p_value, 100.0 * shrink, before, after, 100.0 * o.min_explained_shrink, at_bounds);
   } else {
     out["effect"] = "none";
     out["explained"] = false;
+    out["held_out_shrink_pct"] = 0.0;
     out["fitted"] = nlohmann::json::object();
+    out["fitted_at_bounds"] = nlohmann::json::array();
     out["gap_after_pct"] = baseline.train_gap_pct();
-    out["held_out_gap_after_pct"] = baseline.held_out_gap_pct();
+    out["held_out_gap_after_pct"] = before;
     out["conclusion"] = "no candidate explains the gap: none beats the baseline significantly on held-out cases";
   }
   if (!o.report_dir.empty()) write_report(o.report_dir, out, data, sim, o);

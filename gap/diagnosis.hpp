@@ -31,6 +31,13 @@ struct GapOptions {
   int folds = 0;                      // gap.folds (0 = leave one case out)
   double significance = 0.05;         // gap.significance
   double confidence = 0.95;           // gap.confidence
+  /// gap.max_realisation_scatter: quantities whose baseline scatters between two soil
+  /// realisations by more than this (scaled, one realisation's sd) are not compared; 0 = no check
+  /// (one extra baseline run per case otherwise).
+  double max_realisation_scatter = 0.0;
+  /// gap.min_explained_shrink: the best significant candidate "explains" the gap only when it
+  /// closes at least this fraction of the held-out gap.
+  double min_explained_shrink = 0.1;
   std::vector<std::shared_ptr<const Effect>> effects;  // candidates (gap.<effect>.consider)
   LeastSquaresOptions fit;
   // Self-test (gap.selftest.*)

@@ -3,7 +3,9 @@
 // data hold only noise, and the seed paper's Table 11 through the scalars path.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <memory>
 #include <random>
 
 #include "core/config.hpp"
@@ -168,4 +170,58 @@ TEST(Selftest, SmallBlindRunFindsThePostProcessingEffects) {
   EXPECT_EQ(r["trials"], 2);
   EXPECT_EQ(r["identified"], 2) << r.dump(1);
   EXPECT_GT(r["mean_shrink_pct"].get<double>(), 30.0);
+}
+
+TEST(Diagnose, ExplainsOnlyWhenEnoughOfTheGapClosesAndNamesParametersAtBounds) {
+  AnalyticDrillSimulator sim(quick_model());
+  DrivetrainLosses truth;
+  const auto d = generate(sim, selftest_conditions(6, 11), &truth, {2.0, 0.012}, 0.01, 2);
+  GapOptions o = post_processing_only();
+  const auto r = diagnose(d, sim, o);
+  ASSERT_EQ(r["effect"], "drivetrain");
+  EXPECT_TRUE(r["explained"].get<bool>());
+  EXPECT_GT(r["held_out_shrink_pct"].get<double>(), 40.0);
+  EXPECT_TRUE(r["fitted_at_bounds"].empty()) << r["fitted"].dump();
+  // The same fit judged against a higher bar: still the best candidate, but no explanation.
+  o.min_explained_shrink = 0.999;
+  const auto strict = diagnose(d, sim, o);
+  EXPECT_EQ(strict["effect"], "drivetrain");
+  EXPECT_FALSE(strict["explained"].get<bool>());
+  const std::string words = strict["conclusion"];
+  EXPECT_EQ(words.rfind("no candidate explains the gap: the best, drivetrain,", 0), 0u) << words;
+  // Bounds below the truth: the fit ends on the bound and the conclusion says so.
+  GapOptions narrow = post_processing_only();
+  narrow.effects[0] = std::make_shared<DrivetrainLosses>(1.0, 0.02);
+  const auto n = diagnose(d, sim, narrow);
+  ASSERT_EQ(n["effect"], "drivetrain");
+  ASSERT_EQ(n["fitted_at_bounds"].size(), 1u) << n["fitted"].dump();
+  EXPECT_EQ(n["fitted_at_bounds"][0], "c0_nm");
+  EXPECT_NE(n["conclusion"].get<std::string>().find("fitted at the bound of c0_nm"), std::string::npos);
+}
+
+TEST(Diagnose, LeavesOutQuantitiesThatScatterBetweenRealisations) {
+  AnalyticDrillSimulator sim(quick_model());
+  DrivetrainLosses truth;
+  const auto d = generate(sim, selftest_conditions(6, 11), &truth, {2.0, 0.012}, 0.01, 2);
+  GapOptions o = post_processing_only();
+  const auto plain = diagnose(d, sim, o);
+  EXPECT_FALSE(plain.contains("realisation_scatter"));
+  o.max_realisation_scatter = 1e6;  // checked, nothing left out
+  const auto all = diagnose(d, sim, o);
+  ASSERT_TRUE(all.contains("realisation_scatter"));
+  EXPECT_EQ(all["irreproducible_quantities"], 0);
+  EXPECT_EQ(all["compared_quantities"], plain["compared_quantities"]);
+  std::vector<double> sd;
+  for (const auto& q : all["realisation_scatter"]) sd.push_back(q["scatter_pct"].get<double>() / 100.0);
+  ASSERT_GT(sd.size(), 4u);
+  std::sort(sd.begin(), sd.end());
+  ASSERT_LT(sd.front(), sd.back());  // the realisations differ, more in some quantities
+  o.max_realisation_scatter = 0.5 * (sd[sd.size() / 2 - 1] + sd[sd.size() / 2]);
+  const auto half = diagnose(d, sim, o);
+  EXPECT_GT(half["irreproducible_quantities"].get<int>(), 0);
+  EXPECT_LT(half["compared_quantities"].get<int>(), plain["compared_quantities"].get<int>());
+  for (const auto& q : half["realisation_scatter"])
+    EXPECT_EQ(q["compared"].get<bool>(), q["scatter_pct"].get<double>() / 100.0 <= o.max_realisation_scatter);
+  o.max_realisation_scatter = 0.5 * sd.front();  // nothing reproducible is left
+  if (sd.front() > 0.0) EXPECT_THROW(diagnose(d, sim, o), auger::RunError);
 }
