@@ -34,6 +34,16 @@ void write_report(const std::filesystem::path& dir, const nlohmann::json& r, con
         " % of the signal's typical peak so near-zero quantities stay finite); intervals are " +
         fmt::format("{:g}", 100.0 * o.confidence) + " % t-intervals over cases.\n\n";
 
+  if (r.contains("realisation_scatter")) {
+    md += fmt::format("Realisation check (gap.max_realisation_scatter = {:g} %): the baseline at a second soil "
+                      "realisation; {} quantities scatter more than that and are not compared.\n\n"
+                      "| quantity | scatter % (one realisation's sd) | compared |\n|---|---:|---|\n",
+                      100.0 * o.max_realisation_scatter, r["irreproducible_quantities"].get<std::size_t>());
+    for (const auto& q : r["realisation_scatter"])
+      md += fmt::format("| {} | {:.1f} | {} |\n", q["quantity"].get<std::string>(), q["scatter_pct"].get<double>(),
+                        q["compared"].get<bool>() ? "yes" : "no");
+    md += "\n";
+  }
   md += "## Where\n\n**" + r["where_sentence"].get<std::string>() + "**\n\n";
   md += "| condition | signal | phase | statistic | gap % | ± % | cases |\n|---|---|---|---|---:|---:|---:|\n";
   for (const auto& w : r["where"])

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <random>
 
@@ -217,7 +218,15 @@ TEST(Diagnose, LeavesOutQuantitiesThatScatterBetweenRealisations) {
   std::sort(sd.begin(), sd.end());
   ASSERT_LT(sd.front(), sd.back());  // the realisations differ, more in some quantities
   o.max_realisation_scatter = 0.5 * (sd[sd.size() / 2 - 1] + sd[sd.size() / 2]);
+  const fs::path dir = fs::temp_directory_path() / "auger_test_gap_scatter_report";
+  fs::remove_all(dir);
+  o.report_dir = dir;
   const auto half = diagnose(d, sim, o);
+  o.report_dir.clear();
+  std::ifstream md(dir / "report.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("Realisation check"), std::string::npos);
+  EXPECT_NE(text.find("| no |"), std::string::npos);
   EXPECT_GT(half["irreproducible_quantities"].get<int>(), 0);
   EXPECT_LT(half["compared_quantities"].get<int>(), plain["compared_quantities"].get<int>());
   for (const auto& q : half["realisation_scatter"])
