@@ -787,7 +787,7 @@ nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, con
   blind.report_dir.clear();
   nlohmann::json trials = nlohmann::json::array();
   int identified = 0;
-  double shrink_sum = 0.0;
+  double shrink_sum = 0.0, train_shrink_sum = 0.0;
   std::normal_distribution<double> gauss(0.0, 1.0);
   for (int t = 0; t < options.selftest_trials; ++t) {
     const Effect& hidden = *options.effects[order[static_cast<std::size_t>(t) % order.size()]];
@@ -824,6 +824,9 @@ nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, con
     const double before = d["held_out_gap_before_pct"], after = d["held_out_gap_after_pct"];
     const double shrink = before > 0.0 ? 100.0 * (before - after) / before : 0.0;
     shrink_sum += shrink;
+    const double train_before = d["gap_before_pct"], train_after = d["gap_after_pct"];
+    const double train_shrink = train_before > 0.0 ? 100.0 * (train_before - train_after) / train_before : 0.0;
+    train_shrink_sum += train_shrink;
     spdlog::info("gap selftest trial {}: hidden {} found {} (held-out gap {:.1f} % -> {:.1f} %)", t + 1, hidden.name(),
                  d["effect"].get<std::string>(), before, after);
     trials.push_back({{"hidden", hidden.name()},
@@ -835,6 +838,9 @@ nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, con
                       {"held_out_gap_before_pct", before},
                       {"held_out_gap_after_pct", after},
                       {"shrink_pct", shrink},
+                      {"gap_before_pct", train_before},
+                      {"gap_after_pct", train_after},
+                      {"train_shrink_pct", train_shrink},
                       {"where_sentence", d["where_sentence"]}});
   }
   nlohmann::json out;
@@ -843,6 +849,7 @@ nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, con
   out["identified"] = identified;
   out["identification_rate"] = static_cast<double>(identified) / options.selftest_trials;
   out["mean_shrink_pct"] = shrink_sum / options.selftest_trials;
+  out["mean_train_shrink_pct"] = train_shrink_sum / options.selftest_trials;
   out["seed"] = seed;
   out["trial_results"] = trials;
   return out;

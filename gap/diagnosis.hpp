@@ -80,7 +80,8 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
 /// permutation of the candidates, cycled) with random parameters in the stronger part of its
 /// bounds (all but the weakest min_strength share), adding white measurement noise, and diagnosing n_cases generated cases.
 /// Returns `cases`, `trials`, `identified` (trials whose hidden effect was found),
-/// `identification_rate`, `mean_shrink_pct` (held-out gap reduction) and the trials in detail.
+/// `identification_rate`, `mean_shrink_pct` (held-out gap reduction), `mean_train_shrink_pct`
+/// (on the training cases) and the trials in detail.
 nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, const GapOptions& options);
 
 /// Operating points of the seed paper's Table 11 grid (100-400 rpm x 0.03-0.07 m/s) in a

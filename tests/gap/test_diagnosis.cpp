@@ -171,6 +171,15 @@ TEST(Selftest, SmallBlindRunFindsThePostProcessingEffects) {
   EXPECT_EQ(r["trials"], 2);
   EXPECT_EQ(r["identified"], 2) << r.dump(1);
   EXPECT_GT(r["mean_shrink_pct"].get<double>(), 30.0);
+  // Training shrinkage: each trial's from its own training gaps, the mean of them.
+  double sum = 0.0;
+  for (const auto& t : r["trial_results"]) {
+    const double b = t["gap_before_pct"], a = t["gap_after_pct"];
+    EXPECT_NEAR(t["train_shrink_pct"].get<double>(), 100.0 * (b - a) / b, 1e-9);
+    sum += t["train_shrink_pct"].get<double>();
+  }
+  EXPECT_NEAR(r["mean_train_shrink_pct"].get<double>(), sum / 2.0, 1e-9);
+  EXPECT_GT(r["mean_train_shrink_pct"].get<double>(), 30.0);
 }
 
 TEST(Diagnose, ExplainsOnlyWhenEnoughOfTheGapClosesAndNamesParametersAtBounds) {
