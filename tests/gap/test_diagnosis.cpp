@@ -241,5 +241,7 @@ TEST(Diagnose, LeavesOutQuantitiesThatScatterBetweenRealisations) {
   for (const auto& q : half["realisation_scatter"])
     EXPECT_EQ(q["compared"].get<bool>(), q["scatter_pct"].get<double>() / 100.0 <= o.max_realisation_scatter);
   o.max_realisation_scatter = 0.5 * sd.front();  // nothing reproducible is left
-  if (sd.front() > 0.0) EXPECT_THROW(diagnose(d, sim, o), auger::RunError);
+  if (sd.front() > 0.0) {
+    EXPECT_THROW(diagnose(d, sim, o), auger::RunError);
+  }
 }
