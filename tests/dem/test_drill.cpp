@@ -364,8 +364,12 @@ TEST(DrillScenario, DwellAndWithdrawPhasesAndParaViewLoads) {
       dwell_depth_hi = std::max(dwell_depth_hi, s.depth_m);
       EXPECT_NEAR(s.power_w, s.torque_nm * 200.0 * 2 * std::numbers::pi / 60.0, 1e-12);  // no feed: P = M ω
     }
-    if (s.phase == DrillPhase::kApproach) EXPECT_LT(s.depth_m, 0.0);
-    if (s.phase == DrillPhase::kCutting) EXPECT_GE(s.depth_m, 0.0);
+    if (s.phase == DrillPhase::kApproach) {
+      EXPECT_LT(s.depth_m, 0.0);
+    }
+    if (s.phase == DrillPhase::kCutting) {
+      EXPECT_GE(s.depth_m, 0.0);
+    }
   }
   for (int p = 0; p < kDrillPhases; ++p) EXPECT_GE(count[p], 1) << drill_phase_name(static_cast<DrillPhase>(p));
   EXPECT_EQ(dwell_depth_lo, dwell_depth_hi);                        // no feed in the dwell
