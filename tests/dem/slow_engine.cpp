@@ -9,6 +9,7 @@
 #include "core/config.hpp"
 #include "dem/scenarios.hpp"
 #include "dem/simulation.hpp"
+#include "tests/dem/support_cases.hpp"
 
 using namespace auger;
 using namespace auger::dem;
@@ -19,13 +20,7 @@ std::filesystem::path temp_path(const std::string& name) {
   std::filesystem::create_directories(dir);
   return dir / name;
 }
-bool same_state(const Simulation& a, const Simulation& b) {
-  const auto &s = a.spheres(), &t = b.spheres();
-  if (s.size() != t.size()) return false;
-  for (std::size_t i = 0; i < s.size(); ++i)
-    if (s.x[i] != t.x[i] || s.v[i] != t.v[i] || s.omega[i] != t.omega[i] || s.id[i] != t.id[i]) return false;
-  return true;
-}
+using auger::dem::test_support::same_state;
 }  // namespace
 
 TEST(Engine, TwoThreadRunsAreBitwiseReproducibleAndRestartable) {

@@ -10,25 +10,14 @@
 #include "core/error.hpp"
 #include "dem/scenario_cone.hpp"
 #include "meshes/cone.hpp"
+#include "tests/dem/support_cases.hpp"
 
 using namespace auger;
 using namespace auger::dem;
 
 namespace {
 
-/// A Ø60 mm bin of ~1700 spheres of 2.5 mm (cone-to-particle diameter ratio 4), cohesionless
-/// (γ = 0 soil-soil: the cone index then follows the overburden, q_c ∝ depth), pushed 25 mm deep
-/// at 0.1 m/s from 15 mm above the surface.
-Config small_cone(std::vector<std::string> extra = {}) {
-  std::vector<std::string> sets{"scenario.kind=\"cone\"", "cone.bin_diameter_m=0.06", "cone.bin_height_m=0.12",
-                                "soil.radius_m=0.0025", "soil.clump_weights=[1.0, 0.0, 0.0, 0.0]",
-                                "soil.bed_depth_m=0.07", "pairs.soil_soil.surface_energy_j_m2=0.0",
-                                "cone.depth_m=0.025", "cone.speed_m_s=0.1", "cone.start_clearance_m=0.015",
-                                "cone.settle_s=0.3", "cone.sample_depth_m=0.005", "cone.shaft_length_m=0.06",
-                                "output.paraview=false"};
-  sets.insert(sets.end(), extra.begin(), extra.end());
-  return Config::from_string("", "test", sets);
-}
+using auger::dem::test_support::small_cone;
 
 }  // namespace
 

@@ -17,6 +17,7 @@
 #include "dem/time_step.hpp"
 #include "dem/verification.hpp"
 #include "meshes/trimesh.hpp"
+#include "tests/dem/support_cases.hpp"
 
 using namespace auger;
 using namespace auger::dem;
@@ -35,13 +36,7 @@ std::filesystem::path temp_path(const std::string& name) {
   return dir / name;
 }
 
-bool same_state(const Simulation& a, const Simulation& b) {
-  const auto &s = a.spheres(), &t = b.spheres();
-  if (s.size() != t.size()) return false;
-  for (std::size_t i = 0; i < s.size(); ++i)
-    if (s.x[i] != t.x[i] || s.v[i] != t.v[i] || s.omega[i] != t.omega[i] || s.id[i] != t.id[i]) return false;
-  return true;
-}
+using auger::dem::test_support::same_state;
 
 std::string run_error(const std::function<void()>& f) {
   try {
