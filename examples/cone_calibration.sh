@@ -14,7 +14,7 @@ OUT=${OUT:-results/cone-calib}
 ONLY=${ONLY:-}
 DMIN=${DMIN:-0.0}
 DMAX=${DMAX:-0.015}  # the range all cases reach (s5 stops at 15 mm)
-TABLE1=${TABLE1:-/work/shared/reference/seed-paper/table01_cone_index.csv}
+TABLE1=${TABLE1:-data/seed-paper/table01_cone_index.csv}
 mkdir -p "$OUT"
 BED=(--set cone.bin_diameter_m=0.06 --set cone.bin_height_m=0.12 --set soil.radius_m=0.0025
      --set 'soil.clump_weights=[1.0,0.0,0.0,0.0]' --set soil.bed_depth_m=0.07 --set cone.depth_m=0.025

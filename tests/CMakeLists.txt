@@ -30,7 +30,7 @@ foreach(dir ${module_dirs})
     add_executable(${exe} ${${kind}} ${support})
     target_link_libraries(${exe} PRIVATE auger_${module} GTest::gtest GTest::gtest_main auger_warnings)
     target_compile_definitions(${exe} PRIVATE
-      AUGER_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AUGER_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+      AUGER_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AUGER_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
     gtest_discover_tests(${exe} PROPERTIES LABELS ${labels} DISCOVERY_TIMEOUT 60)
   endforeach()
 endforeach()

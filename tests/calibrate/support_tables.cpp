@@ -17,7 +17,7 @@ std::vector<double> Table::column(const std::string& name) const {
 }
 
 Table seed_table(const std::string& file) {
-  const std::string path = std::string(AUGER_SHARED_DIR) + "/reference/seed-paper/" + file;
+  const std::string path = std::string(AUGER_DATA_DIR) + "/seed-paper/" + file;
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read " + path);
   Table t;

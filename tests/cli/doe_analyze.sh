@@ -5,8 +5,7 @@
 set -u
 AUGER="$1"
 HERE="$(cd "$(dirname "$0")" && pwd)"
-SEED="$HERE/../../../shared/reference/seed-paper"
-[ -d "$SEED" ] || SEED=/work/shared/reference/seed-paper
+SEED="$HERE/../../data/seed-paper"
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }

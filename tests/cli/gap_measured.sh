@@ -52,7 +52,7 @@ python3 -c "import json,sys; s=json.load(open(sys.argv[1])); assert s['dem_runs'
 # The seed paper's Table 11 (peak torque) as scalars.csv: its first six runs (five operating
 # points), so that the test stays near a minute; the whole table's diagnosis is in the report.
 mkdir -p "$OUT/t11"
-head -n 7 /work/shared/reference/seed-paper/table11_torque_runs.csv > "$OUT/t11/scalars.csv"
+head -n 7 "$SRC/data/seed-paper/table11_torque_runs.csv" > "$OUT/t11/scalars.csv"
 "$AUGER" gap --measured "$OUT/t11" "$SRC/examples/gap.toml" "${SETS[@]}" --threads 1 --json --out "$OUT/g2" \
   > "$OUT/g2.json" 2> "$OUT/g2.err"
 python3 - "$OUT/g2.json" <<'PY'

@@ -135,7 +135,7 @@ TEST(Diagnose, NoCandidateWhenOnlyNoiseDiffers) {
 }
 
 TEST(Diagnose, SeedPaperTable11AsScalarsWritesReport) {
-  const MeasuredData d = read_scalars_csv(fs::path(AUGER_SHARED_DIR) / "reference/seed-paper/table11_torque_runs.csv");
+  const MeasuredData d = read_scalars_csv(fs::path(AUGER_DATA_DIR) / "seed-paper/table11_torque_runs.csv");
   AnalyticDrillModel m = quick_model();
   m.final_depth_m = 0.08;  // the paper's drilling depth
   AnalyticDrillSimulator sim(m);

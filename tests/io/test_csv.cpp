@@ -21,7 +21,7 @@ using auger::io::testing::file_names;
 using auger::io::testing::message_of;
 
 namespace {
-const fs::path kSeedPaper = fs::path(AUGER_SHARED_DIR) / "reference" / "seed-paper";
+const fs::path kSeedPaper = fs::path(AUGER_DATA_DIR) / "seed-paper";
 
 class Csv : public auger::io::testing::ScratchDir {
  protected:

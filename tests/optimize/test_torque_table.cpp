@@ -11,7 +11,7 @@
 namespace {
 using namespace auger::optimize;
 const std::filesystem::path kTable =
-    std::filesystem::path(AUGER_SHARED_DIR) / "reference/seed-paper/table11_torque_runs.csv";
+    std::filesystem::path(AUGER_DATA_DIR) / "seed-paper/table11_torque_runs.csv";
 
 TEST(TorqueTable, ReadsTheSeventeenRuns) {
   const TorqueRuns r = read_torque_runs(kTable);
