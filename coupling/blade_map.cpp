@@ -15,6 +15,7 @@
 #include "core/files.hpp"
 #include "io/plot.hpp"
 #include "io/xml.hpp"
+#include "meshes/helicoid.hpp"
 
 namespace auger::coupling {
 namespace {
@@ -112,37 +113,8 @@ void check_map(const std::filesystem::path& path, const BladeMap& map) {
 }  // namespace
 
 HelixPoint helix_coordinates(const Eigen::Vector3d& x, double pitch_m) {
-  constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  HelixPoint h;
-  h.r_m = std::hypot(x.x(), x.y());
-  double th = std::atan2(x.y(), x.x());
-  if (th < 0) th += kTwoPi;
-  if (!(pitch_m > 0)) {
-    h.theta_rad = th;
-    h.s_m = x.z();
-    return h;
-  }
-  // Newton on X(r, θ, s) = (r cos θ, r sin θ, c θ) + s n(r, θ) = x, n the unit normal
-  // (c sin θ, −c cos θ, r)/ρ, ρ = √(r² + c²); the start is on the nearest turn.
-  const double c = pitch_m / kTwoPi;
-  th += kTwoPi * std::round((x.z() / c - th) / kTwoPi);
-  Eigen::Vector3d q(h.r_m, th, (x.z() - c * th) * h.r_m / std::hypot(h.r_m, c));
-  for (int it = 0; it < 30; ++it) {
-    const double r = q[0], t = q[1], sv = q[2], rho = std::hypot(r, c), rho3 = rho * rho * rho;
-    const double ct = std::cos(t), st = std::sin(t);
-    const Eigen::Vector3d f(r * ct + sv * c * st / rho - x.x(), r * st - sv * c * ct / rho - x.y(),
-                            c * t + sv * r / rho - x.z());
-    if (f.norm() <= 1e-14 * (h.r_m + c + x.norm())) break;
-    Eigen::Matrix3d g;
-    g << ct - sv * c * st * r / rho3, -r * st + sv * c * ct / rho, c * st / rho,
-        st + sv * c * ct * r / rho3, r * ct + sv * c * st / rho, -c * ct / rho,
-        sv * (1.0 / rho - r * r / rho3), c, r / rho;
-    q -= g.partialPivLu().solve(f);
-  }
-  h.r_m = q[0];
-  h.theta_rad = q[1];
-  h.s_m = q[2];
-  return h;
+  const Eigen::Vector3d q = meshes::HelixChart::of_pitch(pitch_m > 0 ? pitch_m : 0.0).pull_back(x);
+  return {q[0], q[1], q[2]};
 }
 
 std::size_t critical_patch(const BladeMap& map) {

@@ -16,7 +16,7 @@ namespace auger::coupling {
 /// (axis +z, θ = 0 at z = 0, right-handed): the chart coordinates of x = X(r, θ) + s n(r, θ), n the
 /// unit normal (+z side), found by Newton from the turn nearest z/c (so the point must lie within
 /// half a pitch of the mid-surface); θ is unwrapped (0 … 2π·turns). pitch_m = 0: a flat annulus,
-/// θ in [0, 2π), r = distance from the axis, s = z.
+/// θ in [0, 2π), r = distance from the axis, s = z. (meshes::HelixChart::pull_back.)
 struct HelixPoint {
   double r_m = 0;
   double theta_rad = 0;

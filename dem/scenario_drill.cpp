@@ -18,6 +18,7 @@
 
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "core/drill_loads_file.hpp"
 #include "core/files.hpp"
 #include "core/hash.hpp"
 #include "core/progress.hpp"
@@ -453,15 +454,19 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
     write_file_atomic(opt.out_dir / "drill_series.csv", csv);
     // Per-triangle loads for the coupling step (reference frame = the auger mesh frame, tip at z = 0).
     {
-      io::H5Results h5(opt.out_dir / "drill_loads.h5", cfg.to_toml(), opt.seed);
-      h5.define_series("series", {"t_s", "depth_m", "torque_nm", "blade_torque_nm", "fx_n", "fy_n", "fz_n", "total_n",
+      namespace dl = drill_loads;
+      io::H5Results h5(opt.out_dir / dl::kFileName, cfg.to_toml(), opt.seed);
+      h5.define_series(dl::kSeriesGroup, {"t_s", "depth_m", "torque_nm", "blade_torque_nm", "fx_n", "fy_n", "fz_n", "total_n",
                                   "auger_fy_n", "power_w", "power_paper_kw"});
       for (const auto& s : res.samples)
-        h5.append_row("series", {s.t_s, s.depth_m, s.torque_nm, s.blade.torque_nm, s.blade.fx_n, s.blade.fy_n,
+        h5.append_row(dl::kSeriesGroup, {s.t_s, s.depth_m, s.torque_nm, s.blade.torque_nm, s.blade.fx_n, s.blade.fy_n,
                                  s.blade.fz_n, s.blade.total_n(), s.auger_fy_n, s.power_w, s.power_paper_kw});
-      std::vector<double> c, part, time;
+      std::vector<double> c, corners, part, time;
       for (std::size_t tri = 0; tri < n_tri; ++tri) {
         for (int a = 0; a < 3; ++a) c.push_back(centroid_ref[tri][a] - (a == 2 ? z0 : 0.0));
+        for (const int v : parts.mesh.triangles[tri])  // the mesh as built, so a reader maps exactly
+          corners.insert(corners.end(), parts.mesh.vertices[static_cast<std::size_t>(v)].data(),
+                         parts.mesh.vertices[static_cast<std::size_t>(v)].data() + 3);
         part.push_back(parts.part[tri]);
       }
       std::vector<double> phase_code;
@@ -469,17 +474,18 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
         time.push_back(s.t_s);
         phase_code.push_back(static_cast<double>(s.phase));
       }
-      h5.write_array("series_phase", phase_code);  // per series row: 0 approach, 1 cutting, 2 dwell, 3 withdraw
+      h5.write_array(dl::kSeriesPhase, phase_code);  // per series row: 0 approach, 1 cutting, 2 dwell, 3 withdraw
       const MeshWall& mw = sim.meshes()[static_cast<std::size_t>(auger_index)];
-      h5.write_array("triangles/centroid_m", c, 3);
-      h5.write_array("triangles/area_m2", area);
-      h5.write_array("triangles/part", part);
-      h5.write_array("triangles/wear_volume_m3", mw.wear_volume_m3);
-      h5.write_array("triangles/normal_impulse_ns", mw.normal_impulse_ns);
-      h5.write_array("triangles/sliding_distance_m", mw.sliding_distance_m);
+      h5.write_array(dl::kCentroid, c, 3);
+      h5.write_array(dl::kVertices, corners, 9);
+      h5.write_array(dl::kArea, area);
+      h5.write_array(dl::kPart, part);
+      h5.write_array(dl::kWearVolume, mw.wear_volume_m3);
+      h5.write_array(dl::kNormalImpulse, mw.normal_impulse_ns);
+      h5.write_array(dl::kSlidingDistance, mw.sliding_distance_m);
       std::vector<double> wear_depth(n_tri);
       for (std::size_t tri = 0; tri < n_tri; ++tri) wear_depth[tri] = mw.wear_volume_m3[tri] / area[tri];
-      h5.write_array("triangles/wear_depth_m", wear_depth);
+      h5.write_array(dl::kWearDepth, wear_depth);
       if (d.load_series && !force_series.empty()) {
         std::vector<double> all, mean(3 * n_tri, 0.0), envelope(3 * n_tri, 0.0);
         std::size_t peak = 0;
@@ -495,19 +501,19 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
               for (int a = 0; a < 3; ++a) envelope[3 * tri + a] = f[a];
           }
         }
-        h5.write_array("loads/time_s", time);
-        h5.write_array("loads/force_n", all, 3);  // samples × triangles rows of (x, y, z), ON the auger
-        h5.write_array("loads/peak_torque_force_n", force_series[peak], 3);
-        h5.write_array("loads/mean_force_n", mean, 3);
-        h5.write_array("loads/envelope_force_n", envelope, 3);
+        h5.write_array(dl::kTime, time);
+        h5.write_array(dl::kForce, all, 3);  // samples × triangles rows of (x, y, z), ON the auger
+        h5.write_array(dl::kPeakTorqueForce, force_series[peak], 3);
+        h5.write_array(dl::kMeanForce, mean, 3);
+        h5.write_array(dl::kEnvelopeForce, envelope, 3);
         std::vector<double> pressure(n_tri);  // time-mean normal pressure |F·n| / A
         for (std::size_t tri = 0; tri < n_tri; ++tri) {
           const Vector3 f(mean[3 * tri], mean[3 * tri + 1], mean[3 * tri + 2]);
           pressure[tri] = std::abs(f.dot(aw.mesh.normal(tri))) / area[tri];
         }
-        h5.write_array("loads/mean_pressure_pa", pressure);
-        h5.set_attribute("peak_torque_sample", static_cast<double>(peak));
-        h5.set_attribute("peak_torque_time_s", res.samples[peak].t_s);
+        h5.write_array(dl::kMeanPressure, pressure);
+        h5.set_attribute(dl::kPeakTorqueSample, static_cast<double>(peak));
+        h5.set_attribute(dl::kPeakTorqueTime, res.samples[peak].t_s);
       }
       h5.close();
     }

@@ -17,7 +17,7 @@ add_library(auger_fem
   verification.cpp)
 target_include_directories(auger_fem SYSTEM PRIVATE ${DEAL_II_INCLUDE_DIRS})
 target_link_libraries(auger_fem
-  PUBLIC auger_core
+  PUBLIC auger_core auger_meshes
   PRIVATE ${DEAL_II_TARGET_RELEASE} MPI::MPI_CXX spdlog::spdlog auger_warnings)
 # GCC 12 reports a false -Wrestrict inside Boost.Iostreams' gzip writer, inlined from deal.II's
 # headers into this file (GCC bug 105329); nothing of ours is involved.

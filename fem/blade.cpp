@@ -1,4 +1,4 @@
-// Blade geometry and solver parameters from the config ([auger] and [fem]), range-checked.
+// Blade geometry ([auger], read by meshes/auger.hpp) and solver parameters ([fem]), range-checked.
 #include <fmt/format.h>
 
 #include <cmath>
@@ -6,28 +6,29 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "fem/elasticity.hpp"
+#include "meshes/auger.hpp"
 
 namespace auger::fem {
 
-BladeGeometry read_blade(const Config& cfg) {
+BladeGeometry blade_geometry(const meshes::HelicoidParam& h) {
+  if (h.pitch_end_m > 0 && h.pitch_end_m != h.pitch_m)
+    throw InputError(fmt::format("auger.pitch_end_m = {}: expected 0 for the FE blade (it has one pitch, "
+                                 "auger.pitch_m = {}) in the run's config",
+                                 h.pitch_end_m, h.pitch_m));
   BladeGeometry g;
-  constexpr double kMaxDiameter_m = 2.0;  // beyond any soil auger; catches unit mistakes (mm for m)
-  const double outer_d = cfg.number("auger.outer_diameter_m", 1e-3, kMaxDiameter_m);
-  const double shaft_d = cfg.number("auger.shaft_diameter_m", 1e-3, kMaxDiameter_m);
-  if (shaft_d >= outer_d)
-    cfg.fail("auger.shaft_diameter_m", fmt::format("a shaft diameter below auger.outer_diameter_m = {}", outer_d));
-  g.r_outer_m = 0.5 * outer_d;
-  g.r_inner_m = 0.5 * shaft_d;
-  g.pitch_m = cfg.number("auger.pitch_m", 0.0, 10.0 * outer_d);
-  g.thickness_m = cfg.positive("auger.blade_thickness_m");
-  if (g.thickness_m >= g.r_outer_m - g.r_inner_m)
-    cfg.fail("auger.blade_thickness_m", fmt::format("a thickness below the blade width {} m", g.r_outer_m - g.r_inner_m));
-  g.turns = cfg.number("auger.turns", 0.05, 50.0);
-  if (g.pitch_m > 0 && g.thickness_m >= 0.5 * g.pitch_m)
-    cfg.fail("auger.blade_thickness_m", fmt::format("a thickness below half the pitch ({} m) so turns do not touch", 0.5 * g.pitch_m));
-  if (g.pitch_m == 0 && g.turns != 1.0)
-    cfg.fail("auger.turns", "1 when auger.pitch_m = 0 (a flat annular plate)");
+  g.r_inner_m = h.r_inner_m;
+  g.r_outer_m = h.r_outer_m;
+  g.pitch_m = h.pitch_m;
+  g.thickness_m = h.thickness_m;
+  g.turns = h.turns;
   return g;
+}
+
+BladeGeometry read_blade(const Config& cfg) {
+  const meshes::AugerGeometry g = meshes::read_auger(cfg);
+  if (g.pitch_end_m > 0 && g.pitch_end_m != g.pitch_m)
+    cfg.fail("auger.pitch_end_m", fmt::format("0 for the FE blade (it has one pitch, auger.pitch_m = {})", g.pitch_m));
+  return blade_geometry(g.helicoid());
 }
 
 ElasticityParameters read_parameters(const Config& cfg) {

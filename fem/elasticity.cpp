@@ -101,8 +101,7 @@ void petsc_check(PetscErrorCode code, const char* what) {
 
 // ------------------------------------------------------------------ geometry charts
 // Chart coordinates q = (across the width, along the blade, offset s from the mid-surface).
-// Helicoid: X(r, θ, s) = (r cos θ, r sin θ, c θ) + s n(r, θ), c = pitch / 2π,
-//   n = (c sin θ, −c cos θ, r) / sqrt(r² + c²) the unit normal of the helicoid (+z side).
+// Helicoid: meshes::HelixChart (X(r, θ, s) = (r cos θ, r sin θ, c θ) + s n(r, θ), c = pitch / 2π).
 // Strip: X(x, y, z) = (x, y, z).
 class BladeChart : public dl::ChartManifold<kDim, kDim, kDim> {
   static dl::Tensor<1, kDim> period(bool periodic) {
@@ -122,30 +121,21 @@ class BladeChart : public dl::ChartManifold<kDim, kDim, kDim> {
   }
 
   Point3 push_forward(const Point3& q) const override {
-    const double r = q[0], th = q[1], s = q[2];
-    const double rho = std::hypot(r, c_);
-    return Point3(r * std::cos(th) + s * c_ * std::sin(th) / rho,
-                  r * std::sin(th) - s * c_ * std::cos(th) / rho, c_ * th + s * r / rho);
+    const Eigen::Vector3d x = meshes::HelixChart{c_}.point(q[0], q[1], q[2]);
+    return Point3(x[0], x[1], x[2]);
   }
 
   dl::DerivativeForm<1, kDim, kDim> push_forward_gradient(const Point3& q) const override {
-    const double r = q[0], th = q[1], s = q[2];
-    const double rho = std::hypot(r, c_), rho3 = rho * rho * rho;
-    const double ct = std::cos(th), st = std::sin(th);
+    const Eigen::Matrix3d j = meshes::HelixChart{c_}.jacobian(q[0], q[1], q[2]);
     dl::DerivativeForm<1, kDim, kDim> g;
-    // ∂n/∂r = (c sin θ, −c cos θ, r)(−r/ρ³) + (0, 0, 1)/ρ;  ∂n/∂θ = (c cos θ, c sin θ, 0)/ρ
-    g[0][0] = ct + s * (-c_ * st * r / rho3);
-    g[1][0] = st + s * (c_ * ct * r / rho3);
-    g[2][0] = s * (-r * r / rho3 + 1.0 / rho);
-    g[0][1] = -r * st + s * c_ * ct / rho;
-    g[1][1] = r * ct + s * c_ * st / rho;
-    g[2][1] = c_;
-    g[0][2] = c_ * st / rho;
-    g[1][2] = -c_ * ct / rho;
-    g[2][2] = r / rho;
+    for (unsigned a = 0; a < kDim; ++a)
+      for (unsigned b = 0; b < kDim; ++b) g[a][b] = j(a, b);
     return g;
   }
 
+  // Not meshes::HelixChart::pull_back: the same Newton, but with deal.II's inverse and a
+  // tolerance on r + c; the refined mesh and MappingQ's support points depend on its last bits
+  // (with HelixChart's the FE results move by ~1e-13 relative), so it stays as the mesh was built.
   Point3 pull_back(const Point3& x) const override {
     const double r0 = std::hypot(x[0], x[1]);
     double th = std::atan2(x[1], x[0]);

@@ -14,6 +14,8 @@
 #include <variant>
 #include <vector>
 
+#include "meshes/helicoid.hpp"
+
 namespace auger {
 class Config;
 }
@@ -39,8 +41,11 @@ struct StripGeometry {
   double thickness_m = 0.003;
 };
 
-/// The blade from the [auger] section (outer_diameter_m, shaft_diameter_m, pitch_m,
-/// blade_thickness_m, turns). Throws InputError naming the key when the geometry is impossible.
+/// The FE blade of a helicoid (meshes/helicoid.hpp): the same radii, pitch, thickness and turns.
+/// InputError when its pitch varies (pitch_end_m > 0): the FE chart has one pitch.
+BladeGeometry blade_geometry(const meshes::HelicoidParam& h);
+/// The blade of the [auger] section, read by meshes::read_auger (the one reader of [auger], with
+/// its checks and messages): blade_geometry(read_auger(cfg).helicoid()).
 BladeGeometry read_blade(const Config& cfg);
 
 /// Steel from the seed paper's Table 2 (G = 79.4 GPa, ν = 0.3, so E = 2G(1+ν) = 206.44 GPa);

@@ -632,6 +632,11 @@ std::vector<double> read_array(const fs::path& path, const std::string& name) {
   return read_dataset(file.get(), path, name);
 }
 
+bool has_dataset(const fs::path& path, const std::string& name) {
+  Handle file = open_for_reading(path);
+  return link_exists(file.get(), name);
+}
+
 std::vector<int> read_snapshot_indices(const fs::path& path) {
   Handle file = open_for_reading(path);
   std::vector<int> indices;

@@ -55,6 +55,8 @@ std::vector<double> read_series_column(const std::filesystem::path& path, const 
                                        const std::string& column);
 std::string read_string_attribute(const std::filesystem::path& path, const std::string& name);
 std::vector<double> read_array(const std::filesystem::path& path, const std::string& name);
+/// Whether `name` ("a/b") exists in the file: for datasets that older files lack.
+bool has_dataset(const std::filesystem::path& path, const std::string& name);
 /// Column names of a series group in the order define_series gave them.
 std::vector<std::string> read_series_columns(const std::filesystem::path& path, const std::string& group);
 /// Numeric attribute of the root (integers such as "seed" are converted).

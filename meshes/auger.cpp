@@ -494,6 +494,9 @@ AugerGeometry read_auger(const Config& cfg) {
   if (g.pitch_end_m > 0 && g.pitch_end_m < 1e-4)
     fail_with(cfg, "auger.pitch_end_m", "0 (constant pitch) or at least 1e-4 m");
   g.blade_thickness_m = cfg.number("auger.blade_thickness_m", 1e-5, kMaxSize_m);
+  if (!(g.blade_thickness_m < g.outer_radius_m() - g.shaft_radius_m()))
+    fail_with(cfg, "auger.blade_thickness_m",
+              fmt::format("a thickness below the blade width {} m", g.outer_radius_m() - g.shaft_radius_m()));
   g.turns = cfg.number("auger.turns", 0.1, 100.0);
   const std::string tip = cfg.choice("auger.tip", {"cone", "fishtail", "flat"});
   g.tip = tip == "cone" ? TipShape::kCone : tip == "fishtail" ? TipShape::kFishtail : TipShape::kFlat;

@@ -12,7 +12,13 @@
 // point(r, θ, s) = X(r, θ) + s (t/2) n,  s ∈ [−1, 1] through the thickness (s = +1 the upper,
 // soil-lifting face). A plate of normal thickness t has volume t·A + (t³/12)∫K dA, K < 0 (the helicoid is a
 // minimal surface, so the first-order term of the offset volume vanishes; see meshes/README.md).
+//
+// HelixChart below is the same surface for one pitch, in the coordinates of the FE blade and of
+// the blade maps: the flight starts at z = 0, and s is the offset along the normal in metres.
+// fem/ maps its hexahedra through it (the deal.II manifold), coupling/ finds helix coordinates of
+// DEM triangles and FE points with its pull_back. It is the one place of these formulas.
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <cmath>
 #include <numbers>
 
@@ -57,6 +63,69 @@ struct HelicoidParam {
   double area_element(double r, double theta) const {
     const double c = dz_dtheta(theta);
     return std::sqrt(r * r + c * c);
+  }
+};
+
+/// The constant-pitch helicoid as a chart of the flight solid:
+///   X(r, θ, s) = (r cos θ, r sin θ, c θ) + s n(r, θ),  c = pitch / 2π,
+///   n = (c sin θ, −c cos θ, r) / ρ,  ρ = sqrt(r² + c²)   (unit normal, +z side),
+/// r the radius, θ the helix angle (θ = 0 on the +x axis at z = 0, unwrapped over the turns) and
+/// s the offset from the mid-surface along n. c = 0: a flat annulus (s = z).
+struct HelixChart {
+  double c_m = 0;  // axial rise per radian, pitch / 2π
+
+  static HelixChart of_pitch(double pitch_m) { return {pitch_m / (2.0 * std::numbers::pi)}; }
+
+  Eigen::Vector3d point(double r, double th, double s) const {
+    const double rho = std::hypot(r, c_m);
+    return {r * std::cos(th) + s * c_m * std::sin(th) / rho, r * std::sin(th) - s * c_m * std::cos(th) / rho,
+            c_m * th + s * r / rho};
+  }
+  /// ∂X/∂(r, θ, s) as columns. ∂n/∂r = (c sin θ, −c cos θ, r)(−r/ρ³) + (0, 0, 1)/ρ,
+  /// ∂n/∂θ = (c cos θ, c sin θ, 0)/ρ.
+  Eigen::Matrix3d jacobian(double r, double th, double s) const {
+    const double rho = std::hypot(r, c_m), rho3 = rho * rho * rho;
+    const double ct = std::cos(th), st = std::sin(th);
+    Eigen::Matrix3d g;
+    g(0, 0) = ct + s * (-c_m * st * r / rho3);
+    g(1, 0) = st + s * (c_m * ct * r / rho3);
+    g(2, 0) = s * (-r * r / rho3 + 1.0 / rho);
+    g(0, 1) = -r * st + s * c_m * ct / rho;
+    g(1, 1) = r * ct + s * c_m * st / rho;
+    g(2, 1) = c_m;
+    g(0, 2) = c_m * st / rho;
+    g(1, 2) = -c_m * ct / rho;
+    g(2, 2) = r / rho;
+    return g;
+  }
+  /// Unit vectors at (r, θ): the normal n (+z side), the radial direction and the direction
+  /// along the helix (growing θ).
+  struct Frame {
+    Eigen::Vector3d normal, radial, along;
+  };
+  Frame frame(double r, double th) const {
+    const double rho = std::hypot(r, c_m);
+    const double ct = std::cos(th), st = std::sin(th);
+    return {{c_m * st / rho, -c_m * ct / rho, r / rho}, {ct, st, 0}, {-r * st / rho, r * ct / rho, c_m / rho}};
+  }
+  /// (r, θ, s) of a point x within half a pitch of the mid-surface: Newton on X(q) = x from the
+  /// turn nearest z / c (θ unwrapped); c = 0: θ in [0, 2π), r the distance from the axis, s = z.
+  Eigen::Vector3d pull_back(const Eigen::Vector3d& x) const {
+    constexpr double kTwoPi = 2.0 * std::numbers::pi;
+    const double r0 = std::hypot(x.x(), x.y());
+    double th = std::atan2(x.y(), x.x());
+    if (th < 0) th += kTwoPi;
+    if (!(c_m > 0)) return {r0, th, x.z()};
+    th += kTwoPi * std::round((x.z() / c_m - th) / kTwoPi);
+    Eigen::Vector3d q(r0, th, (x.z() - c_m * th) * r0 / std::hypot(r0, c_m));
+    constexpr int kMaxIterations = 30;
+    constexpr double kRelativeTolerance = 1e-14;
+    for (int it = 0; it < kMaxIterations; ++it) {
+      const Eigen::Vector3d f = point(q[0], q[1], q[2]) - x;
+      if (f.norm() <= kRelativeTolerance * (r0 + c_m + x.norm())) break;
+      q -= jacobian(q[0], q[1], q[2]).partialPivLu().solve(f);
+    }
+    return q;
   }
 };
 

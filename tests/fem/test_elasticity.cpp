@@ -11,6 +11,7 @@
 #include "core/error.hpp"
 #include "fem/elasticity.hpp"
 #include "fem/verification.hpp"
+#include "meshes/auger.hpp"
 
 namespace {
 using namespace auger::fem;
@@ -156,6 +157,38 @@ TEST(Blade, NodalForcesKeepTheirResultant) {
   EXPECT_NEAR(r.clamp_force_n.z() / total, 1.0, 1e-6);
   EXPECT_GT(r.max_displacement_m, 0);
   EXPECT_THROW(model.set_nodal_forces(std::vector<Eigen::Vector3d>(3)), auger::InputError);
+}
+
+// One reader of [auger] for the DEM mesh and the FE blade: the same values pass, the same values
+// fail with the same message (fem/ used to accept 0.05 turns that meshes/ refused).
+TEST(Config, TheFeBladeReadsAugerWithTheMeshesRules) {
+  const auto message = [](auto&& read, const std::string& toml) {
+    try {
+      read(auger::Config::from_string(toml, "a.toml"));
+    } catch (const auger::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const auto fe = [](const auger::Config& c) { read_blade(c); };
+  const auto dem = [](const auger::Config& c) { auger::meshes::read_auger(c); };
+  for (const std::string toml : {"[auger]\nturns = 0.07\n", "[auger]\nblade_thickness_m = 0.03\n",
+                                 "[auger]\npitch_m = 0.0\n", "[auger]\nshaft_diameter_m = 0.09\n"}) {
+    const std::string m = message(fe, toml);
+    EXPECT_NE(m, "") << toml;
+    EXPECT_EQ(m, message(dem, toml)) << toml;
+    EXPECT_NE(m.find("a.toml"), std::string::npos) << m;
+  }
+  const BladeGeometry b = read_blade(auger::Config::defaults());
+  const auger::meshes::HelicoidParam h = auger::meshes::read_auger(auger::Config::defaults()).helicoid();
+  EXPECT_EQ(b.r_inner_m, h.r_inner_m);
+  EXPECT_EQ(b.r_outer_m, h.r_outer_m);
+  EXPECT_EQ(b.pitch_m, h.pitch_m);
+  EXPECT_EQ(b.thickness_m, h.thickness_m);
+  EXPECT_EQ(b.turns, h.turns);
+  // The FE chart has one pitch: a varying pitch is refused, naming the key.
+  EXPECT_NE(message(fe, "[auger]\npitch_end_m = 0.09\n").find("auger.pitch_end_m"), std::string::npos);
+  EXPECT_EQ(message(dem, "[auger]\npitch_end_m = 0.09\n"), "");
 }
 
 TEST(Config, BadValuesAreInputErrors) {
