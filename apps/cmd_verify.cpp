@@ -1,26 +1,24 @@
-// `auger verify`: every closed-form verification case of PHYSICS.md, as a table.
+// `auger verify`: every closed-form verification case of docs/PHYSICS.md, as a table.
 #include <fmt/format.h>
 
 #include "apps/command.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
 #include "core/verify.hpp"
-#if defined(HAVE_AUGER_DEM) && __has_include("dem/verification.hpp")
-#define AUGER_VERIFY_DEM 1
+#ifdef HAVE_AUGER_DEM
 #include "dem/verification.hpp"
 #endif
-#if defined(HAVE_AUGER_FEM) && __has_include("fem/verification.hpp")
-#define AUGER_VERIFY_FEM 1
+#ifdef HAVE_AUGER_FEM
 #include "fem/verification.hpp"
 #endif
 
 namespace {
 nlohmann::json verify(auger::app::RunContext& ctx) {
   auger::VerifyCases cases;
-#ifdef AUGER_VERIFY_DEM
+#ifdef HAVE_AUGER_DEM
   for (auto& c : auger::dem::verification_cases(ctx.threads)) cases.push_back(c);
 #endif
-#ifdef AUGER_VERIFY_FEM
+#ifdef HAVE_AUGER_FEM
   for (auto& c : auger::fem::verification_cases()) cases.push_back(c);
 #endif
   nlohmann::json list = nlohmann::json::array();

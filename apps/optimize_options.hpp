@@ -18,7 +18,7 @@ inline void setup_optimize_command(CLI::App& sub, Leaves& leaves,
   auto o = std::make_shared<OptimizeOptions>();
   sub.add_option("--table", o->table,
                  "optimise on measured or published runs instead (CSV with speed_rpm, feed_m_s, max_torque_nm, "
-                 "e.g. the seed paper's table11_torque_runs.csv)")
+                 "e.g. the seed paper's data/seed-paper/table11_torque_runs.csv)")
       ->check(CLI::ExistingFile);
   leaves.add(&sub, "optimize", [o, run](RunContext& ctx) { return run(ctx, *o); });
 }

@@ -1,6 +1,5 @@
-# io: HDF5, VTK XML, CSV, SVG plots.
-# NOTE: recreated at 15:38 UTC by the dem contact-laws engineer after a script of mine deleted
-# the untracked original by mistake; the io owner should check it against their version.
+# io: HDF5 results files (series, snapshots, named arrays, the config as an attribute), VTK XML
+# (.vtp, .vtu, .pvd), CSV reading, SVG plots. VTK and HDF5 stay private: the headers are plain C++.
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 file(GLOB AUGER_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(auger_io ${AUGER_IO_SOURCES})

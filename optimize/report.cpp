@@ -24,6 +24,15 @@ double num(const json& j, double fallback = std::nan("")) { return j.is_number()
 
 std::string g4(const json& j) { return j.is_number() ? fmt::format("{:.4g}", j.get<double>()) : std::string("–"); }
 
+/// Axis title of the objective, with its unit (optimize/drill_chain.hpp defines the objectives).
+std::string objective_axis(const json& summary) {
+  const std::string o = summary.value("objective", "objective");
+  if (o == "mean_power") return "mean drilling power M ω + Fy v (W)";
+  if (o == "peak_power") return "peak power M_max n / 9550 (W)";
+  if (o == "energy_per_hole") return "energy per hole (J)";
+  return o;
+}
+
 struct Row {
   std::vector<double> x;
   double objective = std::nan("");
@@ -78,7 +87,7 @@ void write_study_report(const fs::path& out_dir, const json& summary, const fs::
   for (const auto& n : names) xopt.push_back(num(summary["optimum"].value(n, json())));
 
   // Convergence: every evaluation, and the best feasible objective so far.
-  io::Plot conv{"Design study: objective of each evaluation", "evaluation", summary.value("objective", "objective"), {}};
+  io::Plot conv{"Design study: objective of each evaluation", "evaluation", objective_axis(summary), {}};
   io::PlotSeries all{"evaluated", {}, {}, true}, bad{"infeasible", {}, {}, true}, best{"best feasible so far", {}, {}, false};
   double best_so_far = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -99,7 +108,7 @@ void write_study_report(const fs::path& out_dir, const json& summary, const fs::
     for (const auto& r : rows)
       if (r.x.size() == names.size()) lo = std::min(lo, r.x[v]), hi = std::max(hi, r.x[v]);
     if (!(hi > lo)) continue;  // fixed
-    io::Plot p{fmt::format("Objective against {}", names[v]), names[v], summary.value("objective", "objective"), {}};
+    io::Plot p{fmt::format("Objective against {}", names[v]), names[v], objective_axis(summary), {}};
     io::PlotSeries f{"feasible", {}, {}, true}, inf{"infeasible", {}, {}, true}, o{"optimum", {}, {}, true};
     for (const auto& r : rows) {
       if (!r.ok || r.x.size() != names.size()) continue;
