@@ -14,6 +14,7 @@
 // stable branch of δ(a). Then S_n = 2 E* a and S_t = 8 G* a in compression and in tension alike.
 #include <Eigen/Core>
 #include <Eigen/Geometry>  // cross products
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string_view>
@@ -30,6 +31,7 @@ using Vec3 = Eigen::Vector3d;
 /// Per-pair state carried from step to step (stored beside the neighbour pair).
 struct ContactHistory {
   Vec3 xi = Vec3::Zero();       // accumulated tangential displacement ξ, m
+  Vec3 roll_rad = Vec3::Zero(); // rolling_model sds: accumulated relative rolling rotation θ_r, rad
   double contact_radius_m = 0;  // JKR: last contact radius (Newton's start), m
   double max_overlap_m = 0;     // EEPA: largest overlap δmax since the contact formed, m
   bool touching = false;        // JKR, EEPA: the contact has formed and not yet broken
@@ -245,6 +247,7 @@ inline ContactResult evaluate(const Model& model, const PairConstants& pc, const
   const NormalState ns = model.normal(pc, g, h);
   if (!ns.active) {
     h.xi.setZero();
+    h.roll_rad.setZero();
     return r;
   }
   const ContactKinematics k = ContactKinematics::of(g);
@@ -273,6 +276,111 @@ inline Vec3 rolling_torque(double mu_r, double rolling_limit_n, double lever_m, 
   const double w = omega.norm();
   if (!(w > kRollingTinyAngularSpeed_rad_s)) return Vec3::Zero();
   return (-mu_r * rolling_limit_n * lever_m / w) * omega;
+}
+
+/// Viscous damping ratio η_r of the sds rolling dashpot, c_r = η_r · 2 sqrt(I_r k_r)
+/// (dem/CONTACT_LAWS.md "Rolling resistance": the value is ours, inside Ai et al.'s 0–1 range).
+inline constexpr double kRollingDampingRatio = 0.3;
+/// Ai et al. (2011) rolling stiffness factor: k_r = 2.25 k_n μr² R*².
+inline constexpr double kRollingStiffnessFactor = 2.25;
+
+/// What the rolling laws need of one contact besides the normal result (filled by the caller).
+struct RollingContact {
+  Vec3 n;                       // unit normal from j (or the wall) to i
+  Vec3 omega_i, omega_j;        // angular velocities; for a wall ω_j is the wall's (planes: 0)
+  double lever_i_m, lever_j_m;  // contact point → centre of mass of i, j (edem, sds)
+  double r_star_m;              // effective radius R* (a wall: R_i)
+  double overlap_m;             // δ (cdt's elastic k_n δ)
+  double mass_i_kg, mass_j_kg;  // body masses (sds inertia about the contact; a wall: unused)
+  double inv_inertia_i, inv_inertia_j;  // 1/I of the bodies, 1/(kg m²); a wall: 0
+  bool wall;
+};
+
+struct RollingTorques {
+  Vec3 on_i = Vec3::Zero(), on_j = Vec3::Zero();
+};
+
+/// The rolling torques of one contact under the pair's rolling_model (dem/CONTACT_LAWS.md
+/// "Rolling resistance"). `r` is the contact's evaluate() result; `h` its history (sds keeps
+/// θ_r there). Every form but edem applies equal and opposite torques (angular momentum kept).
+/// - edem: −μr F R_i ω̂_i on i and −μr F R_j ω̂_j on j (own ω, F = rolling_limit_n); a wall
+///   gets none.
+/// - cdt (LIGGGHTS 3.8): τ = μr F_H R* ω̂_rel, F_H = (4/3) E* sqrt(R*) δ^{3/2} the Hertz force,
+///   ω_rel = ω_i − ω_j (walls: ω_i), then the component along n removed; −τ on i, +τ on j.
+/// - cdt_limited: ω_⊥ = (ω_i − ω_j)_⊥ (walls: relative to the wall's rotation);
+///   |τ| = min(μr F R*, |ω_⊥| / (Δt (1/I_i + 1/I_j))) along ω̂_⊥, F = rolling_limit_n.
+/// - sds: θ_r (tangent plane, rotated with n as ξ) += ω_⊥ Δt; M = −k_r θ_r − c_r ω_⊥ with
+///   k_r = 2.25 S_n μr² R*² (S_n = 2 E* a), c_r = η_r 2 sqrt(I_r k_r),
+///   1/I_r = 1/(I_i + m_i l_i²) + 1/(I_j + m_j l_j²); |k_r θ_r| ≤ μr F R* (plastic: θ_r rescaled,
+///   damping dropped), |M| ≤ μr F R*.
+inline RollingTorques rolling_torques(const PairConstants& pc, const RollingContact& c, const ContactResult& r,
+                                      ContactHistory& h, double dt_s) {
+  RollingTorques out;
+  switch (pc.rolling) {
+    case RollingModel::edem:
+      out.on_i = rolling_torque(pc.mu_r, r.rolling_limit_n, c.lever_i_m, c.omega_i);
+      if (!c.wall) out.on_j = rolling_torque(pc.mu_r, r.rolling_limit_n, c.lever_j_m, c.omega_j);
+      return out;
+    case RollingModel::cdt: {
+      const Vec3 w = c.wall ? c.omega_i : Vec3(c.omega_i - c.omega_j);
+      const double wm = w.norm();
+      if (!(wm > kRollingTinyAngularSpeed_rad_s) || !(c.overlap_m > 0)) return out;
+      const double fh = 4.0 / 3.0 * pc.e_star_pa * std::sqrt(c.r_star_m * c.overlap_m) * c.overlap_m;
+      Vec3 t = (pc.mu_r * fh * c.r_star_m / wm) * w;
+      t -= t.dot(c.n) * c.n;
+      out.on_i = -t;
+      out.on_j = t;
+      return out;
+    }
+    case RollingModel::cdt_limited: {
+      Vec3 w = c.omega_i - c.omega_j;
+      w -= w.dot(c.n) * c.n;
+      const double wm = w.norm();
+      if (!(wm > kRollingTinyAngularSpeed_rad_s)) return out;
+      const double cap = pc.mu_r * r.rolling_limit_n * c.r_star_m;
+      const double stop = wm / (dt_s * (c.inv_inertia_i + c.inv_inertia_j));
+      out.on_i = (-std::min(cap, stop) / wm) * w;
+      out.on_j = -out.on_i;
+      return out;
+    }
+    case RollingModel::sds: {
+      Vec3 w = c.omega_i - c.omega_j;
+      w -= w.dot(c.n) * c.n;
+      // Rotate θ_r into the current tangent plane keeping its length (as ξ), then integrate.
+      const double len2 = h.roll_rad.squaredNorm();
+      if (len2 > 0) {
+        h.roll_rad -= h.roll_rad.dot(c.n) * c.n;
+        const double new2 = h.roll_rad.squaredNorm();
+        if (new2 > 0) h.roll_rad *= std::sqrt(len2 / new2);
+      }
+      h.roll_rad += w * dt_s;
+      const double k_r = kRollingStiffnessFactor * 2.0 * pc.e_star_pa * r.contact_radius_m * pc.mu_r * pc.mu_r *
+                         c.r_star_m * c.r_star_m;
+      const double cap = pc.mu_r * r.rolling_limit_n * c.r_star_m;
+      const Vec3 spring = -k_r * h.roll_rad;
+      const double spring2 = spring.squaredNorm();
+      Vec3 m;
+      if (spring2 > cap * cap) {
+        const double scale = cap / std::sqrt(spring2);
+        h.roll_rad *= scale;
+        m = spring * scale;
+      } else {
+        // I about the contact point: I + m l² of each body (a wall: infinite).
+        const double inv_i = 1.0 / (1.0 / c.inv_inertia_i + c.mass_i_kg * c.lever_i_m * c.lever_i_m);
+        const double inv_j =
+            c.wall ? 0.0 : 1.0 / (1.0 / c.inv_inertia_j + c.mass_j_kg * c.lever_j_m * c.lever_j_m);
+        const double i_r = 1.0 / (inv_i + inv_j);
+        const double c_r = kRollingDampingRatio * 2.0 * std::sqrt(i_r * k_r);
+        m = spring - c_r * w;
+        const double m2 = m.squaredNorm();
+        if (m2 > cap * cap) m *= cap / std::sqrt(m2);
+      }
+      out.on_i = m;
+      out.on_j = -m;
+      return out;
+    }
+  }
+  return out;
 }
 
 /// The separation beyond touching at which a pair still interacts: |δ_c| for JKR, 0 otherwise

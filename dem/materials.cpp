@@ -96,6 +96,7 @@ PairConstants make_pair_constants(const Material& a, const Material& b, const Pa
   c.beta = damping_ratio_beta(p.restitution);
   c.mu_s = p.static_friction;
   c.mu_r = p.rolling_friction;
+  c.rolling = p.rolling_model;
   c.gamma_j_m2 = p.surface_energy_j_m2;
   c.jkr = p.surface_energy_j_m2 > 0;
   c.damping_factor = -2.0 * std::sqrt(5.0 / 6.0) * c.beta;
@@ -139,6 +140,11 @@ PairProperties read_pair(const Config& cfg, std::string_view pair, std::string_v
   if (!(p.restitution > 0 && p.restitution <= 1)) cfg.fail(e_key, "a restitution in (0, 1]");
   p.static_friction = cfg.number(base + "static_friction", 0.0, HUGE_VAL);
   p.rolling_friction = cfg.number(base + "rolling_friction", 0.0, HUGE_VAL);
+  const std::string rm = cfg.choice(base + "rolling_model", {"edem", "cdt", "cdt_limited", "sds"});
+  p.rolling_model = rm == "edem" ? RollingModel::edem
+                    : rm == "cdt" ? RollingModel::cdt
+                    : rm == "cdt_limited" ? RollingModel::cdt_limited
+                                          : RollingModel::sds;
   p.surface_energy_j_m2 = cfg.number(base + "surface_energy_j_m2", 0.0, HUGE_VAL);
   if (cfg.choice(base + "model", {"hertz_jkr", "eepa"}) == "eepa") {
     p.law = NormalLaw::eepa;

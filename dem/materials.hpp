@@ -25,6 +25,17 @@ struct Material {
 /// The normal law of a pair: Hertz (JKR when γ > 0) or the elasto-plastic adhesive EEPA.
 enum class NormalLaw { hertz_jkr, eepa };
 
+/// Rolling-resistance law of a pair (dem/CONTACT_LAWS.md "Rolling resistance"; dem/contact.hpp
+/// rolling_torques):
+/// - edem: constant directional torque on each body against its own angular velocity,
+///   −μr F R_i ω̂_i (EDEM type A as the seed paper uses it; not objective, chatters at rest);
+/// - cdt: LIGGGHTS 3.8 `rolling_model cdt`: μr k_n δ R* against the relative rotation
+///   ω_i − ω_j, torsion removed; on walls the particle's own ω (as LIGGGHTS);
+/// - cdt_limited: cdt's torque against the relative rolling rotation (walls: relative to the
+///   wall's rotation), capped so it cannot reverse that rotation within one step;
+/// - sds: elastic–plastic spring–dashpot (type C, Ai et al. 2011; LAMMPS `rolling sds`).
+enum class RollingModel { edem, cdt, cdt_limited, sds };
+
 /// EEPA parameters ([pairs.<name>.eepa]; dem/contact_eepa.hpp, dem/CONTACT_LAWS.md "EEPA").
 struct EepaProperties {
   double plasticity_ratio = 0.5;      // λp = 1 − k1/k2 in [0, 1)
@@ -39,10 +50,11 @@ struct EepaProperties {
 struct PairProperties {
   double restitution = 1;           // e in (0, 1]
   double static_friction = 0;       // μs ≥ 0
-  double rolling_friction = 0;      // μr ≥ 0 (EDEM type A, dimensionless)
+  double rolling_friction = 0;      // μr ≥ 0 (dimensionless; its meaning depends on rolling_model)
   double surface_energy_j_m2 = 0;   // γ ≥ 0; 0: plain Hertz–Mindlin, > 0: JKR cohesion
   NormalLaw law = NormalLaw::hertz_jkr;  // eepa: surface_energy_j_m2 must be 0, `eepa` applies
   EepaProperties eepa{};
+  RollingModel rolling_model = RollingModel::sds;  // the law μr belongs to
 };
 
 /// Derived once per material pair; read by every contact of that pair.
@@ -52,6 +64,7 @@ struct PairConstants {
   double beta = 0;        // ln e / sqrt(ln²e + π²), ≤ 0 (0 for e = 1)
   double mu_s = 0;        // static (sliding) friction coefficient
   double mu_r = 0;        // rolling friction coefficient
+  RollingModel rolling = RollingModel::sds;
   double gamma_j_m2 = 0;  // surface energy (JKR)
   bool jkr = false;       // γ > 0
   /// 2 sqrt(5/6) (−β) ≥ 0: the dimensionless factor of both viscoelastic dampers, so that
@@ -90,7 +103,8 @@ inline double effective_mass_kg(double m1_kg, double m2_kg) { return m1_kg * m2_
 /// the sections that exist.
 Material read_material(const Config& cfg, std::string_view name, std::string_view referenced_by = {});
 /// [pairs.<pair>] of the config ("soil_soil", "soil_steel"): restitution in (0, 1],
-/// static_friction ≥ 0, rolling_friction ≥ 0, surface_energy_j_m2 ≥ 0, model "hertz_jkr" or
+/// static_friction ≥ 0, rolling_friction ≥ 0, rolling_model "edem", "cdt", "cdt_limited" or
+/// "sds", surface_energy_j_m2 ≥ 0, model "hertz_jkr" or
 /// "eepa" (then [pairs.<pair>.eepa] is read and surface_energy_j_m2 must be 0).
 PairProperties read_pair(const Config& cfg, std::string_view pair, std::string_view referenced_by = {});
 

@@ -375,6 +375,13 @@ bool Simulation::pair_forces(bool fused) {
   ContactHistory* hist = list_.history.data();
   const PairConstants* pcs = pairs_.data();
   const Vector3* com = c_.x.data();
+  const double* inv_inertia = s_.inv_inertia.data();
+  const Vector3* clump_inertia = c_.inertia.data();
+  // 1/I of sphere i's body; a clump's as the mean of its principal moments (a scalar
+  // approximation, used only by the cdt_limited and sds rolling laws).
+  auto body_inv_inertia = [&](int k) {
+    return clump[k] < 0 ? inv_inertia[k] : 3.0 / clump_inertia[clump[k]].sum();
+  };
   Vector3* gf = s_.f.data();
   Vector3* gt = s_.torque.data();
   WallStep ws;
@@ -427,12 +434,24 @@ bool Simulation::pair_forces(bool fused) {
         ti += ai.cross(r.force_on_i);
         Vector3 tj = aj.cross(-r.force_on_i);
         if (pc.mu_r > 0) {
-          // Type-A rolling torque; the lever is the distance to the body's centre of mass.
+          // Rolling torque (pairs.<name>.rolling_model); levers to each body's centre of mass.
           const Vector3 c = xi + ai;
-          const double lever_i = clump[i] < 0 ? li : (c - com[clump[i]]).norm();
-          const double lever_j = clump[j] < 0 ? lj : (c - com[clump[j]]).norm();
-          ti += rolling_torque(pc.mu_r, r.rolling_limit_n, lever_i, w[i]);
-          tj += rolling_torque(pc.mu_r, r.rolling_limit_n, lever_j, w[j]);
+          RollingContact rc;
+          rc.n = g.n;
+          rc.omega_i = w[i];
+          rc.omega_j = w[j];
+          rc.lever_i_m = clump[i] < 0 ? li : (c - com[clump[i]]).norm();
+          rc.lever_j_m = clump[j] < 0 ? lj : (c - com[clump[j]]).norm();
+          rc.r_star_m = g.r_star_m;
+          rc.overlap_m = g.overlap_m;
+          rc.mass_i_kg = mass[i];
+          rc.mass_j_kg = mass[j];
+          rc.inv_inertia_i = body_inv_inertia(i);
+          rc.inv_inertia_j = body_inv_inertia(j);
+          rc.wall = false;
+          const RollingTorques rt = rolling_torques(pc, rc, r, h, dt);
+          ti += rt.on_i;
+          tj += rt.on_j;
         }
         if (j < hi) {
           gf[j] -= r.force_on_i;
@@ -547,7 +566,7 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
       const int mi = s_.material[i];
       const double lever_com = s_.clump[i] < 0 ? -1.0 : 0.0;  // <0: free sphere
       auto contact = [&](const Vector3& normal, double overlap, const Vector3& wall_velocity_at_c,
-                         int wall_material, ContactHistory& h, Vector3& force_out, double& fn_out,
+                         const Vector3& wall_omega, int wall_material, ContactHistory& h, Vector3& force_out, double& fn_out,
                          double& vt_out, Vector3& point_out) -> bool {
         ContactGeometry g;
         g.n = normal;
@@ -563,8 +582,20 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
         s_.f[i] += r.force_on_i;
         s_.torque[i] += ai.cross(r.force_on_i);
         if (pc.mu_r > 0) {
-          const double lever = lever_com < 0 ? li : (xi + ai - c_.x[s_.clump[i]]).norm();
-          s_.torque[i] += rolling_torque(pc.mu_r, r.rolling_limit_n, lever, s_.omega[i]);
+          RollingContact rc;
+          rc.n = normal;
+          rc.omega_i = s_.omega[i];
+          rc.omega_j = wall_omega;
+          rc.lever_i_m = lever_com < 0 ? li : (xi + ai - c_.x[s_.clump[i]]).norm();
+          rc.lever_j_m = 0;
+          rc.r_star_m = g.r_star_m;
+          rc.overlap_m = overlap;
+          rc.mass_i_kg = s_.mass[i];
+          rc.mass_j_kg = 0;
+          rc.inv_inertia_i = lever_com < 0 ? s_.inv_inertia[i] : 3.0 / c_.inertia[s_.clump[i]].sum();
+          rc.inv_inertia_j = 0;
+          rc.wall = true;
+          s_.torque[i] += rolling_torques(pc, rc, r, h, dt).on_i;
         }
         force_out = r.force_on_i;
         fn_out = r.normal_force_n;
@@ -581,7 +612,7 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
         Vector3 fo, pt;
         double fn, vt;
         const Vector3 vw = wall.motion.translational_velocity(t);
-        if (contact(wall.normal, overlap, vw, wall.material, h, fo, fn, vt, pt))
+        if (contact(wall.normal, overlap, vw, Vector3::Zero(), wall.material, h, fo, fn, vt, pt))
           plane_reaction[th * np + p] -= fo;
       }
       if (nmesh == 0) continue;
@@ -618,7 +649,7 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
           const Vector3 normal = fr.r * cp.normal;
           const Vector3 c_world = xi - (ri - 0.5 * cp.overlap_m) * normal;
           const Vector3 vw = mw.motion.velocity_at(c_world, t);
-          if (contact(normal, cp.overlap_m, vw, mw.material, mc.history, mc.force_on_sphere,
+          if (contact(normal, cp.overlap_m, vw, mw.motion.angular_velocity(t), mw.material, mc.history, mc.force_on_sphere,
                       mc.normal_force_n, mc.sliding_speed_m_s, mc.point_world))
             fresh.push_back(mc);
         }
@@ -949,7 +980,7 @@ double Simulation::bytes_per_sphere() const {
 
 // ------------------------------------------------------------------ checkpoint
 namespace {
-constexpr char kCheckpointMagic[8] = {'A', 'U', 'G', 'D', 'E', 'M', '0', '1'};
+constexpr char kCheckpointMagic[8] = {'A', 'U', 'G', 'D', 'E', 'M', '0', '2'};  // 02: ContactHistory::roll_rad
 
 struct Writer {
   std::ostream& os;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <numeric>
 #include <string>
@@ -55,12 +56,18 @@ double incline_acceleration(const PairConstants& pc, double theta, double durati
   return (v.x() - v_mid) / (dt * (steps - steps / 2));
 }
 
-// A sphere rolling on a plane at v0 under the type-A torque; the time until it stops.
-double rolling_stop_time_s(const PairConstants& pc, double v0) {
+}  // namespace
+
+double sphere_on_plane_step_s() {
+  return 0.1 * rayleigh_step_s(kPaperRadius_m, kSoil.density_kg_m3, kSoil.shear_modulus_pa, kSoil.poisson_ratio);
+}
+
+void simulate_sphere_on_plane(const PairConstants& pc, Vec3 v, Vec3 w, double duration_s,
+                              const std::function<bool(const Vec3&, const Vec3&, double)>& each) {
   const double r = kPaperRadius_m, m = sphere_mass_kg(kSoil, r), inertia = 0.4 * m * r * r;
-  const double dt = 0.1 * rayleigh_step_s(r, kSoil.density_kg_m3, kSoil.shear_modulus_pa, kSoil.poisson_ratio);
+  const double dt = sphere_on_plane_step_s();
   const Vec3 n = Vec3::UnitZ();
-  Vec3 x(0, 0, r - static_overlap_m(pc, m * kGravity_m_s2, r)), v(v0, 0, 0), w(0, v0 / r, 0);
+  Vec3 x(0, 0, r - static_overlap_m(pc, m * kGravity_m_s2, r));
   ContactHistory h;
   Vec3 f, tq;
   auto accel = [&] {
@@ -69,21 +76,34 @@ double rolling_stop_time_s(const PairConstants& pc, double v0) {
     const ContactGeometry geo{n, delta, r, m, v + w.cross(lever)};
     const ContactResult res = evaluate(HertzMindlin{}, pc, geo, h, dt);
     f = res.force_on_i + Vec3(0, 0, -m * kGravity_m_s2);
-    tq = lever.cross(res.force_on_i) + rolling_torque(pc.mu_r, res.rolling_limit_n, lever.norm(), w);
+    const RollingContact rc{n, w, Vec3::Zero(), lever.norm(), 0, r, delta, m, 0, 1.0 / inertia, 0, true};
+    tq = lever.cross(res.force_on_i) + rolling_torques(pc, rc, res, h, dt).on_i;
   };
   accel();
-  const double t_max = 10.0 * v0 / (pc.mu_r * kGravity_m_s2);
-  for (double t = 0; t < t_max; t += dt) {
+  for (double t = dt; t <= duration_s + 0.5 * dt; t += dt) {
     v += 0.5 * dt * f / m;
     w += 0.5 * dt * tq / inertia;
     x += dt * v;
     accel();
     v += 0.5 * dt * f / m;
     w += 0.5 * dt * tq / inertia;
-    if (v.x() <= 0) return t + dt;
+    if (!each(v, w, t)) return;
   }
-  return t_max;
 }
+
+double rolling_stop_time_s(const PairConstants& pc, double v0) {
+  const double t_max = 10.0 * v0 / (pc.mu_r * kGravity_m_s2);
+  double t_stop = t_max;
+  simulate_sphere_on_plane(pc, Vec3(v0, 0, 0), Vec3(0, v0 / kPaperRadius_m, 0), t_max,
+                           [&](const Vec3& v, const Vec3&, double t) {
+                             if (v.x() > 0) return true;
+                             t_stop = t;
+                             return false;
+                           });
+  return t_stop;
+}
+
+namespace {
 
 // Largest number of contacts, and largest deviation of normal and overlap, of a sphere swept
 // across a flat welded mesh of 2×8² triangles smaller than the sphere.
@@ -284,8 +304,15 @@ VerifyCases contact_law_verification() {
     cases.push_back({"incline_sticks_below_tan_theta_mu", 0.0,
                      incline_acceleration(st, std::atan(st.mu_s) - 0.05, 0.2), 1e-6, "m/s2"});
   }
-  // Type-A rolling resistance stops a rolling sphere at t = 1.4 v0 / (μr g)
-  cases.push_back({"rolling_stop_time_type_a", 1.4 * 0.1 / (st.mu_r * kGravity_m_s2), rolling_stop_time_s(st, 0.1), 0.01, "s"});
+  // Every rolling law stops a sphere rolling on a plane at t = 1.4 v0 / (μr g): the constant
+  // forms from the start, sds once its spring reached the plastic limit (after ~1e-2 rad).
+  for (const auto& [model, label] : {std::pair{RollingModel::edem, "edem"}, std::pair{RollingModel::cdt, "cdt"},
+                                     std::pair{RollingModel::cdt_limited, "cdt_limited"}, std::pair{RollingModel::sds, "sds"}}) {
+    PairConstants pc = st;
+    pc.rolling = model;
+    cases.push_back({std::string("rolling_stop_time_") + label, 1.4 * 0.1 / (pc.mu_r * kGravity_m_s2),
+                     rolling_stop_time_s(pc, 0.1), 0.01, "s"});
+  }
 
   // A sphere swept across a flat mesh of many triangles: one contact, normal +z, constant overlap
   {
