@@ -195,10 +195,15 @@ double rest_rms_omega(RollingModel m, double* kick_rad_s) {
 
 TEST(Rolling, OnlyTheContinuousLawsComeToRest) {
   double kick = 0;
-  EXPECT_GT(rest_rms_omega(RollingModel::edem, &kick), 0.01 * kick);
-  EXPECT_GT(rest_rms_omega(RollingModel::cdt, &kick), 0.01 * kick);
-  EXPECT_LT(rest_rms_omega(RollingModel::cdt_limited, &kick), 1e-3 * kick);
-  EXPECT_LT(rest_rms_omega(RollingModel::sds, &kick), 1e-3 * kick);
+  std::vector<double> rms;
+  for (const auto& [m, name] : kModels) {
+    rms.push_back(rest_rms_omega(m, &kick));
+    std::printf("rest on a plane, %-11s rms |omega| = %.3g rad/s = %.3g tau dt / I\n", name, rms.back(), rms.back() / kick);
+  }
+  EXPECT_GT(rms[0], 0.01 * kick);  // edem
+  EXPECT_GT(rms[1], 0.01 * kick);  // cdt
+  EXPECT_LT(rms[2], 1e-3 * kick);  // cdt_limited
+  EXPECT_LT(rms[3], 1e-3 * kick);  // sds
 }
 
 // A sphere resting off-axis on a flat mesh turntable, carried round with it (ω = Ω z): the
