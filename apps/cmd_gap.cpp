@@ -1,8 +1,11 @@
 // `auger gap --measured DIR [CONFIG]` and `auger gap selftest [--cases N] [CONFIG]`: sim-to-real
 // gap diagnosis of measured drilling data against the DEM drilling scenario (CLI.md, gap/README.md).
-// The DEM runs of a diagnosis are cached in OUT/dem-runs (keyed by case and effect settings), so a
-// rerun with the same --out resumes without redoing them.
+// The DEM runs are cached per model in gap.run_cache_dir (keyed by the model config, the operating
+// point and the effect settings; "" = OUT/dem-runs), so a rerun resumes and a second data set of the
+// same rig reuses the baseline and surrogate runs. The summary reports the cost (runs, cache hits,
+// wall time).
 #if defined(HAVE_AUGER_GAP) && defined(HAVE_AUGER_DEM)
+#include <chrono>
 #include <memory>
 #include <spdlog/spdlog.h>
 
@@ -20,15 +23,28 @@ struct GapCli {
   int cases = 10;
 };
 
-auger::gap::DemCaseSimulator make_simulator(const auger::app::RunContext& ctx) {
-  return auger::gap::DemCaseSimulator(ctx.config, ctx.out_dir / "dem-runs", ctx.threads, ctx.seed, ctx.quiet);
+std::filesystem::path run_cache_dir(const auger::app::RunContext& ctx) {
+  const std::string dir = ctx.config.string("gap.run_cache_dir");
+  return dir.empty() ? ctx.out_dir / "dem-runs" : std::filesystem::path(dir);
 }
 
-nlohmann::json add_run_counts(nlohmann::json j, const auger::gap::DemCaseSimulator& sim,
-                              const auger::gap::SurrogateSimulator* surrogate) {
+auger::gap::DemCaseSimulator make_simulator(const auger::app::RunContext& ctx) {
+  return auger::gap::DemCaseSimulator(ctx.config, run_cache_dir(ctx), ctx.threads, ctx.seed, ctx.quiet);
+}
+
+nlohmann::json add_run_counts(nlohmann::json j, const auger::app::RunContext& ctx,
+                              const auger::gap::DemCaseSimulator& sim, const auger::gap::SurrogateSimulator* surrogate,
+                              std::chrono::steady_clock::time_point t0) {
   j["dem_runs"] = sim.runs();
   j["dem_cache_hits"] = sim.cache_hits();
   j["dem_wall_s"] = sim.dem_wall_s();
+  j["run_cache_dir"] = run_cache_dir(ctx).string();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  j["cost"]["dem_runs"] = sim.runs();
+  j["cost"]["dem_cache_hits"] = sim.cache_hits();
+  j["cost"]["dem_wall_s"] = sim.dem_wall_s();
+  j["cost"]["wall_s"] = wall;
+  j["cost"]["threads"] = ctx.threads;
   if (surrogate != nullptr)
     j["surrogate"] = {{"levels", surrogate->levels()},
                       {"node_records", surrogate->node_runs()},
@@ -49,6 +65,7 @@ std::unique_ptr<auger::gap::SurrogateSimulator> make_surrogate(const auger::app:
 nlohmann::json run_diagnosis(auger::app::RunContext& ctx, const GapCli& cli) {
   if (cli.measured.empty())
     throw auger::InputError("auger gap: --measured DIR is required (or use `auger gap selftest`)");
+  const auto t0 = std::chrono::steady_clock::now();
   const auto data = auger::gap::read_measured(cli.measured);
   auto opts = auger::gap::GapOptions::from_config(ctx.config);
   opts.report_dir = ctx.out_dir;
@@ -57,17 +74,18 @@ nlohmann::json run_diagnosis(auger::app::RunContext& ctx, const GapCli& cli) {
   spdlog::info("gap: {} measured cases from {}", data.cases.size(), cli.measured);
   nlohmann::json j = auger::gap::diagnose(data, surrogate ? static_cast<auger::gap::CaseSimulator&>(*surrogate) : sim, opts);
   j["measured"] = cli.measured;
-  return add_run_counts(std::move(j), sim, surrogate.get());
+  return add_run_counts(std::move(j), ctx, sim, surrogate.get(), t0);
 }
 
 nlohmann::json run_selftest(auger::app::RunContext& ctx, const GapCli& cli) {
+  const auto t0 = std::chrono::steady_clock::now();
   auto opts = auger::gap::GapOptions::from_config(ctx.config);
   opts.report_dir = ctx.out_dir;
   auto sim = make_simulator(ctx);
   const auto surrogate = make_surrogate(ctx, sim, opts);
   nlohmann::json j =
       auger::gap::selftest(surrogate ? static_cast<auger::gap::CaseSimulator&>(*surrogate) : sim, cli.cases, ctx.seed, opts);
-  return add_run_counts(std::move(j), sim, surrogate.get());
+  return add_run_counts(std::move(j), ctx, sim, surrogate.get(), t0);
 }
 
 }  // namespace

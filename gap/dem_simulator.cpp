@@ -16,6 +16,8 @@ namespace auger::gap {
 namespace {
 
 constexpr const char* kAdhesionKey = "soil.adhesion.surface_energy_j_m2";
+constexpr const char* kCompactionKey = "soil.layer.compaction_pressure_pa";
+constexpr const char* kFrictionScaleKey = "model.friction_scale";
 
 std::string signals_csv(const Signals& s) {
   std::string out = "t_s,depth_m,torque_nm,fx_n,fy_n,fz_n\n";
@@ -34,6 +36,7 @@ DemCaseSimulator::DemCaseSimulator(Config base, std::filesystem::path cache_dir,
   // do not change a DEM run), so a rediagnosis with other bounds reuses the runs.
   toml::table t = base_.table();
   t.erase("gap");
+  t.erase("output");  // where and how results are written does not change a run
   std::ostringstream os;
   os << t;
   base_text_ = os.str();
@@ -44,9 +47,31 @@ Config DemCaseSimulator::case_config(const CaseConditions& c, const EffectSettin
   cfg.set_number("drill.speed_rpm", c.speed_rpm, "gap case " + c.name);
   cfg.set_number("drill.feed_m_s", c.feed_m_s, "gap case " + c.name);
   for (const auto& [key, value] : settings.values) {
+    if (key == kCompactionKey) continue;  // below, once the layer top is set
+    if (key == kFrictionScaleKey) {
+      // A mis-set model soil (the self-test's wrong baseline): the soil-soil friction scaled.
+      const std::string k = "pairs." + cfg.string("soil.pair") + ".static_friction";
+      cfg.set_number(k, cfg.number(k) * value, "gap mis-set soil");
+      continue;
+    }
     if (key.rfind("soil.", 0) != 0)
       throw InputError(fmt::format("gap DEM simulator: effect key '{}' is not a [soil] key", key));
     cfg.set_number(key, value, "gap effect");
+  }
+  if (settings.has(kCompactionKey)) {
+    // The compacted layer's density: the bed is made in two lifts, the lower one (below the
+    // layer top) pressed by a piston at the given pressure (dem/compaction.hpp), the upper one
+    // loose. Its cohesion is soil.layer.surface_energy_ratio below soil.layer.top_depth_m.
+    const double bed = cfg.positive("soil.bed_depth_m");
+    const double top = cfg.number("soil.layer.top_depth_m");
+    if (!(top > 0.0 && top < bed))
+      throw InputError(fmt::format("gap DEM simulator: soil.layer.top_depth_m = {} with a compacted layer: expected a "
+                                   "depth within the bed (0, soil.bed_depth_m = {})",
+                                   top, bed));
+    cfg.set(fmt::format("soil.lifts.count=0"), "gap compacted layer");
+    cfg.set(fmt::format("soil.lifts.thickness_m=[{:.17g}, {:.17g}]", bed - top, top), "gap compacted layer");
+    cfg.set(fmt::format("soil.lifts.pressure_pa=[{:.17g}, 0.0]", settings.value(kCompactionKey, 0.0)),
+            "gap compacted layer");
   }
   return cfg;
 }

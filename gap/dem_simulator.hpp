@@ -3,10 +3,17 @@
 // case's speed and feed become drill.speed_rpm and drill.feed_m_s, the soil-effect settings
 // (soil.stones.*, soil.layer.*, soil.psd.log_sd, soil.adhesion.surface_energy_j_m2) become config
 // overrides of [soil], and EffectSettings::realisation shifts the seed of the bed (another random
-// packing and stone placement). Post-processing effects stay in gap/ (effects.cpp).
+// packing and stone placement). Two settings are translated: soil.layer.compaction_pressure_pa
+// makes the bed in two lifts, the lower one (below soil.layer.top_depth_m) pressed at that
+// pressure (a denser layer), and model.friction_scale scales the soil-soil static friction (the
+// self-test's mis-set model soil). Post-processing effects stay in gap/ (effects.cpp).
 //
-// Every run is cached as a CSV in `cache_dir`, keyed by a hash of the base config without its
-// [gap] section (which no run reads), the case and the settings, so that a rerun or a resumed diagnosis does not redo it. The drill scenario's own
+// Every run is cached as a CSV in `cache_dir` (gap.run_cache_dir: one folder per model, shared by
+// every data set of the same rig), keyed by a hash of the base config without its [gap] section
+// (which no run reads) and [output], the operating point, the seed, the realisation and the
+// settings, so that a rerun, a resumed diagnosis or a second data set does not redo it. Files are
+// written atomically (a temporary file per process, then a rename), so two diagnoses may share
+// the folder: the worst case is that both make the same run and one rename wins. The drill scenario's own
 // bed cache (drill.bed_cache_dir) means each bed (per soil-effect setting and realisation) is made
 // once and drilled at every speed and feed.
 #include <cstdint>

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gap/effects.hpp"
+#include "gap/features.hpp"
 #include "gap/least_squares.hpp"
 #include "gap/measured.hpp"
 #include "gap/signals.hpp"
@@ -38,12 +39,32 @@ struct GapOptions {
   /// gap.min_explained_shrink: the best significant candidate "explains" the gap only when it
   /// closes at least this fraction of the held-out gap.
   double min_explained_shrink = 0.1;
+  // Signal features (features.hpp): gap.profile_bin_m, gap.slope_band_m, gap.spike_window_s,
+  // gap.spike_threshold, gap.max_lag_s, gap.phase_statistics; and the scales of the lag
+  // (gap.lag_scale_s: a lag this long weighs like a 100 % miss) and of the spike rate
+  // (gap.spike_rate_floor_per_m, the least rate a rate gap is measured against).
+  double profile_bin_m = 0.005;
+  double slope_band_m = 0.02;
+  double spike_window_s = 0.2;
+  double spike_threshold = 4.0;
+  double max_lag_s = 0.15;
+  double lag_scale_s = 0.2;
+  double spike_rate_floor_per_m = 30.0;
+  bool phase_statistics = true;
   std::vector<std::shared_ptr<const Effect>> effects;  // candidates (gap.<effect>.consider)
+  /// Model-form error (gap.model.consider): fitted before the effects and jointly with each;
+  /// null = effects are compared with the model as it is.
+  std::shared_ptr<const ModelDiscrepancy> discrepancy;
   LeastSquaresOptions fit;
   // Self-test (gap.selftest.*)
-  int selftest_trials = 6;
+  int selftest_trials = 10;
+  int selftest_controls = 2;              // trials with no hidden effect
+  int selftest_missets = 2;               // trials with no effect and a mis-set model soil
+  double selftest_misset_friction = 0.2;  // soil friction of the "measured" soil off by this fraction (+, -, ...)
   double selftest_noise_fraction = 0.01;
   double selftest_min_strength = 0.3;
+
+  FeatureOptions feature_options() const;
   /// Where report.md, where.csv and the SVG plots go; empty = no files.
   std::filesystem::path report_dir;
 
@@ -58,6 +79,7 @@ struct Regime {
   std::string condition = "all";     // "all", "speed_rpm=400", "feed_m_s=0.03", ...
   std::string condition_words;       // "", "at high speed (400 rpm)", ...
   FeatureKey feature{};
+  double value_scale = NAN;          // the lag: seconds per unit of the scaled gap (gap.lag_scale_s)
   double gap_pct = 0.0;              // mean of 100 (sim - meas) / scale over the cases
   double ci_pct = NAN;               // half width of the t-interval (NaN for one case)
   std::size_t cases = 0;
@@ -76,12 +98,17 @@ double aicc(double sse, std::size_t n, std::size_t k);
 /// into options.report_dir when it is set. Returns the summary object of CLI.md.
 nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapOptions& options);
 
-/// Blind self-test: options.selftest_trials trials, each hiding one candidate effect (a random
-/// permutation of the candidates, cycled) with random parameters in the stronger part of its
-/// bounds (all but the weakest min_strength share), adding white measurement noise, and diagnosing n_cases generated cases.
-/// Returns `cases`, `trials`, `identified` (trials whose hidden effect was found),
-/// `identification_rate`, `mean_shrink_pct` (held-out gap reduction), `mean_train_shrink_pct`
-/// (on the training cases) and the trials in detail.
+/// Blind self-test: options.selftest_trials trials in a random order: selftest_controls with no
+/// hidden effect, selftest_missets with no effect but "measured" data from a mis-set model soil
+/// (settings key model.friction_scale = 1 +- selftest_misset_friction, alternating), and the
+/// rest each hiding one candidate effect (a random permutation of the candidates, cycled) with
+/// random parameters in the stronger part of its bounds (all but the weakest min_strength
+/// share); white measurement noise on every record; n_cases generated cases per trial.
+/// A control or mis-set trial is named right when the verdict is "none" (no unmodelled effect),
+/// an effect trial when the hidden effect is named.
+/// Returns `cases`, `trials`, `identified`, `identification_rate`, `effect_trials`,
+/// `effects_identified`, `control_verdicts`, `mean_shrink_pct` (held-out gap reduction over the
+/// effect trials), `mean_train_shrink_pct`, `cost` and the trials in detail.
 nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, const GapOptions& options);
 
 /// Operating points of the seed paper's Table 11 grid (100-400 rpm x 0.03-0.07 m/s) in a

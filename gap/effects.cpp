@@ -94,6 +94,49 @@ void SensorDynamics::apply(const CaseConditions&, std::span<const double> params
   }
 }
 
+// ---------------------------------------------------------------- model discrepancy
+
+ModelDiscrepancy::ModelDiscrepancy(double scale_min, double scale_max, double trend_max) {
+  parameters_ = {{"scale", "", scale_min, scale_max, "measured / simulated soil loads (soil-strength error), -"},
+                 {"depth_trend", "", -trend_max, trend_max,
+                  "linear drift of that ratio from the surface to the bottom of the hole, +-, -"}};
+}
+
+std::string ModelDiscrepancy::meaning() const {
+  return "the model itself is off: every soil load scaled by s (1 + g (2 d / d_end - 1)), a soil-strength error";
+}
+
+void ModelDiscrepancy::apply(const CaseConditions&, std::span<const double> params, Signals& s) const {
+  double d_end = 0.0;
+  for (double d : s.depth_m) d_end = std::max(d_end, d);
+  if (!(d_end > 0.0)) return;
+  const double scale = params[0], trend = params[1];
+  for (std::size_t i = 0; i < s.depth_m.size(); ++i) {
+    const double d = s.depth_m[i];
+    if (d < 0.0) continue;
+    const double f = std::max(scale * (1.0 + trend * (2.0 * d / d_end - 1.0)), 0.0);
+    for (Signal sig : kAllSignals) {
+      auto& v = signal_values(s, sig);
+      if (i < v.size()) v[i] *= f;
+    }
+  }
+}
+
+WithDiscrepancy::WithDiscrepancy(std::shared_ptr<const Effect> effect, std::shared_ptr<const ModelDiscrepancy> discrepancy)
+    : effect_(std::move(effect)), discrepancy_(std::move(discrepancy)) {
+  parameters_ = effect_->parameters();
+  for (const auto& p : discrepancy_->parameters()) parameters_.push_back(p);
+}
+
+void WithDiscrepancy::configure(std::span<const double> params, EffectSettings& settings) const {
+  effect_->configure(params.subspan(0, effect_parameters()), settings);
+}
+
+void WithDiscrepancy::apply(const CaseConditions& c, std::span<const double> params, Signals& s) const {
+  discrepancy_->apply(c, params.subspan(effect_parameters()), s);
+  effect_->apply(c, params.subspan(0, effect_parameters()), s);
+}
+
 // ---------------------------------------------------------------- soil effects
 
 SoilEffect::SoilEffect(std::string name, std::string meaning, std::vector<EffectParameter> params)
@@ -101,22 +144,30 @@ SoilEffect::SoilEffect(std::string name, std::string meaning, std::vector<Effect
   parameters_ = std::move(params);
 }
 
-std::unique_ptr<Effect> make_stones(double fraction_max, double d_min_m, double d_max_m) {
+std::unique_ptr<Effect> make_stones(double fraction_max, double d_min_m, double d_max_m, double g_min_pa,
+                                    double g_max_pa) {
   return std::make_unique<SoilEffect>(
-      "stones", "rigid stones in the clay: each one met by the flight gives a short torque spike, and they raise the mean resistance",
+      "stones",
+      "stiff stones in the clay: each one met by the flight gives an isolated load spike above the local trend; they "
+      "raise the mean a little",
       std::vector<EffectParameter>{
           {"volume_fraction", "soil.stones.volume_fraction", 0.0, fraction_max, "volume fraction of stones in the soil, -"},
-          {"diameter_m", "soil.stones.diameter_m", d_min_m, d_max_m, "stone diameter, m"}});
+          {"diameter_m", "soil.stones.diameter_m", d_min_m, d_max_m, "stone diameter, m"},
+          {"shear_modulus_pa", "soil.stones.shear_modulus_pa", g_min_pa, g_max_pa, "shear modulus of a stone, Pa"}});
 }
 
-std::unique_ptr<Effect> make_compaction_layer(double top_min_m, double top_max_m, double ratio_max) {
+std::unique_ptr<Effect> make_compaction_layer(double top_min_m, double top_max_m, double pressure_max_pa,
+                                              double energy_ratio_max) {
   return std::make_unique<SoilEffect>(
-      "layers", "a compacted layer (plough pan) below a depth: the cutting resistance steps up there",
+      "layers",
+      "a compacted layer (plough pan) below a depth, denser and more cohesive: the load profiles change slope there",
       std::vector<EffectParameter>{
           {"top_depth_m", "soil.layer.top_depth_m", top_min_m, top_max_m, "depth of the top of the compacted layer, m",
            false},
-          {"stiffness_ratio", "soil.layer.stiffness_ratio", 1.0, ratio_max,
-           "strength (cone index, bond stiffness) of the layer relative to the soil above, -"}});
+          {"compaction_pressure_pa", "soil.layer.compaction_pressure_pa", 0.0, pressure_max_pa,
+           "pressure that compacted the layer (its density), Pa"},
+          {"surface_energy_ratio", "soil.layer.surface_energy_ratio", 1.0, energy_ratio_max,
+           "cohesion (JKR surface energy) of the layer's contacts / the soil's, -"}});
 }
 
 std::unique_ptr<Effect> make_size_distribution(double log_sd_max) {

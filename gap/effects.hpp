@@ -103,6 +103,44 @@ std::vector<double> resample(const std::vector<double>& t_from, const std::vecto
 /// x(t - delay) by linear interpolation; before the first sample the first value holds.
 std::vector<double> delayed(const std::vector<double>& t_s, const std::vector<double>& x, double delay_s);
 
+/// Model-form error: the model itself is off, not missing an effect. Real soil parameters are
+/// never exactly right (our torque is ~1.3x another DEM code's on an identical case), so the
+/// diagnosis fits this first and names an effect only when it explains what this cannot. It
+/// stands for a soil-strength error: every soil load (depth >= 0; the rig in air is not the
+/// soil) is multiplied by  s (1 + g (2 d / d_end - 1)),  s = scale (measured / model),
+/// g = depth_trend (a smooth linear drift of that ratio over the drilled depth d_end; a
+/// friction or density error changes the conveying part, which grows with depth, more than the
+/// cutting part). It adds no spikes, no lag, no level in air and no new dependence on speed.
+class ModelDiscrepancy final : public Effect {
+ public:
+  ModelDiscrepancy(double scale_min = 0.5, double scale_max = 2.0, double trend_max = 0.5);
+  std::string name() const override { return "model"; }
+  std::string meaning() const override;
+  bool post_processing() const override { return true; }
+  void apply(const CaseConditions& c, std::span<const double> params, Signals& s) const override;
+  /// The identity (the model as it is): scale 1, no trend.
+  std::vector<double> identity() const { return {1.0, 0.0}; }
+};
+
+/// An effect fitted jointly with the model discrepancy: its parameters first, then the
+/// discrepancy's; the simulator sees the effect's soil keys only; the discrepancy scales the
+/// simulated soil loads before the effect's post-processing (drivetrain, sensor) acts.
+class WithDiscrepancy final : public Effect {
+ public:
+  WithDiscrepancy(std::shared_ptr<const Effect> effect, std::shared_ptr<const ModelDiscrepancy> discrepancy);
+  std::string name() const override { return effect_->name(); }
+  std::string meaning() const override { return effect_->meaning(); }
+  bool post_processing() const override { return effect_->post_processing(); }
+  void configure(std::span<const double> params, EffectSettings& settings) const override;
+  void apply(const CaseConditions& c, std::span<const double> params, Signals& s) const override;
+  const Effect& effect() const { return *effect_; }
+  std::size_t effect_parameters() const { return effect_->parameters().size(); }
+
+ private:
+  std::shared_ptr<const Effect> effect_;
+  std::shared_ptr<const ModelDiscrepancy> discrepancy_;
+};
+
 /// A soil effect: parameters go to the simulator under their config keys.
 class SoilEffect final : public Effect {
  public:
@@ -115,12 +153,20 @@ class SoilEffect final : public Effect {
   std::string name_, meaning_;
 };
 
-/// Stones in the soil: soil.stones.volume_fraction (-) and soil.stones.diameter_m (m).
-std::unique_ptr<Effect> make_stones(double fraction_max = 0.15, double d_min_m = 0.010, double d_max_m = 0.030);
-/// A compacted layer (plough pan; the seed paper's Table 1 cone index rises with depth):
-/// soil.layer.top_depth_m (m) and soil.layer.stiffness_ratio (-, soil strength below / above).
+/// Stones in the soil: soil.stones.volume_fraction (-), soil.stones.diameter_m (m) and
+/// soil.stones.shear_modulus_pa (Pa; a Hertzian impact's peak force grows as E*^(2/5), its
+/// duration shrinks so). Signature: isolated spikes above the local trend (rate ~ fraction /
+/// diameter^3 per metre drilled, height ~ diameter^2 and stiffness^(2/5)) and a small mean rise.
+std::unique_ptr<Effect> make_stones(double fraction_max = 0.15, double d_min_m = 0.010, double d_max_m = 0.030,
+                                    double g_min_pa = 2.0e7, double g_max_pa = 1.0e8);
+/// A compacted layer (plough pan; the seed paper's Table 1 cone index rises with depth): the
+/// soil below soil.layer.top_depth_m (m) is denser, made so by compaction under
+/// soil.layer.compaction_pressure_pa (Pa, a piston on the lower lift of the bed: the DEM
+/// simulator turns it into [soil.lifts]), and more cohesive, soil.layer.surface_energy_ratio
+/// (-, JKR surface energy of its contacts / the soil's). Signature: a change of slope of the
+/// torque and axial-force profiles at the layer top, nothing above it.
 std::unique_ptr<Effect> make_compaction_layer(double top_min_m = 0.02, double top_max_m = 0.15,
-                                              double ratio_max = 3.0);
+                                              double pressure_max_pa = 5.0e4, double energy_ratio_max = 3.0);
 /// Particle size distribution: soil.psd.log_sd (-), the standard deviation of ln(radius) of a
 /// log-normal distribution around the calibrated radius (0 = the seed paper's single size).
 std::unique_ptr<Effect> make_size_distribution(double log_sd_max = 0.5);
@@ -128,7 +174,8 @@ std::unique_ptr<Effect> make_size_distribution(double log_sd_max = 0.5);
 /// soil-steel pair (the seed paper uses Hertz-Mindlin without cohesion there).
 std::unique_ptr<Effect> make_adhesion(double gamma_max_j_m2 = 10.0);
 
-/// The six candidates with their default bounds, in a fixed order.
+/// The six candidates with their default bounds, in a fixed order (the model discrepancy is not
+/// a candidate effect: GapOptions holds it apart).
 std::vector<std::unique_ptr<Effect>> standard_effects();
 
 /// Signals of one case with `effect` (nullptr = baseline) at `params`.

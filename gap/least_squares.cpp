@@ -102,25 +102,27 @@ BoundedFit bounded_least_squares(const ResidualFunction& r, const std::vector<do
   // Starting grid: cell centres of a g^p grid on the unit box.
   std::vector<std::pair<double, Eigen::VectorXd>> candidates;
   const int g = std::max(options.grid_points_per_axis, 1);
-  std::size_t total = 1;
-  for (Eigen::Index j = 0; j < p; ++j) total *= static_cast<std::size_t>(g);
-  for (std::size_t k = 0; k < total; ++k) {
-    Eigen::VectorXd u(p);
-    std::size_t rest = k;
+  const bool has_start = start.size() == lower.size();
+  Eigen::VectorXd u_start = Eigen::VectorXd::Constant(p, 0.5);
+  if (has_start)
     for (Eigen::Index j = 0; j < p; ++j) {
+      const double w = upper[std::size_t(j)] - lower[std::size_t(j)];
+      u_start[j] = w > 0.0 ? std::clamp((start[std::size_t(j)] - lower[std::size_t(j)]) / w, 0.0, 1.0) : 0.0;
+    }
+  const Eigen::Index gridded =
+      options.grid_dims < 0 || !has_start ? p : std::min<Eigen::Index>(options.grid_dims, p);
+  std::size_t total = 1;
+  for (Eigen::Index j = 0; j < gridded; ++j) total *= static_cast<std::size_t>(g);
+  for (std::size_t k = 0; k < total; ++k) {
+    Eigen::VectorXd u = u_start;
+    std::size_t rest = k;
+    for (Eigen::Index j = 0; j < gridded; ++j) {
       u[j] = (static_cast<double>(rest % static_cast<std::size_t>(g)) + 0.5) / g;
       rest /= static_cast<std::size_t>(g);
     }
     candidates.emplace_back(half_sum_sq(f.eval(u)), u);
   }
-  if (start.size() == lower.size()) {
-    Eigen::VectorXd u(p);
-    for (Eigen::Index j = 0; j < p; ++j) {
-      const double w = upper[std::size_t(j)] - lower[std::size_t(j)];
-      u[j] = w > 0.0 ? std::clamp((start[std::size_t(j)] - lower[std::size_t(j)]) / w, 0.0, 1.0) : 0.0;
-    }
-    candidates.emplace_back(half_sum_sq(f.eval(u)), u);
-  }
+  if (has_start) candidates.emplace_back(half_sum_sq(f.eval(u_start)), u_start);
   std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   BoundedFit best;
   best.cost = INFINITY;

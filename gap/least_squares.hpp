@@ -20,6 +20,9 @@ struct LeastSquaresOptions {
   int starts = 2;                // LM runs from the best grid points
   double fd_step = 1e-3;         // forward-difference step, scaled units
   double tolerance = 1e-9;       // relative cost decrease that counts as converged
+  /// Only the first grid_dims parameters span the starting grid (-1: all); the others sit at
+  /// `start` there (a joint fit of an effect and the model discrepancy grids the effect only).
+  int grid_dims = -1;
 };
 
 using ResidualFunction = std::function<std::vector<double>(const std::vector<double>& x)>;

@@ -19,6 +19,12 @@ const Effect* find_effect(const GapOptions& o, const std::string& name) {
   return nullptr;
 }
 
+std::shared_ptr<const Effect> find_shared(const GapOptions& o, const std::string& name) {
+  for (const auto& e : o.effects)
+    if (e->name() == name) return e;
+  return nullptr;
+}
+
 }  // namespace
 
 void write_report(const std::filesystem::path& dir, const nlohmann::json& r, const MeasuredData& data,
@@ -45,6 +51,12 @@ void write_report(const std::filesystem::path& dir, const nlohmann::json& r, con
     md += "\n";
   }
   md += "## Where\n\n**" + r["where_sentence"].get<std::string>() + "**\n\n";
+  if (r.contains("where_words") && !r["where_words"].empty()) {
+    md += "In words, over the signal features (depth profile, lag, spikes, level before contact), strongest first:\n\n";
+    for (const auto& w : r["where_words"])
+      md += fmt::format("- {} ({})\n", w["sentence"].get<std::string>(), w["kind"].get<std::string>());
+    md += "\n";
+  }
   md += "| condition | signal | phase | statistic | gap % | ± % | cases |\n|---|---|---|---|---:|---:|---:|\n";
   for (const auto& w : r["where"])
     md += fmt::format("| {} | {} | {} | {} | {:.1f} | {} | {} |\n", w["condition"].get<std::string>(),
@@ -62,11 +74,16 @@ void write_report(const std::filesystem::path& dir, const nlohmann::json& r, con
                       v["gap_pct"].get<double>(), number_or_dash(v["ci_pct"]), v["rms_pct"].get<double>(),
                       v["cases"].get<std::size_t>());
 
-  md += "\n## Which\n\nEach candidate is fitted by bounded least squares on the training cases and scored on the "
-        "held-out cases (RMS gap). It counts when a one-sided paired t-test over cases shows it beats the baseline "
-        "at p < " +
-        fmt::format("{:g}", o.significance) +
-        "; among those, one with fewer parameters within one standard error of the best is preferred.\n\n";
+  md += "\n## Which\n\nThe model-form error (a soil-strength scale with a depth trend) is fitted first; each "
+        "candidate effect is fitted jointly with it by bounded least squares on the training cases and scored on the "
+        "held-out cases (RMS gap, every feature kind weighing the same). Selection: " +
+        r["selection"].get<std::string>() + ".\n\n";
+  if (r.contains("model_error")) {
+    const auto& m = r["model_error"];
+    md += fmt::format("Model error alone: {}; held-out gap {:.2f} % (p = {:.2g} against the model as it is){}.\n\n",
+                      m["words"].get<std::string>(), m["held_out_gap_pct"].get<double>(), m["p_value"].get<double>(),
+                      m["significant"].get<bool>() ? ", significant" : ", not significant");
+  }
   md += "| effect | parameters | fitted | gap % | held-out gap % | p | ΔAICc |\n|---|---:|---|---:|---:|---:|---:|\n";
   md += fmt::format("| baseline | 0 | | {:.2f} | {:.2f} | | 0 |\n", r["baseline"]["gap_pct"].get<double>(),
                     r["baseline"]["held_out_gap_pct"].get<double>());
@@ -83,6 +100,9 @@ void write_report(const std::filesystem::path& dir, const nlohmann::json& r, con
   md += fmt::format("| training cases | {:.2f} | {:.2f} |\n| held-out cases | {:.2f} | {:.2f} |\n",
                     r["gap_before_pct"].get<double>(), r["gap_after_pct"].get<double>(),
                     r["held_out_gap_before_pct"].get<double>(), r["held_out_gap_after_pct"].get<double>());
+  md += fmt::format("\nCost of the diagnosis: {} simulations (records fetched from the simulator: DEM runs, "
+                    "surrogate blends or cache reads), {:.1f} s wall time.\n\n",
+                    r["cost"]["simulations"].get<std::size_t>(), r["cost"]["wall_s"].get<double>());
   md += "\nPlots: `where.svg` (leading regimes), `ranking.svg` (held-out gap per candidate)";
 
   // Plots.
@@ -115,9 +135,23 @@ void write_report(const std::filesystem::path& dir, const nlohmann::json& r, con
     plot.series.push_back({"measured", mc.signals->t_s, mc.signals->torque_nm, false});
     const Signals base = simulate_with(sim, mc.conditions, nullptr, {});
     plot.series.push_back({"simulated", base.t_s, base.torque_nm, false});
-    if (const Effect* e = find_effect(o, r["effect"].get<std::string>())) {
-      std::vector<double> p;
+    const Effect* e = find_effect(o, r["effect"].get<std::string>());
+    std::vector<double> p;
+    if (e != nullptr)
       for (const auto& q : e->parameters()) p.push_back(r["fitted"][q.name].get<double>());
+    const bool model = o.discrepancy && r.contains("fitted_model") && !r["fitted_model"].empty();
+    if (model) {
+      for (const auto& q : o.discrepancy->parameters()) p.push_back(r["fitted_model"][q.name].get<double>());
+      std::shared_ptr<const Effect> inner = e != nullptr ? find_shared(o, e->name()) : nullptr;
+      if (inner) {
+        const WithDiscrepancy joint(inner, o.discrepancy);
+        const Signals after = simulate_with(sim, mc.conditions, &joint, p);
+        plot.series.push_back({"simulated + " + e->name() + " + model error", after.t_s, after.torque_nm, false});
+      } else {
+        const Signals after = simulate_with(sim, mc.conditions, o.discrepancy.get(), p);
+        plot.series.push_back({"simulated + model error", after.t_s, after.torque_nm, false});
+      }
+    } else if (e != nullptr) {
       const Signals after = simulate_with(sim, mc.conditions, e, p);
       plot.series.push_back({"simulated + " + e->name(), after.t_s, after.torque_nm, false});
     }

@@ -80,11 +80,21 @@ const char* statistic_name(Statistic s) {
     case Statistic::mean: return "mean";
     case Statistic::peak: return "peak";
     case Statistic::fluctuation: return "fluctuation";
+    case Statistic::profile: return "profile";
+    case Statistic::slope: return "slope";
+    case Statistic::spike_rate: return "spike_rate";
+    case Statistic::spike_height: return "spike_height";
+    case Statistic::lag: return "lag";
   }
   return "?";
 }
 
 std::string feature_name(const FeatureKey& k) {
+  if (k.statistic == Statistic::profile || k.statistic == Statistic::slope)
+    return fmt::format("{}.{}.{:g}-{:g}mm", signal_name(k.signal), statistic_name(k.statistic), k.depth_lo_um / 1000.0,
+                       k.depth_hi_um / 1000.0);
+  if (k.statistic == Statistic::spike_rate || k.statistic == Statistic::spike_height || k.statistic == Statistic::lag)
+    return fmt::format("{}.{}", signal_name(k.signal), statistic_name(k.statistic));
   return fmt::format("{}.{}.{}", signal_name(k.signal), phase_name(k.phase), statistic_name(k.statistic));
 }
 

@@ -68,20 +68,36 @@ Phase phase_at(double depth_m, const PhaseGeometry& g);
 /// Phase of every sample of `s` (s.depth_m must be present).
 std::vector<Phase> classify_phases(const Signals& s, const PhaseGeometry& g);
 
-/// Statistics compared between simulation and measurement.
-enum class Statistic { mean, peak, fluctuation };
+/// Statistics compared between simulation and measurement (features.hpp says what each sees):
+///   mean, peak, fluctuation  over a drilling phase (the mean before contact is the level of the
+///                            rig alone: drivetrain losses);
+///   profile                  mean over one depth bin of the common grid (gap.profile_bin_m);
+///   slope                    change of the signal across one depth band (least-squares slope x
+///                            band width, gap.slope_band_m): a layer top is a change of slope;
+///   spike_rate, spike_height peaks above the local trend (moving median): count per metre
+///                            drilled and mean height above the trend;
+///   lag                      time by which the measured record lags the simulated one
+///                            (cross-correlation with sub-sample refinement); the simulated
+///                            value is minus that lag, the measured one 0.
+enum class Statistic { mean, peak, fluctuation, profile, slope, spike_rate, spike_height, lag };
 inline constexpr std::array<Statistic, 3> kAllStatistics = {Statistic::mean, Statistic::peak,
                                                             Statistic::fluctuation};
-const char* statistic_name(Statistic s);  // "mean", "peak", "fluctuation"
+inline constexpr std::array<Statistic, 8> kEveryStatistic = {
+    Statistic::mean,       Statistic::peak,         Statistic::fluctuation, Statistic::profile,
+    Statistic::slope,      Statistic::spike_rate,   Statistic::spike_height, Statistic::lag};
+const char* statistic_name(Statistic s);  // "mean", "peak", "fluctuation", "profile", ...
 
-/// One compared quantity: a statistic of a signal over a phase.
+/// One compared quantity: a statistic of a signal over a phase, or over a depth range
+/// [depth_lo_um, depth_hi_um) (micrometres, so keys compare exactly) for profile and slope.
 struct FeatureKey {
   Signal signal;
   Phase phase;
   Statistic statistic;
+  int depth_lo_um = 0;
+  int depth_hi_um = 0;
   auto operator<=>(const FeatureKey&) const = default;
 };
-/// "torque.steady_cutting.mean"
+/// "torque.steady_cutting.mean", "torque.profile.35-40mm", "torque.lag"
 std::string feature_name(const FeatureKey& k);
 
 /// Features of one record: the mean, the peak (largest value) and the fluctuation (sample

@@ -85,6 +85,27 @@ TEST(DemCaseSimulator, SettingsBecomeSoilOverrides) {
   auger::Config other_soil = tiny_config(dir);
   other_soil.set_number("soil.radius_m", 0.0031);
   EXPECT_NE(auger::gap::DemCaseSimulator(other_soil, dir / "runs", 1, 3, true).cache_file(c, e), sim.cache_file(c, e));
+  // The run cache is per model, not per output folder: [output] is not part of a run either.
+  auger::Config other_output = tiny_config(dir);
+  other_output.set("output.paraview=true");
+  EXPECT_EQ(auger::gap::DemCaseSimulator(other_output, dir / "runs", 1, 3, true).cache_file(c, e), sim.cache_file(c, e));
+  // A compacted layer becomes two lifts, the lower one pressed; a mis-set soil scales the friction.
+  auger::gap::EffectSettings lay;
+  lay.values["soil.layer.top_depth_m"] = 0.01;
+  lay.values["soil.layer.compaction_pressure_pa"] = 3e4;
+  lay.values["soil.layer.surface_energy_ratio"] = 2.0;
+  lay.values["model.friction_scale"] = 1.2;
+  const auger::Config lc = sim.case_config(c, lay);
+  const double bed = lc.number("soil.bed_depth_m");
+  const auto thick = lc.numbers("soil.lifts.thickness_m", 0.0, 1.0);
+  const auto press = lc.numbers("soil.lifts.pressure_pa", 0.0, 1e9);
+  ASSERT_EQ(thick.size(), 2u);
+  EXPECT_NEAR(thick[0], bed - 0.01, 1e-12);
+  EXPECT_NEAR(thick[1], 0.01, 1e-12);
+  EXPECT_EQ(press, (std::vector<double>{3e4, 0.0}));
+  EXPECT_DOUBLE_EQ(lc.number("soil.layer.surface_energy_ratio"), 2.0);
+  const std::string fkey = "pairs." + lc.string("soil.pair") + ".static_friction";
+  EXPECT_NEAR(lc.number(fkey), 1.2 * sim.case_config(c, {}).number(fkey), 1e-12);
   // A key outside [soil] is refused.
   auger::gap::EffectSettings bad;
   bad.values["drill.depth_m"] = 0.1;

@@ -1,57 +1,13 @@
-// The diagnosis end to end on the analytic test double: where (a known gap is located and put
-// in words), which (post-processing effects identified blind), no false attribution when the
-// data hold only noise, and the seed paper's Table 11 through the scalars path.
+// Options of the diagnosis and its input checks (the end-to-end runs are in slow_diagnosis.cpp:
+// a diagnosis with the signal features and the model error costs minutes on the test double).
 #include <gtest/gtest.h>
-
-#include <algorithm>
-#include <filesystem>
-#include <fstream>
-#include <memory>
-#include <random>
 
 #include "core/config.hpp"
 #include "core/error.hpp"
-#include "gap/analytic_simulator.hpp"
+#include "tests/gap/support_analytic_simulator.hpp"
 #include "gap/diagnosis.hpp"
 
 using namespace auger::gap;
-namespace fs = std::filesystem;
-
-namespace {
-
-/// Faster diagnosis for unit tests: a coarser record.
-AnalyticDrillModel quick_model() {
-  AnalyticDrillModel m;
-  m.sample_rate_hz = 250.0;
-  return m;
-}
-
-/// "Measured" data: the simulator with `effect` at `params`, another soil realisation, noise.
-MeasuredData generate(CaseSimulator& sim, const std::vector<CaseConditions>& conds, const Effect* effect,
-                      std::vector<double> params, double noise_fraction, std::uint64_t seed) {
-  MeasuredData d;
-  d.source = "generated";
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> g(0.0, 1.0);
-  for (const auto& c : conds) {
-    Signals s = simulate_with(sim, c, effect, params, 7);
-    for (Signal sig : kAllSignals) {
-      double peak = 0.0;
-      for (double x : signal_values(s, sig)) peak = std::max(peak, std::abs(x));
-      for (double& x : signal_values(s, sig)) x += noise_fraction * peak * g(rng);
-    }
-    d.cases.push_back({c, s, {}});
-  }
-  return d;
-}
-
-GapOptions post_processing_only() {
-  GapOptions o = GapOptions::defaults();
-  o.effects.resize(2);  // drivetrain, sensor
-  return o;
-}
-
-}  // namespace
 
 TEST(GapOptions, DefaultConfigMatchesBuiltInBounds) {
   const GapOptions a = GapOptions::defaults();
@@ -69,179 +25,25 @@ TEST(GapOptions, DefaultConfigMatchesBuiltInBounds) {
   EXPECT_EQ(GapOptions::from_config(c).effects.size(), 5u);
   const auto bad = auger::Config::from_string("[gap.sensor]\ntau_s = [0.1, 0.0]\n", "t.toml");
   EXPECT_THROW(GapOptions::from_config(bad), auger::InputError);
-}
-
-TEST(Diagnose, LocatesAGapAtHighSpeedAndSaysSo) {
-  // Measured torque 10 % above the model at 400 rpm only, in steady cutting.
-  AnalyticDrillSimulator sim(quick_model());
-  const auto conds = selftest_conditions(12, 3);
-  MeasuredData d = generate(sim, conds, nullptr, {}, 0.0, 1);
-  GapOptions o = post_processing_only();
-  for (auto& mc : d.cases)
-    if (mc.conditions.speed_rpm == 400.0)
-      for (std::size_t i = 0; i < mc.signals->torque_nm.size(); ++i)
-        if (mc.signals->depth_m[i] >= o.geometry.steady_depth_m()) mc.signals->torque_nm[i] *= 1.10;
-  const auto r = diagnose(d, sim, o);
-  const auto& top = r["where"][0];
-  EXPECT_EQ(top["signal"], "torque");
-  EXPECT_EQ(top["condition"], "speed_rpm=400");
-  EXPECT_EQ(top["phase"], "steady_cutting");
-  EXPECT_TRUE(top["significant"].get<bool>());
-  EXPECT_NEAR(top["gap_pct"].get<double>(), 100.0 * (1.0 / 1.1 - 1.0), 2.0);  // sim 9.1 % low
-  const std::string words = r["where_sentence"];
-  EXPECT_NE(words.find("torque too low at high speed (400 rpm), in steady cutting, by"), std::string::npos) << words;
-  // The slower cases show no significant torque gap in steady cutting.
-  for (const auto& w : r["where"]) {
-    if (w["condition"] == "speed_rpm=100" && w["signal"] == "torque" && w["phase"] == "steady_cutting") {
-      EXPECT_FALSE(w["significant"].get<bool>()) << w.dump();
-    }
+  // The model error: on by default with the built-in bounds; its bounds must hold the identity.
+  ASSERT_TRUE(b.discrepancy);
+  for (std::size_t j = 0; j < 2; ++j) {
+    EXPECT_DOUBLE_EQ(a.discrepancy->parameters()[j].lower, b.discrepancy->parameters()[j].lower);
+    EXPECT_DOUBLE_EQ(a.discrepancy->parameters()[j].upper, b.discrepancy->parameters()[j].upper);
   }
-}
-
-TEST(Diagnose, IdentifiesDrivetrainLossesBlind) {
-  AnalyticDrillSimulator sim(quick_model());
-  DrivetrainLosses truth;
-  const auto d = generate(sim, selftest_conditions(6, 11), &truth, {2.0, 0.012}, 0.01, 2);
-  const auto r = diagnose(d, sim, GapOptions::defaults());
-  EXPECT_EQ(r["effect"], "drivetrain") << r["ranking"].dump();
-  EXPECT_NEAR(r["fitted"]["c0_nm"].get<double>(), 2.0, 0.5);
-  EXPECT_NEAR(r["fitted"]["c1_nm_per_rpm"].get<double>(), 0.012, 0.003);
-  // What is left is realisation and measurement noise.
-  EXPECT_LT(r["held_out_gap_after_pct"].get<double>(), 0.6 * r["held_out_gap_before_pct"].get<double>());
-  // Before contact the model has no torque: the largest gap is there, in words.
-  const std::string words = r["where_sentence"];
-  EXPECT_NE(words.find("torque too low"), std::string::npos) << words;
-  EXPECT_NE(words.find("before contact"), std::string::npos) << words;
-}
-
-TEST(Diagnose, IdentifiesSensorDynamicsBlind) {
-  AnalyticDrillSimulator sim(quick_model());
-  SensorDynamics truth;
-  const auto d = generate(sim, selftest_conditions(6, 12), &truth, {0.03, 0.02}, 0.01, 3);
-  const auto r = diagnose(d, sim, GapOptions::defaults());
-  EXPECT_EQ(r["effect"], "sensor") << r["ranking"].dump();
-  EXPECT_LT(r["held_out_gap_after_pct"].get<double>(), r["held_out_gap_before_pct"].get<double>());
-  EXPECT_NEAR(r["fitted"]["tau_s"].get<double>(), 0.03, 0.012);
-}
-
-TEST(Diagnose, NoCandidateWhenOnlyNoiseDiffers) {
-  AnalyticDrillSimulator sim(quick_model());
-  const auto d = generate(sim, selftest_conditions(6, 13), nullptr, {}, 0.0, 4);
-  const auto r = diagnose(d, sim, post_processing_only());
-  EXPECT_EQ(r["effect"], "none") << r["candidates"].dump();
-  EXPECT_FALSE(r["explained"].get<bool>());
-  EXPECT_NE(r["conclusion"].get<std::string>().find("no candidate explains the gap"), std::string::npos);
-  EXPECT_DOUBLE_EQ(r["gap_after_pct"].get<double>(), r["gap_before_pct"].get<double>());
-}
-
-TEST(Diagnose, SeedPaperTable11AsScalarsWritesReport) {
-  const MeasuredData d = read_scalars_csv(fs::path(AUGER_SHARED_DIR) / "reference/seed-paper/table11_torque_runs.csv");
-  AnalyticDrillModel m = quick_model();
-  m.final_depth_m = 0.08;  // the paper's drilling depth
-  AnalyticDrillSimulator sim(m);
-  GapOptions o = post_processing_only();
-  o.report_dir = fs::temp_directory_path() / ("auger_gap_table11_" + std::to_string(::getpid()));
-  const auto r = diagnose(d, sim, o);
-  for (const char* key : {"where", "ranking", "effect", "gap_before_pct", "gap_after_pct", "held_out_gap_before_pct",
-                          "held_out_gap_after_pct"})
-    EXPECT_TRUE(r.contains(key)) << key;
-  EXPECT_EQ(r["cases"], 17);
-  EXPECT_EQ(r["data"], "scalars");
-  EXPECT_EQ(r["where"][0]["phase"], "all");
-  EXPECT_EQ(r["where"][0]["statistic"], "peak");
-  EXPECT_TRUE(r["ranking"].contains("drivetrain"));
-  EXPECT_LE(r["gap_after_pct"].get<double>(), r["gap_before_pct"].get<double>() + 1e-9);
-  for (const char* f : {"report.md", "where.csv", "where.svg", "ranking.svg"})
-    EXPECT_TRUE(fs::exists(o.report_dir / f)) << f;
-  fs::remove_all(o.report_dir);
+  EXPECT_THROW(GapOptions::from_config(auger::Config::from_string("[gap.model]\nscale = [1.2, 2.0]\n", "t.toml")),
+               auger::InputError);
+  EXPECT_FALSE(GapOptions::from_config(auger::Config::from_string("[gap.model]\nconsider = false\n", "t.toml")).discrepancy);
+  // Self-test plan: controls and mis-set soils must fit in the trials.
+  EXPECT_THROW(GapOptions::from_config(auger::Config::from_string("[gap.selftest]\ntrials = 3\n", "t.toml")),
+               auger::InputError);
 }
 
 TEST(Diagnose, RefusesTooFewCases) {
-  AnalyticDrillSimulator sim(quick_model());
-  const auto d = generate(sim, selftest_conditions(2, 1), nullptr, {}, 0.0, 1);
+  AnalyticDrillSimulator sim;
+  MeasuredData d;
+  d.source = "two cases";
+  for (const auto& c : selftest_conditions(2, 1)) d.cases.push_back({c, sim.simulate(c, {}), {}});
   EXPECT_THROW(diagnose(d, sim, GapOptions::defaults()), auger::InputError);
 }
 
-TEST(Selftest, SmallBlindRunFindsThePostProcessingEffects) {
-  AnalyticDrillSimulator sim(quick_model());
-  GapOptions o = post_processing_only();
-  o.selftest_trials = 2;  // each of the two candidates hidden once
-  const auto r = selftest(sim, 6, 5, o);
-  EXPECT_EQ(r["cases"], 6);
-  EXPECT_EQ(r["trials"], 2);
-  EXPECT_EQ(r["identified"], 2) << r.dump(1);
-  EXPECT_GT(r["mean_shrink_pct"].get<double>(), 30.0);
-  // Training shrinkage: each trial's from its own training gaps, the mean of them.
-  double sum = 0.0;
-  for (const auto& t : r["trial_results"]) {
-    const double b = t["gap_before_pct"], a = t["gap_after_pct"];
-    EXPECT_NEAR(t["train_shrink_pct"].get<double>(), 100.0 * (b - a) / b, 1e-9);
-    sum += t["train_shrink_pct"].get<double>();
-  }
-  EXPECT_NEAR(r["mean_train_shrink_pct"].get<double>(), sum / 2.0, 1e-9);
-  EXPECT_GT(r["mean_train_shrink_pct"].get<double>(), 30.0);
-}
-
-TEST(Diagnose, ExplainsOnlyWhenEnoughOfTheGapClosesAndNamesParametersAtBounds) {
-  AnalyticDrillSimulator sim(quick_model());
-  DrivetrainLosses truth;
-  const auto d = generate(sim, selftest_conditions(6, 11), &truth, {2.0, 0.012}, 0.01, 2);
-  GapOptions o = post_processing_only();
-  const auto r = diagnose(d, sim, o);
-  ASSERT_EQ(r["effect"], "drivetrain");
-  EXPECT_TRUE(r["explained"].get<bool>());
-  EXPECT_GT(r["held_out_shrink_pct"].get<double>(), 40.0);
-  EXPECT_TRUE(r["fitted_at_bounds"].empty()) << r["fitted"].dump();
-  // The same fit judged against a higher bar: still the best candidate, but no explanation.
-  o.min_explained_shrink = 0.999;
-  const auto strict = diagnose(d, sim, o);
-  EXPECT_EQ(strict["effect"], "drivetrain");
-  EXPECT_FALSE(strict["explained"].get<bool>());
-  const std::string words = strict["conclusion"];
-  EXPECT_EQ(words.rfind("no candidate explains the gap: the best, drivetrain,", 0), 0u) << words;
-  // Bounds below the truth: the fit ends on the bound and the conclusion says so.
-  GapOptions narrow = post_processing_only();
-  narrow.effects[0] = std::make_shared<DrivetrainLosses>(1.0, 0.02);
-  const auto n = diagnose(d, sim, narrow);
-  ASSERT_EQ(n["effect"], "drivetrain");
-  ASSERT_EQ(n["fitted_at_bounds"].size(), 1u) << n["fitted"].dump();
-  EXPECT_EQ(n["fitted_at_bounds"][0], "c0_nm");
-  EXPECT_NE(n["conclusion"].get<std::string>().find("fitted at the bound of c0_nm"), std::string::npos);
-}
-
-TEST(Diagnose, LeavesOutQuantitiesThatScatterBetweenRealisations) {
-  AnalyticDrillSimulator sim(quick_model());
-  DrivetrainLosses truth;
-  const auto d = generate(sim, selftest_conditions(6, 11), &truth, {2.0, 0.012}, 0.01, 2);
-  GapOptions o = post_processing_only();
-  const auto plain = diagnose(d, sim, o);
-  EXPECT_FALSE(plain.contains("realisation_scatter"));
-  o.max_realisation_scatter = 1e6;  // checked, nothing left out
-  const auto all = diagnose(d, sim, o);
-  ASSERT_TRUE(all.contains("realisation_scatter"));
-  EXPECT_EQ(all["irreproducible_quantities"], 0);
-  EXPECT_EQ(all["compared_quantities"], plain["compared_quantities"]);
-  std::vector<double> sd;
-  for (const auto& q : all["realisation_scatter"]) sd.push_back(q["scatter_pct"].get<double>() / 100.0);
-  ASSERT_GT(sd.size(), 4u);
-  std::sort(sd.begin(), sd.end());
-  ASSERT_LT(sd.front(), sd.back());  // the realisations differ, more in some quantities
-  o.max_realisation_scatter = 0.5 * (sd[sd.size() / 2 - 1] + sd[sd.size() / 2]);
-  const fs::path dir = fs::temp_directory_path() / "auger_test_gap_scatter_report";
-  fs::remove_all(dir);
-  o.report_dir = dir;
-  const auto half = diagnose(d, sim, o);
-  o.report_dir.clear();
-  std::ifstream md(dir / "report.md");
-  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("Realisation check"), std::string::npos);
-  EXPECT_NE(text.find("| no |"), std::string::npos);
-  EXPECT_GT(half["irreproducible_quantities"].get<int>(), 0);
-  EXPECT_LT(half["compared_quantities"].get<int>(), plain["compared_quantities"].get<int>());
-  for (const auto& q : half["realisation_scatter"])
-    EXPECT_EQ(q["compared"].get<bool>(), q["scatter_pct"].get<double>() / 100.0 <= o.max_realisation_scatter);
-  o.max_realisation_scatter = 0.5 * sd.front();  // nothing reproducible is left
-  if (sd.front() > 0.0) {
-    EXPECT_THROW(diagnose(d, sim, o), auger::RunError);
-  }
-}

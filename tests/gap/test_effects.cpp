@@ -5,9 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <map>
 #include <numeric>
 
-#include "gap/analytic_simulator.hpp"
+#include "tests/gap/support_analytic_simulator.hpp"
 #include "gap/effects.hpp"
 
 using namespace auger::gap;
@@ -131,10 +132,11 @@ TEST(SoilEffects, ParametersTravelAsConfigKeys) {
   auto stones = make_stones();
   EXPECT_FALSE(stones->post_processing());
   EffectSettings s;
-  const double p[] = {0.05, 0.02};
+  const double p[] = {0.05, 0.02, 5e7};
   stones->configure(p, s);
   EXPECT_DOUBLE_EQ(s.value("soil.stones.volume_fraction", 0.0), 0.05);
   EXPECT_DOUBLE_EQ(s.value("soil.stones.diameter_m", 0.0), 0.02);
+  EXPECT_DOUBLE_EQ(s.value("soil.stones.shear_modulus_pa", 0.0), 5e7);
   EXPECT_FALSE(s.has("soil.psd.log_sd"));
   for (const auto& e : standard_effects()) {
     EXPECT_FALSE(e->meaning().empty()) << e->name();
@@ -164,12 +166,16 @@ TEST(SoilEffects, StonesRaiseMeanAndAddSpikes) {
 TEST(SoilEffects, CompactionLayerActsOnlyBelowItsTop) {
   AnalyticDrillSimulator sim;
   const Signals base = sim.simulate(kCase, {});
-  EffectSettings s;
-  s.values = {{"soil.layer.top_depth_m", 0.08}, {"soil.layer.stiffness_ratio", 2.0}};
-  const Signals l = sim.simulate(kCase, s);
-  // The tip reaches the layer at d = 0.08 m, the cut at the flight start at L_t + 0.08 = 0.11 m.
-  EXPECT_NEAR(mean_where(l, l.torque_nm, 0.0, 0.075) / mean_where(base, base.torque_nm, 0.0, 0.075), 1.0, 0.005);
-  EXPECT_GT(mean_where(l, l.torque_nm, 0.13, 0.15) / mean_where(base, base.torque_nm, 0.13, 0.15), 1.2);
+  for (const auto& values : std::vector<std::map<std::string, double>>{
+           {{"soil.layer.top_depth_m", 0.08}, {"soil.layer.compaction_pressure_pa", 4e4}},  // denser
+           {{"soil.layer.top_depth_m", 0.08}, {"soil.layer.surface_energy_ratio", 2.5}}}) { // more cohesive
+    EffectSettings s;
+    s.values = values;
+    const Signals l = sim.simulate(kCase, s);
+    // The tip reaches the layer at d = 0.08 m, the cut at the flight start at L_t + 0.08 = 0.11 m.
+    EXPECT_NEAR(mean_where(l, l.torque_nm, 0.0, 0.075) / mean_where(base, base.torque_nm, 0.0, 0.075), 1.0, 0.005);
+    EXPECT_GT(mean_where(l, l.torque_nm, 0.13, 0.15) / mean_where(base, base.torque_nm, 0.13, 0.15), 1.15);
+  }
 }
 
 TEST(SoilEffects, AdhesionGrowsWithContactArea) {

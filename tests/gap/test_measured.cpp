@@ -33,7 +33,7 @@ std::string input_error(const std::function<void()>& f) {
 }  // namespace
 
 TEST(Measured, SeedPaperTable11LoadsAsScalars) {
-  const fs::path table = fs::path(AUGER_SHARED_DIR) / "reference/seed-paper/table11_torque_runs.csv";
+  const fs::path table = fs::path(AUGER_SOURCE_DIR) / "data/seed-paper/table11_torque_runs.csv";
   const MeasuredData d = read_scalars_csv(table);
   ASSERT_EQ(d.cases.size(), 17u);
   EXPECT_FALSE(d.time_series());

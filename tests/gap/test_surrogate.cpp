@@ -41,8 +41,17 @@ class Bilinear final : public auger::gap::CaseSimulator {
   }
 };
 
+/// The standard candidates with the stones reduced to fraction and diameter (the bilinear
+/// response's two axes): f in [0, 0.15], d in [0.010, 0.030].
 std::vector<std::shared_ptr<const auger::gap::Effect>> candidates() {
-  return auger::gap::GapOptions::defaults().effects;  // stones: f in [0, 0.15], d in [0.010, 0.030]
+  auto effects = auger::gap::GapOptions::defaults().effects;
+  for (auto& e : effects)
+    if (e->name() == "stones") {
+      auto p = e->parameters();
+      p.resize(2);
+      e = std::make_shared<auger::gap::SoilEffect>("stones", e->meaning(), p);
+    }
+  return effects;
 }
 
 double torque_at(const Signals& s, double t) {

@@ -1,5 +1,5 @@
-// TEST DOUBLE for the DEM drilling scenario; see analytic_simulator.hpp.
-#include "gap/analytic_simulator.hpp"
+// TEST DOUBLE for the DEM drilling scenario; see support_analytic_simulator.hpp.
+#include "tests/gap/support_analytic_simulator.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -44,16 +44,23 @@ Signals AnalyticDrillSimulator::simulate(const CaseConditions& c, const EffectSe
   const double d_stone = e.value("soil.stones.diameter_m", 0.015);
   const bool layer = e.has("soil.layer.top_depth_m");
   const double z_layer = e.value("soil.layer.top_depth_m", 1e9);
-  const double layer_ratio = e.value("soil.layer.stiffness_ratio", 1.0);
+  const double pressure = e.value("soil.layer.compaction_pressure_pa", 0.0);
+  const double density_ratio =
+      1.0 + m.layer_max_densification * pressure / (pressure + m.layer_reference_pressure_pa);
+  const double cohesion = 1.0 + m.layer_cohesion_share * (e.value("soil.layer.surface_energy_ratio", 1.0) - 1.0);
+  const double layer_ratio = density_ratio * density_ratio * density_ratio * cohesion;  // cutting strength
+  const double conv_ratio = density_ratio * density_ratio;                               // conveyed mass, pressure
+  const double friction = e.value("model.friction_scale", 1.0);
+  const double g_stone = e.value("soil.stones.shear_modulus_pa", m.stone_reference_modulus_pa);
   const double log_sd = e.value("soil.psd.log_sd", 0.0);
   const double gamma = e.value("soil.adhesion.surface_energy_j_m2", 0.0);
 
   const double h = v * 60.0 / n, h_ref = m.reference_feed_m_s * 60.0 / m.reference_speed_rpm;
-  const double cut_nm = m.cutting_torque_nm * std::pow(h / h_ref, m.chip_exponent);
+  const double cut_nm = m.cutting_torque_nm * std::pow(h / h_ref, m.chip_exponent) * 0.5 * (1.0 + friction);
   const double speed_ratio = n / m.reference_speed_rpm;
   const double conveying_nm_per_m = m.conveying_torque_nm_per_m *
                                     (1.0 + m.inertial_fraction * speed_ratio * speed_ratio) /
-                                    (1.0 + m.inertial_fraction) * std::pow(v / m.reference_feed_m_s, m.feed_exponent);
+                                    (1.0 + m.inertial_fraction) * std::pow(v / m.reference_feed_m_s, m.feed_exponent) * friction;
   const double bulk = (1.0 + m.stone_mean_rise_per_fraction * phi) * (1.0 + m.psd_mean_rise_per_log_sd * log_sd);
   const double fluct = m.fluctuation * (1.0 + m.psd_fluctuation_per_log_sd * log_sd);
   const double adhesive_stress_pa = gamma / m.adhesion_range_m;
@@ -87,8 +94,8 @@ Signals AnalyticDrillSimulator::simulate(const CaseConditions& c, const EffectSe
     const double cut_face = std::clamp(buried / m.pitch_m, 0.0, 1.0);  // first turn: cut face grows
     double conveyed = buried;
     if (layer)
-      conveyed += (layer_ratio - 1.0) * logistic_integral(d - m.tip_length_m, z_layer, m.layer_transition_m) -
-                  (layer_ratio - 1.0) * logistic_integral(d - m.tip_length_m - buried, z_layer, m.layer_transition_m);
+      conveyed += (conv_ratio - 1.0) * logistic_integral(d - m.tip_length_m, z_layer, m.layer_transition_m) -
+                  (conv_ratio - 1.0) * logistic_integral(d - m.tip_length_m - buried, z_layer, m.layer_transition_m);
     const double t_tip = m.tip_torque_nm * tip_in * tip_in * strength(d);
     const double t_cut = cut_nm * cut_face * strength(d - m.tip_length_m);
     const double t_conv = conveying_nm_per_m * std::max(conveyed, 0.0);
@@ -99,15 +106,16 @@ Signals AnalyticDrillSimulator::simulate(const CaseConditions& c, const EffectSe
                                            m.cycle_amplitude_2 * std::sin(2.0 * omega * t + phase2));
     const double soil = (t_tip + t_cut + t_conv) * bulk * cycle * (1.0 + fluct * ar) + t_adh;
     soil_torque[i] = soil;
-    s.fy_n[i] = (m.tip_force_n * tip_in * strength(d) + 0.8 * t_cut / r_mid - 0.3 * t_conv / r_mid * std::sqrt(speed_ratio)) *
+    s.fy_n[i] = (m.tip_force_n * 0.5 * (1.0 + friction) * tip_in * strength(d) + 0.8 * t_cut / r_mid - 0.3 * t_conv / r_mid * std::sqrt(speed_ratio)) *
                 bulk * (1.0 + fluct * ar);
   }
   // Stones: unit-rate Poisson arrivals in "expected stone count", met by the flight at depth
   // u / lambda below the flight start; lambda = phi A / V_stone per metre of feed.
   if (phi > 0.0 && d_stone > 0.0) {
     const double lambda_per_m = phi * kPi * m.outer_radius_m * m.outer_radius_m / (kPi * d_stone * d_stone * d_stone / 6.0);
-    const double spike_nm = m.stone_spike_nm * (d_stone / 0.015) * (d_stone / 0.015);
-    const double spike_s = d_stone / (omega * r_mid);  // time for the flight to pass a stone
+    const double hertz = std::pow(g_stone / m.stone_reference_modulus_pa, 0.4);
+    const double spike_nm = m.stone_spike_nm * (d_stone / 0.015) * (d_stone / 0.015) * hertz;
+    const double spike_s = d_stone / (omega * r_mid) / hertz;  // contact time: the flight passing a stone, shorter for a stiffer one
     double u = 0.0;
     std::exponential_distribution<double> gap_count(1.0);
     for (;;) {
