@@ -79,4 +79,17 @@ printf 'case,speed_rpm,feed_m_s,max_torque_nm\nr1,200,0.05,abc\n' > "$OUT/badcsv
 expect2 "$AUGER" gap --measured "$OUT/badcsv" --quiet --out "$OUT/b3"
 grep -q "scalars.csv" "$OUT/bad.txt"
 expect2 "$AUGER" gap selftest --cases 1 --quiet --out "$OUT/b4"
+
+# The run cache per model (gap.run_cache_dir): a second diagnosis of the same rig in another
+# --out makes no DEM run and says so in its cost.
+for o in g3 g4; do
+  "$AUGER" gap --measured "$OUT/meas" "$SRC/examples/gap.toml" "${SETS[@]}" --set "gap.run_cache_dir=\"$OUT/cache\"" \
+    --threads 1 --json --out "$OUT/$o" > "$OUT/$o.json" 2> /dev/null
+done
+python3 - "$OUT/g3.json" "$OUT/g4.json" <<'PY'
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+assert a["cost"]["dem_runs"] == 3 and b["cost"]["dem_runs"] == 0 and b["cost"]["dem_cache_hits"] >= 3, (a["cost"], b["cost"])
+assert b["cost"]["wall_s"] > 0 and b["verdict"] in ("effect", "model_error", "none"), b
+PY
 echo "gap_measured: ok"
