@@ -8,6 +8,7 @@ configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 
 add_library(auger_core
   config.cpp
+  config_rules.cpp
   files.cpp
   progress.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <sstream>
 
+#include "core/config_rules.hpp"
 #include "core/error.hpp"
 
 namespace auger {
@@ -22,6 +23,8 @@ std::string type_name(const toml::node& n) {
   }
 }
 
+std::string render(const toml::node& n);
+
 std::string render(const toml::node& n) {
   std::ostringstream os;
   if (auto s = n.as_string()) {
@@ -30,6 +33,11 @@ std::string render(const toml::node& n) {
     os << fmt::format("{}", f->get());  // shortest round-trip form: 0.09, not 0.0899999...
   } else if (n.is_table()) {
     os << "{table}";
+  } else if (auto a = n.as_array()) {
+    // Element by element, so numbers print in their shortest form here too.
+    os << '[';
+    for (std::size_t i = 0; i < a->size(); ++i) os << (i ? ", " : "") << render(*a->get(i));
+    os << ']';
   } else {
     n.visit([&](auto&& v) { os << v; });
   }
@@ -198,6 +206,7 @@ Config Config::from_string(std::string_view user_toml, std::string_view origin,
   c.root_ = parse(default_config_text(), "built-in default");
   if (!user_toml.empty()) c.overlay(parse(user_toml, origin), origin);
   for (const auto& s : sets) c.set(s);
+  check_key_rules(c);
   return c;
 }
 
@@ -221,6 +230,7 @@ Config Config::load(const std::optional<std::filesystem::path>& file,
   c.root_ = parse(default_config_text(), "built-in default");
   c.overlay(user, file->string());
   for (const auto& s : sets) c.set(s);
+  check_key_rules(c);
   return c;
 }
 
@@ -292,6 +302,12 @@ std::string Config::value_text(std::string_view key) const { return render(node(
 void Config::fail(std::string_view key, std::string_view expected) const {
   throw InputError(fmt::format("{}: {}{} = {}: expected {}", origin(key), prefix_, key,
                                value_text(key), expected));
+}
+
+void Config::fail_relation(std::string_view a, std::string_view expected_a, std::string_view b,
+                           std::string_view expected_b) const {
+  if (origin(a) == "built-in default" && origin(b) != "built-in default") fail(b, expected_b);
+  fail(a, expected_a);
 }
 
 double Config::number(std::string_view key) const {

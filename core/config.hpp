@@ -4,7 +4,9 @@
 // The built-in default (examples/default.toml, compiled in) is also the schema: every key a
 // user may set exists there with its default value, so a key the default lacks is unknown and
 // a value whose TOML type differs from the default's is of the wrong type (an integer is
-// accepted where the default is a float). Ranges are checked where a module reads a value.
+// accepted where the default is a float). The range of every key is checked at load, whatever
+// the command or scenario reads (core/config_rules.hpp); relations between keys are checked
+// where a module reads them (fail_relation names the key the user set).
 // Every failure is an InputError whose one-line message names the file, the key, the value and
 // what was expected; an unknown key also gets the nearest known key as a suggestion.
 #include <cstdint>
@@ -62,6 +64,11 @@ class Config {
   std::string origin(std::string_view key) const;
   /// Throw InputError: "<origin>: <key> = <value>: expected <expected>".
   [[noreturn]] void fail(std::string_view key, std::string_view expected) const;
+  /// A relation between two keys does not hold: throw as fail(a, expected_a), unless only `b`
+  /// was set by the user (a is a built-in default), then as fail(b, expected_b), so the message
+  /// names the key the user set ("soil.radius_m too large", not "soil.bed_depth_m too small").
+  [[noreturn]] void fail_relation(std::string_view a, std::string_view expected_a, std::string_view b,
+                                  std::string_view expected_b) const;
 
   /// The merged configuration as TOML text (stored inside every result file).
   std::string to_toml() const;

@@ -78,10 +78,15 @@ DrillSpec read_spec(const Config& cfg) {
   d.soil = read_soil(cfg);
   const meshes::AugerGeometry g = meshes::read_auger(cfg);
   if (!(g.outer_radius_m() < d.bin_radius_m - 4 * d.soil.radius_m))
-    cfg.fail("drill.bin_diameter_m",
-             fmt::format("a bin wider than the auger (Ø{} m) by at least four particle diameters", g.outer_diameter_m));
+    cfg.fail_relation("drill.bin_diameter_m",
+                      fmt::format("a bin wider than the auger (Ø{} m) by at least four particle diameters",
+                                  g.outer_diameter_m),
+                      "soil.radius_m",
+                      fmt::format("a radius below (bin radius − auger radius) / 4 = {} m",
+                                  (d.bin_radius_m - g.outer_radius_m()) / 4));
   if (!(d.depth_m < d.soil.bed_depth_m))
-    cfg.fail("drill.depth_m", fmt::format("a depth less than soil.bed_depth_m = {}", d.soil.bed_depth_m));
+    cfg.fail_relation("drill.depth_m", fmt::format("a depth less than soil.bed_depth_m = {}", d.soil.bed_depth_m),
+                      "soil.bed_depth_m", fmt::format("a bed deeper than drill.depth_m = {}", d.depth_m));
   return d;
 }
 

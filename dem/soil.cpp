@@ -277,7 +277,9 @@ SoilSpec read_soil(const Config& cfg) {
   s.stone.poisson_ratio = cfg.number("soil.stones.poisson_ratio", 0.0, 0.5);
   s.stone.density_kg_m3 = cfg.positive("soil.stones.density_kg_m3");
   s.bed_depth_m = cfg.positive("soil.bed_depth_m");
-  if (!(s.bed_depth_m > 4 * s.radius_m)) cfg.fail("soil.bed_depth_m", "more than two particle diameters");
+  if (!(s.bed_depth_m > 4 * s.radius_m))
+    cfg.fail_relation("soil.bed_depth_m", fmt::format("more than two particle diameters (4 soil.radius_m = {} m)", 4 * s.radius_m),
+                      "soil.radius_m", fmt::format("a radius below soil.bed_depth_m / 4 = {} m", s.bed_depth_m / 4));
   s.level = cfg.boolean("soil.level");
   s.settled_packing = cfg.number("soil.settled_packing", 0.05, 0.74);
   s.insertion_packing = cfg.number("soil.insertion_packing", 0.01, 0.35);

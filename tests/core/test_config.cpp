@@ -62,11 +62,15 @@ TEST(Config, IntegerAcceptedForFloat) {
 }
 
 TEST(Config, OutOfRangeNamesOriginKeyValueAndRange) {
-  Config c = Config::from_string("", "d.toml", {"output.snapshot_interval_s=-5"});
+  // Out of the key's own range (core/config_rules): refused when the config is loaded.
+  const std::string at_load = message_of([] { Config::from_string("", "d.toml", {"output.snapshot_interval_s=-5"}); });
+  EXPECT_NE(at_load.find("--set: output.snapshot_interval_s = -5: expected a positive number"), std::string::npos)
+      << at_load;
+  // Within it, but outside the range a reader asks for: refused when read.
+  Config c = Config::from_string("", "d.toml", {"output.snapshot_interval_s=20"});
   const std::string m = message_of([&] { c.number("output.snapshot_interval_s", 1e-6, 10.0); });
-  EXPECT_NE(m.find("--set: output.snapshot_interval_s = -5"), std::string::npos) << m;
+  EXPECT_NE(m.find("--set: output.snapshot_interval_s = 20"), std::string::npos) << m;
   EXPECT_NE(m.find("expected a number in [1e-06, 10]"), std::string::npos) << m;
-  EXPECT_NE(message_of([&] { c.positive("output.snapshot_interval_s"); }).find("positive"), std::string::npos);
 }
 
 TEST(Config, SetOverridesAndChecks) {
@@ -90,10 +94,13 @@ TEST(Config, MissingFileIsInputError) {
 }
 
 TEST(Config, ChoiceListsAllowedValues) {
-  Config c = Config::from_string("[run]\nlog_level = \"loud\"\n", "f.toml");
-  const std::string m = message_of([&] { c.choice("run.log_level", {"warn", "info", "debug"}); });
+  const std::string m = message_of([] { Config::from_string("[run]\nlog_level = \"loud\"\n", "f.toml"); });
   EXPECT_NE(m.find("f.toml: run.log_level = \"loud\": expected one of \"warn\", \"info\", \"debug\""),
             std::string::npos) << m;
+  Config c = Config::defaults();
+  const std::string narrower = message_of([&] { c.choice("run.log_level", {"warn", "debug"}); });
+  EXPECT_NE(narrower.find("built-in default: run.log_level = \"info\": expected one of \"warn\", \"debug\""),
+            std::string::npos) << narrower;
   c.set("run.log_level=debug");
   EXPECT_EQ(c.choice("run.log_level", {"warn", "info", "debug"}), "debug");
 }
