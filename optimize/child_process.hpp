@@ -6,6 +6,12 @@
 // evaluation also isolates a crashing or unstable simulation from the study. Under `mpirun` the
 // launcher's environment (OMPI_*, PMIX_*, PMI_*, ...) is removed from the child's, so that the
 // child starts as an ordinary singleton process instead of trying to join the parent's job.
+//
+// A child dies with its parent: it is started by fork + execve with PR_SET_PDEATHSIG = SIGKILL
+// set in between, so however the study ends (exit, exception, SIGTERM, SIGINT, SIGKILL, a batch
+// system or mpirun killing it) its running children are killed by the kernel and none keeps
+// writing into the study's folder. The death signal is tied to the *thread* that started the
+// child; run_child waits for the child on that thread, so the thread outlives it.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -20,7 +26,8 @@ struct ChildResult {
 
 /// Run argv[0] (a path) with the arguments argv[1..], wait for it. stdout and stderr go to
 /// `log_file` (created or truncated). Throws std::runtime_error when the program cannot be started.
-/// Thread-safe: several threads may run children at once.
+/// Thread-safe: several threads may run children at once. The child is killed (SIGKILL) when the
+/// calling thread or its process ends first.
 ChildResult run_child(const std::vector<std::string>& argv, const std::filesystem::path& log_file);
 
 /// The environment without the variables an MPI launcher sets for its ranks.

@@ -29,10 +29,15 @@ std::vector<std::string> string_array(const Config& cfg, std::string_view key) {
   return out;
 }
 
-nlohmann::json read_summary(const std::filesystem::path& dir) {
+/// The summary.json in `dir`; messages name `named` (where the folder will be when read).
+nlohmann::json read_summary(const std::filesystem::path& dir, const std::filesystem::path& named) {
   std::ifstream in(dir / "summary.json");
-  if (!in) throw std::runtime_error("no summary.json in " + dir.string());
-  return nlohmann::json::parse(in);
+  if (!in) throw std::runtime_error("no summary.json in " + named.string());
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(fmt::format("{}: summary.json is not JSON ({})", named.string(), e.what()));
+  }
 }
 
 double number_at(const nlohmann::json& j, const char* key, const std::filesystem::path& where) {
@@ -112,9 +117,23 @@ Evaluation DrillChainEvaluator::evaluate(const Eigen::VectorXd& x) {
   const DrillChainSettings& s = settings_;
   Evaluation e;
   e.x = x;
+  // The runs write into <dir>.partial; it becomes <dir> when they have ended (also when one
+  // failed, so that the logs the error names are there), never while a run still writes.
   const std::filesystem::path dir = point_dir(x);
-  const std::filesystem::path dem_dir = dir / "dem", fem_dir = dir / "fem";
-  ensure_directory(dir);
+  std::filesystem::path work = dir;
+  work += ".partial";
+  std::filesystem::remove_all(work);  // left by a killed study
+  ensure_directory(work);
+  struct Publish {
+    std::filesystem::path from, to;
+    ~Publish() {
+      std::error_code ec;
+      std::filesystem::remove_all(to, ec);
+      std::filesystem::rename(from, to, ec);
+    }
+  } publish{work, dir};
+  const std::filesystem::path dem_dir = work / "dem", fem_dir = work / "fem";
+  const std::filesystem::path dem_named = dir / "dem", fem_named = dir / "fem";  // in messages
   const std::string exe = s.auger_exe.string(), config = s.config_file.string();
   const std::string threads = std::to_string(std::max(1, s.dem_threads));
 
@@ -128,14 +147,14 @@ Evaluation DrillChainEvaluator::evaluate(const Eigen::VectorXd& x) {
   ChildResult dem;
   {
     std::unique_lock<std::mutex> lock(bed_mutex_, std::defer_lock);
-    if (!bed_ready_) lock.lock();  // the first run makes (and caches) the settled bed alone
-    dem = run_child(dem_args, dir / "dem.log");
-    if (lock.owns_lock() && dem.exit_code == 0) bed_ready_ = true;
+    if (!bed_ready_.load(std::memory_order_acquire)) lock.lock();  // the first run makes (and caches) the settled bed alone
+    dem = run_child(dem_args, work / "dem.log");
+    if (lock.owns_lock() && dem.exit_code == 0) bed_ready_.store(true, std::memory_order_release);
   }
   if (dem.exit_code != 0)
     throw std::runtime_error(fmt::format("DEM run failed (exit {}; {}): {}", dem.exit_code, (dir / "dem.log").string(),
                                          dem.log_tail));
-  const nlohmann::json ds = read_summary(dem_dir);
+  const nlohmann::json ds = read_summary(dem_dir, dem_named);
 
   // Blade stress and wear under its loads.
   const double holes_per_run = s.evaluation_depth_m / s.hole_depth_m;
@@ -143,28 +162,28 @@ Evaluation DrillChainEvaluator::evaluate(const Eigen::VectorXd& x) {
                                     "--set", fmt::format("coupling.holes_per_run={:.17g}", holes_per_run),
                                     "--set", s.write_vtu ? "fem.write_vtu=true" : "fem.write_vtu=false", "--threads",
                                     threads, "--quiet"};
-  const ChildResult fem = run_child(fem_args, dir / "fem.log");
+  const ChildResult fem = run_child(fem_args, work / "fem.log");
   if (fem.exit_code != 0)
     throw std::runtime_error(fmt::format("FEM run failed (exit {}; {}): {}", fem.exit_code, (dir / "fem.log").string(),
                                          fem.log_tail));
-  const nlohmann::json fs = read_summary(fem_dir);
+  const nlohmann::json fs = read_summary(fem_dir, fem_named);
   if (!fs.contains("coupling") || !fs["coupling"].is_object())
-    throw std::runtime_error(fem_dir.string() + ": summary.json has no coupling block");
+    throw std::runtime_error(fem_named.string() + ": summary.json has no coupling block");
   const nlohmann::json& cs = fs["coupling"];
 
   const double feed = x(1);
   const double time_per_hole = s.hole_depth_m / feed + s.extra_time_per_hole_s;
-  const double mean_power = number_at(ds, "power_w", dem_dir);
+  const double mean_power = number_at(ds, "power_w", dem_named);
   if (s.objective == "mean_power") {
     e.objective = mean_power;
   } else if (s.objective == "peak_power") {
-    e.objective = number_at(ds, "power_paper_kw", dem_dir) * 1e3;
+    e.objective = number_at(ds, "power_paper_kw", dem_named) * 1e3;
   } else {
     e.objective = mean_power * s.hole_depth_m / feed;  // the cutting part of the hole
   }
   e.constraints.resize(3);
-  e.constraints(0) = number_at(fs, "max_von_mises_pa", fem_dir);
-  e.constraints(1) = number_at(cs, "wear_max_depth_per_hole_m", fem_dir);
+  e.constraints(0) = number_at(fs, "max_von_mises_pa", fem_named);
+  e.constraints(1) = number_at(cs, "wear_max_depth_per_hole_m", fem_named);
   e.constraints(2) = time_per_hole;
   if (!std::isfinite(e.objective) || !e.constraints.allFinite())
     throw std::runtime_error(dir.string() + ": a non-finite objective or constraint");

@@ -15,6 +15,7 @@
 // The hole is drill.depth_m of the study's config; the evaluations may drill a cheaper, reduced
 // case (optimize.evaluation.set, e.g. a shallower hole in coarser soil): their wear per run is
 // then scaled to one full hole by coupling.holes_per_run = evaluation depth / hole depth.
+#include <atomic>
 #include <filesystem>
 #include <mutex>
 #include <string>
@@ -57,14 +58,17 @@ class DrillChainEvaluator final : public Evaluator {
   std::string objective_name() const override { return settings_.objective; }
   /// The config overrides (`section.key=value`) that put design point x into a run.
   static std::vector<std::string> design_sets(const Eigen::VectorXd& x);
-  /// The folder of point x under work_dir (readable and unique: values plus a short hash).
+  /// The folder of point x under work_dir (readable and unique: values plus a short hash). The
+  /// runs write into `<folder>.partial`, which is renamed to the folder when both have ended, so
+  /// a folder under its final name is always complete (a killed study leaves only `.partial`
+  /// folders, which the next evaluation of the point removes first).
   std::filesystem::path point_dir(const Eigen::VectorXd& x) const;
   const DrillChainSettings& settings() const { return settings_; }
 
  private:
   DrillChainSettings settings_;
   std::mutex bed_mutex_;   // the first DEM run makes the shared settled bed; the others wait
-  bool bed_ready_ = false;
+  std::atomic<bool> bed_ready_{false};  // read without the lock by every evaluating thread
 };
 
 /// Evaluate x once with `evaluator` and keep the result in `cache_file` (JSON, atomic); a later

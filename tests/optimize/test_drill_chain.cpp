@@ -116,7 +116,10 @@ TEST_F(DrillChain, EvaluatesThroughTheChildren) {
   EXPECT_NE(dem_args.find("drill.depth_m=0.06"), std::string::npos) << dem_args;
   EXPECT_NE(dem_args.find("drill.load_series=true"), std::string::npos) << dem_args;
   const std::string fem_args = read(d / "fem" / "args.txt");
-  EXPECT_NE(fem_args.find("--loads " + (d / "dem").string()), std::string::npos) << fem_args;
+  // The runs wrote into <point>.partial, renamed to <point> when both had ended.
+  EXPECT_NE(fem_args.find("--loads " + d.string() + ".partial/dem"), std::string::npos) << fem_args;
+  EXPECT_FALSE(fs::exists(d.string() + ".partial"));
+  EXPECT_TRUE(fs::is_regular_file(d / "fem" / "args.txt"));
   EXPECT_NE(ev.point_dir(point(200, 0.05)), ev.point_dir(point(200, 0.0500001)));
 }
 
