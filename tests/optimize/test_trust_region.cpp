@@ -133,6 +133,49 @@ TEST(TrustRegion, FailedEvaluationsAreRecordedAndSkipped) {
 
 std::string key_of(const EvaluationStore& store, const Eigen::VectorXd& x) { return store.key(x); }
 
+/// Run the study with its store in a child process killed (std::_Exit, no clean-up) as
+/// evaluation k + 1 starts.
+void kill_study_at(int k, const DesignSpace& space, const TrustRegionSettings& settings, const StudyOptions& o) {
+  EXPECT_EXIT(
+      {
+        AnalyticDrillEvaluator dying(0.002);
+        dying.before_each([&](const Eigen::VectorXd&) {
+          if (dying.calls() == k) std::_Exit(7);
+        });
+        run_trust_region(space, dying, settings, o);
+        std::_Exit(0);
+      },
+      ::testing::ExitedWithCode(7), "");
+}
+
+TEST(TrustRegion, AKillAtAnyEvaluationResumesToTheBitIdenticalOptimum) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const auto dir = std::filesystem::temp_directory_path() / "auger_optimize_resume_any_test";
+  const DesignSpace space = two_variable_space();
+  const TrustRegionSettings settings = trust_region_settings_from_config(study_config(), 3);
+  StudyOptions o;
+  o.seed = 3;
+  AnalyticDrillEvaluator reference(0.002);
+  const StudyResult ref = run_trust_region(space, reference, settings, o);
+  ASSERT_GT(ref.evaluations, 4);
+  // The first point, one of the initial design, the first trust-region round, the last point.
+  for (const int k : {0, 2, ref.evaluations / 2, ref.evaluations - 1}) {
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    o.store = dir / "evaluations.json";
+    kill_study_at(k, space, settings, o);
+    AnalyticDrillEvaluator resumed(0.002);
+    const StudyResult res = run_trust_region(space, resumed, settings, o);
+    EXPECT_EQ(res.evaluations_cached, k) << "killed at " << k;
+    EXPECT_EQ(res.evaluations, ref.evaluations) << "killed at " << k;
+    ASSERT_EQ(res.optimum.x.size(), ref.optimum.x.size());
+    for (Eigen::Index i = 0; i < ref.optimum.x.size(); ++i)
+      EXPECT_EQ(res.optimum.x(i), ref.optimum.x(i)) << "killed at " << k << ", variable " << i;
+    EXPECT_EQ(res.optimum.objective, ref.optimum.objective) << "killed at " << k;
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(TrustRegion, KilledStudyResumesWithoutReEvaluatingFinishedPoints) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   const auto dir = std::filesystem::temp_directory_path() / "auger_optimize_resume_test";
@@ -152,16 +195,7 @@ TEST(TrustRegion, KilledStudyResumesWithoutReEvaluatingFinishedPoints) {
   // The same study with a store, killed (std::_Exit, no clean-up) as evaluation k + 1 starts.
   const int k = 12;
   o.store = store_path;
-  EXPECT_EXIT(
-      {
-        AnalyticDrillEvaluator dying(0.002);
-        dying.before_each([&](const Eigen::VectorXd&) {
-          if (dying.calls() == k) std::_Exit(7);
-        });
-        run_trust_region(space, dying, settings, o);
-        std::_Exit(0);
-      },
-      ::testing::ExitedWithCode(7), "");
+  kill_study_at(k, space, settings, o);
   const EvaluationStore stored(store_path, space, reference.constraints());
   ASSERT_EQ(stored.size(), static_cast<std::size_t>(k));
   std::set<std::string> finished;
