@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <array>
 #include <map>
 #include <numbers>
 #include <random>
@@ -66,11 +67,61 @@ SimulationSettings read_dem_settings(const Config& cfg, double dt_s) {
   return s;
 }
 
+namespace {
+/// A bed file's spheres must lie inside the simulation domain and must not overlap by more than
+/// half the smaller radius unless they belong to one clump (a settled bed overlaps by well under
+/// 1 %; a deeper overlap, such as a repeated row, would blow the run up at its first step).
+void check_bed_rows(const Simulation& sim, const std::filesystem::path& path, const std::vector<double>& x,
+                    const std::vector<double>& y, const std::vector<double>& z, const std::vector<double>& r,
+                    const std::vector<double>& clump) {
+  const Vector3 lo = sim.settings().domain_lo_m, hi = sim.settings().domain_hi_m;
+  double r_max = 0.0;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const Vector3 p(x[k], y[k], z[k]);
+    if (!(r[k] > 0))
+      throw InputError(fmt::format("{}: row {}: radius = {}: expected > 0", path.string(), k + 1, r[k]));
+    if ((p.array() - r[k] < lo.array()).any() || (p.array() + r[k] > hi.array()).any())
+      throw InputError(fmt::format("{}: row {}: sphere at ({}, {}, {}) m, radius {} m: expected inside the domain "
+                                   "[({}, {}, {}), ({}, {}, {})] m",
+                                   path.string(), k + 1, p.x(), p.y(), p.z(), r[k], lo.x(), lo.y(), lo.z(), hi.x(),
+                                   hi.y(), hi.z()));
+    r_max = std::max(r_max, r[k]);
+  }
+  // Neighbours by a hash grid of cells 2 r_max wide (each pair is within one cell of another).
+  const double cell = 2 * r_max;
+  std::map<std::array<long long, 3>, std::vector<std::size_t>> grid;
+  auto key = [&](std::size_t k) {
+    return std::array<long long, 3>{static_cast<long long>(std::floor((x[k] - lo.x()) / cell)),
+                                    static_cast<long long>(std::floor((y[k] - lo.y()) / cell)),
+                                    static_cast<long long>(std::floor((z[k] - lo.z()) / cell))};
+  };
+  for (std::size_t k = 0; k < x.size(); ++k) grid[key(k)].push_back(k);
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const auto c = key(k);
+    for (long long dx = -1; dx <= 1; ++dx)
+      for (long long dy = -1; dy <= 1; ++dy)
+        for (long long dz = -1; dz <= 1; ++dz) {
+          const auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (it == grid.end()) continue;
+          for (std::size_t j : it->second) {
+            if (j <= k || (clump[k] >= 0 && std::llround(clump[k]) == std::llround(clump[j]))) continue;
+            const double d = Vector3(x[k] - x[j], y[k] - y[j], z[k] - z[j]).norm();
+            if (d < r[k] + r[j] - 0.5 * std::min(r[k], r[j]))
+              throw InputError(fmt::format("{}: rows {} and {}: spheres {} m apart with radii {} and {} m: expected "
+                                           "an overlap below half the smaller radius",
+                                           path.string(), k + 1, j + 1, d, r[k], r[j]));
+          }
+        }
+  }
+}
+}  // namespace
+
 std::size_t load_bed_csv(Simulation& sim, const std::filesystem::path& path, int material) {
   const io::CsvTable t = io::read_csv(path);
   const auto x = t.numbers("x"), y = t.numbers("y"), z = t.numbers("z"), r = t.numbers("radius");
   std::vector<double> clump(x.size(), -1.0);
   if (t.has_column("clump")) clump = t.numbers("clump");
+  check_bed_rows(sim, path, x, y, z, r, clump);
   std::size_t bodies = 0;
   std::map<long long, std::vector<std::size_t>> groups;
   for (std::size_t k = 0; k < x.size(); ++k) {

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/hash.hpp"
 #include "core/files.hpp"
 #include "dem/clump.hpp"
 #if __has_include("dem/mesh_contact.hpp")
@@ -949,52 +950,70 @@ double Simulation::bytes_per_sphere() const {
 
 // ------------------------------------------------------------------ checkpoint
 namespace {
-constexpr char kCheckpointMagic[8] = {'A', 'U', 'G', 'D', 'E', 'M', '0', '1'};
+constexpr char kCheckpointMagic[8] = {'A', 'U', 'G', 'D', 'E', 'M', '0', '2'};  // 02: with a checksum
 
+// Every byte after the magic goes into an FNV-1a hash, stored as the file's last 8 bytes: a
+// changed, truncated or foreign file is refused instead of restoring a corrupt state.
 struct Writer {
   std::ostream& os;
+  std::uint64_t hash = kFnv1a64Basis;
+  void raw(const char* p, std::size_t n) {
+    hash = fnv1a64_update(hash, p, n);
+    os.write(p, static_cast<std::streamsize>(n));
+  }
   template <class T>
   void pod(const T& v) {
-    os.write(reinterpret_cast<const char*>(&v), sizeof(T));
+    raw(reinterpret_cast<const char*>(&v), sizeof(T));
   }
   template <class T>
   void vec(const std::vector<T>& v) {
     pod<std::uint64_t>(v.size());
-    if (!v.empty()) os.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+    if (!v.empty()) raw(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
   void str(const std::string& s) {
     pod<std::uint64_t>(s.size());
-    os.write(s.data(), static_cast<std::streamsize>(s.size()));
+    raw(s.data(), s.size());
   }
+  void finish() { os.write(reinterpret_cast<const char*>(&hash), sizeof hash); }
 };
 
 struct Reader {
   std::istream& is;
   std::string file;
-  void check() {
+  std::uint64_t remaining = 0;  // bytes left before the stored hash
+  std::uint64_t hash = kFnv1a64Basis;
+  void raw(char* p, std::uint64_t n) {
+    if (n > remaining) throw InputError(file + ": checkpoint is truncated or corrupt (a size beyond the file)");
+    is.read(p, static_cast<std::streamsize>(n));
     if (!is) throw InputError(file + ": checkpoint is truncated or unreadable");
+    remaining -= n;
+    hash = fnv1a64_update(hash, p, n);
   }
   template <class T>
   void pod(T& v) {
-    is.read(reinterpret_cast<char*>(&v), sizeof(T));
-    check();
+    raw(reinterpret_cast<char*>(&v), sizeof(T));
   }
   template <class T>
   void vec(std::vector<T>& v) {
     std::uint64_t n = 0;
     pod(n);
-    if (n > (std::uint64_t{1} << 34)) throw InputError(file + ": checkpoint is corrupt (array size)");
+    if (n > remaining / sizeof(T)) throw InputError(file + ": checkpoint is corrupt (array size)");
     v.resize(n);
-    if (n) is.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
-    check();
+    if (n) raw(reinterpret_cast<char*>(v.data()), n * sizeof(T));
   }
   void str(std::string& s) {
     std::uint64_t n = 0;
     pod(n);
-    if (n > (std::uint64_t{1} << 30)) throw InputError(file + ": checkpoint is corrupt (string size)");
+    if (n > remaining) throw InputError(file + ": checkpoint is corrupt (string size)");
     s.resize(n);
-    is.read(s.data(), static_cast<std::streamsize>(n));
-    check();
+    raw(s.data(), n);
+  }
+  /// The stored hash must match what was read, and nothing may follow it.
+  void finish() {
+    std::uint64_t stored = 0;
+    is.read(reinterpret_cast<char*>(&stored), sizeof stored);
+    if (!is || remaining != 0 || stored != hash || is.peek() != std::char_traits<char>::eof())
+      throw InputError(file + ": checkpoint is corrupt (its checksum does not match its contents)");
   }
 };
 
@@ -1067,6 +1086,7 @@ void Simulation::save_checkpoint(const std::filesystem::path& path) const {
     rng << rng_;
     w.str(rng.str());
     w.pod(inserted_);
+    w.finish();
     os.flush();
     if (!os) throw RunError("writing checkpoint " + tmp.string() + " failed");
   });
@@ -1075,11 +1095,17 @@ void Simulation::save_checkpoint(const std::filesystem::path& path) const {
 void Simulation::load_checkpoint(const std::filesystem::path& path) {
   std::ifstream is(path, std::ios::binary);
   if (!is) throw InputError(path.string() + ": cannot open checkpoint");
-  Reader r{is, path.string()};
+  std::error_code size_ec;
+  const auto file_bytes = std::filesystem::file_size(path, size_ec);
   char magic[8];
   is.read(magic, sizeof magic);
-  if (!is || std::memcmp(magic, kCheckpointMagic, sizeof magic) != 0)
+  if (!is || size_ec || std::memcmp(magic, kCheckpointMagic, 6) != 0 || file_bytes < sizeof magic + 8)
     throw InputError(path.string() + ": not an auger DEM checkpoint");
+  if (std::memcmp(magic, kCheckpointMagic, sizeof magic) != 0)
+    throw InputError(fmt::format("{}: checkpoint format {}: expected {} (written by another auger version; rerun "
+                                 "from the start)",
+                                 path.string(), std::string(magic + 6, 2), std::string(kCheckpointMagic + 6, 2)));
+  Reader r{is, path.string(), file_bytes - sizeof magic - 8};
   r.pod(time_s_);
   r.pod(step_);
   std::uint64_t np = 0, nm = 0;
@@ -1121,7 +1147,7 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   r.vec(plane_history_);
   std::uint64_t nmh = 0;
   r.pod(nmh);
-  if (nmh > (std::uint64_t{1} << 34)) throw InputError(path.string() + ": checkpoint is corrupt");
+  if (nmh > r.remaining / sizeof(std::uint64_t)) throw InputError(path.string() + ": checkpoint is corrupt");
   mesh_history_.assign(nmh, {});
   for (auto& l : mesh_history_) r.vec(l);
   for (auto& m : meshes_) {
@@ -1139,6 +1165,7 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   std::istringstream rs(rng);
   rs >> rng_;
   r.pod(inserted_);
+  r.finish();
   update_pair_range();  // recomputes the ranges for the restored largest radius
   list_valid_ = valid != 0;
 }

@@ -40,6 +40,11 @@ std::vector<CaseConditions> conditions_of(const io::CsvTable& t,
     if (names[i].empty())
       throw InputError(fmt::format("{}: row {}: column '{}' is empty: expected a case name", t.source.string(), i + 1,
                                    case_col));
+    // The name names the file <case>.csv in the folder (and the case's result files).
+    if (names[i].find_first_of(std::string("/\\\0", 3)) != std::string::npos || names[i] == "." || names[i] == "..")
+      throw InputError(fmt::format("{}: row {}: column '{}' = '{}': expected a case name without '/', '\\' or NUL "
+                                   "(it names the file <case>.csv in the folder)",
+                                   t.source.string(), i + 1, case_col, names[i]));
     if (!seen.insert(names[i]).second)
       throw InputError(fmt::format("{}: column '{}' = '{}' appears twice: expected unique case names",
                                    t.source.string(), case_col, names[i]));
