@@ -215,7 +215,10 @@ TEST(Workflow, WarnsWhenTheSurfaceDoesNotDescribeTheResponse) {
 }
 
 TEST(Workflow, RefusesAFactorKeyThatIsNotInTheConfig) {
-  const Config cfg = Config::from_string(R"(
+  // The whole config is checked at load (core/config_rules), so the unknown factor key is refused
+  // there, before the workflow reads its settings.
+  try {
+    const Config cfg = Config::from_string(R"(
 [[calibrate.factors]]
 name = "X"
 key = "pairs.soil_soil.nonsense"
@@ -226,7 +229,6 @@ key = "pairs.soil_soil.restitution"
 name = "Z"
 key = "pairs.soil_soil.static_friction"
 )", "test.toml");
-  try {
     read_workflow_settings(cfg, 1);
     FAIL() << "accepted an unknown key";
   } catch (const InputError& e) {

@@ -1,6 +1,7 @@
 // The DEM drilling scenario as the gap's CaseSimulator, on a tiny bed (examples/gap.toml's
 // reduced case drilled to 15 mm at 0.1 m/s): zero load before contact, positive torque in the
 // soil, the run cache (a second call reads the file, equal signals), settings as [soil] overrides.
+#include <cmath>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -34,19 +35,26 @@ TEST(DemCaseSimulator, ZeroBeforeContactPositiveInSoilAndCached) {
   ASSERT_EQ(s.t_s.size(), s.depth_m.size());
   ASSERT_EQ(s.t_s.size(), s.torque_nm.size());
   ASSERT_EQ(s.t_s.size(), s.fz_n.size());
-  double max_soil_torque = 0.0;
+  double max_soil_torque = 0.0, max_air_torque = 0.0, max_air_fy = 0.0, max_soil_fy = 0.0;
   std::size_t before = 0;
   for (std::size_t i = 0; i < s.t_s.size(); ++i) {
-    // Samples are interval means: a sample that ends above the surface is wholly in air.
+    // Samples are interval means: a sample that ends above the mean surface is in air, but for a
+    // sphere of the loose bed that stands above that surface, which the tip may graze (its load is
+    // then a few orders of magnitude below the cutting load; no offset is added to the signals).
     if (s.depth_m[i] < -0.001) {
       ++before;
-      EXPECT_EQ(s.torque_nm[i], 0.0) << "t = " << s.t_s[i];
-      EXPECT_EQ(s.fy_n[i], 0.0);
+      max_air_torque = std::max(max_air_torque, std::abs(s.torque_nm[i]));
+      max_air_fy = std::max(max_air_fy, std::abs(s.fy_n[i]));
     }
-    if (s.depth_m[i] > 0.005) max_soil_torque = std::max(max_soil_torque, s.torque_nm[i]);
+    if (s.depth_m[i] > 0.005) {
+      max_soil_torque = std::max(max_soil_torque, s.torque_nm[i]);
+      max_soil_fy = std::max(max_soil_fy, std::abs(s.fy_n[i]));
+    }
   }
   EXPECT_GT(before, 0u);
   EXPECT_GT(max_soil_torque, 0.0);
+  EXPECT_LE(max_air_torque, 1e-3 * max_soil_torque);
+  EXPECT_LE(max_air_fy, 1e-3 * max_soil_fy);
   EXPECT_LT(s.depth_m.back(), 0.0155);
   EXPECT_GT(s.depth_m.back(), 0.0145);
   EXPECT_EQ(sim.runs(), 1u);

@@ -23,8 +23,9 @@ TEST(GapOptions, DefaultConfigMatchesBuiltInBounds) {
   EXPECT_DOUBLE_EQ(b.geometry.steady_depth_m(), 0.030 + 0.060);
   const auto c = auger::Config::from_string("[gap.stones]\nconsider = false\n", "t.toml");
   EXPECT_EQ(GapOptions::from_config(c).effects.size(), 5u);
-  const auto bad = auger::Config::from_string("[gap.sensor]\ntau_s = [0.1, 0.0]\n", "t.toml");
-  EXPECT_THROW(GapOptions::from_config(bad), auger::InputError);
+  // Reversed bounds are refused (at load by core/config_rules, whichever reader meets them first).
+  EXPECT_THROW(GapOptions::from_config(auger::Config::from_string("[gap.sensor]\ntau_s = [0.1, 0.0]\n", "t.toml")),
+               auger::InputError);
   // The model error: on by default with the built-in bounds; its bounds must hold the identity.
   ASSERT_TRUE(b.discrepancy);
   for (std::size_t j = 0; j < 2; ++j) {
