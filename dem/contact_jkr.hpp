@@ -7,6 +7,10 @@
 // δ(a) has its minimum (the turning point) at a_t³ = π γ R*² / (4 E*); the stable branch is
 // a > a_t. The contact breaks at δ_c = δ(a_c) with a_c³ = (9 π γ R*² / (2 E*)) (3/4 − 1/sqrt 2),
 // which is less negative than δ(a_t), so the stable branch has a root for every δ ≥ δ_c.
+// That is EDEM's rule (F(a_c) = −(3/2) π γ R*, δ_c within 0.4 % of the turning point, the end of
+// the stable branch under fixed grips). LAMMPS's pair granular jkr (2022) ends the contact
+// earlier, at a³ = 9 π γ R*² / (4 E*), where the force is the pull-off force −3 π γ R* of a
+// load-controlled test: `pairs.<name>.jkr_break` chooses (dem/CONTACT_LAWS.md "JKR break").
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -84,11 +88,15 @@ inline double jkr_contact_radius(double overlap, double gamma, double e_star, do
   return jkr_contact_radius_from_c(overlap, std::sqrt(std::numbers::pi * gamma / e_star), r_star, a_guess);
 }
 
-/// δ_c = k R*^(1/3) with k = (π γ / E*)^(2/3) (u^(2/3) − 2 u^(1/6)), u = (9/2)(3/4 − 1/sqrt 2)
-/// (from a_c³ = u π γ R*² / E*); k < 0. Lets the hot loop test δ < δ_c as δ³ < k³ R* without
+/// u of the break radius a_c³ = u π γ R*² / E*: EDEM's a_c (the default) ...
+inline constexpr double kJkrBreakEdemU = 4.5 * (0.75 - 0.70710678118654752440);
+/// ... and LAMMPS's (a_c = a0 / 4^(1/3), where F = −3 π γ R*).
+inline constexpr double kJkrBreakLammpsU = 2.25;
+
+/// δ_c = k R*^(1/3) with k = (π γ / E*)^(2/3) (u^(2/3) − 2 u^(1/6)) (from a_c³ = u π γ R*² / E*;
+/// u = kJkrBreakEdemU unless given); k < 0. Lets the hot loop test δ < δ_c as δ³ < k³ R* without
 /// a cube root.
-inline double jkr_break_coefficient(double gamma, double e_star) {
-  const double u = 4.5 * (0.75 - 1.0 / std::numbers::sqrt2);
+inline double jkr_break_coefficient(double gamma, double e_star, double u = kJkrBreakEdemU) {
   return std::cbrt(std::pow(std::numbers::pi * gamma / e_star, 2)) * (std::cbrt(u * u) - 2.0 * std::pow(u, 1.0 / 6.0));
 }
 

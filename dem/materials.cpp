@@ -102,7 +102,8 @@ PairConstants make_pair_constants(const Material& a, const Material& b, const Pa
   c.damping_factor = -2.0 * std::sqrt(5.0 / 6.0) * c.beta;
   if (c.jkr) {
     c.jkr_c = std::sqrt(std::numbers::pi * c.gamma_j_m2 / c.e_star_pa);
-    const double k = jkr_break_coefficient(c.gamma_j_m2, c.e_star_pa);
+    const double k = jkr_break_coefficient(c.gamma_j_m2, c.e_star_pa,
+                                           p.jkr_break == JkrBreak::lammps ? kJkrBreakLammpsU : kJkrBreakEdemU);
     c.jkr_break_cube = k * k * k;
   }
   if (p.law == NormalLaw::eepa) {
@@ -146,6 +147,7 @@ PairProperties read_pair(const Config& cfg, std::string_view pair, std::string_v
                     : rm == "cdt_limited" ? RollingModel::cdt_limited
                                           : RollingModel::sds;
   p.surface_energy_j_m2 = cfg.number(base + "surface_energy_j_m2", 0.0, HUGE_VAL);
+  p.jkr_break = cfg.choice(base + "jkr_break", {"edem", "lammps"}) == "lammps" ? JkrBreak::lammps : JkrBreak::edem;
   if (cfg.choice(base + "model", {"hertz_jkr", "eepa"}) == "eepa") {
     p.law = NormalLaw::eepa;
     if (p.surface_energy_j_m2 != 0)

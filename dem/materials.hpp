@@ -35,6 +35,8 @@ enum class NormalLaw { hertz_jkr, eepa };
 ///   wall's rotation), capped so it cannot reverse that rotation within one step;
 /// - sds: elastic–plastic spring–dashpot (type C, Ai et al. 2011; LAMMPS `rolling sds`).
 enum class RollingModel { edem, cdt, cdt_limited, sds };
+/// Where a JKR contact ends (dem/contact_jkr.hpp): EDEM's a_c, or LAMMPS's pull-off-force point.
+enum class JkrBreak { edem, lammps };
 
 /// EEPA parameters ([pairs.<name>.eepa]; dem/contact_eepa.hpp, dem/CONTACT_LAWS.md "EEPA").
 struct EepaProperties {
@@ -55,6 +57,7 @@ struct PairProperties {
   NormalLaw law = NormalLaw::hertz_jkr;  // eepa: surface_energy_j_m2 must be 0, `eepa` applies
   EepaProperties eepa{};
   RollingModel rolling_model = RollingModel::sds;  // the law μr belongs to
+  JkrBreak jkr_break = JkrBreak::edem;             // where a JKR contact ends
 };
 
 /// Derived once per material pair; read by every contact of that pair.
