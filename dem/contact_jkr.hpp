@@ -89,7 +89,7 @@ inline double jkr_contact_radius(double overlap, double gamma, double e_star, do
 }
 
 /// u of the break radius a_c³ = u π γ R*² / E*: EDEM's a_c (the default) ...
-inline constexpr double kJkrBreakEdemU = 4.5 * (0.75 - 0.70710678118654752440);
+inline constexpr double kJkrBreakEdemU = 4.5 * (0.75 - 1.0 / std::numbers::sqrt2);
 /// ... and LAMMPS's (a_c = a0 / 4^(1/3), where F = −3 π γ R*).
 inline constexpr double kJkrBreakLammpsU = 2.25;
 
