@@ -4,7 +4,6 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -13,13 +12,13 @@
 #include <sstream>
 #include <mutex>
 #include <numeric>
-#include <thread>
 
 #include "calibrate/joint.hpp"
 #include "calibrate/report.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
 #include "core/hash.hpp"
+#include "core/parallel.hpp"
 #include "io/plot.hpp"
 
 namespace auger::calibrate {
@@ -87,47 +86,27 @@ class Runner {
     }
     if (todo.empty()) return out;
     spdlog::info("calibrate {}: {} runs to do ({} stored)", stage, todo.size(), nr * points.size() * seeds - todo.size());
-    std::atomic<std::size_t> next{0};
     std::mutex mutex;
-    std::exception_ptr failure;
-    auto worker = [&]() {
-      while (true) {
-        {
-          const std::lock_guard<std::mutex> lock(mutex);
-          if (failure) return;
-        }
-        const std::size_t j = next.fetch_add(1);
-        if (j >= todo.size()) return;
-        const Job& job = todo[j];
-        const ResponseSpec& spec = s_.responses[job.response];
-        try {
-          Config cfg = base_;
-          for (const auto& o : spec.overrides) cfg.set(o, "calibrate.cone.set");
-          for (const auto& [key, value] : points[job.point]) cfg.set_number(key, value, "calibrate");
-          const auto t0 = Clock::now();
-          const RunOutput y = test_(RunRequest{&cfg, job.seed, s_.threads_per_run, spec.name});
-          if (!std::isfinite(y.value) || (spec.log && !(y.value > 0)))
-            throw RunError(fmt::format("calibrate {}: the virtual test of {} returned {}{}", stage, spec.name, y.value,
-                                       spec.log ? " (a log-transformed response must be > 0)" : ""));
-          const double wall = seconds_since(t0);
-          store_.put(points[job.point], job.seed, y.value, wall, spec.store_key(), y.time_step_s);
-          const std::lock_guard<std::mutex> lock(mutex);
-          out[job.response][job.point][job.k] = {y.value, wall, y.time_step_s};
-          ++totals_.runs_executed;
-          totals_.runs_wall_s += wall;
-          spdlog::info("calibrate {}: run {} {} seed {} → {:.3f} ({:.1f} s)", stage, job.point + 1, spec.name, job.seed,
-                       y.value, wall);
-        } catch (...) {
-          const std::lock_guard<std::mutex> lock(mutex);
-          if (!failure) failure = std::current_exception();
-        }
-      }
-    };
-    const int n = std::max(1, std::min<int>(s_.parallel_runs, static_cast<int>(todo.size())));
-    std::vector<std::thread> pool;
-    for (int t = 0; t < n; ++t) pool.emplace_back(worker);
-    for (auto& t : pool) t.join();
-    if (failure) std::rethrow_exception(failure);
+    for_each_index_parallel(todo.size(), s_.parallel_runs, [&](std::size_t j) {
+      const Job& job = todo[j];
+      const ResponseSpec& spec = s_.responses[job.response];
+      Config cfg = base_;
+      for (const auto& o : spec.overrides) cfg.set(o, "calibrate.cone.set");
+      for (const auto& [key, value] : points[job.point]) cfg.set_number(key, value, "calibrate");
+      const auto t0 = Clock::now();
+      const RunOutput y = test_(RunRequest{&cfg, job.seed, s_.threads_per_run, spec.name});
+      if (!std::isfinite(y.value) || (spec.log && !(y.value > 0)))
+        throw RunError(fmt::format("calibrate {}: the virtual test of {} returned {}{}", stage, spec.name, y.value,
+                                   spec.log ? " (a log-transformed response must be > 0)" : ""));
+      const double wall = seconds_since(t0);
+      store_.put(points[job.point], job.seed, y.value, wall, spec.store_key(), y.time_step_s);
+      const std::lock_guard<std::mutex> lock(mutex);
+      out[job.response][job.point][job.k] = {y.value, wall, y.time_step_s};
+      ++totals_.runs_executed;
+      totals_.runs_wall_s += wall;
+      spdlog::info("calibrate {}: run {} {} seed {} → {:.3f} ({:.1f} s)", stage, job.point + 1, spec.name, job.seed,
+                   y.value, wall);
+    });
     return out;
   }
 

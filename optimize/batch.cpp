@@ -3,14 +3,14 @@
 #include <mpi.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <exception>
 #include <mutex>
 #include <stdexcept>
 #include <string>
-#include <thread>
+
+#include "core/parallel.hpp"
 
 namespace auger::optimize {
 
@@ -41,24 +41,13 @@ std::vector<Evaluation> evaluate_batch_threads(Evaluator& evaluator,
                                                int threads, const Completion& done) {
   std::vector<Evaluation> out(points.size());
   std::mutex done_mutex;
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i = next++; i < points.size(); i = next++) {
-      out[i] = evaluate_safely(evaluator, points[i]);
-      if (done) {
-        std::lock_guard lock(done_mutex);
-        done(i, out[i]);
-      }
+  for_each_index_parallel(points.size(), threads, [&](std::size_t i) {
+    out[i] = evaluate_safely(evaluator, points[i]);
+    if (done) {
+      std::lock_guard lock(done_mutex);
+      done(i, out[i]);
     }
-  };
-  const auto n_threads = static_cast<std::size_t>(std::max(1, threads));
-  if (n_threads == 1 || points.size() <= 1) {
-    work();
-    return out;
-  }
-  std::vector<std::thread> pool;
-  for (std::size_t t = 0; t < std::min(n_threads, points.size()); ++t) pool.emplace_back(work);
-  for (auto& t : pool) t.join();
+  });
   return out;
 }
 
