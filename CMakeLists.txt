@@ -68,6 +68,7 @@ foreach(module core meshes io dem calibrate coupling fem optimize gap)
   endif()
 endforeach()
 add_subdirectory(apps)
+add_subdirectory(validation)  # the cross-check driver (validation/README.md)
 
 # ---------------------------------------------------------------- tests and benchmarks
 if(AUGER_BUILD_TESTS)

@@ -1,0 +1,93 @@
+// Our side of the sub-model cross-checks (validation/README.md): runs one small case of
+// validation/submodel_cases.hpp and prints its series as CSV on stdout, or writes the case meshes
+// as ASCII STL for the LIGGGHTS inputs, or the collapsing column's start positions as a LIGGGHTS
+// include file.
+//
+//   crosscheck_dem turntable cdt|sds|none      crosscheck_dem crossing vertex|edge|vertex_stick|edge_stick
+//   crosscheck_dem corner flush|inset          crosscheck_dem rolling cdt|sds|none
+//   crosscheck_dem column cdt|sds|none SEED    crosscheck_dem meshes DIR
+//   crosscheck_dem column-start SEED FILE
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "validation/submodel_cases.hpp"
+
+namespace {
+
+using namespace auger::validation;
+
+int usage(const char* why) {
+  std::fprintf(stderr,
+               "crosscheck_dem: %s\nusage: crosscheck_dem turntable|rolling cdt|sds|none | crossing vertex|edge|vertex_stick|edge_stick | corner "
+               "flush|inset | column cdt|sds|none SEED | column-start SEED FILE | meshes DIR\n",
+               why);
+  return 2;
+}
+
+bool parse_rolling(const std::string& s, Rolling& r) {
+  if (s == "cdt") r = Rolling::cdt;
+  else if (s == "sds") r = Rolling::sds;
+  else if (s == "none") r = Rolling::none;
+  else return false;
+  return true;
+}
+
+void print(const Series& s) {
+  for (std::size_t k = 0; k < s.columns.size(); ++k) std::printf("%s%s", k ? "," : "", s.columns[k].c_str());
+  std::printf("\n");
+  for (const auto& row : s.rows) {
+    for (std::size_t k = 0; k < row.size(); ++k) std::printf("%s%.10g", k ? "," : "", row[k]);
+    std::printf("\n");
+  }
+}
+
+// Column geometry of the cross-check (7 × 7 × 8 = 392 spheres).
+constexpr int kColumnSide = 7, kColumnLayers = 8;
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) return usage("missing arguments");
+  const std::string what = argv[1], arg = argv[2];
+  try {
+    Rolling r{};
+    if (what == "turntable" || what == "rolling") {
+      if (!parse_rolling(arg, r)) return usage(("rolling law '" + arg + "': expected cdt, sds or none").c_str());
+      print(what == "turntable" ? turntable(r) : rolling_on_wall(r));
+    } else if (what == "crossing") {
+      for (const CrossingPath& p : crossing_paths())
+        if (arg == p.name) {
+          print(crossing(p.y_m, p.start_x_m, p.travel_m, p.speed_m_s));
+          return 0;
+        }
+      return usage(("crossing '" + arg + "': expected vertex, edge, vertex_stick or edge_stick").c_str());
+    } else if (what == "corner") {
+      if (arg != "flush" && arg != "inset") return usage(("corner '" + arg + "': expected flush or inset").c_str());
+      print(corner_press(arg == "flush" ? 0.0 : -5.0e-4));
+    } else if (what == "column") {
+      if (!parse_rolling(arg, r)) return usage(("rolling law '" + arg + "': expected cdt, sds or none").c_str());
+      if (argc < 4) return usage("column needs a SEED");
+      print(column_collapse(r, kColumnSide, kColumnLayers, std::strtoull(argv[3], nullptr, 10)));
+    } else if (what == "column-start") {
+      if (argc < 4) return usage("column-start needs SEED FILE");
+      std::FILE* f = std::fopen(argv[3], "w");
+      if (!f) return usage((std::string("cannot write ") + argv[3]).c_str());
+      std::fprintf(f, "# the collapsing column's start positions (crosscheck_dem column-start %s)\n", argv[2]);
+      for (const auto& x : column_positions(kColumnSide, kColumnLayers, std::strtoull(argv[2], nullptr, 10)))
+        std::fprintf(f, "create_atoms 1 single %.12g %.12g %.12g units box\n", x.x(), x.y(), x.z());
+      std::fclose(f);
+    } else if (what == "meshes") {
+      write_ascii_stl(arg + "/fan_square.stl", fan_square(0.02));
+      write_ascii_stl(arg + "/corner_flush.stl", corner(0.0));
+      write_ascii_stl(arg + "/corner_inset.stl", corner(-5.0e-4));
+      write_ascii_stl(arg + "/plate.stl", plate(0.05, 0.01));
+    } else {
+      return usage(("unknown case '" + what + "'").c_str());
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "crosscheck_dem: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
