@@ -102,24 +102,34 @@ def rolling_numbers(rows):
 
 
 def crossing(out, name):
-    o = ours(os.path.join(out, f"ours_crossing_{name}.csv"))[1:]   # step 1: ours sees the sphere before the freeze
-    l = printed(os.path.join(out, f"crossing_{name}.txt"))[1:]
+    # Our frozen sphere reaches its place after step 1 (submodel_cases.hpp add_frozen_sphere), so
+    # our contact at step k is as old as LIGGGHTS's at step k - 1: compare those (the plate has
+    # moved v Δt further, 5 µm sliding, 0.1 µm sticking, on a flat plate).
+    o = ours(os.path.join(out, f"ours_crossing_{name}.csv"))[1:]
+    l = printed(os.path.join(out, f"crossing_{name}.txt"))[:-1]
     fn = hertz_n(2e-5)
-    res = {}
+    res = {"onset_ft_over_mufn": {"ours": o[0]["fx_n"] / (MU_WALL * fn), "liggghts": l[0]["fx_n"] / (MU_WALL * fn)}}
+    o, l = o[1:], l[1:]   # after the contact's first step
     for code, rows in (("ours", o), ("liggghts", l)):
         ftn = [r["fx_n"] / (MU_WALL * fn) for r in rows]
         fzn = [-r["fz_n"] / fn for r in rows]
-        steps = [abs(b - a) / (MU_WALL * fn) for a, b in zip([r["fx_n"] for r in rows], [r["fx_n"] for r in rows[1:]])]
+        steps = [abs(b["fx_n"] - a["fx_n"]) / (MU_WALL * fn) for a, b in zip(rows, rows[1:])]
         res[code] = {"ft_over_mufn_min": min(ftn), "ft_over_mufn_max": max(ftn), "fn_over_hertz_min": min(fzn),
                      "fn_over_hertz_max": max(fzn), "largest_ft_step_over_mufn": max(steps)}
+    # the step in which the contact moves to the next triangle (vertex at x = 0, edge at x = -y)
+    x_cross = -0.006 if name.startswith("edge") else 0.0
+    k = next(k for k, r in enumerate(o) if r["x_rel_m"] > x_cross)
+    for code, rows in (("ours", o), ("liggghts", l)):
+        before = rows[k - 1]["fx_n"] - rows[k - 2]["fx_n"]
+        res[code]["ft_step_at_crossing_over_step_before"] = (rows[k]["fx_n"] - rows[k - 1]["fx_n"]) / before if before else float("nan")
     n = min(len(o), len(l))
     res["max_ft_difference_over_mufn"] = max(abs(o[k]["fx_n"] - l[k]["fx_n"]) for k in range(n)) / (MU_WALL * fn)
     return res
 
 
 def corner(out, tag):
-    o = ours(os.path.join(out, f"ours_corner_{tag}.csv"))[1:]
-    l = printed(os.path.join(out, f"corner_{tag}.txt"))[1:]
+    o = ours(os.path.join(out, f"ours_corner_{tag}.csv"))   # every 10 steps: the first row is step 10
+    l = printed(os.path.join(out, f"corner_{tag}.txt"))
     n = min(len(o), len(l))
     scale = max(abs(r["fx_n"]) for r in l)
     end = o[n - 1]
@@ -129,6 +139,21 @@ def corner(out, tag):
             "fz_over_hertz_ours": [min(-r["fz_n"] for r in o) / hertz_n(2e-5), max(-r["fz_n"] for r in o) / hertz_n(2e-5)],
             "fz_over_hertz_liggghts": [min(-r["fz_n"] for r in l) / hertz_n(2e-5), max(-r["fz_n"] for r in l) / hertz_n(2e-5)],
             "end_fx_ours_n": end["fx_n"], "end_fx_liggghts_n": l[n - 1]["fx_n"], "end_fx_closed_form_n": closed}
+
+
+def junction(out):
+    """|F| / |ideal| per junction point, ideal = F_n(20 µm) along each of the two normals."""
+    fn = hertz_n(2e-5)
+    o = ours(os.path.join(out, "ours_junction.csv"))
+    res = {"phi_rad": [], "ours": [], "liggghts": []}
+    for k, r in enumerate(o):
+        ideal = [-fn * (r["ns" + c] + r["nf" + c]) for c in "xyz"]
+        size = math.sqrt(sum(x * x for x in ideal))
+        lig = printed(os.path.join(out, f"junction_p{k}.txt"))[-1]
+        res["phi_rad"].append(r["phi_rad"])
+        res["ours"].append(math.sqrt(sum(r[f"f{c}_n"] ** 2 for c in "xyz")) / size)
+        res["liggghts"].append(math.sqrt(sum(lig[f"f{c}_n"] ** 2 for c in "xyz")) / size)
+    return res
 
 
 def column_numbers(points):
@@ -183,6 +208,7 @@ def main(argv):
             res["crossing"][name] = crossing(out, name)
         for tag in ("flush", "inset"):
             res["corner"][tag] = corner(out, tag)
+        res["junction"] = junction(out)
     except (OSError, ValueError, KeyError, IndexError) as e:
         print(f"compare_submodels.py: {out}: {e} (run validation/run_submodels.sh {out} first)", file=sys.stderr)
         return 2
@@ -201,8 +227,11 @@ def main(argv):
                         ("spin_end_rad_s", "|ω| at 0.5 s (rad/s)")):
             row(f"(a) turntable, {law}", what, t["ours"][k], lg.get(k))
     for name, c in res["crossing"].items():
-        for k, what in (("ft_over_mufn_min", "min F_t / μ F_n"), ("ft_over_mufn_max", "max F_t / μ F_n"),
-                        ("fn_over_hertz_max", "max F_n / Hertz"), ("largest_ft_step_over_mufn", "largest step-to-step ΔF_t / μ F_n")):
+        row(f"(b) crossing, {name}", "F_t / μ F_n in the contact's first step", c["onset_ft_over_mufn"]["ours"],
+            c["onset_ft_over_mufn"]["liggghts"])
+        for k, what in (("ft_over_mufn_min", "min F_t / μ F_n, later steps"), ("ft_over_mufn_max", "max F_t / μ F_n, later steps"),
+                        ("fn_over_hertz_max", "max F_n / Hertz"), ("largest_ft_step_over_mufn", "largest step-to-step ΔF_t / μ F_n"),
+                        ("ft_step_at_crossing_over_step_before", "ΔF_t in the crossing step / ΔF_t the step before")):
             row(f"(b) crossing, {name}", what, c["ours"][k], c["liggghts"][k])
         print(f"| (b) crossing, {name} | max \\|F_t ours − F_t LIGGGHTS\\| / μ F_n | {c['max_ft_difference_over_mufn']:.3g} | | |")
     for tag, c in res["corner"].items():
@@ -210,12 +239,17 @@ def main(argv):
         row(f"(c) corner, {tag}", "max F_n floor / Hertz", c["fz_over_hertz_ours"][1], c["fz_over_hertz_liggghts"][1])
         row(f"(c) corner, {tag}", "F_x at 40 µm into the wall (N)", c["end_fx_ours_n"], c["end_fx_liggghts_n"])
         print(f"| (c) corner, {tag} | closed form (wall Hertz + floor μ F_n, no damping) | {c['end_fx_closed_form_n']:.4g} | | |")
+    j = res["junction"]
+    for code in ("ours", "liggghts"):
+        over = [f"{p:.1f} rad: {v:.3f}" for p, v in zip(j["phi_rad"], j[code]) if abs(v - 1) > 0.01]
+        print(f"| (c2) auger junction, 8 points | {code}: \\|F\\| / two Hertz contacts, min–max | {min(j[code]):.4f}–{max(j[code]):.4f} | "
+              f"{'off by > 1 %: ' + ', '.join(over) if over else 'all within 1 %'} | |")
     for law in ("cdt", "none", "sds"):
         r = res["rolling"][law]
         lg = r.get("liggghts", {})
         row(f"(d) rolling on a wall, {law}", "rolling deceleration / (5/7) μr g (0.05–0.2 s)", r["ours"]["decel_over_closed_form"],
             lg.get("decel_over_closed_form"))
-        row(f"(d) rolling on a wall, {law}", "stop time (v < 1 mm/s; closed form 0.294 s)", r["ours"]["stop_s"], lg.get("stop_s"))
+        row(f"(d) rolling on a wall, {law}", "stop time, v < 1 mm/s (s)", r["ours"]["stop_s"], lg.get("stop_s"))
         row(f"(d) rolling on a wall, {law}", "distance to stop (mm)", r["ours"]["distance_mm"], lg.get("distance_mm"))
     for law, c in res["column"].items():
         for k, what in (("median_r_mm", "median radial position (mm)"), ("r90_mm", "90 % radial position (mm)"),
@@ -225,9 +259,15 @@ def main(argv):
             ratio = f"{statistics.mean(a) / statistics.mean(b):.3f}" if b else "—"
             print(f"| (e) column collapse, {law}, {len(seeds)} seeds | {what} | {mean_sd(a)} | {mean_sd(b) if b else '—'} | {ratio} |")
     if json_path:
+        def finite(x):  # JSON has no NaN: an undefined number (no stop without rolling friction) is null
+            if isinstance(x, dict):
+                return {k: finite(v) for k, v in x.items()}
+            if isinstance(x, list):
+                return [finite(v) for v in x]
+            return None if isinstance(x, float) and math.isnan(x) else x
         tmp = json_path + ".tmp"
         with open(tmp, "w") as f:
-            json.dump(res, f, indent=1)
+            json.dump(finite(res), f, indent=1)
         os.replace(tmp, json_path)
     return 0
 

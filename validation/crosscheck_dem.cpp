@@ -6,7 +6,7 @@
 //   crosscheck_dem turntable cdt|sds|none      crosscheck_dem crossing vertex|edge|vertex_stick|edge_stick
 //   crosscheck_dem corner flush|inset          crosscheck_dem rolling cdt|sds|none
 //   crosscheck_dem column cdt|sds|none SEED    crosscheck_dem meshes DIR
-//   crosscheck_dem column-start SEED FILE
+//   crosscheck_dem column-start SEED FILE      crosscheck_dem junction AUGER_STL
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -20,7 +20,7 @@ using namespace auger::validation;
 int usage(const char* why) {
   std::fprintf(stderr,
                "crosscheck_dem: %s\nusage: crosscheck_dem turntable|rolling cdt|sds|none | crossing vertex|edge|vertex_stick|edge_stick | corner "
-               "flush|inset | column cdt|sds|none SEED | column-start SEED FILE | meshes DIR\n",
+               "flush|inset | column cdt|sds|none SEED | column-start SEED FILE | junction AUGER_STL | meshes DIR\n",
                why);
   return 2;
 }
@@ -65,6 +65,17 @@ int main(int argc, char** argv) {
     } else if (what == "corner") {
       if (arg != "flush" && arg != "inset") return usage(("corner '" + arg + "': expected flush or inset").c_str());
       print(corner_press(arg == "flush" ? 0.0 : -5.0e-4));
+    } else if (what == "junction") {
+      // arg: the auger STL; prints per azimuth the centre, the two normals and our force
+      const auto auger = auger::meshes::read_stl(arg);
+      std::printf("phi_rad,cx_m,cy_m,cz_m,shaft_gap_m,flight_gap_m,nsx,nsy,nsz,nfx,nfy,nfz,fx_n,fy_n,fz_n\n");
+      for (double phi : junction_angles()) {
+        const JunctionPoint j = junction_point(auger, phi);
+        const auto f = junction_force(auger, j.centre);
+        std::printf("%.3f,%.12g,%.12g,%.12g,%.4g,%.4g,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.10g,%.10g,%.10g\n", phi, j.centre.x(),
+                    j.centre.y(), j.centre.z(), j.shaft_gap_m, j.flight_gap_m, j.shaft_normal.x(), j.shaft_normal.y(),
+                    j.shaft_normal.z(), j.flight_normal.x(), j.flight_normal.y(), j.flight_normal.z(), f.x(), f.y(), f.z());
+      }
     } else if (what == "column") {
       if (!parse_rolling(arg, r)) return usage(("rolling law '" + arg + "': expected cdt, sds or none").c_str());
       if (argc < 4) return usage("column needs a SEED");

@@ -46,6 +46,14 @@ for tag in flush inset; do
   "$driver" corner $tag > ours_corner_$tag.csv
   lig corner_$tag -in case_corner.liggghts -var tag $tag
 done
+# (c2) the auger STL's own flight-shaft junction: 8 frozen spheres overlapping shaft and flight
+"$driver" junction "$root/data/liggghts-drill/auger.stl" > ours_junction.csv
+cp "$root/data/liggghts-drill/auger.stl" .
+k=0
+tail -n +2 ours_junction.csv | while IFS=, read -r phi cx cy cz rest; do
+  lig "junction_p$k" -in case_junction.liggghts -var stl auger.stl -var cx "$cx" -var cy "$cy" -var cz "$cz" -var tag "p$k"
+  k=$((k + 1))
+done
 # (e) column collapse, several start seeds
 for s in $seeds; do
   "$driver" column-start "$s" column_start.liggghts

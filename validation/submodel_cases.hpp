@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/mesh_contact.hpp"
 #include "dem/simulation.hpp"
 #include "meshes/trimesh.hpp"
 
@@ -70,10 +71,13 @@ inline double resting_overlap_m(const dem::Simulation& sim, double radius_m) {
   return std::pow(mass * kGravity_m_s2 / (4.0 / 3.0 * sim.pair(0, 1).e_star_pa * std::sqrt(radius_m)), 2.0 / 3.0);
 }
 
-/// Keeps sphere 0 where it is, at rest (LIGGGHTS `fix freeze`): after every step its position,
-/// velocity, spin, force and torque are reset, so the next step evaluates its contacts at exactly
-/// `x` with zero velocity, while the walls move past it.
-inline void freeze_sphere(dem::Simulation& sim, const Vector3& x) {
+/// Adds sphere 0 and keeps it at `x`, at rest (LIGGGHTS `fix freeze`). It starts 50 mm above `x`,
+/// out of reach of the case's walls, and after every step its position, velocity, spin, force and
+/// torque are reset, so from the second step on its contacts are evaluated at exactly `x` with
+/// zero velocity, with a contact history that never saw it move (placed at `x` directly, the
+/// engine's first step would drift it by the start forces and leave a tangential spring loaded).
+inline void add_frozen_sphere(dem::Simulation& sim, const Vector3& x) {
+  sim.add_sphere(x + Vector3(0, 0, 0.05), kSoilRadius_m, 0);
   sim.add_hook([x](dem::Simulation& s) {
     auto& sp = s.spheres();
     sp.x[0] = x;
@@ -180,8 +184,7 @@ inline Series crossing(double y_m, double start_x_m, double travel_m, double spe
   add_case_materials(sim, Rolling::cdt);
   const double r = kSoilRadius_m;
   const Vector3 x(0, y_m, r - overlap_m);
-  sim.add_sphere(x, r, 0);
-  freeze_sphere(sim, x);
+  add_frozen_sphere(sim, x);
   dem::MeshWall w;
   w.name = "fan";
   w.material = 1;
@@ -224,8 +227,7 @@ inline Series corner_press(double x_floor_from_m, double overlap_m = 2.0e-5, dou
   const double r = kSoilRadius_m;
   const double x0 = r + 1.0e-3;
   const Vector3 x(x0, 0, r - overlap_m);
-  sim.add_sphere(x, r, 0);
-  freeze_sphere(sim, x);
+  add_frozen_sphere(sim, x);
   dem::MeshWall w;
   w.name = "corner";
   w.material = 1;
@@ -242,6 +244,75 @@ inline Series corner_press(double x_floor_from_m, double overlap_m = 2.0e-5, dou
     s.rows.push_back({sim.time_s(), r - (x0 - speed_m_s * sim.time_s()), m.force_n.x(), m.force_n.y(), m.force_n.z()});
   }
   return s;
+}
+
+// ------------------------------------------------------------------ (c2) the auger's own junction
+/// Distance from `c` to the nearest of the mesh's triangles that `keep` selects, and the unit
+/// normal from that closest point to `c`.
+template <class Keep>
+std::pair<double, Vector3> nearest_triangle(const meshes::TriMesh& m, const Vector3& c, Keep keep) {
+  double best = 1e30;
+  Vector3 normal = Vector3::UnitZ();
+  for (std::size_t t = 0; t < m.size(); ++t) {
+    if (!keep(t)) continue;
+    const auto& tr = m.triangles[t];
+    const Vector3 q = dem::closest_point_on_triangle(c, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]).point;
+    const double d = (c - q).norm();
+    if (d < best) best = d, normal = (c - q) / d;
+  }
+  return {best, normal};
+}
+
+/// A sphere centre in the auger STL's flight–shaft junction (data/liggghts-drill/auger.stl: shaft
+/// Ø25 mm, flight pitch 60 mm, its top face z = 0.06 θ/(2π) + 3 mm), at azimuth `phi` on the
+/// second turn, overlapping both the shaft and the flight's top face by `overlap_m` (iterated from
+/// the triangles' closest points). Also returns both contact normals (from the surface to the
+/// centre): the expected load is F_n(δ) along each.
+struct JunctionPoint {
+  Vector3 centre, shaft_normal, flight_normal;
+  double shaft_gap_m, flight_gap_m;  // R − distance after the iteration (= overlap_m when converged)
+};
+inline JunctionPoint junction_point(const meshes::TriMesh& auger, double phi, double overlap_m = 2.0e-5) {
+  const double r_sphere = kSoilRadius_m, target = r_sphere - overlap_m;
+  auto is_shaft = [&](std::size_t t) {
+    const Vector3 c = auger.centroid(t);
+    return std::abs(auger.normal(t).z()) < 0.2 && std::hypot(c.x(), c.y()) < 0.0130;
+  };
+  auto is_top = [&](std::size_t t) { return auger.normal(t).z() > 0.2; };
+  const Vector3 dir(std::cos(phi), std::sin(phi), 0);
+  double r = 0.0125 + target, z = 0.06 * (phi / (2 * M_PI) + 1.0) + 0.003 + target / 0.6;
+  JunctionPoint j{};
+  for (int it = 0; it < 200; ++it) {
+    j.centre = r * dir + Vector3(0, 0, z);
+    const auto [ds, ns] = nearest_triangle(auger, j.centre, is_shaft);
+    const auto [dt, nt] = nearest_triangle(auger, j.centre, is_top);
+    j.shaft_normal = ns, j.flight_normal = nt;
+    j.shaft_gap_m = r_sphere - ds, j.flight_gap_m = r_sphere - dt;
+    r += target - ds;
+    z += (target - dt) / std::max(0.3, nt.z());
+  }
+  return j;
+}
+
+/// The azimuths of the junction cross-check (rad), away from the shaft's 10° facet edges.
+inline const std::array<double, 8>& junction_angles() {
+  static const std::array<double, 8> a{0.3, 1.1, 1.9, 2.7, 3.5, 4.3, 5.1, 5.9};
+  return a;
+}
+
+/// A frozen sphere at a junction point of the static auger, no gravity: the force of the sphere on
+/// the auger after `steps` steps (≥ 2: the sphere reaches `centre` after the first).
+inline Vector3 junction_force(const meshes::TriMesh& auger, const Vector3& centre, int steps = 3) {
+  dem::Simulation sim(case_settings(false));
+  add_case_materials(sim, Rolling::cdt);
+  add_frozen_sphere(sim, centre);
+  dem::MeshWall w;
+  w.name = "auger";
+  w.material = 1;
+  w.mesh = auger;
+  sim.add_mesh(w);
+  sim.run(steps);
+  return sim.meshes()[0].force_n;
 }
 
 // ------------------------------------------------------------------ (d) rolling on a wall
