@@ -4,7 +4,7 @@ identical-case runs of either code side by side (issue 14 point 3: why `sds` rea
 
 Usage: validation/axial_force.py LABEL=RUN [LABEL=RUN]...
 RUN is our `auger run` folder (drill_series.csv, summary.json) or a LIGGGHTS series CSV
-(data/liggghts-drill/ts_*_0p002.csv, validation/results/ts_*_0p002.csv). Bins at the same
+(data/liggghts-drill/ts_*_0p002.csv, validation/peer/ts_*_0p002.csv). Bins at the same
 absolute tip height as validation/seed_scatter.py. Python 3 standard library only.
 """
 import csv

@@ -98,7 +98,7 @@ def rolling_numbers(rows):
     decel = (a[0]["vx_m_s"] - a[-1]["vx_m_s"]) / (a[-1]["t_s"] - a[0]["t_s"])
     stop = next((r for r in rows if r["vx_m_s"] < 1e-3), rows[-1])
     return {"decel_over_closed_form": decel / (5.0 / 7.0 * MU_R_WALL * G), "stop_s": t_stop,
-            "distance_mm": 1e3 * (stop["x_m"] - rows[0]["x_m"])}
+            "distance_mm": 1e3 * (stop["x_m"] - rows[0]["x_m"]), "omega_at_0.5_s": rows[-1]["wy_rad_s"]}
 
 
 def crossing(out, name):
@@ -166,7 +166,7 @@ def column_numbers(points):
 
 def column(out, seeds):
     res = {}
-    for law, rf in (("cdt", "cdt"), ("sds", None), ("none", "off")):
+    for law, rf in (("cdt", "cdt"), ("sds", "epsd3"), ("none", "off")):
         per = {"ours": [], "liggghts": []}
         for s in seeds:
             o = ours(os.path.join(out, f"ours_column_{law}_{s}.csv"))
@@ -198,9 +198,9 @@ def main(argv):
         return 2
     out = args[0]
     try:
-        res = {"turntable": {law: turntable(out, law, rf) for law, rf in (("cdt", "cdt"), ("sds", None), ("none", "off"))},
+        res = {"turntable": {law: turntable(out, law, rf) for law, rf in (("cdt", "cdt"), ("sds", "epsd3"), ("none", "off"))},
                "rolling": {}, "crossing": {}, "corner": {}, "column": column(out, seeds)}
-        for law, rf in (("cdt", "cdt"), ("sds", None), ("none", "off")):
+        for law, rf in (("cdt", "cdt"), ("sds", "epsd3"), ("none", "off")):
             res["rolling"][law] = {"ours": rolling_numbers(ours(os.path.join(out, f"ours_rolling_{law}.csv")))}
             if rf:
                 res["rolling"][law]["liggghts"] = rolling_numbers(lig_sphere(os.path.join(out, f"rolling_{rf}.dump")))
@@ -225,7 +225,7 @@ def main(argv):
         for k, what in (("slip_ft_over_mumg", "sliding |F_t| / μ m g (2–10 ms)"), ("slip_end_s", "end of sliding (s)"),
                         ("r_end_mm", "radius at 0.5 s (mm)"), ("angle_end_rad", "angle at 0.5 s (rad)"),
                         ("spin_end_rad_s", "|ω| at 0.5 s (rad/s)")):
-            row(f"(a) turntable, {law}", what, t["ours"][k], lg.get(k))
+            row(f"(a) turntable, {law}" + (" (LIGGGHTS epsd3)" if law == "sds" else ""), what, t["ours"][k], lg.get(k))
     for name, c in res["crossing"].items():
         row(f"(b) crossing, {name}", "F_t / μ F_n in the contact's first step", c["onset_ft_over_mufn"]["ours"],
             c["onset_ft_over_mufn"]["liggghts"])
@@ -247,6 +247,9 @@ def main(argv):
     for law in ("cdt", "none", "sds"):
         r = res["rolling"][law]
         lg = r.get("liggghts", {})
+        if law == "sds":
+            late = {"ours": r["ours"]["omega_at_0.5_s"], "liggghts": lg.get("omega_at_0.5_s")}
+            row("(d) rolling on a wall, sds (LIGGGHTS epsd3)", "ω_y at 0.5 s, the rolling spring's rocking (rad/s)", late["ours"], late["liggghts"])
         row(f"(d) rolling on a wall, {law}", "rolling deceleration / (5/7) μr g (0.05–0.2 s)", r["ours"]["decel_over_closed_form"],
             lg.get("decel_over_closed_form"))
         row(f"(d) rolling on a wall, {law}", "stop time, v < 1 mm/s (s)", r["ours"]["stop_s"], lg.get("stop_s"))
@@ -257,7 +260,7 @@ def main(argv):
             a = c["ours"][k]
             b = c.get("liggghts", {}).get(k)
             ratio = f"{statistics.mean(a) / statistics.mean(b):.3f}" if b else "—"
-            print(f"| (e) column collapse, {law}, {len(seeds)} seeds | {what} | {mean_sd(a)} | {mean_sd(b) if b else '—'} | {ratio} |")
+            print(f"| (e) column collapse, {law}{' (LIGGGHTS epsd3)' if law == 'sds' else ''}, {len(seeds)} seeds | {what} | {mean_sd(a)} | {mean_sd(b) if b else '—'} | {ratio} |")
     if json_path:
         def finite(x):  # JSON has no NaN: an undefined number (no stop without rolling friction) is null
             if isinstance(x, dict):

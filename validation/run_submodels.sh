@@ -22,12 +22,12 @@ cd "$out"
 cp "$here"/liggghts/case_*.liggghts "$here"/liggghts/materials.liggghts .
 "$driver" meshes .
 lig() { liggghts -log "log.$1" "${@:2}" > /dev/null; }
-# (a) turntable, (d) rolling on a wall: LIGGGHTS cdt / off; ours cdt, sds, none
+# (a) turntable, (d) rolling on a wall: LIGGGHTS cdt / off / epsd3 against ours cdt / none / sds
 for law in cdt sds none; do
   "$driver" turntable $law > ours_turntable_$law.csv
   "$driver" rolling $law > ours_rolling_$law.csv
 done
-for rf in cdt off; do
+for rf in cdt off epsd3; do
   lig turntable_$rf -in case_turntable.liggghts -var rf $rf
   lig rolling_$rf -in case_rolling.liggghts -var rf $rf
 done
@@ -57,7 +57,7 @@ done
 # (e) column collapse, several start seeds
 for s in $seeds; do
   "$driver" column-start "$s" column_start.liggghts
-  for rf in cdt off; do
+  for rf in cdt off epsd3; do
     lig "column_${rf}_$s" -in case_column.liggghts -var rf $rf
     mv "column_$rf.dump" "column_${rf}_$s.dump"
   done

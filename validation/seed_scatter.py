@@ -5,7 +5,7 @@ Usage: validation/seed_scatter.py LABEL=OUR_RUN_DIR:LIGGGHTS_TS_CSV [LABEL=...].
 
 OUR_RUN_DIR is an `auger run examples/liggghts_drill.toml --set drill.bed_csv=...` result,
 LIGGGHTS_TS_CSV the 0.002 s block series of the same bed in LIGGGHTS (data/liggghts-drill/
-ts_nc100_0p002.csv for the reference bed; validation/results/ts_<bed>_<rpm>_0p002.csv, written by
+ts_nc100_0p002.csv for the reference bed; validation/peer/ts_<bed>_<rpm>_0p002.csv, written by
 validation/liggghts_series.py, for the others). Both are binned in the 10 mm depth bins of
 torque_vs_depth.csv at the same absolute tip height (LIGGGHTS depth = 0.150 m − z, every bed is
 trimmed at z = 0.150 m; ours from its own surface_z_m, as scripts/liggghts_compare.py).

@@ -1,6 +1,6 @@
 // Sub-model cross-checks against LIGGGHTS 3.8 (validation/README.md, dem/VALIDATION.md
 // "Sub-model cross-checks"): our cases of validation/submodel_cases.hpp are run here and compared
-// with the LIGGGHTS numbers stored in validation/results/submodels.json (written by
+// with the LIGGGHTS numbers stored in validation/peer/submodels.json (written by
 // `validation/run_submodels.sh` + `compare_submodels.py --json` with LIGGGHTS 3.8.0, Debian
 // package, 1 process; the peer itself is never run by a test). About 10 s.
 #include <gtest/gtest.h>
@@ -19,7 +19,7 @@ namespace {
 
 const nlohmann::json& peer() {
   static const nlohmann::json j = [] {
-    std::ifstream f(std::string(AUGER_SOURCE_DIR) + "/validation/results/submodels.json");
+    std::ifstream f(std::string(AUGER_SOURCE_DIR) + "/validation/peer/submodels.json");
     return nlohmann::json::parse(f);
   }();
   return j;
@@ -101,7 +101,8 @@ TEST(CrosscheckSlow, TheAugerJunctionGivesExactlyTwoContacts) {
 }
 
 // (d) Rolling on a static mesh under cdt: the deceleration is (5/7) μr g and the stop time that of
-// LIGGGHTS; sds resists steady rolling with the same moment.
+// LIGGGHTS; sds resists steady rolling with the same moment, and after the stop its rolling spring
+// rocks the sphere as LIGGGHTS's epsd3 with the mapped stiffness and damping does.
 TEST(CrosscheckSlow, RollingOnAWallStopsAsLiggghts) {
   const auto& lig = peer()["rolling"]["cdt"]["liggghts"];
   for (Rolling law : {Rolling::cdt, Rolling::sds}) {
@@ -115,6 +116,10 @@ TEST(CrosscheckSlow, RollingOnAWallStopsAsLiggghts) {
     }
     EXPECT_NEAR((v05 - v20) / 0.15 / (5.0 / 7.0 * 0.05 * kGravity_m_s2), 1.0, 2e-3) << static_cast<int>(law);
     EXPECT_NEAR(t_stop / lig["stop_s"].get<double>(), 1.0, 0.01) << static_cast<int>(law);
+    if (law == Rolling::sds) {
+      const double epsd3 = peer()["rolling"]["sds"]["liggghts"]["omega_at_0.5_s"].get<double>();
+      EXPECT_NEAR(last(s)[s.column("wy_rad_s")] / epsd3, 1.0, 0.05);
+    }
   }
 }
 
