@@ -176,6 +176,7 @@ std::vector<KeyRule> make_rules() {
       choice("pairs.*.model", {"hertz_jkr", "eepa"}),
       choice("pairs.*.rolling_model", {"sds", "cdt_limited", "cdt", "edem"}),
       choice("pairs.*.jkr_break", {"edem", "lammps"}),
+      choice("pairs.*.tangential_cap", {"total", "spring"}),
       below("pairs.*.eepa.plasticity_ratio", 0.0, 1.0),
       closed("pairs.*.eepa.exponent", 1.0, 2.0),
       closed("pairs.*.eepa.adhesive_exponent", 1.0, 5.0),

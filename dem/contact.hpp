@@ -181,7 +181,9 @@ struct ViscoelasticDamping {
 /// ξ += v_t dt. Trial force F_t = −S_t ξ − c_t v_t. If the spring alone exceeds the limit
 /// (sliding), ξ is rescaled so that |S_t ξ| = μs·limit and F_t = −S_t ξ (damping is dropped
 /// while sliding, as in LIGGGHTS); if only spring + damping exceed it, F_t is capped and ξ kept.
-/// So |F_t| ≤ μs·limit always.
+/// So |F_t| ≤ μs·limit always. With `pairs.<name>.tangential_cap = "spring"` (LIGGGHTS 3.8's
+/// `tangential history`) that last cap is not applied: spring + damping may exceed μs·limit while
+/// the spring alone is below it (dem/CONTACT_LAWS.md "Coulomb cap").
 struct MindlinTangential {
   Vec3 operator()(const PairConstants& pc, const ContactGeometry& g, const ContactKinematics& k,
                   double a, double limit_n, double c_t, ContactHistory& h, double dt_s) const {
@@ -204,6 +206,7 @@ struct MindlinTangential {
       return spring * scale;
     }
     Vec3 f = spring - c_t * k.v_t;
+    if (pc.cap_spring_only) return f;
     const double f2 = f.squaredNorm();
     if (f2 > cap * cap) f *= cap / std::sqrt(f2);
     return f;

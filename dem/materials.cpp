@@ -95,6 +95,7 @@ PairConstants make_pair_constants(const Material& a, const Material& b, const Pa
   c.e_star_materials_pa = c.e_star_pa;
   c.beta = damping_ratio_beta(p.restitution);
   c.mu_s = p.static_friction;
+  c.cap_spring_only = p.tangential_cap_spring;
   c.mu_r = p.rolling_friction;
   c.rolling = p.rolling_model;
   c.gamma_j_m2 = p.surface_energy_j_m2;
@@ -148,6 +149,7 @@ PairProperties read_pair(const Config& cfg, std::string_view pair, std::string_v
                                           : RollingModel::sds;
   p.surface_energy_j_m2 = cfg.number(base + "surface_energy_j_m2", 0.0, HUGE_VAL);
   p.jkr_break = cfg.choice(base + "jkr_break", {"edem", "lammps"}) == "lammps" ? JkrBreak::lammps : JkrBreak::edem;
+  p.tangential_cap_spring = cfg.choice(base + "tangential_cap", {"total", "spring"}) == "spring";
   if (cfg.choice(base + "model", {"hertz_jkr", "eepa"}) == "eepa") {
     p.law = NormalLaw::eepa;
     if (p.surface_energy_j_m2 != 0)

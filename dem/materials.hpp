@@ -58,6 +58,7 @@ struct PairProperties {
   EepaProperties eepa{};
   RollingModel rolling_model = RollingModel::sds;  // the law μr belongs to
   JkrBreak jkr_break = JkrBreak::edem;             // where a JKR contact ends
+  bool tangential_cap_spring = false;              // "spring": LIGGGHTS's Coulomb cap (spring alone)
 };
 
 /// Derived once per material pair; read by every contact of that pair.
@@ -66,6 +67,7 @@ struct PairConstants {
   double g_star_pa = 0;   // 1/G* = 2(2 − ν1)(1 + ν1)/E1 + 2(2 − ν2)(1 + ν2)/E2
   double beta = 0;        // ln e / sqrt(ln²e + π²), ≤ 0 (0 for e = 1)
   double mu_s = 0;        // static (sliding) friction coefficient
+  bool cap_spring_only = false;  // tangential_cap = "spring": only the spring is held to μs·limit
   double mu_r = 0;        // rolling friction coefficient
   RollingModel rolling = RollingModel::sds;
   double gamma_j_m2 = 0;  // surface energy (JKR)
