@@ -21,6 +21,8 @@ RunOutput::RunOutput(const Config& cfg, std::filesystem::path out_dir, std::uint
     for (const auto& m : sim.meshes())
       for (const char* c : {"fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm"}) cols.push_back(m.name + "_" + c);
     for (const auto& p : sim.planes()) cols.push_back(p.name + "_normal_force_n");
+    for (const auto& c : sim.cylinders())
+      for (const char* k : {"fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm"}) cols.push_back(c.name + "_" + k);
     h5_->define_series("series", cols);
   }
   if (cfg.boolean("output.paraview")) {
@@ -58,6 +60,10 @@ void RunOutput::sample(const Simulation& sim) {
     for (int a = 0; a < 3; ++a) row.push_back(m.torque_nm[a]);
   }
   for (const auto& p : sim.planes()) row.push_back(p.force_n.dot(p.normal));
+  for (const auto& c : sim.cylinders()) {
+    for (int a = 0; a < 3; ++a) row.push_back(c.force_n[a]);
+    for (int a = 0; a < 3; ++a) row.push_back(c.torque_nm[a]);
+  }
   h5_->append_row("series", row);
 }
 

@@ -88,13 +88,7 @@ ConeSpec read_spec(const Config& cfg) {
 }
 
 void add_bin(Simulation& sim, const ConeSpec& c, double height_m, int wall_material) {
-  MeshWall bin;
-  bin.name = "bin";
-  const double edge = 2 * c.soil.radius_m;  // bin triangles no longer than a particle diameter
-  const int segments = std::max(16, static_cast<int>(std::ceil(2 * std::numbers::pi * c.bin_radius_m / edge)));
-  bin.mesh = meshes::make_cylinder_bin(c.bin_radius_m, 0.0, height_m, segments, true, edge);
-  bin.material = wall_material;
-  sim.add_mesh(std::move(bin));
+  add_cylinder_bin(sim, c.bin_radius_m, height_m, wall_material);
 }
 
 /// Solid fraction of the bed: sphere volume with centres inside r < inner_radius and

@@ -48,7 +48,6 @@ spdlog::logger& drill_log() {
 constexpr double kGuardMargin_m = 0.5;           // instability guard box beyond the bin
 constexpr double kBinInnerFraction = 0.8;        // the surface is measured inside 0.8 R (away from the wall)
 constexpr int kProgressEverySteps = 200;
-constexpr double kBinCellParticleDiameters = 1.0;  // bin wall cells (two triangles) about a particle diameter square
 
 struct DrillSpec {
   double speed_rpm, feed_m_s, depth_m, dwell_s, withdraw_m_s, clearance_m, bin_radius_m, bin_height_m, settle_s, sample_s;
@@ -95,13 +94,17 @@ DrillSpec read_spec(const Config& cfg) {
 /// [pairs], [dem], the bin, the settle time, the time step, the seed and the fill method (the
 /// auger, speed and feed do not). The lifts' piston is of the wall material and pair (in the key).
 constexpr const char* kBedFillMethod = "fcc-lattice-1";  // change with fill_cylinder: beds of an old fill are not reused
+// The bin the bed settles in: beds settled in the old triangulated bin (a 79-gon, its flats up to
+// 79 µm inside the circle) are not reused in the analytic one.
+constexpr const char* kBedBinWalls = "zcylinder-1";
 std::string bed_key_text(const Config& cfg, std::uint64_t seed, double dt) {
   std::ostringstream o;
   for (const char* section : {"soil", "materials", "pairs", "dem"})
     if (const auto* t = cfg.table()[section].as_table()) o << "[" << section << "]\n" << *t << "\n";
-  o << fmt::format("bin {:.17g} {:.17g} settle {:.17g} dt {:.17g} wall {} {} seed {} fill {}\n",
+  o << fmt::format("bin {:.17g} {:.17g} settle {:.17g} dt {:.17g} wall {} {} seed {} fill {} walls {}\n",
                    cfg.number("drill.bin_diameter_m"), cfg.number("drill.bin_height_m"), cfg.number("drill.settle_s"),
-                   dt, cfg.string("drill.wall_material"), cfg.string("drill.wall_pair"), seed, kBedFillMethod);
+                   dt, cfg.string("drill.wall_material"), cfg.string("drill.wall_pair"), seed, kBedFillMethod,
+                   kBedBinWalls);
   return o.str();
 }
 
@@ -117,18 +120,7 @@ std::unique_ptr<Simulation> new_simulation(const Config& cfg, const DrillSpec& d
 }
 
 void add_bin(Simulation& sim, const DrillSpec& d, double height_m, int wall_material) {
-  MeshWall bin;
-  bin.name = "bin";
-  // Wall cells about one particle diameter square: the chord is the edge and rows of the same
-  // height (a diagonal of √2 edges). Passing the chord itself as the longest edge cut the wall
-  // into rows below 1 mm (sqrt(edge² − chord²)), tens of thousands of slivers in every sphere's
-  // candidate list.
-  const double edge = kBinCellParticleDiameters * 2 * d.soil.radius_m;
-  const int segments = std::max(16, static_cast<int>(std::ceil(2 * std::numbers::pi * d.bin_radius_m / edge)));
-  const double chord = 2 * d.bin_radius_m * std::sin(std::numbers::pi / segments);
-  bin.mesh = meshes::make_cylinder_bin(d.bin_radius_m, 0.0, height_m, segments, true, std::numbers::sqrt2 * chord * (1 + 1e-9));
-  bin.material = wall_material;
-  sim.add_mesh(std::move(bin));
+  add_cylinder_bin(sim, d.bin_radius_m, height_m, wall_material);
 }
 
 /// Bed CSV: the engine's columns (x,y,z,radius,clump, readable by load_bed_csv) plus the body

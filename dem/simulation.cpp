@@ -138,6 +138,7 @@ int Simulation::add_sphere(const Vector3& x, double radius_m, int material, cons
   s_.id[i] = static_cast<std::int64_t>(i);
   s_.f[i] = m * settings_.gravity_m_s2;
   plane_history_.resize(s_.size() * planes_.size());
+  cylinder_history_.resize(s_.size() * cylinders_.size());
   mesh_history_.resize(s_.size());
   if (radius_m > max_radius_m_) {
     max_radius_m_ = radius_m;
@@ -180,23 +181,48 @@ int Simulation::add_clump(int t, const Vector3& x, const Eigen::Quaterniond& q, 
   }
   update_pair_range();
   plane_history_.resize(s_.size() * planes_.size());
+  cylinder_history_.resize(s_.size() * cylinders_.size());
   mesh_history_.resize(s_.size());
   set_clump_members(c, true);
   list_valid_ = false;
   return c;
 }
 
+namespace {
+/// Wall history is laid out [sphere * walls + wall]: re-lay it out for one more wall.
+void add_wall_history(std::vector<ContactHistory>& history, std::size_t spheres, std::size_t walls) {
+  std::vector<ContactHistory> h(spheres * (walls + 1));
+  for (std::size_t i = 0; i < spheres; ++i)
+    for (std::size_t k = 0; k < walls; ++k) h[i * (walls + 1) + k] = history[i * walls + k];
+  history = std::move(h);
+}
+/// The same history after the spheres were re-sorted: new slot k holds old slot order[k].
+void permute_wall_history(std::vector<ContactHistory>& history, const std::vector<int>& order, std::size_t walls) {
+  if (walls == 0) return;
+  std::vector<ContactHistory> h(history.size());
+  for (std::size_t k = 0; k < order.size(); ++k)
+    for (std::size_t w = 0; w < walls; ++w) h[k * walls + w] = history[order[k] * walls + w];
+  history.swap(h);
+}
+}  // namespace
+
 int Simulation::add_plane(const PlaneWall& w) {
-  // History is laid out [sphere * planes + wall]: re-lay it out for one more wall.
   const std::size_t np = planes_.size();
-  std::vector<ContactHistory> h(s_.size() * (np + 1));
-  for (std::size_t i = 0; i < s_.size(); ++i)
-    for (std::size_t k = 0; k < np; ++k) h[i * (np + 1) + k] = plane_history_[i * np + k];
-  plane_history_ = std::move(h);
+  add_wall_history(plane_history_, s_.size(), np);
   PlaneWall p = w;
   p.normal.normalize();
   planes_.push_back(p);
   return static_cast<int>(np);
+}
+
+int Simulation::add_cylinder(const CylinderWall& w) {
+  if (!(w.radius_m > 0) || !(w.z_hi_m > w.z_lo_m))
+    throw InputError(fmt::format("dem: cylinder wall '{}': radius {} m and z range [{}, {}] m: expected a radius > 0 "
+                                 "and z_hi > z_lo", w.name, w.radius_m, w.z_lo_m, w.z_hi_m));
+  const std::size_t nc = cylinders_.size();
+  add_wall_history(cylinder_history_, s_.size(), nc);
+  cylinders_.push_back(w);
+  return static_cast<int>(nc);
 }
 
 int Simulation::add_mesh(MeshWall w) {
@@ -208,6 +234,20 @@ int Simulation::add_mesh(MeshWall w) {
   w.prepare(2.0 * r + max_wall_range_m_, 2.0 * r);
   meshes_.push_back(std::move(w));
   return static_cast<int>(meshes_.size()) - 1;
+}
+
+void add_cylinder_bin(Simulation& sim, double radius_m, double height_m, int material) {
+  PlaneWall floor;
+  floor.name = "bin_floor";
+  floor.material = material;
+  sim.add_plane(floor);
+  CylinderWall wall;
+  wall.name = "bin_wall";
+  wall.radius_m = radius_m;
+  wall.z_lo_m = 0;
+  wall.z_hi_m = height_m;
+  wall.material = material;
+  sim.add_cylinder(wall);
 }
 
 void Simulation::set_factory(const FactorySettings& f, std::uint64_t seed) {
@@ -274,13 +314,8 @@ void Simulation::rebuild(bool resort) {
     const std::vector<int> order = grid_.sorted;
     s_.permute(order);
     for (int k = 0; k < n; ++k) new_index[order[k]] = k;
-    const std::size_t np = planes_.size();
-    if (np > 0) {
-      std::vector<ContactHistory> h(plane_history_.size());
-      for (int k = 0; k < n; ++k)
-        for (std::size_t w = 0; w < np; ++w) h[k * np + w] = plane_history_[order[k] * np + w];
-      plane_history_.swap(h);
-    }
+    permute_wall_history(plane_history_, order, planes_.size());
+    permute_wall_history(cylinder_history_, order, cylinders_.size());
     permute_vector(mesh_history_, order);
     last_sort_step_ = step_;
   }
@@ -333,6 +368,7 @@ struct Simulation::WallStep {
   };
   int nthreads = 1;
   std::vector<Vector3> plane_reaction, plane_point;
+  std::vector<Vector3> cylinder_force, cylinder_torque;  // per thread × cylinder
   std::vector<MeshFrame> frames;
 };
 
@@ -523,6 +559,8 @@ void Simulation::wall_prepare(WallStep& w, int nthreads) const {
   const std::size_t np = planes_.size(), nmesh = meshes_.size();
   w.nthreads = nthreads;
   w.plane_reaction.assign(nthreads * np, Vector3::Zero());
+  w.cylinder_force.assign(nthreads * cylinders_.size(), Vector3::Zero());
+  w.cylinder_torque.assign(nthreads * cylinders_.size(), Vector3::Zero());
   w.plane_point.resize(np);
   for (std::size_t p = 0; p < np; ++p) w.plane_point[p] = planes_[p].point_m + planes_[p].motion.displacement(t);
   w.frames.resize(nmesh);
@@ -534,7 +572,7 @@ void Simulation::wall_prepare(WallStep& w, int nthreads) const {
 
 void Simulation::wall_forces() {
   const int n = static_cast<int>(s_.size());
-  if (planes_.empty() && meshes_.empty()) return;
+  if (planes_.empty() && cylinders_.empty() && meshes_.empty()) return;
   const int nthreads = n >= kMinParallelSpheres ? omp_get_max_threads() : 1;
   WallStep ws;
   wall_prepare(ws, nthreads);
@@ -547,8 +585,8 @@ void Simulation::wall_forces() {
 }
 
 void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
-  const std::size_t np = planes_.size(), nmesh = meshes_.size();
-  if (np == 0 && nmesh == 0) return;
+  const std::size_t np = planes_.size(), ncyl = cylinders_.size(), nmesh = meshes_.size();
+  if (np == 0 && ncyl == 0 && nmesh == 0) return;
   const double t = time_s_;
   const double dt = settings_.time_step_s;
   auto& plane_reaction = ws.plane_reaction;
@@ -616,6 +654,34 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
         if (contact(wall.normal, overlap, vw, Vector3::Zero(), wall.material, h, fo, fn, vt, pt))
           plane_reaction[th * np + p] -= fo;
       }
+      for (std::size_t c = 0; c < ncyl; ++c) {
+        // The radial distance of the centre from the axis: the wall is the nearest point of the
+        // surface, on the centre's side (dem/walls.hpp).
+        const CylinderWall& wall = cylinders_[c];
+        ContactHistory& h = cylinder_history_[i * ncyl + c];
+        if (!(xi.z() >= wall.z_lo_m && xi.z() <= wall.z_hi_m)) {  // above the rim: no wall
+          h = ContactHistory{};
+          continue;
+        }
+        const double dx = xi.x() - wall.axis_x_m, dy = xi.y() - wall.axis_y_m;
+        const double rho = std::sqrt(dx * dx + dy * dy);
+        const double gap = wall.radius_m - rho;  // > 0 inside
+        const double overlap = ri - std::abs(gap);
+        if (!h.touching && overlap < 0) continue;
+        if (!(rho > 0)) {  // on the axis: no normal (and no wall within reach of a sphere that fits)
+          h = ContactHistory{};
+          continue;
+        }
+        const double sign = gap >= 0 ? -1.0 : 1.0;  // normal from the wall to the centre
+        const Vector3 normal(sign * dx / rho, sign * dy / rho, 0.0);
+        Vector3 fo, pt;
+        double fn, vt;
+        if (contact(normal, overlap, Vector3::Zero(), Vector3::Zero(), wall.material, h, fo, fn, vt, pt)) {
+          ws.cylinder_force[th * ncyl + c] -= fo;
+          const Vector3 arm(pt.x() - wall.axis_x_m, pt.y() - wall.axis_y_m, pt.z());
+          ws.cylinder_torque[th * ncyl + c] += arm.cross(-fo);
+        }
+      }
       if (nmesh == 0) continue;
       auto& mine = mesh_history_[i];
       fresh.clear();
@@ -673,6 +739,16 @@ void Simulation::wall_finish(WallStep& ws) {
     Vector3 f = Vector3::Zero();
     for (int u = 0; u < ws.nthreads; ++u) f += ws.plane_reaction[u * np + p];
     planes_[p].force_n = f;
+  }
+  const std::size_t ncyl = cylinders_.size();
+  for (std::size_t c = 0; c < ncyl; ++c) {
+    Vector3 f = Vector3::Zero(), m = Vector3::Zero();
+    for (int u = 0; u < ws.nthreads; ++u) {
+      f += ws.cylinder_force[u * ncyl + c];
+      m += ws.cylinder_torque[u * ncyl + c];
+    }
+    cylinders_[c].force_n = f;
+    cylinders_[c].torque_nm = m;
   }
   if (nmesh == 0) return;
   // Serial pass in sphere order: reactions, per-triangle loads and Archard wear.
@@ -960,6 +1036,8 @@ std::vector<int> Simulation::contact_counts() const {
   const std::size_t np = planes_.size();
   for (std::size_t i = 0; i < s_.size(); ++i) {
     for (std::size_t p = 0; p < np; ++p) count[i] += plane_history_[i * np + p].touching;
+    const std::size_t nc = cylinders_.size();
+    for (std::size_t c = 0; c < nc; ++c) count[i] += cylinder_history_[i * nc + c].touching;
     if (i < mesh_history_.size()) count[i] += static_cast<int>(mesh_history_[i].size());
   }
   return count;
@@ -975,13 +1053,14 @@ double Simulation::mean_contacts() const {
 
 double Simulation::bytes_per_sphere() const {
   return SphereArrays::bytes_per_sphere() + list_.bytes_per_sphere() + sizeof(Vector3) /* x_ref */ +
-         planes_.size() * sizeof(ContactHistory) + sizeof(std::vector<MeshContact>) +
+         (planes_.size() + cylinders_.size()) * sizeof(ContactHistory) + sizeof(std::vector<MeshContact>) +
          static_cast<double>(thread_f_.size()) * 2 * sizeof(Vector3);
 }
 
 // ------------------------------------------------------------------ checkpoint
 namespace {
-constexpr char kCheckpointMagic[8] = {'A', 'U', 'G', 'D', 'E', 'M', '0', '3'};  // 03: checksum, ContactHistory::roll_rad
+// 03: checksum, ContactHistory::roll_rad; 04: cylinder walls (their history and reactions)
+constexpr char kCheckpointMagic[8] = {'A', 'U', 'G', 'D', 'E', 'M', '0', '4'};
 
 // Every byte after the magic goes into an FNV-1a hash, stored as the file's last 8 bytes: a
 // changed, truncated or foreign file is refused instead of restoring a corrupt state.
@@ -1075,6 +1154,7 @@ void Simulation::save_checkpoint(const std::filesystem::path& path) const {
     w.pod(step_);
     w.pod(static_cast<std::uint64_t>(planes_.size()));
     w.pod(static_cast<std::uint64_t>(meshes_.size()));
+    w.pod(static_cast<std::uint64_t>(cylinders_.size()));
     serialize_spheres(w, s_);
     w.vec(c_.x);
     w.vec(c_.v);
@@ -1101,6 +1181,7 @@ void Simulation::save_checkpoint(const std::filesystem::path& path) const {
     w.pod(rebuilds_);
     w.pod(max_radius_m_);
     w.vec(plane_history_);
+    w.vec(cylinder_history_);
     w.pod(static_cast<std::uint64_t>(mesh_history_.size()));
     for (const auto& l : mesh_history_) w.vec(l);
     for (const auto& m : meshes_) {
@@ -1113,6 +1194,10 @@ void Simulation::save_checkpoint(const std::filesystem::path& path) const {
       w.pod(m.torque_nm);
     }
     for (const auto& p : planes_) w.pod(p.force_n);
+    for (const auto& c : cylinders_) {
+      w.pod(c.force_n);
+      w.pod(c.torque_nm);
+    }
     std::ostringstream rng;
     rng << rng_;
     w.str(rng.str());
@@ -1139,12 +1224,13 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   Reader r{is, path.string(), file_bytes - sizeof magic - 8};
   r.pod(time_s_);
   r.pod(step_);
-  std::uint64_t np = 0, nm = 0;
+  std::uint64_t np = 0, nm = 0, nc = 0;
   r.pod(np);
   r.pod(nm);
-  if (np != planes_.size() || nm != meshes_.size())
-    throw InputError(fmt::format("{}: checkpoint has {} planes and {} meshes, the set-up {} and {}", path.string(),
-                                 np, nm, planes_.size(), meshes_.size()));
+  r.pod(nc);
+  if (np != planes_.size() || nm != meshes_.size() || nc != cylinders_.size())
+    throw InputError(fmt::format("{}: checkpoint has {} planes, {} cylinders and {} meshes, the set-up {}, {} and {}",
+                                 path.string(), np, nc, nm, planes_.size(), cylinders_.size(), meshes_.size()));
   serialize_spheres(r, s_);
   r.vec(c_.x);
   r.vec(c_.v);
@@ -1176,6 +1262,7 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   r.pod(rebuilds_);
   r.pod(max_radius_m_);
   r.vec(plane_history_);
+  r.vec(cylinder_history_);
   std::uint64_t nmh = 0;
   r.pod(nmh);
   if (nmh > r.remaining / sizeof(std::uint64_t)) throw InputError(path.string() + ": checkpoint is corrupt");
@@ -1191,6 +1278,10 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
     r.pod(m.torque_nm);
   }
   for (auto& p : planes_) r.pod(p.force_n);
+  for (auto& c : cylinders_) {
+    r.pod(c.force_n);
+    r.pod(c.torque_nm);
+  }
   std::string rng;
   r.str(rng);
   std::istringstream rs(rng);

@@ -70,6 +70,7 @@ class Simulation {
   int add_clump(int t, const Vector3& x, const Eigen::Quaterniond& q, int material,
                 const Vector3& v = Vector3::Zero(), const Vector3& omega = Vector3::Zero());
   int add_plane(const PlaneWall& w);
+  int add_cylinder(const CylinderWall& w);
   int add_mesh(MeshWall w);
   void set_factory(const FactorySettings& f, std::uint64_t seed);
   /// Called after every step (output, time series, scenario logic).
@@ -89,6 +90,7 @@ class Simulation {
   const ClumpArrays& clumps() const { return c_; }
   const std::vector<PlaneWall>& planes() const { return planes_; }
   std::vector<PlaneWall>& planes() { return planes_; }
+  const std::vector<CylinderWall>& cylinders() const { return cylinders_; }
   const std::vector<MeshWall>& meshes() const { return meshes_; }
   std::vector<MeshWall>& meshes() { return meshes_; }
   const NeighborList& neighbors() const { return list_; }
@@ -151,6 +153,7 @@ class Simulation {
   std::vector<ClumpTemplate> templates_;
   std::vector<ClumpMassProperties> template_props_;
   std::vector<PlaneWall> planes_;
+  std::vector<CylinderWall> cylinders_;
   std::vector<MeshWall> meshes_;
   std::vector<std::function<void(Simulation&)>> hooks_;
 
@@ -164,8 +167,10 @@ class Simulation {
   double max_wall_range_m_ = 0;  // the same against walls (R* = R)
   double max_radius_m_ = 0;
 
-  // Wall contact history: planes [i * planes + w]; meshes a short list per sphere.
+  // Wall contact history: planes [i * planes + w], cylinders [i * cylinders + w]; meshes a
+  // short list per sphere.
   std::vector<ContactHistory> plane_history_;
+  std::vector<ContactHistory> cylinder_history_;
   struct MeshContact {
     int mesh, triangle;
     Vector3 point_ref;  // contact point in the mesh's reference frame (matches across triangles)
@@ -187,5 +192,12 @@ class Simulation {
   std::mt19937_64 rng_;
   std::int64_t inserted_ = 0;
 };
+
+/// The static soil bin of the drill and cone scenarios as analytic walls (as LIGGGHTS
+/// `wall/gran zplane` + `zcylinder`): the floor plane z = 0 ("bin_floor", normal +z) and the
+/// vertical cylinder of `radius_m` about the z axis for 0 ≤ z ≤ `height_m` ("bin_wall"), both of
+/// `material`. Contacts with the floor and the wall are separate (a sphere in the corner touches
+/// both, as on a triangulated bin's concave corner).
+void add_cylinder_bin(Simulation& sim, double radius_m, double height_m, int material);
 
 }  // namespace auger::dem

@@ -1,5 +1,5 @@
 #pragma once
-// Walls: infinite planes and rigid triangle meshes with a prescribed motion (PHYSICS.md
+// Walls: infinite planes, static vertical cylinders and rigid triangle meshes with a prescribed motion (PHYSICS.md
 // "Triangle-mesh geometry"). A mesh is stored in its reference frame with a static broad-phase
 // grid; a sphere's centre is mapped into that frame, so a moving mesh never rebuilds its grid.
 #include <string>
@@ -53,6 +53,24 @@ struct PlaneWall {
   int material = 0;
   RigidMotion motion;
   Vector3 force_n = Vector3::Zero();  // reaction on the wall of the last step, N
+};
+
+/// A static vertical cylinder, the side wall of a soil bin (LIGGGHTS `wall/gran zcylinder`;
+/// dem/PERFORMANCE.md "Analytic bin"): the surface ρ = radius_m about the vertical line through
+/// (axis_x_m, axis_y_m), for centres with z in [z_lo_m, z_hi_m]. A sphere touches it from the
+/// side its centre is on (inside: normal towards the axis), as a two-sided mesh bin did; a centre
+/// above z_hi_m or below z_lo_m feels no wall (the rim has no edge contact). Cheaper than a
+/// triangulated bin (one distance per sphere instead of tens of triangles) and exactly round.
+struct CylinderWall {
+  std::string name;
+  double axis_x_m = 0, axis_y_m = 0;
+  double radius_m = 0;
+  double z_lo_m = 0, z_hi_m = 0;
+  int material = 0;
+  // Reaction of the last step on the wall: −ΣF and Σ (x_c − p) × (−F) about p = (axis_x, axis_y, 0)
+  // (the frame a static mesh bin reported its torque in).
+  Vector3 force_n = Vector3::Zero();
+  Vector3 torque_nm = Vector3::Zero();
 };
 
 /// A rigid triangle mesh (tool, blade, bin) with per-triangle load and wear accumulators.

@@ -580,7 +580,7 @@ TEST(DrillScenario, DwellAndWithdrawPhasesAndParaViewLoads) {
   const io::CsvTable csv = io::read_csv(out / "drill_series.csv");
   ASSERT_TRUE(csv.has_column("phase"));
   // ParaView: every mesh snapshot has pressure and wear per triangle (cell data).
-  for (const char* mesh : {"auger", "bin"}) {
+  for (const char* mesh : {"auger"}) {  // the bin is analytic (dem/walls.hpp CylinderWall): no mesh
     double max_pressure = 0;
     int files = 0;
     for (const auto& e : std::filesystem::directory_iterator(out / "meshes")) {
@@ -606,7 +606,7 @@ TEST(DrillScenario, DwellAndWithdrawPhasesAndParaViewLoads) {
     EXPECT_GT(max_pressure, 0.0) << mesh;
   }
   EXPECT_TRUE(std::filesystem::exists(out / "auger.pvd"));
-  EXPECT_TRUE(std::filesystem::exists(out / "bin.pvd"));
+  EXPECT_FALSE(std::filesystem::exists(out / "bin.pvd"));
 }
 
 TEST(DrillScenario, StartsClearOfASphereStandingAboveTheSurface) {

@@ -1,0 +1,159 @@
+// Analytic walls: the vertical cylinder of the soil bin (dem/walls.hpp CylinderWall) against the
+// plane it is tangent to, its reaction and torque accounting, both sides, the rim, and a restart.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "core/error.hpp"
+#include "dem/simulation.hpp"
+#include "tests/dem/support_cases.hpp"
+
+using namespace auger;
+using namespace auger::dem;
+
+namespace {
+constexpr double kBinRadius_m = 0.1;
+constexpr double kSphereRadius_m = 0.004;
+
+struct WallCase {
+  std::unique_ptr<Simulation> sim;
+  int soil = 0, steel = 0;
+};
+
+WallCase make_sim(double restitution, double friction) {
+  SimulationSettings st;
+  st.time_step_s = 1e-5;
+  st.gravity_m_s2 = Vector3::Zero();
+  WallCase s;
+  s.sim = std::make_unique<Simulation>(st);
+  s.soil = s.sim->add_material(Material{"soil", 1e6, 0.35, 1570});
+  s.steel = s.sim->add_material(Material{"steel", 7.94e10, 0.3, 7850});
+  s.sim->set_pair(s.soil, s.soil, PairProperties{0.5, 0.5, 0.0, 0.0});
+  s.sim->set_pair(s.soil, s.steel, PairProperties{restitution, friction, 0.0, 0.0});
+  return s;
+}
+
+CylinderWall bin_wall(int material) {
+  CylinderWall w;
+  w.name = "bin_wall";
+  w.radius_m = kBinRadius_m;
+  w.z_lo_m = 0;
+  w.z_hi_m = 0.2;
+  w.material = material;
+  return w;
+}
+}  // namespace
+
+TEST(CylinderWall, RadialImpactIsTheImpactOnItsTangentPlaneBitForBit) {
+  // A sphere moving along the x axis into the wall at (R, 0, z) sees the normal −x exactly and
+  // the overlap r − (R − x), as on the plane x = R with normal −x: the whole impact is the same
+  // to the last bit, and so is the wall's reaction.
+  WallCase a = make_sim(0.5, 0.5), b = make_sim(0.5, 0.5);
+  a.sim->add_cylinder(bin_wall(a.steel));
+  PlaneWall plane;
+  plane.name = "tangent";
+  plane.point_m = Vector3(kBinRadius_m, 0, 0);
+  plane.normal = -Vector3::UnitX();
+  plane.material = b.steel;
+  b.sim->add_plane(plane);
+  const Vector3 x0(kBinRadius_m - kSphereRadius_m - 1e-4, 0, 0.05), v0(0.5, 0, 0);
+  a.sim->add_sphere(x0, kSphereRadius_m, a.soil, v0);
+  b.sim->add_sphere(x0, kSphereRadius_m, b.soil, v0);
+  double peak = 0;
+  for (int k = 0; k < 3000; ++k) {
+    a.sim->step();
+    b.sim->step();
+    ASSERT_TRUE(test_support::same_state(*a.sim, *b.sim)) << "step " << k;
+    ASSERT_EQ(a.sim->cylinders()[0].force_n, b.sim->planes()[0].force_n) << "step " << k;
+    peak = std::max(peak, a.sim->cylinders()[0].force_n.x());
+  }
+  EXPECT_GT(peak, 0.0);                            // the wall was pushed outwards (+x)
+  EXPECT_LT(a.sim->spheres().v[0].x(), -0.1);      // and the sphere bounced back
+  EXPECT_EQ(a.sim->cylinders()[0].force_n, Vector3::Zero());  // apart again at the end
+}
+
+TEST(CylinderWall, SlidingAlongTheWallGivesTheReactionTorqueAboutTheAxis) {
+  // A sphere pressed against the inside of the wall at +x while sliding in +y: friction on the
+  // sphere points −y, on the wall +y, so the wall feels a torque +z of about R F_t (contact point
+  // at R); the reaction force's radial part points outwards (+x).
+  WallCase s = make_sim(0.5, 0.5);
+  s.sim->add_cylinder(bin_wall(s.steel));
+  const double overlap = 2e-5;
+  s.sim->add_sphere(Vector3(kBinRadius_m - kSphereRadius_m + overlap, 0, 0.05), kSphereRadius_m, s.soil,
+                    Vector3(0, 0.2, 0));
+  s.sim->step();
+  const CylinderWall& w = s.sim->cylinders()[0];
+  EXPECT_GT(w.force_n.x(), 0.0);
+  EXPECT_GT(w.force_n.y(), 0.0);
+  // The contact point: mid-overlap on the radial line through the centre (at R + δ/2).
+  const Vector3 x = s.sim->spheres().x[0];
+  const double rho = std::hypot(x.x(), x.y()), delta = kSphereRadius_m - (kBinRadius_m - rho);
+  const Vector3 c = x + (kSphereRadius_m - 0.5 * delta) / rho * Vector3(x.x(), x.y(), 0);
+  const Vector3 expected = c.cross(w.force_n);
+  EXPECT_GT(w.torque_nm.z(), 0.0);
+  EXPECT_NEAR(w.torque_nm.z(), expected.z(), 1e-9 * std::abs(expected.z()));
+  EXPECT_NEAR(w.torque_nm.z(), (kBinRadius_m + 0.5 * delta) * w.force_n.y(), 1e-3 * std::abs(expected.z()));
+  EXPECT_EQ(s.sim->contact_counts()[0], 1);
+}
+
+TEST(CylinderWall, PushesASphereOutsideOutwardsAndIgnoresOneAboveTheRim) {
+  WallCase s = make_sim(0.5, 0.0);
+  s.sim->add_cylinder(bin_wall(s.steel));
+  // Outside the wall, overlapping it by 0.1 mm: pushed out (+x), the wall pulled inwards.
+  s.sim->add_sphere(Vector3(kBinRadius_m + kSphereRadius_m - 1e-4, 0, 0.05), kSphereRadius_m, s.soil);
+  // Overlapping the wall's surface but with its centre above the rim (z > 0.2): no wall.
+  s.sim->add_sphere(Vector3(0, kBinRadius_m - kSphereRadius_m + 1e-4, 0.2 + 1e-3), kSphereRadius_m, s.soil);
+  s.sim->step();
+  EXPECT_GT(s.sim->spheres().v[0].x(), 0.0);
+  EXPECT_LT(s.sim->cylinders()[0].force_n.x(), 0.0);
+  EXPECT_EQ(s.sim->spheres().v[1], Vector3::Zero());
+}
+
+TEST(CylinderWall, RestartMatchesAnUninterruptedRunBitForBit) {
+  // A ring of spheres hitting the wall obliquely (tangential history), on the floor:
+  // the checkpoint carries the cylinder's history and reactions.
+  auto build = [] {
+    WallCase s = make_sim(0.3, 0.5);
+    add_cylinder_bin(*s.sim, kBinRadius_m, 0.2, s.steel);
+    for (int k = 0; k < 12; ++k) {
+      const double phi = 2 * std::numbers::pi * k / 12;
+      const Vector3 e(std::cos(phi), std::sin(phi), 0);
+      s.sim->add_sphere((kBinRadius_m - kSphereRadius_m + 1e-5) * e + Vector3(0, 0, kSphereRadius_m - 1e-5),
+                        kSphereRadius_m, s.soil, 0.3 * Vector3(-e.y(), e.x(), 0) + 0.05 * e);
+    }
+    return s;
+  };
+  WallCase whole = build(), first = build(), resumed = build();
+  // Torque impulse on the wall over the 400 steps after step 30 (mid-impact), each way.
+  auto impulse = [](Simulation& sim, int steps) {
+    double j = 0;
+    for (int k = 0; k < steps; ++k) {
+      sim.step();
+      j += sim.cylinders()[0].torque_nm.z() * sim.time_step_s();
+    }
+    return j;
+  };
+  whole.sim->run(30);
+  const double j_whole = impulse(*whole.sim, 400);
+  first.sim->run(30);
+  const auto path = std::filesystem::temp_directory_path() / "auger_test_walls_restart.bin";
+  first.sim->save_checkpoint(path);
+  resumed.sim->load_checkpoint(path);
+  const double j_resumed = impulse(*resumed.sim, 400);
+  EXPECT_TRUE(test_support::same_state(*whole.sim, *resumed.sim));
+  EXPECT_EQ(j_whole, j_resumed);
+  EXPECT_GT(j_whole, 0.0);  // the ring slides counter-clockwise: friction drags the wall along (+z)
+  std::filesystem::remove(path);
+}
+
+TEST(CylinderWall, RefusesABadRadiusOrHeight) {
+  WallCase s = make_sim(0.5, 0.5);
+  CylinderWall w = bin_wall(s.steel);
+  w.radius_m = 0;
+  EXPECT_THROW(s.sim->add_cylinder(w), InputError);
+  w = bin_wall(s.steel);
+  w.z_hi_m = w.z_lo_m;
+  EXPECT_THROW(s.sim->add_cylinder(w), InputError);
+}
