@@ -87,15 +87,34 @@ std::vector<ClumpTemplate> seed_paper_templates(double radius_m) {
 }
 
 namespace {
-/// Rotate the body by angle θ about its own principal axis k (body frame): q ← q · R_k(θ).
+/// Rotate the body by angle θ about its own principal axis k (body frame): q ← q · R_k(θ), and
+/// the body components of the (fixed) world momentum the opposite way, l ← R_k(−θ) l.
+/// Written out for a rotation about a coordinate axis, with the same sines, cosines and products
+/// Eigen forms for q · Quaterniond(AngleAxisd(θ, e_k)) and AngleAxisd(−θ, e_k) * l (the terms it
+/// adds are exact zeros, and a sum of two terms does not depend on their order): the result is
+/// the same to the bit, without the general quaternion product and the 3 × 3 matrix.
 void principal_rotation(Eigen::Quaterniond& q, Vector3& l_body, const Vector3& inertia, int k,
                         double dt) {
   if (inertia[k] <= 0) return;
   const double theta = dt * l_body[k] / inertia[k];
-  const Eigen::AngleAxisd r(theta, Vector3::Unit(k));
-  q = q * Eigen::Quaterniond(r);
-  // The world momentum is fixed; its body components turn the opposite way.
-  l_body = r.inverse() * l_body;
+  const int a = (k + 1) % 3, b = (k + 2) % 3;  // the other two axes, cyclic
+  // q · (cos θ/2, sin θ/2 e_k)
+  const double half = 0.5 * theta;
+  const double ch = std::cos(half), sh = std::sin(half);
+  const double qw = q.w();
+  const double qv[3] = {q.x(), q.y(), q.z()};
+  double out[3];
+  out[k] = qw * sh + qv[k] * ch;
+  out[a] = qv[a] * ch + qv[b] * sh;
+  out[b] = qv[b] * ch - qv[a] * sh;
+  q = Eigen::Quaterniond(qw * ch - qv[k] * sh, out[0], out[1], out[2]);
+  // R_k(φ) with φ = −θ: the diagonal entry on the axis is (1 − cos φ) + cos φ, as Eigen's.
+  const double phi = -theta;
+  const double c = std::cos(phi), s = std::sin(phi);
+  const double la = l_body[a], lb = l_body[b];
+  l_body[k] = ((1.0 - c) + c) * l_body[k];
+  l_body[a] = c * la - s * lb;
+  l_body[b] = s * la + c * lb;
 }
 }  // namespace
 

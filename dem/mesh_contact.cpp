@@ -40,11 +40,12 @@ TrianglePoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3
 }
 
 void resolve_mesh_contacts(const Vec3& centre, double radius, double range_m,
-                           const std::vector<int>& candidate_triangles, const meshes::TriMesh& mesh,
+                           const int* candidates_begin, const int* candidates_end, const meshes::TriMesh& mesh,
                            std::vector<MeshContactPoint>& out) {
   out.clear();
   const double reach = radius + range_m;
-  for (int t : candidate_triangles) {
+  for (const int* it = candidates_begin; it != candidates_end; ++it) {
+    const int t = *it;
     const auto& tri = mesh.triangles[static_cast<std::size_t>(t)];
     const Vec3& a = mesh.vertices[static_cast<std::size_t>(tri[0])];
     const Vec3& b = mesh.vertices[static_cast<std::size_t>(tri[1])];

@@ -55,8 +55,15 @@ struct MeshContactPoint {
 ///    solid the mesh bounds.
 /// A centre lying exactly on a triangle takes the triangle's right-hand normal. `out` is
 /// cleared first.
+/// The candidates are the range [candidates_begin, candidates_end) (a broad-phase cell's list).
 void resolve_mesh_contacts(const Eigen::Vector3d& centre, double radius, double range_m,
-                           const std::vector<int>& candidate_triangles,
+                           const int* candidates_begin, const int* candidates_end,
                            const meshes::TriMesh& mesh, std::vector<MeshContactPoint>& out);
+inline void resolve_mesh_contacts(const Eigen::Vector3d& centre, double radius, double range_m,
+                                  const std::vector<int>& candidate_triangles, const meshes::TriMesh& mesh,
+                                  std::vector<MeshContactPoint>& out) {
+  resolve_mesh_contacts(centre, radius, range_m, candidate_triangles.data(),
+                        candidate_triangles.data() + candidate_triangles.size(), mesh, out);
+}
 
 }  // namespace auger::dem

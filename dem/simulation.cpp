@@ -183,7 +183,15 @@ int Simulation::add_clump(int t, const Vector3& x, const Eigen::Quaterniond& q, 
   plane_history_.resize(s_.size() * planes_.size());
   cylinder_history_.resize(s_.size() * cylinders_.size());
   mesh_history_.resize(s_.size());
-  set_clump_members(c, true);
+  // The members are the spheres just appended: x = X + R b, v = V + ω × (R b), ω shared.
+  const Vector3 w = c_.omega(c);
+  for (std::size_t i = s_.size() - tpl.centres.size(); i < s_.size(); ++i) {
+    const Vector3 arm = c_.q[c] * s_.body_offset[i];
+    s_.x[i] = c_.x[c] + arm;
+    s_.v[i] = c_.v[c] + w.cross(arm);
+    s_.omega[i] = w;
+  }
+  clump_index_valid_ = false;
   list_valid_ = false;
   return c;
 }
@@ -276,27 +284,33 @@ double Simulation::min_radius_m() const {
 }
 
 // ------------------------------------------------------------------ clumps
-void Simulation::set_clump_members(int c, bool positions) {
-  // Member spheres follow the clump: x = X + R b, v = V + ω × (R b), ω shared.
-  const Vector3 w = c_.omega(c);
-  for (std::size_t i = 0; i < s_.size(); ++i) {
-    if (s_.clump[i] != c) continue;
-    const Vector3 arm = c_.q[c] * s_.body_offset[i];
-    if (positions) s_.x[i] = c_.x[c] + arm;
-    s_.v[i] = c_.v[c] + w.cross(arm);
-    s_.omega[i] = w;
-  }
+void Simulation::ensure_clump_index() {
+  // Clump c's members are clump_members_[clump_member_start_[c] .. [c + 1]), in ascending sphere
+  // slot: the order the serial gather over all spheres summed them in, so the parallel gather
+  // per clump adds the same numbers in the same order (bit for bit).
+  if (clump_index_valid_) return;
+  const std::size_t nc = c_.size(), n = s_.size();
+  clump_member_start_.assign(nc + 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (s_.clump[i] >= 0) ++clump_member_start_[static_cast<std::size_t>(s_.clump[i]) + 1];
+  for (std::size_t c = 0; c < nc; ++c) clump_member_start_[c + 1] += clump_member_start_[c];
+  clump_members_.resize(static_cast<std::size_t>(clump_member_start_[nc]));
+  std::vector<int> fill(clump_member_start_.begin(), clump_member_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    if (s_.clump[i] >= 0) clump_members_[static_cast<std::size_t>(fill[static_cast<std::size_t>(s_.clump[i])]++)] = static_cast<int>(i);
+  clump_index_valid_ = true;
 }
 
-namespace {
-/// Members of clumps are located by a pass over the spheres (clumps do not list their spheres,
-/// so re-sorting spheres never touches them).
 template <class F>
-void for_members(const SphereArrays& s, F&& f) {
-  for (std::size_t i = 0; i < s.size(); ++i)
-    if (s.clump[i] >= 0) f(i, s.clump[i]);
+void Simulation::for_each_clump(F&& f) {
+  // Clumps in parallel: no two clumps share a member sphere, so the members' writes never race.
+  ensure_clump_index();
+  const int nc = static_cast<int>(c_.size());
+  const int* start = clump_member_start_.data();
+  const int* members = clump_members_.data();
+#pragma omp parallel for schedule(static) if (s_.size() >= static_cast<std::size_t>(kMinParallelSpheres))
+  for (int c = 0; c < nc; ++c) f(c, members + start[c], members + start[c + 1]);
 }
-}  // namespace
 
 // ------------------------------------------------------------------ neighbour list
 double Simulation::neighbor_extra_m() const { return max_range_m_ + settings_.skin_m; }
@@ -317,6 +331,7 @@ void Simulation::rebuild(bool resort) {
     permute_wall_history(plane_history_, order, planes_.size());
     permute_wall_history(cylinder_history_, order, cylinders_.size());
     permute_vector(mesh_history_, order);
+    clump_index_valid_ = false;
     last_sort_step_ = step_;
   }
   grid_.build(s_.x, cell);
@@ -594,7 +609,6 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
   const auto& frames = ws.frames;
   using MeshFrame = WallStep::MeshFrame;
   {
-    std::vector<int> cand;
 #ifdef AUGER_DEM_MESH_CONTACT
     std::vector<MeshContactPoint> points;
 #endif
@@ -692,9 +706,7 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
         auto [b, e] = mw.candidates(x_ref);
         if (b == e) continue;
 #ifdef AUGER_DEM_MESH_CONTACT
-        cand.assign(b, e);
-        points.clear();
-        resolve_mesh_contacts(x_ref, ri, max_wall_range_m_, cand, mw.mesh, points);
+        resolve_mesh_contacts(x_ref, ri, max_wall_range_m_, b, e, mw.mesh, points);
         for (const auto& cp : points) {
           // Carry history: same triangle, else the nearest previous contact on this mesh (a
           // sphere rolling over a shared edge keeps its tangential spring).
@@ -725,7 +737,7 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
         throw RunError("dem: mesh walls need dem/mesh_contact.hpp (sphere-triangle contact)");
 #endif
       }
-      mine.assign(fresh.begin(), fresh.end());
+      mine.swap(fresh);  // fresh keeps the old list's storage for the next sphere
     }
   }
 }
@@ -785,14 +797,16 @@ void Simulation::compute_forces() {
   for (int i = 0; i < n; ++i)
     if (s_.clump[i] < 0) s_.f[i] += s_.mass[i] * g;
   if (c_.size() == 0) return;
-  for (std::size_t c = 0; c < c_.size(); ++c) {
-    c_.f[c] = c_.mass[c] * g;
-    c_.torque[c].setZero();
-  }
   // Gather member forces; torques about the clump COM (sphere-centre torque plus lever arm).
-  for_members(s_, [&](std::size_t i, int c) {
-    c_.f[c] += s_.f[i];
-    c_.torque[c] += s_.torque[i] + (s_.x[i] - c_.x[c]).cross(s_.f[i]);
+  for_each_clump([&](int c, const int* member, const int* end) {
+    Vector3 f = c_.mass[c] * g, t = Vector3::Zero();
+    for (; member != end; ++member) {
+      const int i = *member;
+      f += s_.f[i];
+      t += s_.torque[i] + (s_.x[i] - c_.x[c]).cross(s_.f[i]);
+    }
+    c_.f[c] = f;
+    c_.torque[c] = t;
   });
 }
 
@@ -809,24 +823,21 @@ void Simulation::first_half() {
     s_.x[i] += dt * s_.v[i];
   }
   if (c_.size() == 0) return;
-  const int nc = static_cast<int>(c_.size());
-#pragma omp parallel for schedule(static) if (nc >= kMinParallelSpheres)
-  for (int c = 0; c < nc; ++c) {
+  // Each clump, then its members, with ω computed once per clump.
+  for_each_clump([&](int c, const int* member, const int* end) {
     c_.v[c] += (h / c_.mass[c]) * c_.f[c];
     c_.angular_momentum[c] += h * c_.torque[c];
     c_.x[c] += dt * c_.v[c];
     rotate_free(c_.q[c], c_.angular_momentum[c], c_.inertia[c], dt);
-  }
-#pragma omp parallel for schedule(static) if (n >= kMinParallelSpheres)
-  for (int i = 0; i < n; ++i) {
-    const int c = s_.clump[i];
-    if (c < 0) continue;
-    const Vector3 arm = c_.q[c] * s_.body_offset[i];
     const Vector3 w = c_.omega(c);
-    s_.x[i] = c_.x[c] + arm;
-    s_.v[i] = c_.v[c] + w.cross(arm);
-    s_.omega[i] = w;
-  }
+    for (; member != end; ++member) {
+      const int i = *member;
+      const Vector3 arm = c_.q[c] * s_.body_offset[i];
+      s_.x[i] = c_.x[c] + arm;
+      s_.v[i] = c_.v[c] + w.cross(arm);
+      s_.omega[i] = w;
+    }
+  });
 }
 
 void Simulation::second_half() {
@@ -839,21 +850,17 @@ void Simulation::second_half() {
     s_.omega[i] += (h * s_.inv_inertia[i]) * s_.torque[i];
   }
   if (c_.size() == 0) return;
-  const int nc = static_cast<int>(c_.size());
-#pragma omp parallel for schedule(static) if (nc >= kMinParallelSpheres)
-  for (int c = 0; c < nc; ++c) {
+  for_each_clump([&](int c, const int* member, const int* end) {
     c_.v[c] += (h / c_.mass[c]) * c_.f[c];
     c_.angular_momentum[c] += h * c_.torque[c];
-  }
-#pragma omp parallel for schedule(static) if (n >= kMinParallelSpheres)
-  for (int i = 0; i < n; ++i) {
-    const int c = s_.clump[i];
-    if (c < 0) continue;
-    const Vector3 arm = c_.q[c] * s_.body_offset[i];
     const Vector3 w = c_.omega(c);
-    s_.v[i] = c_.v[c] + w.cross(arm);
-    s_.omega[i] = w;
-  }
+    for (; member != end; ++member) {
+      const int i = *member;
+      const Vector3 arm = c_.q[c] * s_.body_offset[i];
+      s_.v[i] = c_.v[c] + w.cross(arm);
+      s_.omega[i] = w;
+    }
+  });
 }
 
 void Simulation::guard() const {
@@ -1290,6 +1297,7 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   r.finish();
   update_pair_range();  // recomputes the ranges for the restored largest radius
   list_valid_ = valid != 0;
+  clump_index_valid_ = false;
 }
 
 void Simulation::write_bed_csv(const std::filesystem::path& path) const {

@@ -138,7 +138,11 @@ class Simulation {
   bool first_half_fused();
   void first_half();
   void second_half();
-  void set_clump_members(int c, bool positions);
+  /// Build the clump → member index when spheres or clumps changed since the last build.
+  void ensure_clump_index();
+  /// f(c, first member, end of members) for every clump c, in parallel over clumps.
+  template <class F>
+  void for_each_clump(F&& f);
   void guard() const;
   void insert_from_factory();
   double neighbor_extra_m() const;
@@ -180,6 +184,10 @@ class Simulation {
     double normal_force_n, sliding_speed_m_s;
   };
   std::vector<std::vector<MeshContact>> mesh_history_;
+
+  // Clump → member spheres (CSR, ascending slot), rebuilt after a re-sort or a new clump.
+  std::vector<int> clump_member_start_, clump_members_;
+  bool clump_index_valid_ = false;
 
   // Per-thread force buffers of the pair loop, reduced in a fixed order (deterministic).
   std::vector<std::vector<Vector3>> thread_f_, thread_t_;
