@@ -35,7 +35,11 @@ struct ContactHistory {
   double contact_radius_m = 0;  // JKR: last contact radius (Newton's start), m
   double max_overlap_m = 0;     // EEPA: largest overlap δmax since the contact formed, m
   bool touching = false;        // JKR, EEPA: the contact has formed and not yet broken
+  // The bytes after `touching` up to the 8-byte alignment, as a zeroed member: checkpoints write
+  // the struct as it is, and uninitialised padding made equal states give different files.
+  char padding_[7] = {};
 };
+static_assert(sizeof(ContactHistory) == 72, "ContactHistory: the explicit padding must fill it to 72 bytes");
 
 /// Filled by the caller per pair per step.
 struct ContactGeometry {
