@@ -10,6 +10,7 @@ and prints per bin our torque, LIGGGHTS's, their ratio, the mean ratio over the 
 mean torque over depth ≥ 40 mm (LIGGGHTS results.csv mean_torque_nm) and in the dwell.
 Python 3 standard library only.
 """
+import argparse
 import csv
 import json
 import os
@@ -19,21 +20,13 @@ LIGGGHTS_SURFACE_Z_M = 0.150
 
 
 def main(argv):
-    args = [a for a in argv[1:]]
-    run = "nc100"
-    ref = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "liggghts-drill")
-    if "--run" in args:
-        k = args.index("--run")
-        run = args[k + 1]
-        del args[k:k + 2]
-    if "--ref" in args:
-        k = args.index("--ref")
-        ref = args[k + 1]
-        del args[k:k + 2]
-    if len(args) != 1:
-        print(__doc__, file=sys.stderr)
-        return 2
-    out = args[0]
+    ap = argparse.ArgumentParser(description="Our drilling run against the LIGGGHTS identical case.")
+    ap.add_argument("run_dir", help="an `auger run examples/liggghts_drill.toml` output folder")
+    ap.add_argument("--run", default="nc100", help="LIGGGHTS run: nc100, nc400 or nc400dt")
+    ap.add_argument("--ref", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data",
+                                                  "liggghts-drill"), help="reference folder")
+    a = ap.parse_args(argv[1:])
+    out, run, ref = a.run_dir, a.run, a.ref
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)
     surface = float(summary["surface_z_m"])

@@ -6,6 +6,7 @@ cross-checks"). Prints a Markdown table, and with --json FILE also writes the nu
 Usage: validation/compare_submodels.py OUT [--seeds "1 2 3 4"] [--json FILE]
 Python 3 standard library only.
 """
+import argparse
 import csv
 import json
 import math
@@ -183,20 +184,12 @@ def mean_sd(v):
 
 
 def main(argv):
-    args = argv[1:]
-    seeds, json_path = ["1", "2", "3", "4"], None
-    if "--seeds" in args:
-        k = args.index("--seeds")
-        seeds = args[k + 1].split()
-        del args[k:k + 2]
-    if "--json" in args:
-        k = args.index("--json")
-        json_path = args[k + 1]
-        del args[k:k + 2]
-    if len(args) != 1:
-        print(__doc__, file=sys.stderr)
-        return 2
-    out = args[0]
+    ap = argparse.ArgumentParser(description="The sub-model table from a validation/run_submodels.sh folder.")
+    ap.add_argument("out", help="the folder validation/run_submodels.sh wrote")
+    ap.add_argument("--seeds", default="1 2 3 4", help="column-collapse seeds, space-separated")
+    ap.add_argument("--json", dest="json_path", default=None, help="also write the numbers to this file")
+    a = ap.parse_args(argv[1:])
+    out, seeds, json_path = a.out, a.seeds.split(), a.json_path
     try:
         res = {"turntable": {law: turntable(out, law, rf) for law, rf in (("cdt", "cdt"), ("sds", "epsd3"), ("none", "off"))},
                "rolling": {}, "crossing": {}, "corner": {}, "column": column(out, seeds)}
