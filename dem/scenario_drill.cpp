@@ -152,6 +152,17 @@ std::size_t load_soil_bed(Simulation& sim, const SoilSpec& spec, const SoilMater
   const auto clump = t.numbers("clump"), mat = t.numbers("material"), kind = t.numbers("kind");
   const auto cx = t.numbers("com_x"), cy = t.numbers("com_y"), cz = t.numbers("com_z");
   const auto qw = t.numbers("qw"), qx = t.numbers("qx"), qy = t.numbers("qy"), qz = t.numbers("qz");
+  check_bed_rows(sim, path, x, y, z, r, clump);
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const Eigen::Vector4d q(qw[k], qx[k], qy[k], qz[k]);
+    if (!q.allFinite() || !(q.norm() > 1e-6) || !Vector3(cx[k], cy[k], cz[k]).allFinite())
+      throw InputError(fmt::format("{}: row {}: clump frame (com {}, {}, {}; q {}, {}, {}, {}): expected a finite "
+                                   "centre and a non-zero quaternion", path.string(), k + 1, cx[k], cy[k], cz[k],
+                                   qw[k], qx[k], qy[k], qz[k]));
+    if (mat[k] != 0 && mat[k] != 1)
+      throw InputError(fmt::format("{}: row {}: material = {}: expected 0 (soil) or 1 (stone)", path.string(), k + 1,
+                                   mat[k]));
+  }
   const auto templates = seed_paper_templates(spec.radius_m);
   std::map<int, int> tpl_of_kind;
   std::map<long long, bool> done;
@@ -167,7 +178,7 @@ std::size_t load_soil_bed(Simulation& sim, const SoilSpec& spec, const SoilMater
     done[ci] = true;
     const int n = static_cast<int>(std::llround(kind[k]));
     if (n < 2 || n > static_cast<int>(templates.size()))
-      throw InputError(fmt::format("{}: row {}: kind = {}: expected 2-4 spheres in a clump", path.string(), k + 2, n));
+      throw InputError(fmt::format("{}: row {}: kind = {}: expected 2-4 spheres in a clump", path.string(), k + 1, n));
     if (!tpl_of_kind.count(n)) tpl_of_kind[n] = sim.add_clump_template(templates[static_cast<std::size_t>(n - 1)]);
     const Eigen::Quaterniond q(qw[k], qx[k], qy[k], qz[k]);
     sim.add_clump(tpl_of_kind[n], {cx[k], cy[k], cz[k]}, q.normalized(), m.soil);

@@ -68,6 +68,8 @@ SimulationSettings read_dem_settings(const Config& cfg, double dt_s) {
 }
 
 namespace {
+}  // namespace
+
 /// A bed file's spheres must lie inside the simulation domain and must not overlap by more than
 /// half the smaller radius unless they belong to one clump (a settled bed overlaps by well under
 /// 1 %; a deeper overlap, such as a repeated row, would blow the run up at its first step).
@@ -78,8 +80,11 @@ void check_bed_rows(const Simulation& sim, const std::filesystem::path& path, co
   double r_max = 0.0;
   for (std::size_t k = 0; k < x.size(); ++k) {
     const Vector3 p(x[k], y[k], z[k]);
-    if (!(r[k] > 0))
+    if (!(r[k] > 0) || !std::isfinite(r[k]))
       throw InputError(fmt::format("{}: row {}: radius = {}: expected > 0", path.string(), k + 1, r[k]));
+    if (!p.allFinite())
+      throw InputError(fmt::format("{}: row {}: position ({}, {}, {}): expected finite numbers", path.string(), k + 1,
+                                   p.x(), p.y(), p.z()));
     if ((p.array() - r[k] < lo.array()).any() || (p.array() + r[k] > hi.array()).any())
       throw InputError(fmt::format("{}: row {}: sphere at ({}, {}, {}) m, radius {} m: expected inside the domain "
                                    "[({}, {}, {}), ({}, {}, {})] m",
@@ -114,7 +119,6 @@ void check_bed_rows(const Simulation& sim, const std::filesystem::path& path, co
         }
   }
 }
-}  // namespace
 
 std::size_t load_bed_csv(Simulation& sim, const std::filesystem::path& path, int material) {
   const io::CsvTable t = io::read_csv(path);

@@ -35,6 +35,12 @@ SimulationSettings read_dem_settings(const Config& cfg, double dt_s);
 /// ≥ 0 become one rigid clump of those spheres; -1 or no column: free spheres). Returns the
 /// number of bodies added. InputError naming the file on bad content.
 std::size_t load_bed_csv(Simulation& sim, const std::filesystem::path& path, int material);
+/// The checks every bed file passes before its spheres are added (InputError naming the file and
+/// row): finite positions and radii > 0, inside the simulation domain, no two spheres of
+/// different bodies overlapping by more than half the smaller radius (clump = −1: a free sphere).
+void check_bed_rows(const Simulation& sim, const std::filesystem::path& path, const std::vector<double>& x,
+                    const std::vector<double>& y, const std::vector<double>& z, const std::vector<double>& r,
+                    const std::vector<double>& clump);
 
 /// The peer soil bed (bench/peers/README.md): lattice with random offsets (or [bed] from_csv),
 /// five planar walls, the peer materials and pair properties, Δt = bed.time_step_s.

@@ -658,3 +658,56 @@ TEST(Soil, RayleighStepOfAnEepaSoilIsThatOfItsUnloadingStiffness) {
   const SoilSpec stones = read_soil(Config::from_string("", "test", {"soil.radius_m=0.003", "soil.stones.volume_fraction=0.1"}));
   EXPECT_LT(soil_rayleigh_step_s(stones), 0.5 * t_r);
 }
+
+TEST(DrillScenario, ABedCacheFileWithBadRowsIsRefusedNamingTheRow) {
+  // The exact-reload format of the bed cache (write_soil_bed) is read by drill.bed_csv too: its
+  // rows pass the same checks as any bed file, plus a finite clump frame and a 0/1 material.
+  const auto dir = temp_dir("badcache");
+  double made = 0;
+  bool cached = false;
+  const auto bed = prepare_bed(small_drill(dir), 1, 1, true, made, cached);
+  std::ifstream in(bed);
+  std::string header, first, rest, line;
+  std::getline(in, header);
+  std::getline(in, first);
+  while (std::getline(in, line)) rest += line + "\n";
+  ASSERT_NE(header.find("qw"), std::string::npos);
+  auto fields = [](const std::string& row) {
+    std::vector<std::string> f;
+    std::stringstream ss(row);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    return f;
+  };
+  auto join = [](const std::vector<std::string>& f) {
+    std::string s;
+    for (std::size_t i = 0; i < f.size(); ++i) s += (i ? "," : "") + f[i];
+    return s;
+  };
+  const std::vector<std::string> good = fields(first);
+  ASSERT_EQ(good.size(), 14u);
+  const std::vector<std::pair<std::size_t, std::string>> mutations = {
+      {3, "nan"}, {3, "-0.003"}, {0, "inf"}, {10, "0"}, {5, "7"}};
+  for (const auto& [column, value] : mutations) {
+    std::vector<std::string> f = good;
+    f[column] = value;
+    if (column == 10) f[11] = f[12] = f[13] = "0";  // a zero quaternion
+    const auto bad = dir / "bad.csv";
+    {
+      std::ofstream out(bad);
+      out << header << "\n" << join(f) << "\n" << rest;
+    }
+    ScenarioOptions opt;
+    opt.threads = 1;
+    opt.quiet = true;
+    try {
+      simulate_drill(small_drill(dir, {"drill.bed_csv=\"" + bad.string() + "\""}), opt);
+      ADD_FAILURE() << "accepted column " << column << " = " << value;
+    } catch (const InputError& e) {
+      // The CSV reader names the line of a non-number ("bad.csv:2:"), the bed checks its row.
+      const std::string m = e.what();
+      EXPECT_TRUE(m.find("row 1") != std::string::npos || m.find("bad.csv:2:") != std::string::npos)
+          << m;
+      EXPECT_NE(std::string(e.what()).find("bad.csv"), std::string::npos) << e.what();
+    }
+  }
+}
