@@ -129,8 +129,6 @@ std::size_t load_bed_csv(Simulation& sim, const std::filesystem::path& path, int
   std::size_t bodies = 0;
   std::map<long long, std::vector<std::size_t>> groups;
   for (std::size_t k = 0; k < x.size(); ++k) {
-    if (!(r[k] > 0))
-      throw InputError(fmt::format("{}: row {}: radius = {}: expected > 0", path.string(), k + 1, r[k]));
     const auto c = static_cast<long long>(std::llround(clump[k]));
     if (c < 0) {
       sim.add_sphere({x[k], y[k], z[k]}, r[k], material);
