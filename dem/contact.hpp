@@ -6,9 +6,9 @@
 // (normal and tangential relative velocity), then four small pieces are applied in order:
 //   normal (HertzNormal | JkrNormal | EepaNormal) → damping (ViscoelasticDamping) →
 //   tangential (MindlinTangential, Coulomb-limited, with history) → rolling (rolling_torque).
-// The pieces are value types; a model is a struct naming them, chosen once from the config
-// (`ContactModelVariant`) and dispatched with std::visit outside the pair loop, so nothing is
-// virtual per contact.
+// The pieces are value types; a model is a struct naming them. The engine picks the model per
+// contact by a branch on the pair's flags (`evaluate_pair` in simulation.cpp), so nothing is
+// virtual per contact; `model_for` names the same choice for tests and tools.
 //
 // Every piece works with the contact radius a: Hertz and EEPA a = sqrt(R* δ), JKR a from the
 // stable branch of δ(a). Then S_n = 2 E* a and S_t = 8 G* a in compression and in tension alike.
@@ -237,7 +237,7 @@ struct HertzMindlinJKR : ContactModel<JkrNormal> {
 struct HertzMindlinEEPA : ContactModel<EepaNormal> {
   static constexpr std::string_view name = "eepa_mindlin";
 };
-/// Chosen once per pair from PairConstants::eepa and ::jkr; std::visit it outside the pair loop.
+/// The model of a pair from PairConstants::eepa and ::jkr (EEPA first), as `evaluate_pair` picks it.
 using ContactModelVariant = std::variant<HertzMindlin, HertzMindlinJKR, HertzMindlinEEPA>;
 inline ContactModelVariant model_for(const PairConstants& pc) {
   if (pc.eepa) return HertzMindlinEEPA{};

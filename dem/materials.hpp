@@ -96,12 +96,6 @@ PairConstants make_pair_constants(const Material& a, const Material& b, const Pa
 /// β = ln e / sqrt(ln²e + π²) (PHYSICS.md); 0 for e = 1.
 double damping_ratio_beta(double restitution);
 
-/// Effective (reduced) radius 1/R* = 1/R1 + 1/R2; pass r2 = +inf (or 0 for "wall") via
-/// `effective_radius_wall`.
-inline double effective_radius_m(double r1_m, double r2_m) { return r1_m * r2_m / (r1_m + r2_m); }
-/// Effective mass m* = m1 m2 / (m1 + m2).
-inline double effective_mass_kg(double m1_kg, double m2_kg) { return m1_kg * m2_kg / (m1_kg + m2_kg); }
-
 /// [materials.<name>] of the config: shear_modulus_pa > 0, poisson_ratio in [0, 0.5],
 /// density_kg_m3 > 0. InputError naming the key otherwise. When there is no such section the
 /// error names `referenced_by` (the key that chose the name, e.g. "bed.material") and lists

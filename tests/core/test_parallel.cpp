@@ -48,7 +48,9 @@ TEST(ForEachIndexParallel, RethrowsTheFailureAndStartsNothingAfterIt) {
     // Only jobs the other threads took before they saw the failure start after it (each takes
     // 1 ms, so a few per thread; 10,000 without the stop). Loose bound for a loaded machine.
     EXPECT_LE(started.load(), 200) << threads;
-    if (threads == 1) EXPECT_EQ(started.load(), 6);
+    if (threads == 1) {
+      EXPECT_EQ(started.load(), 6);
+    }
   }
 }
 

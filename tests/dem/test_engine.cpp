@@ -182,21 +182,68 @@ TEST(Engine, FreeClumpConservesAngularMomentumAndEnergy) {
   Simulation sim(s);
   Material soil{"soil", 1e6, 0.35, 1570};
   const int m = sim.add_material(soil);
-  const auto tpls = seed_paper_templates(0.002);
-  const int t = sim.add_clump_template(tpls[3]);  // tetrahedral quadruple: three distinct moments
+  // An L-shaped triple of unequal spheres: three well-separated principal moments, so a spin off
+  // the axes tumbles (the seed paper's tetrahedral quadruple is nearly isotropic and barely does).
+  const double r = 0.002;
+  const int t = sim.add_clump_template(
+      ClumpTemplate{"L", {Vector3(0, 0, 0), Vector3(2.5 * r, 0, 0), Vector3(0, 4 * r, 0)}, {r, r, 0.7 * r}});
   sim.add_clump(t, Vector3(0, 0, 0), Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Vector3(1, 2, 3).normalized())), m,
                 Vector3(0.01, 0, 0), Vector3(20, -35, 50));
   const SystemEnergy e0 = sim.energy();
+  // The stored world-frame angular momentum L is constant without torque whatever the rotation
+  // update does, so checking it alone cannot fail. What can fail is the orientation: compare the
+  // engine's body frame after 1 s of tumbling with an independent RK4 integration of Euler's
+  // equations in the body frame (dL_b/dt = L_b × ω_b, dq/dt = ½ q ⊗ ω_b), 10× finer.
+  const Vector3 inertia = sim.clumps().inertia[0];
+  Eigen::Quaterniond q_ref = sim.clumps().q[0];
+  Vector3 lb_ref = q_ref.conjugate() * sim.clumps().angular_momentum[0];
+  auto rhs = [&](const Eigen::Quaterniond& q, const Vector3& lb, Eigen::Vector4d& dq, Vector3& dlb) {
+    const Vector3 w = lb.cwiseQuotient(inertia);
+    dlb = lb.cross(w);
+    const Eigen::Quaterniond qw = q * Eigen::Quaterniond(0, w.x(), w.y(), w.z());
+    dq = 0.5 * qw.coeffs();
+  };
   const Vector3 l0 = sim.clumps().angular_momentum[0];
-  double worst_e = 0;
+  const Vector3 lb_start = lb_ref;
+  double worst_e = 0, worst_angle = 0, max_swing = 0;
+  const double h = s.time_step_s / 10;
   for (int k = 0; k < 100000; ++k) {
     sim.step();
-    if (k % 1000 == 0) worst_e = std::max(worst_e, std::abs(sim.energy().kinetic_j() / e0.kinetic_j() - 1));
+    for (int j = 0; j < 10; ++j) {
+      Eigen::Vector4d k1, k2, k3, k4;
+      Vector3 m1, m2, m3, m4;
+      auto at = [&](const Eigen::Vector4d& dq, const Vector3& dl, double f, Eigen::Quaterniond& q, Vector3& lb) {
+        q.coeffs() = q_ref.coeffs() + f * h * dq;
+        lb = lb_ref + f * h * dl;
+      };
+      Eigen::Quaterniond qa;
+      Vector3 la;
+      rhs(q_ref, lb_ref, k1, m1);
+      at(k1, m1, 0.5, qa, la);
+      rhs(qa, la, k2, m2);
+      at(k2, m2, 0.5, qa, la);
+      rhs(qa, la, k3, m3);
+      at(k3, m3, 1.0, qa, la);
+      rhs(qa, la, k4, m4);
+      q_ref.coeffs() += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+      q_ref.normalize();
+      lb_ref += h / 6 * (m1 + 2 * m2 + 2 * m3 + m4);
+    }
+    if (k % 1000 == 0) {
+      worst_e = std::max(worst_e, std::abs(sim.energy().kinetic_j() / e0.kinetic_j() - 1));
+      worst_angle = std::max(worst_angle, sim.clumps().q[0].angularDistance(q_ref));
+      max_swing = std::max(max_swing, (lb_ref - lb_start).norm() / lb_start.norm());
+    }
   }
   const SystemEnergy e1 = sim.energy();
   EXPECT_LT((sim.clumps().angular_momentum[0] - l0).norm() / l0.norm(), 1e-6);
   EXPECT_LT(std::abs(e1.kinetic_j() / e0.kinetic_j() - 1), 1e-6);
   EXPECT_LT(worst_e, 1e-6);
+  // About 64 rad/s for 1 s (10 turns), ω·Δt = 6e-4; measured 2.7e-7 rad on GCC 12 -O3.
+  EXPECT_LT(worst_angle, 1e-5) << "the body frame drifts from Euler's equations";
+  // The check has teeth: the body tumbles (its body-frame momentum swings far from the start), so a
+  // frame turned at a fixed rate, or not at all, would be far off.
+  EXPECT_GT(max_swing, 0.3) << "the test case does not tumble";
 }
 
 TEST(Engine, ClumpMassPropertiesMatchClosedForms) {
