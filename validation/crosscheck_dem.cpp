@@ -7,6 +7,7 @@
 //   crosscheck_dem corner flush|inset          crosscheck_dem rolling cdt|sds|none
 //   crosscheck_dem column cdt|sds|none SEED    crosscheck_dem meshes DIR
 //   crosscheck_dem column-start SEED FILE      crosscheck_dem junction AUGER_STL
+//   crosscheck_dem jkr-column GAMMA SEED edem|lammps T_END DT   (the cohesive column, jkr-column/)
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -20,7 +21,7 @@ using namespace auger::validation;
 int usage(const char* why) {
   std::fprintf(stderr,
                "crosscheck_dem: %s\nusage: crosscheck_dem turntable|rolling cdt|sds|none | crossing vertex|edge|vertex_stick|edge_stick | corner "
-               "flush|inset | column cdt|sds|none SEED | column-start SEED FILE | junction AUGER_STL | meshes DIR\n",
+               "flush|inset | column cdt|sds|none SEED | jkr-column GAMMA SEED edem|lammps T_END DT | column-start SEED FILE | junction AUGER_STL | meshes DIR\n",
                why);
   return 2;
 }
@@ -80,6 +81,15 @@ int main(int argc, char** argv) {
       if (!parse_rolling(arg, r)) return usage(("rolling law '" + arg + "': expected cdt, sds or none").c_str());
       if (argc < 4) return usage("column needs a SEED");
       print(column_collapse(r, kColumnSide, kColumnLayers, std::strtoull(argv[3], nullptr, 10)));
+    } else if (what == "jkr-column") {
+      // arg: γ (J/m²); then SEED, the break rule (edem|lammps), the end time and the step (s)
+      if (argc < 7) return usage("jkr-column needs GAMMA SEED edem|lammps T_END DT");
+      const std::string brk = argv[4];
+      if (brk != "edem" && brk != "lammps") return usage(("break rule '" + brk + "': expected edem or lammps").c_str());
+      char* end = nullptr;
+      const double gamma = std::strtod(arg.c_str(), &end), t_end = std::strtod(argv[5], nullptr), dt = std::strtod(argv[6], nullptr);
+      if (*end != '\0' || !(gamma >= 0) || !(t_end > 0) || !(dt > 0)) return usage("jkr-column: GAMMA >= 0, T_END > 0, DT > 0");
+      print(cohesive_column(gamma, brk == "lammps", std::strtoull(argv[3], nullptr, 10), t_end, dt));
     } else if (what == "column-start") {
       if (argc < 4) return usage("column-start needs SEED FILE");
       std::FILE* f = std::fopen(argv[3], "w");

@@ -359,21 +359,51 @@ inline std::vector<Vector3> column_positions(int n, int layers, std::uint64_t se
   return x;
 }
 
-/// The column released at rest on a steel floor (a plane at z = 0, no side walls), with gravity,
-/// for `t_end_s`. Returns the final sphere positions (x, y, z).
-inline Series column_collapse(Rolling rolling, int n = 7, int layers = 8, std::uint64_t seed = 1, double t_end_s = 1.0) {
-  dem::Simulation sim(case_settings(true));
-  add_case_materials(sim, rolling);
+/// Puts the column of `column_positions` (soil, material 0) on a floor of material 1 (a plane at
+/// z = 0, no side walls), runs `steps` and returns the final sphere positions (x, y, z).
+inline Series release_column(dem::Simulation& sim, int n, int layers, std::uint64_t seed, std::int64_t steps) {
   for (const Vector3& x : column_positions(n, layers, seed)) sim.add_sphere(x, kSoilRadius_m, 0);
   dem::PlaneWall floor;
   floor.name = "floor";
   floor.material = 1;
   sim.add_plane(floor);
-  sim.run(std::llround(t_end_s / kStep_s));
+  sim.run(steps);
   Series s{{"x_m", "y_m", "z_m"}, {}};
   const auto& sp = sim.spheres();
   for (std::size_t i = 0; i < sp.size(); ++i) s.rows.push_back({sp.x[i].x(), sp.x[i].y(), sp.x[i].z()});
   return s;
+}
+
+/// The column released at rest on a steel floor, with gravity, for `t_end_s`. Returns the final
+/// sphere positions (x, y, z).
+inline Series column_collapse(Rolling rolling, int n = 7, int layers = 8, std::uint64_t seed = 1, double t_end_s = 1.0) {
+  dem::Simulation sim(case_settings(true));
+  add_case_materials(sim, rolling);
+  return release_column(sim, n, layers, seed, std::llround(t_end_s / kStep_s));
+}
+
+// ------------------------------------------------------------------ (f) cohesive column (LAMMPS)
+/// The start list of (e) (`column_positions`) with JKR cohesion γ between the soil spheres and
+/// the jkr-column/ parameters: soil–soil e 0.65, μ 0.36, no rolling friction (LAMMPS's `rolling
+/// sds` has a constant stiffness, ours follows the contact: they cannot be made identical, so
+/// both codes run without it), a steel floor z = 0 without cohesion (e 0.2, μ 0.5), gravity.
+/// `lammps_break`: the contact ends where LAMMPS ends it (pull-off force) instead of EDEM's
+/// point (dem/CONTACT_LAWS.md "JKR"). Returns the final sphere positions (x, y, z).
+inline Series cohesive_column(double gamma_j_m2, bool lammps_break, std::uint64_t seed, double t_end_s, double dt_s,
+                              int n = 7, int layers = 8) {
+  dem::SimulationSettings st;
+  st.time_step_s = dt_s;
+  st.gravity_m_s2 = Vector3(0, 0, -kGravity_m_s2);
+  dem::Simulation sim(st);
+  sim.add_material({"soil", 1.0e6, 0.35, 1570});
+  sim.add_material({"steel", 7.923e10, 0.30, 7850});
+  dem::PairProperties ss{0.65, 0.36, 0.0, gamma_j_m2};
+  ss.jkr_break = lammps_break ? dem::JkrBreak::lammps : dem::JkrBreak::edem;
+  const dem::PairProperties sw{0.2, 0.5, 0.0, 0.0};
+  sim.set_pair(0, 0, ss);
+  sim.set_pair(0, 1, sw);
+  sim.set_pair(1, 1, sw);
+  return release_column(sim, n, layers, seed, std::llround(t_end_s / dt_s));
 }
 
 }  // namespace auger::validation

@@ -2,13 +2,17 @@
 // "Sub-model cross-checks"): our cases of validation/submodel_cases.hpp are run here and compared
 // with the LIGGGHTS numbers stored in validation/peer/submodels.json (written by
 // `validation/run_submodels.sh` + `compare_submodels.py --json` with LIGGGHTS 3.8.0, Debian
-// package, 1 process; the peer itself is never run by a test). About 10 s.
+// package, 1 process; the peer itself is never run by a test), and the cohesive column with the
+// LAMMPS numbers of validation/peer/jkr_column_lammps.csv. About 30 s.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "meshes/trimesh.hpp"
@@ -138,6 +142,43 @@ TEST(CrosscheckSlow, TheCollapsingColumnRunsOutAsInLiggghts) {
     double lig = 0;
     for (double v : peer()["column"][key]["liggghts"]["median_r_mm"]) lig += v;
     EXPECT_NEAR(sum / lig, 1.0, 0.10) << key;
+  }
+}
+
+// (f) The cohesive column against LAMMPS (validation/jkr-column/): with LAMMPS's JKR break rule the
+// column's settled centre of mass over 4 start seeds is LAMMPS's within 10 % (measured −1.6 / 0.0 /
+// +1.1 % at γ = 0.5 / 2 / 5.85 J/m²; seed scatter 2–10 %), across the transition from a collapse
+// (γ 0.5: a fifth of the spheres off the floor) to a standing column (γ 5.85: all but the bottom
+// layer). LAMMPS's numbers: validation/peer/jkr_column_lammps.csv (run.sh's rows).
+TEST(CrosscheckSlow, TheCohesiveColumnSettlesAsInLammps) {
+  std::ifstream f(std::string(AUGER_SOURCE_DIR) + "/validation/peer/jkr_column_lammps.csv");
+  ASSERT_TRUE(f) << "validation/peer/jkr_column_lammps.csv";
+  std::string line;
+  std::map<double, std::vector<std::array<double, 2>>> peer_runs;  // γ → (z_cm, elevated) per seed
+  while (std::getline(f, line)) {
+    // a comment line (# the peer and its version), the header (code,gamma_j_m2,seed,break,spheres,
+    // z_cm_m,elevated_fraction,height_m,inside_fraction), then one row per LAMMPS run
+    if (line.empty() || line[0] == '#' || line.rfind("code,", 0) == 0) continue;
+    std::vector<std::string> cell;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cell.push_back(c);
+    ASSERT_EQ(cell.size(), 9u) << line;
+    peer_runs[std::stod(cell[1])].push_back({std::stod(cell[5]), std::stod(cell[6])});
+  }
+  for (double gamma : {0.5, 2.0, 5.85}) {
+    const auto& runs = peer_runs[gamma];
+    ASSERT_GE(runs.size(), 4u) << gamma;
+    double lz = 0, le = 0;
+    for (const auto& r : runs) lz += r[0] / runs.size(), le += r[1] / runs.size();
+    double z = 0, e = 0;
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      const Series s = cohesive_column(gamma, true, seed, 1.0, 5.0e-5);
+      double zs = 0, es = 0;
+      for (const auto& p : s.rows) zs += p[2], es += p[2] > 1.5 * kSoilRadius_m ? 1.0 : 0.0;
+      z += zs / s.rows.size() / 4, e += es / s.rows.size() / 4;
+    }
+    EXPECT_NEAR(z / lz, 1.0, 0.10) << "γ = " << gamma;
+    EXPECT_NEAR(e, le, 0.05) << "γ = " << gamma;
   }
 }
 

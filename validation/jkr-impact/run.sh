@@ -18,18 +18,11 @@ trap 'rm -rf "$tmp"' EXIT
 # LAMMPS's Tsuji damping is c = α(e_L) sqrt(m* (4/3) E* a); ours is c = sqrt(5) |β(e)| times the
 # same root (2 sqrt(5/6) |β| sqrt(2 E* a m*)). e_L solves α(e_L) = sqrt(5) |β(0.65)| (α is the
 # polynomial in LAMMPS's pair_coeff, decreasing on [0, 1]).
-read -r e_l dt < <(python3 - <<'PY'
+read -r e_l dt < <(PYTHONPATH="$here/.." python3 - <<'PY'
 import math
-e = 0.65
-beta = math.log(e) / math.sqrt(math.log(e) ** 2 + math.pi ** 2)
-target = math.sqrt(5) * abs(beta)
-alpha = lambda c: 1.2728 - 4.2783*c + 11.087*c**2 - 22.348*c**3 + 27.467*c**4 - 18.022*c**5 + 4.8218*c**6
-lo, hi = 0.0, 1.0
-for _ in range(100):
-    mid = 0.5 * (lo + hi)
-    lo, hi = (mid, hi) if alpha(mid) > target else (lo, mid)
+from tsuji import lammps_restitution
 t_r = math.pi * 0.002 * math.sqrt(1570 / 1e6) / (0.1631 * 0.35 + 0.8766)
-print(f"{0.5 * (lo + hi):.12f} {0.01 * t_r:.12e}")
+print(f"{lammps_restitution(0.65):.12f} {0.01 * t_r:.12e}")
 PY
 )
 ours() {  # speed break
