@@ -201,6 +201,7 @@ std::vector<KeyRule> make_rules() {
       section("cone.wall_material", "materials"),
       section("cone.wall_pair", "pairs"),
       text("cone.reference_csv"),
+      text("cone.bed_csv"),
       closed("cone.compaction_pressure_pa", 0.0, 1e9),
       positive("cone.compaction_speed_m_s"),
       closed("cone.compaction_hold_s", 0.0, 100.0),

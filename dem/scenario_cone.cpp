@@ -48,6 +48,7 @@ struct ConeSpec {
   Material wall;
   PairProperties wall_pair;
   std::string reference_csv;
+  std::string bed_csv;  // a prepared bed to start from ("" = fill, settle and compact one)
   SoilSpec soil;
 };
 
@@ -74,6 +75,9 @@ ConeSpec read_spec(const Config& cfg) {
   c.wall = read_material(cfg, cfg.string("cone.wall_material"), "cone.wall_material");
   c.wall_pair = read_pair(cfg, cfg.string("cone.wall_pair"), "cone.wall_pair");
   c.reference_csv = cfg.string("cone.reference_csv");
+  c.bed_csv = cfg.string("cone.bed_csv");
+  if (!c.bed_csv.empty() && !std::filesystem::is_regular_file(c.bed_csv))
+    cfg.fail("cone.bed_csv", "an existing bed CSV (a cone run's bed.csv, or x,y,z,radius columns)");
   c.soil = read_soil(cfg);
   const double rmax = std::max(c.soil.max_soil_radius_m(), c.soil.radius_m);
   if (!(0.5 * c.geometry.base_diameter_m + kMinWallGapDiameters * 2 * rmax < c.bin_radius_m))
@@ -193,11 +197,22 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   const SoilMaterials mats = add_soil_materials(sim, c.soil, wall, c.wall_pair);
   const BedBin bin{c.bin_radius_m, wall, top + 0.5 * kGuardMargin_m};
   const auto t0 = Clock::now();
-  const BedBuild bed = build_bed(sim, c.soil, mats, bin, opt.seed, c.settle_s, opt.quiet, "cone bed",
-                                 [&] { add_bin(sim, c, top, wall); });
-  res.particles = static_cast<std::size_t>(bed.counts.soil_bodies + bed.counts.stones);
+  BedBuild bed;
+  if (c.bed_csv.empty()) {
+    bed = build_bed(sim, c.soil, mats, bin, opt.seed, c.settle_s, opt.quiet, "cone bed", [&] { add_bin(sim, c, top, wall); });
+    res.particles = static_cast<std::size_t>(bed.counts.soil_bodies + bed.counts.stones);
+    res.lifts = bed.lifts;
+  } else {
+    // A prepared bed (the bed.csv of an earlier cone run): no fill, settling or compaction, so
+    // runs that differ in a numerical parameter only (Δt) push into the same bed.
+    add_bin(sim, c, top, wall);
+    res.particles = load_soil_bed(sim, c.soil, mats, c.bed_csv);
+    if (res.particles == 0) throw InputError(fmt::format("{}: the bed has no particles", c.bed_csv));
+    res.bed_csv = c.bed_csv;
+    if (!opt.quiet)
+      cone_log().info("cone: bed from {} ({} bodies); fill, settling and compaction skipped", c.bed_csv, res.particles);
+  }
   res.spheres = sim.spheres().size();
-  res.lifts = bed.lifts;
 
   // The bed settled (its own weight compacts it; no levelling: the surface is measured instead).
   const double d_max = 2 * std::max(c.soil.max_soil_radius_m(), c.soil.radius_m);
@@ -205,7 +220,7 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   res.solid_fraction_settled = solid_fraction(sim.spheres(), kBinInnerFraction * c.bin_radius_m, res.surface_z_m);
   std::int64_t compaction_steps = 0;
   res.surface_z_settled_m = res.surface_z_m;
-  if (c.compaction_pa > 0) {
+  if (c.compaction_pa > 0 && c.bed_csv.empty()) {
     const PistonSpec piston{c.compaction_pa, c.compaction_speed_m_s, c.compaction_hold_s, c.compaction_relax_s,
                             "cone.compaction_pressure_pa"};
     int plane = bed.piston_plane;
@@ -218,6 +233,12 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   }
   res.solid_fraction = solid_fraction(sim.spheres(), kBinInnerFraction * c.bin_radius_m, res.surface_z_m);
   res.settle_wall_s = seconds_since(t0);
+  // The prepared bed, to push into again (cone.bed_csv) at another step or with other tool
+  // settings; written before the layers are assigned (the file keeps soil and stone only).
+  if (!opt.out_dir.empty()) {
+    ensure_directory(opt.out_dir);
+    write_soil_bed(sim, mats, std::numeric_limits<double>::infinity(), opt.out_dir / "bed.csv");
+  }
   res.layer_spheres = assign_soil_materials(sim, c.soil, mats, res.surface_z_m);
   if (!(res.surface_z_m > c.depth_m + h))
     throw RunError(fmt::format("cone: the settled surface at z = {:.4g} m is too low for cone.depth_m = {} m and a {:.4g} m "
@@ -337,6 +358,7 @@ nlohmann::json cone_summary(const Config& cfg, const ConeResult& r) {
           {"push_wall_s", r.push_wall_s},
           {"particle_steps_per_s", r.particle_steps_per_s},
           {"time_step_s", r.time_step_s},
+          {"bed_csv", r.bed_csv.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.bed_csv)},
           {"surface_z_m", r.surface_z_m},
           {"surface_z_settled_m", r.surface_z_settled_m},
           {"solid_fraction_settled", r.solid_fraction_settled},

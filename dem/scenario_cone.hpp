@@ -20,6 +20,7 @@
 // (dem/compaction.hpp, dem/CONE.md).
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
 #include "dem/compaction.hpp"
@@ -54,14 +55,16 @@ struct ConeResult {
   double settle_wall_s = 0, push_wall_s = 0, particle_steps_per_s = 0;
   double max_cone_index_kpa = 0;
   double first_contact_base_depth_m = 0;  // NaN if the cone never touched
+  std::string bed_csv;  // cone.bed_csv the bed was loaded from ("" = prepared in this run)
 };
 
 /// Δt of a cone run: cone.time_step_s, or dem.time_step_fraction × the smallest Rayleigh step of
 /// the soil (and layer); warns by the Hertz contact time at the push speed.
 double cone_time_step_s(const Config& cfg);
 
-/// One cone run; writes cone_profile.csv and cone_index.svg (beside cone.reference_csv when
-/// given) into opt.out_dir unless it is empty.
+/// One cone run; writes cone_profile.csv, cone_index.svg (beside cone.reference_csv when given)
+/// and bed.csv (the prepared bed, which cone.bed_csv reads back) into opt.out_dir unless it is
+/// empty. With cone.bed_csv the bed is loaded instead of filled, settled and compacted.
 ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt);
 
 /// Summary: cone_index_profile [{depth_m, cone_index_kpa}], max_cone_index_kpa, counts, timing.

@@ -12,9 +12,11 @@
 
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/progress.hpp"
 #include "dem/clump.hpp"
 #include "dem/output.hpp"
+#include "dem/soil.hpp"
 #include "dem/scenario_cone.hpp"
 #include "dem/scenario_drill.hpp"
 #include "dem/scenario_repose.hpp"
@@ -155,6 +157,65 @@ std::size_t load_bed_csv(Simulation& sim, const std::filesystem::path& path, int
     const ClumpMassProperties p = clump_mass_properties(tpl);
     const Eigen::Quaterniond q(p.axes);
     sim.add_clump(ti, mean + p.com, q, material);
+    ++bodies;
+  }
+  return bodies;
+}
+
+void write_soil_bed(const Simulation& sim, const SoilMaterials& m, double level_z, const std::filesystem::path& path) {
+  const SphereArrays& s = sim.spheres();
+  const ClumpArrays& c = sim.clumps();
+  std::string text = "x,y,z,radius,clump,material,kind,com_x,com_y,com_z,qw,qx,qy,qz\n";
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const int ci = s.clump[i];
+    const Vector3 com = ci < 0 ? s.x[i] : c.x[static_cast<std::size_t>(ci)];
+    if (com.z() > level_z) continue;  // levelling
+    const Eigen::Quaterniond q = ci < 0 ? Eigen::Quaterniond::Identity() : c.q[static_cast<std::size_t>(ci)];
+    const std::size_t kind = ci < 0 ? 1 : sim.templates()[static_cast<std::size_t>(c.template_id[static_cast<std::size_t>(ci)])].radii.size();
+    text += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
+                        s.x[i].x(), s.x[i].y(), s.x[i].z(), s.radius[i], ci, s.material[i] == m.stone ? 1 : 0, kind,
+                        com.x(), com.y(), com.z(), q.w(), q.x(), q.y(), q.z());
+  }
+  write_file_atomic(path, text);
+}
+
+std::size_t load_soil_bed(Simulation& sim, const SoilSpec& spec, const SoilMaterials& m, const std::filesystem::path& path) {
+  const io::CsvTable t = io::read_csv(path);
+  if (!t.has_column("qw")) return load_bed_csv(sim, path, m.soil);
+  const auto x = t.numbers("x"), y = t.numbers("y"), z = t.numbers("z"), r = t.numbers("radius");
+  const auto clump = t.numbers("clump"), mat = t.numbers("material"), kind = t.numbers("kind");
+  const auto cx = t.numbers("com_x"), cy = t.numbers("com_y"), cz = t.numbers("com_z");
+  const auto qw = t.numbers("qw"), qx = t.numbers("qx"), qy = t.numbers("qy"), qz = t.numbers("qz");
+  check_bed_rows(sim, path, x, y, z, r, clump);
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const Eigen::Vector4d q(qw[k], qx[k], qy[k], qz[k]);
+    if (!q.allFinite() || !(q.norm() > 1e-6) || !Vector3(cx[k], cy[k], cz[k]).allFinite())
+      throw InputError(fmt::format("{}: row {}: clump frame (com {}, {}, {}; q {}, {}, {}, {}): expected a finite "
+                                   "centre and a non-zero quaternion", path.string(), k + 1, cx[k], cy[k], cz[k],
+                                   qw[k], qx[k], qy[k], qz[k]));
+    if (mat[k] != 0 && mat[k] != 1)
+      throw InputError(fmt::format("{}: row {}: material = {}: expected 0 (soil) or 1 (stone)", path.string(), k + 1,
+                                   mat[k]));
+  }
+  const auto templates = seed_paper_templates(spec.radius_m);
+  std::map<int, int> tpl_of_kind;
+  std::map<long long, bool> done;
+  std::size_t bodies = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const auto ci = static_cast<long long>(std::llround(clump[k]));
+    if (ci < 0) {
+      sim.add_sphere({x[k], y[k], z[k]}, r[k], mat[k] > 0.5 ? m.stone : m.soil);
+      ++bodies;
+      continue;
+    }
+    if (done[ci]) continue;
+    done[ci] = true;
+    const int n = static_cast<int>(std::llround(kind[k]));
+    if (n < 2 || n > static_cast<int>(templates.size()))
+      throw InputError(fmt::format("{}: row {}: kind = {}: expected 2-4 spheres in a clump", path.string(), k + 1, n));
+    if (!tpl_of_kind.count(n)) tpl_of_kind[n] = sim.add_clump_template(templates[static_cast<std::size_t>(n - 1)]);
+    const Eigen::Quaterniond q(qw[k], qx[k], qy[k], qz[k]);
+    sim.add_clump(tpl_of_kind[n], {cx[k], cy[k], cz[k]}, q.normalized(), m.soil);
     ++bodies;
   }
   return bodies;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dem/simulation.hpp"
+#include "dem/soil.hpp"
 
 namespace auger {
 class Config;
@@ -35,6 +36,16 @@ SimulationSettings read_dem_settings(const Config& cfg, double dt_s);
 /// ≥ 0 become one rigid clump of those spheres; -1 or no column: free spheres). Returns the
 /// number of bodies added. InputError naming the file on bad content.
 std::size_t load_bed_csv(Simulation& sim, const std::filesystem::path& path, int material);
+/// The soil bed file of the drill's bed cache and of a cone run's `bed.csv`: the engine's columns
+/// (x,y,z,radius,clump, readable by load_bed_csv) plus the body state that makes reloading exact
+/// and fast: `material` (0 soil, 1 stone), `kind` (spheres in the clump template, 1 for a free
+/// sphere), the clump's COM and body → world quaternion. Bodies whose COM is above `level_z` are
+/// left out (levelling). Written atomically.
+void write_soil_bed(const Simulation& sim, const SoilMaterials& m, double level_z, const std::filesystem::path& path);
+/// Loads a bed: the exact path for files written by write_soil_bed (clumps of the seed paper's
+/// templates at `spec.radius_m`, stones), load_bed_csv (soil material) for any other CSV of
+/// positions and radii. Returns the bodies added; InputError naming the file and row on bad rows.
+std::size_t load_soil_bed(Simulation& sim, const SoilSpec& spec, const SoilMaterials& m, const std::filesystem::path& path);
 /// The checks every bed file passes before its spheres are added (InputError naming the file and
 /// row): finite positions and radii > 0, inside the simulation domain, no two spheres of
 /// different bodies overlapping by more than half the smaller radius (clump = −1: a free sphere).

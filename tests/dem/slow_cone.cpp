@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <numbers>
 #include <string>
@@ -55,6 +56,41 @@ TEST(ConeScenario, ZeroForceBeforeContact) {
       ++in_air;
     }
   EXPECT_GE(in_air, 2);
+}
+
+// cone.bed_csv: the prepared bed a run writes is pushed into again without being re-made (same
+// spheres, same surface), and the reloaded bed (at rest, without contact history) reads about the
+// same cone index.
+TEST(ConeScenario, APreparedBedIsPushedAgainFromItsCsv) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "auger_cone_bed_csv";
+  std::filesystem::remove_all(dir);
+  ScenarioOptions opt;
+  opt.threads = 2;
+  opt.quiet = true;
+  opt.out_dir = dir;
+  const ConeResult first = simulate_cone(small_cone(), opt);
+  ASSERT_TRUE(std::filesystem::is_regular_file(dir / "bed.csv"));
+  EXPECT_TRUE(first.bed_csv.empty());
+  opt.out_dir.clear();
+  const std::string csv = (dir / "bed.csv").string();
+  const ConeResult again = simulate_cone(small_cone({"cone.bed_csv=\"" + csv + "\""}), opt);
+  EXPECT_EQ(again.bed_csv, csv);
+  EXPECT_EQ(again.spheres, first.spheres);
+  EXPECT_EQ(again.particles, first.particles);
+  EXPECT_EQ(again.surface_z_m, first.surface_z_m);  // the same positions, to the last bit
+  EXPECT_LT(again.steps, first.steps);              // no fill and settling
+  auto mean_deep = [](const ConeResult& r) {
+    double sum = 0;
+    int n = 0;
+    for (const auto& s : r.samples)
+      if (s.base_depth_m > 0.01) sum += s.cone_index_kpa, ++n;
+    return n ? sum / n : 0.0;
+  };
+  ASSERT_GT(mean_deep(first), 0.0);
+  EXPECT_NEAR(mean_deep(again) / mean_deep(first), 1.0, 0.25);
+  std::cout << "cone index below 10 mm: prepared " << mean_deep(first) << " kPa, reloaded " << mean_deep(again)
+            << " kPa\n";
+  std::filesystem::remove_all(dir);
 }
 
 TEST(ConeScenario, UnitsAndSignOfTheConeIndex) {
