@@ -31,7 +31,9 @@ foreach(dir ${module_dirs})
     target_link_libraries(${exe} PRIVATE auger_${module} GTest::gtest GTest::gtest_main auger_warnings)
     target_compile_definitions(${exe} PRIVATE
       AUGER_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AUGER_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-    gtest_discover_tests(${exe} PROPERTIES LABELS ${labels} DISCOVERY_TIMEOUT 60)
+    # LSAN_OPTIONS only matters to the asan preset: leaks inside uninstrumented HDF5 (lsan.supp).
+    gtest_discover_tests(${exe} PROPERTIES LABELS ${labels} DISCOVERY_TIMEOUT 60
+                         ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
   endforeach()
 endforeach()
 
@@ -39,6 +41,9 @@ endforeach()
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(script ${cli_tests})
   get_filename_component(name ${script} NAME_WE)
+  if(name MATCHES "^fem_" AND NOT AUGER_WITH_FEM)
+    continue()  # `auger fem` is not built (the asan preset leaves deal.II out)
+  endif()
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:auger>
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(cli.${name} PROPERTIES LABELS cli)

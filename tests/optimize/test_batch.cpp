@@ -91,6 +91,10 @@ TEST(Batch, TwoMpiRanksRankZeroCoordinatesRankOneEvaluates) {
   const std::string cmd =
       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
       "OMPI_MCA_rmaps_base_oversubscribe=1 "
+      // Under the asan preset: Open MPI's own allocations (its dlopen'ed plugins, op tables)
+      // are never freed and LeakSanitizer cannot attribute them; the probe's study code is
+      // leak-checked by the single-process tests.
+      "ASAN_OPTIONS=detect_leaks=0 "
       "timeout 120 mpirun --oversubscribe -np 2 " +
       probe.string() + " 2>/dev/null";
   std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
