@@ -165,6 +165,17 @@ std::vector<KeyRule> make_rules() {
       closed("soil.lifts.hold_s", 0.0, 100.0),
       closed("soil.lifts.relax_s", 0.0, 100.0),
       closed("soil.adhesion.surface_energy_j_m2", 0.0, 1e3),
+      // [bonds] (dem/bonded_bed.cpp reads them with the same limits)
+      flag("bonds.enabled"),
+      choices("bonds.scenarios", {"cone", "drill"}),
+      positive("bonds.normal_stiffness_pa_m"),
+      positive("bonds.shear_stiffness_pa_m"),
+      above("bonds.radius_multiplier", 0.0, 10.0),
+      positive("bonds.tensile_strength_pa"),
+      positive("bonds.shear_strength_pa"),
+      closed("bonds.damping_ratio", 0.0, 1.0),
+      closed("bonds.formation_gap_ratio", -0.5, 1.0),
+      positive("bonds.depth_band_m"),
       // [materials.*] [pairs.*]
       positive("materials.*.shear_modulus_pa"),
       closed("materials.*.poisson_ratio", 0.0, 0.5),

@@ -86,6 +86,14 @@ void RunOutput::snapshot(const Simulation& sim) {
     id.values.push_back(static_cast<double>(s.id[i]));
   }
   pc.fields = {radius, velocity, clump, contacts, id};
+  if (!sim.bonds().empty()) {
+    // Bonded bed (dem/BONDS.md): intact bonds per sphere and the largest σ/σ̄c or τ/τ̄c of them.
+    const auto bonds = sim.intact_bond_counts();
+    const auto ratio = sim.bond_stress_ratios();
+    io::Field intact{"intact_bonds", 1, {bonds.begin(), bonds.end()}}, stress{"bond_stress_ratio", 1, ratio};
+    pc.fields.push_back(std::move(intact));
+    pc.fields.push_back(std::move(stress));
+  }
   if (h5_) h5_->write_snapshot(snapshots_, sim.time_s(), pc);
   if (particles_pvd_) {
     const std::string rel = fmt::format("particles/p_{:06d}.vtp", snapshots_);

@@ -15,6 +15,7 @@
 #include "core/error.hpp"
 #include "core/files.hpp"
 #include "core/progress.hpp"
+#include "dem/bonded_bed.hpp"
 #include "dem/compaction.hpp"
 #include "dem/output.hpp"
 #include "dem/soil.hpp"
@@ -49,6 +50,7 @@ struct ConeSpec {
   PairProperties wall_pair;
   std::string reference_csv;
   SoilSpec soil;
+  BondConfig bonds;
 };
 
 ConeSpec read_spec(const Config& cfg) {
@@ -75,6 +77,7 @@ ConeSpec read_spec(const Config& cfg) {
   c.wall_pair = read_pair(cfg, cfg.string("cone.wall_pair"), "cone.wall_pair");
   c.reference_csv = cfg.string("cone.reference_csv");
   c.soil = read_soil(cfg);
+  c.bonds = read_bonds(cfg);
   const double rmax = std::max(c.soil.max_soil_radius_m(), c.soil.radius_m);
   if (!(0.5 * c.geometry.base_diameter_m + kMinWallGapDiameters * 2 * rmax < c.bin_radius_m))
     cfg.fail("cone.bin_diameter_m", fmt::format("a bin wider than the cone (Ø{} m) by at least {} particle diameters",
@@ -155,6 +158,10 @@ void write_outputs(const ConeSpec& c, const ConeResult& res, const std::filesyst
 
 }  // namespace
 
+std::string cone_step_key(const Config& cfg) {
+  return cfg.number("cone.time_step_s", 0.0, 1.0) > 0 ? "cone.time_step_s" : "dem.time_step_fraction";
+}
+
 double cone_time_step_s(const Config& cfg) {
   const SoilSpec soil = read_soil(cfg);
   const double given = cfg.number("cone.time_step_s", 0.0, 1.0);
@@ -222,6 +229,11 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   if (!(res.surface_z_m > c.depth_m + h))
     throw RunError(fmt::format("cone: the settled surface at z = {:.4g} m is too low for cone.depth_m = {} m and a {:.4g} m "
                                "cone (raise soil.bed_depth_m)", res.surface_z_m, c.depth_m, h));
+  // The intact state: bonds formed in the prepared (settled, compacted) bed, before the push.
+  if (c.bonds.applies("cone")) {
+    res.bonded = bond_bed(sim, c.bonds, res.surface_z_m, cone_step_key(cfg), opt.quiet, cone_log());
+    res.time_step_s = sim.time_step_s();
+  }
 
   // The tool: tip start_clearance_m above the surface, pushed along −z; higher when a sphere
   // under the cone stands above that (a loose cohesive surface is rough: a cone placed into a
@@ -253,7 +265,7 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
 
   const double t_start = sim.time_s();
   const double travel = clearance + h + c.depth_m;  // tip from its start until the base is at depth_m
-  const auto steps = static_cast<std::int64_t>(std::ceil(travel / c.speed_m_s / dt));
+  const auto steps = static_cast<std::int64_t>(std::ceil(travel / c.speed_m_s / sim.time_step_s()));
   double sum_cone = 0, sum_shaft = 0;
   int n_in = 0;
   // Depth intervals of the base: the first interval ends at the first multiple of sample_depth_m
@@ -299,6 +311,7 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   res.push_wall_s = seconds_since(t1);
   res.steps = bed.steps + compaction_steps + steps;
   res.particle_steps_per_s = static_cast<double>(res.spheres) * static_cast<double>(steps) / res.push_wall_s;
+  res.bonds = bonds_summary(sim, c.bonds, res.bonded, cone_step_key(cfg));
   if (!opt.out_dir.empty()) {
     write_outputs(c, res, opt.out_dir);
     out->finish(sim);
@@ -327,7 +340,7 @@ nlohmann::json cone_summary(const Config& cfg, const ConeResult& r) {
                        {"tip_depth_m", s.tip_depth_m},
                        {"cone_index_kpa", s.cone_index_kpa},
                        {"shaft_force_n", s.shaft_force_n}});
-  return {{"scenario", "cone"},
+  nlohmann::json out = {{"scenario", "cone"},
           {"particles", r.particles},
           {"spheres", r.spheres},
           {"layer_spheres", r.layer_spheres},
@@ -353,6 +366,8 @@ nlohmann::json cone_summary(const Config& cfg, const ConeResult& r) {
                                         ? nlohmann::json(nullptr)
                                         : nlohmann::json(r.first_contact_base_depth_m)},
           {"cone_index_profile", profile}};
+  for (const auto& [k, v] : r.bonds.items()) out[k] = v;
+  return out;
 }
 
 nlohmann::json run_cone(const Config& cfg, const ScenarioOptions& opt) { return cone_summary(cfg, simulate_cone(cfg, opt)); }

@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "dem/bonded_bed.hpp"
 #include "dem/compaction.hpp"
 #include "dem/scenarios.hpp"
 
@@ -54,7 +55,13 @@ struct ConeResult {
   double settle_wall_s = 0, push_wall_s = 0, particle_steps_per_s = 0;
   double max_cone_index_kpa = 0;
   double first_contact_base_depth_m = 0;  // NaN if the cone never touched
+  BondedBed bonded;                       // [bonds] (bonded = false: the bed is loose)
+  nlohmann::json bonds;                   // bonds_summary: formed, broken by depth, Δt constraint
 };
+
+/// The key that set a cone run's contact step: "cone.time_step_s" when given, else
+/// "dem.time_step_fraction".
+std::string cone_step_key(const Config& cfg);
 
 /// Δt of a cone run: cone.time_step_s, or dem.time_step_fraction × the smallest Rayleigh step of
 /// the soil (and layer); warns by the Hertz contact time at the push speed.

@@ -23,6 +23,7 @@
 #include "core/hash.hpp"
 #include "core/progress.hpp"
 #include "dem/clump.hpp"
+#include "dem/bonded_bed.hpp"
 #include "dem/compaction.hpp"
 #include "dem/output.hpp"
 #include "dem/time_step.hpp"
@@ -56,6 +57,7 @@ struct DrillSpec {
   std::string cache_dir, bed_csv;
   bool load_series;
   SoilSpec soil;
+  BondConfig bonds;
 };
 
 DrillSpec read_spec(const Config& cfg) {
@@ -76,6 +78,7 @@ DrillSpec read_spec(const Config& cfg) {
   d.bed_csv = cfg.string("drill.bed_csv");
   d.load_series = cfg.boolean("drill.load_series");
   d.soil = read_soil(cfg);
+  d.bonds = read_bonds(cfg);
   const meshes::AugerGeometry g = meshes::read_auger(cfg);
   if (!(g.outer_radius_m() < d.bin_radius_m - 4 * d.soil.radius_m))
     cfg.fail_relation("drill.bin_diameter_m",
@@ -266,7 +269,7 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
   DrillResult res;
   res.bed_csv = prepare_bed(cfg, opt.seed, opt.threads, opt.quiet, res.bed_wall_s, res.bed_from_cache);
   const ThreadCountScope scope(opt.threads);
-  const double dt = drill_time_step_s(cfg, d.soil);
+  double dt = drill_time_step_s(cfg, d.soil);
   res.time_step_s = dt;
   const meshes::AugerMesh parts = meshes::load_auger_parts(cfg);
   const double auger_length = [&] {
@@ -287,6 +290,14 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
                                       2 * std::max(d.soil.max_soil_radius_m(), d.soil.radius_m));
   res.layer_spheres = assign_soil_materials(sim, d.soil, mats, res.surface_z_m);
   add_bin(sim, d, top, wall);
+  const std::string step_key = cfg.number("drill.time_step_s", 0.0, 1.0) > 0 ? "drill.time_step_s" : "dem.time_step_fraction";
+  // The intact state: bonds formed in the prepared bed (after its lifts), before the auger enters.
+  BondedBed bonded;
+  if (d.bonds.applies("drill")) {
+    bonded = bond_bed(sim, d.bonds, res.surface_z_m, step_key, opt.quiet, drill_log());
+    dt = sim.time_step_s();
+    res.time_step_s = dt;
+  }
 
   // The auger: the tip (z = 0 of the mesh frame) start_clearance_m above the surface, higher
   // when a sphere under the auger stands above that (a loose, strongly cohesive bed keeps a rough
@@ -442,6 +453,7 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
   }
   res.phases[static_cast<std::size_t>(cur)].wall_s += seconds_since(t_phase);
   progress.finish();
+  res.bonds = bonds_summary(sim, d.bonds, bonded, step_key);
   res.wall_s = seconds_since(t0);
   res.steps = steps;
   res.particle_steps_per_s = static_cast<double>(res.spheres) * static_cast<double>(steps) / res.wall_s;
@@ -601,7 +613,7 @@ nlohmann::json drill_summary(const Config& cfg, const DrillResult& r) {
   }
   const double inv = n ? 1.0 / n : 0.0;
   const double speed = cfg.number("drill.speed_rpm");
-  return {{"scenario", "drill"},
+  nlohmann::json out = {{"scenario", "drill"},
           {"particles", r.particles},
           {"spheres", r.spheres},
           {"stones", r.stones},
@@ -638,6 +650,8 @@ nlohmann::json drill_summary(const Config& cfg, const DrillResult& r) {
           {"phases", phases},
           {"first_contact_depth_m", std::isnan(r.first_contact_depth_m) ? nlohmann::json(nullptr)
                                                                         : nlohmann::json(r.first_contact_depth_m)}};
+  for (const auto& [k, v] : r.bonds.items()) out[k] = v;
+  return out;
 }
 
 nlohmann::json run_drill(const Config& cfg, const ScenarioOptions& opt) {

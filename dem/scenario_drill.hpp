@@ -68,6 +68,7 @@ struct DrillResult {
   std::filesystem::path bed_csv;
   double first_contact_depth_m = 0;  // tip depth at the first sample with a load (NaN if none)
   std::array<PhaseTiming, kDrillPhases> phases{};  // steps and wall time per DrillPhase
+  nlohmann::json bonds;  // [bonds] summary (dem/bonded_bed.hpp): formed, broken by depth, Δt constraint
 };
 
 /// Δt of a drilling run: drill.time_step_s, or dem.time_step_fraction × the smallest Rayleigh

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/bond.hpp"
 #include "dem/contact.hpp"
 #include "dem/materials.hpp"
 #include "dem/neighbor_list.hpp"
@@ -55,6 +56,29 @@ struct SystemEnergy {
   double kinetic_j() const { return translational_j + rotational_j; }
 };
 
+/// A parallel bond of the engine (dem/bond.hpp, dem/BONDS.md) between two spheres, keyed by their
+/// stable ids (SphereArrays::id, id_i < id_j), so it follows the re-sorts of the spheres. Loads of
+/// the state act on sphere id_i; id_j gets the opposite.
+struct Bond {
+  std::int64_t id_i = 0, id_j = 0;
+  BondState state;
+  double formed_z_m = 0;       // height of the bond point when the bond formed, m
+  double stress_ratio = 0;     // max(σ_max/σ̄c, τ_max/τ̄c) at the last update (≥ 1 in the step it broke)
+  std::int64_t broken_step = -1;  // step in which it broke (−1: intact)
+};
+
+/// Which constraint gives a bonded step: the bond limit (Simulation::bond_time_step_limit_s).
+struct BondStepLimit {
+  double dt_s = 0;                 // the largest step the bonds allow (infinite without bonds)
+  double omega_bound_rad_s = 0;    // the bound on the fastest bonded frequency
+  std::int64_t sphere_id = -1;     // id of a sphere on the bounding row (−1: no bonds)
+  int bonds_of_body = 0;           // intact bonds of that sphere's body
+};
+
+/// Steps per shortest (bounded) bonded period that the bond limit keeps: ω_max Δt ≤ 2π/10 = 0.63,
+/// a margin of 3 on velocity Verlet's stability limit ω Δt < 2 (dem/BONDS.md "Time step").
+inline constexpr double kStepsPerBondPeriod = 10.0;
+
 class Simulation {
  public:
   explicit Simulation(SimulationSettings settings);
@@ -75,6 +99,33 @@ class Simulation {
   void set_factory(const FactorySettings& f, std::uint64_t seed);
   /// Called after every step (output, time series, scenario logic).
   void add_hook(std::function<void(Simulation&)> hook) { hooks_.push_back(std::move(hook)); }
+
+  // ---- parallel bonds (dem/BONDS.md)
+  /// The bond material (one for all pairs). InputError on a stiffness or strength that is not
+  /// positive, λ̄ not positive or ζ negative.
+  void set_bond_parameters(const BondParameters& p);
+  const BondParameters& bond_parameters() const { return bond_params_; }
+  /// Bonds every pair of spheres (not two members of one clump) whose surface gap is at most
+  /// max_gap_ratio · min(R_i, R_j) (bond_forms) in the current configuration, stress-free, unless
+  /// the pair holds a bond already (intact or broken: a broken bond never re-forms). `accept`,
+  /// when given, must also return true for the pair's slots. Returns the number of new bonds.
+  /// Needs set_bond_parameters first.
+  std::size_t form_bonds(double max_gap_ratio, const std::function<bool(int, int)>& accept = {});
+  const std::vector<Bond>& bonds() const { return bonds_; }
+  std::size_t intact_bonds() const;
+  /// Intact bonds per sphere slot.
+  std::vector<int> intact_bond_counts() const;
+  /// Largest stress ratio max(σ_max/σ̄c, τ_max/τ̄c) of the intact bonds of each sphere slot (0: none).
+  std::vector<double> bond_stress_ratios() const;
+  /// Elastic energy stored in the intact bonds, J (bond_strain_energy_j summed).
+  double bond_energy_j() const;
+  /// The largest step the intact bonds allow: the fastest frequency of the bonded, linearised
+  /// system is bounded by block Gershgorin row sums of M^-1/2 K M^-1/2 over every body (the
+  /// stiffnesses of its bonds add, its neighbours may move in antiphase), and the step keeps
+  /// kStepsPerBondPeriod steps per period of that frequency (dem/BONDS.md "Time step").
+  BondStepLimit bond_time_step_limit_s() const;
+  /// Change the step (the bond limit after bonds formed). InputError unless positive.
+  void set_time_step(double dt_s);
 
   // ---- running
   void step();
@@ -124,6 +175,13 @@ class Simulation {
   void ensure_neighbors();
   void rebuild(bool resort);
   void compute_forces();
+  /// Advance every intact bond over `dt` (0: the first force evaluation, loads only) into
+  /// bond_load_, in parallel over bonds (each bond writes only its own entry).
+  void update_bonds(double dt);
+  /// Add the bond loads of the spheres [lo, hi) in bond order (deterministic for any threads).
+  void add_bond_loads(int lo, int hi);
+  /// Slots of the bonded spheres and the per-sphere bond index (after a re-sort, a new sphere).
+  void ensure_bond_index();
   struct WallStep;  // per-step wall data (plane positions, mesh frames, per-thread reactions)
   /// Pair loop. `fused` (no clumps): each thread also applies walls, gravity, the second half
   /// kick and the guard check to its own sphere range, so a step has few synchronisation points.
@@ -188,6 +246,22 @@ class Simulation {
   // Clump → member spheres (CSR, ascending slot), rebuilt after a re-sort or a new clump.
   std::vector<int> clump_member_start_, clump_members_;
   bool clump_index_valid_ = false;
+
+  // Parallel bonds, sorted by (id_i, id_j); the slots and the per-slot index are derived.
+  BondParameters bond_params_;
+  bool bond_params_set_ = false;
+  std::vector<Bond> bonds_;
+  struct BondSlots {
+    int i, j;
+  };
+  std::vector<BondSlots> bond_slots_;
+  std::vector<int> bond_of_slot_start_, bond_of_slot_;  // CSR: entries 2·bond + (0: side i, 1: side j)
+  struct BondLoadOut {
+    Vector3 force_on_i, torque_on_i, torque_on_j;
+  };
+  std::vector<BondLoadOut> bond_load_;
+  bool bond_index_valid_ = false;
+  bool first_evaluation_ = false;  // the step-0 force evaluation (bonds do not advance)
 
   // Per-thread force buffers of the pair loop, reduced in a fixed order (deterministic).
   std::vector<std::vector<Vector3>> thread_f_, thread_t_;

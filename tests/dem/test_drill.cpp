@@ -26,9 +26,11 @@
 #include "io/vtk.hpp"
 #include "meshes/auger.hpp"
 #include "meshes/trimesh.hpp"
+#include "tests/dem/support_cases.hpp"
 
 using namespace auger;
 using namespace auger::dem;
+using auger::dem::test_support::small_drill;
 
 namespace {
 
@@ -38,24 +40,6 @@ std::filesystem::path temp_dir(const std::string& name) {
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
-}
-
-/// A Ø30 mm auger in a Ø60 mm bin of ~450 spheres of 3 mm; 18 mm drilled at 0.1 m/s (the flight,
-/// above the 10 mm tip, engages for the last 8 mm).
-Config small_drill(const std::filesystem::path& cache, std::vector<std::string> extra = {}) {
-  std::vector<std::string> sets{"scenario.kind=\"drill\"",     "auger.outer_diameter_m=0.03",
-                                "auger.shaft_diameter_m=0.01", "auger.pitch_m=0.02",
-                                "auger.turns=1.5",             "auger.tip_length_m=0.01",
-                                "auger.max_edge_m=0.004",      "auger.blade_thickness_m=0.002",
-                                "auger.shaft_extension_m=0.02", "drill.bin_diameter_m=0.06",
-                                "drill.bin_height_m=0.06",     "soil.radius_m=0.003",
-                                "soil.clump_weights=[1.0, 0.0, 0.0, 0.0]", "soil.bed_depth_m=0.03",
-                                "drill.depth_m=0.018",         "drill.feed_m_s=0.1",
-                                "drill.start_clearance_m=0.012", "drill.settle_s=0.25",
-                                "drill.sample_interval_s=0.01", "output.paraview=false",
-                                "drill.bed_cache_dir=\"" + cache.string() + "\""};
-  sets.insert(sets.end(), extra.begin(), extra.end());
-  return Config::from_string("", "test", sets);
 }
 
 }  // namespace

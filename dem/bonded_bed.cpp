@@ -1,0 +1,106 @@
+#include "dem/bonded_bed.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <toml++/toml.h>
+
+#include "core/config.hpp"
+#include "dem/simulation.hpp"
+
+namespace auger::dem {
+
+bool BondConfig::applies(std::string_view scenario) const {
+  return enabled && std::find(scenarios.begin(), scenarios.end(), scenario) != scenarios.end();
+}
+
+BondConfig read_bonds(const Config& cfg) {
+  BondConfig b;
+  b.enabled = cfg.boolean("bonds.enabled");
+  const toml::node* n = cfg.table().at_path("bonds.scenarios").node();
+  if (n == nullptr || !n->is_array()) cfg.fail("bonds.scenarios", "an array of strings, each \"cone\" or \"drill\"");
+  for (const auto& e : *n->as_array()) {
+    const auto* s = e.as_string();
+    if (s == nullptr || (s->get() != "cone" && s->get() != "drill"))
+      cfg.fail("bonds.scenarios",
+               "an array of strings, each \"cone\" or \"drill\" (the repose heap is poured loose soil: never bonded)");
+    b.scenarios.push_back(s->get());
+  }
+  b.params.normal_stiffness_pa_m = cfg.positive("bonds.normal_stiffness_pa_m");
+  b.params.shear_stiffness_pa_m = cfg.positive("bonds.shear_stiffness_pa_m");
+  b.params.radius_multiplier = cfg.number("bonds.radius_multiplier", 0.0, 10.0);
+  if (!(b.params.radius_multiplier > 0)) cfg.fail("bonds.radius_multiplier", "a number in (0, 10]");
+  b.params.tensile_strength_pa = cfg.positive("bonds.tensile_strength_pa");
+  b.params.shear_strength_pa = cfg.positive("bonds.shear_strength_pa");
+  b.params.damping_ratio = cfg.number("bonds.damping_ratio", 0.0, 1.0);
+  b.formation_gap_ratio = cfg.number("bonds.formation_gap_ratio", -0.5, 1.0);
+  b.depth_band_m = cfg.positive("bonds.depth_band_m");
+  return b;
+}
+
+BondedBed bond_bed(Simulation& sim, const BondConfig& b, double surface_z_m, std::string_view step_key, bool quiet,
+                   spdlog::logger& log) {
+  BondedBed out;
+  out.bonded = true;
+  out.surface_z_m = surface_z_m;
+  out.contact_time_step_s = sim.time_step_s();
+  sim.set_bond_parameters(b.params);
+  out.formed = sim.form_bonds(b.formation_gap_ratio);
+  const BondStepLimit limit = sim.bond_time_step_limit_s();
+  out.bond_time_step_limit_s = limit.dt_s;
+  out.bonds_of_bounding_body = limit.bonds_of_body;
+  out.constraint = std::string(step_key);
+  if (limit.dt_s < sim.time_step_s()) {
+    sim.set_time_step(limit.dt_s);
+    out.constraint = "bonds";
+  }
+  if (!quiet)
+    log.info("bonds: {} formed among {} spheres (mean {:.2f} per sphere); bond step limit {:.4g} s (a body with {} "
+             "bonds), contact step {:.4g} s: Δt = {:.4g} s set by {}",
+             out.formed, sim.spheres().size(),
+             sim.spheres().size() ? 2.0 * static_cast<double>(out.formed) / static_cast<double>(sim.spheres().size()) : 0.0,
+             limit.dt_s, limit.bonds_of_body, out.contact_time_step_s, sim.time_step_s(), out.constraint);
+  return out;
+}
+
+nlohmann::json bonds_summary(const Simulation& sim, const BondConfig& b, const BondedBed& bed, std::string_view step_key) {
+  if (!bed.bonded) return {{"bonds_formed", 0}, {"time_step_constraint", std::string(step_key)}};
+  std::size_t broken = 0;
+  std::vector<std::size_t> formed_in, broken_in;
+  for (const Bond& bond : sim.bonds()) {
+    const double depth = std::max(0.0, bed.surface_z_m - bond.formed_z_m);
+    const auto k = static_cast<std::size_t>(std::floor(depth / b.depth_band_m));
+    if (k >= formed_in.size()) {
+      formed_in.resize(k + 1, 0);
+      broken_in.resize(k + 1, 0);
+    }
+    ++formed_in[k];
+    if (!bond.state.intact) {
+      ++broken;
+      ++broken_in[k];
+    }
+  }
+  nlohmann::json bands = nlohmann::json::array();
+  for (std::size_t k = 0; k < formed_in.size(); ++k) {
+    if (formed_in[k] == 0) continue;
+    bands.push_back({{"top_depth_m", static_cast<double>(k) * b.depth_band_m},
+                     {"bottom_depth_m", static_cast<double>(k + 1) * b.depth_band_m},
+                     {"formed", formed_in[k]},
+                     {"broken", broken_in[k]},
+                     {"broken_fraction", static_cast<double>(broken_in[k]) / static_cast<double>(formed_in[k])}});
+  }
+  const std::size_t formed = sim.bonds().size();
+  return {{"bonds_formed", formed},
+          {"bonds_broken", broken},
+          {"bonds_intact", formed - broken},
+          {"bonds_broken_fraction", formed ? static_cast<double>(broken) / static_cast<double>(formed) : 0.0},
+          {"bonds_by_depth", bands},
+          {"bond_time_step_limit_s", bed.bond_time_step_limit_s},
+          {"contact_time_step_s", bed.contact_time_step_s},
+          {"bonds_of_bounding_body", bed.bonds_of_bounding_body},
+          {"time_step_constraint", bed.constraint}};
+}
+
+}  // namespace auger::dem

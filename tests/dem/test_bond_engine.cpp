@@ -1,0 +1,430 @@
+// Parallel bonds inside the engine (dem/simulation.hpp, dem/BONDS.md): a bonded pair pulled apart
+// against the closed form of dem/bond.hpp and its breaking point, energy conservation of a free
+// bonded chain, the bond step limit against the pair's shortest period, bonds through forced
+// re-sorts, a bonded restart bit for bit, the [bonds] config errors, the bonded drill's summary,
+// and that an engine with no bonds is unchanged.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <random>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "dem/bonded_bed.hpp"
+#include "dem/scenario_drill.hpp"
+#include "dem/scenarios.hpp"
+#include "dem/simulation.hpp"
+#include "tests/dem/support_cases.hpp"
+
+using namespace auger;
+using namespace auger::dem;
+
+namespace {
+
+constexpr double kR = 0.002;
+constexpr double kPi = std::numbers::pi;
+
+BondParameters bond_params() {
+  BondParameters p;
+  p.normal_stiffness_pa_m = 5.0e10;
+  p.shear_stiffness_pa_m = 2.0e10;
+  p.radius_multiplier = 0.5;
+  p.tensile_strength_pa = 1.0e6;
+  p.shear_strength_pa = 1.5e6;
+  return p;
+}
+
+/// Bonds for the peer bed (Δt = 6e-5 s, G = 1 MPa soil): about as stiff as its contacts.
+BondParameters soft_params(double tensile_pa) {
+  BondParameters p;
+  p.normal_stiffness_pa_m = 1.0e8;
+  p.shear_stiffness_pa_m = 4.0e7;
+  p.radius_multiplier = 0.5;
+  p.tensile_strength_pa = tensile_pa;
+  p.shear_strength_pa = 1.5 * tensile_pa;
+  p.damping_ratio = 0.1;
+  return p;
+}
+
+SimulationSettings no_gravity(double dt) {
+  SimulationSettings s;
+  s.time_step_s = dt;
+  s.gravity_m_s2 = Vector3::Zero();
+  s.skin_m = 0.2 * kR;
+  return s;
+}
+
+/// A Hertz soil without cohesion: spheres apart by a gap feel no contact force.
+int add_soil(Simulation& sim, double density = 2500) {
+  const int m = sim.add_material(Material{"soil", 1e8, 0.3, density});
+  sim.set_pair(m, m, PairProperties{0.5, 0.5, 0.0, 0.0});
+  return m;
+}
+
+std::filesystem::path temp_path(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() / ("auger_test_bond_engine_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+/// Sphere state by id (slots differ after re-sorts), bit for bit.
+bool same_state_by_id(const Simulation& a, const Simulation& b) {
+  const auto &s = a.spheres(), &t = b.spheres();
+  if (s.size() != t.size()) return false;
+  std::vector<int> slot(t.size());
+  for (std::size_t k = 0; k < t.size(); ++k) slot[static_cast<std::size_t>(t.id[k])] = static_cast<int>(k);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const auto q = static_cast<std::size_t>(slot[static_cast<std::size_t>(s.id[k])]);
+    if (s.x[k] != t.x[q] || s.v[k] != t.v[q] || s.omega[k] != t.omega[q]) return false;
+  }
+  return true;
+}
+
+bool same_bonds(const Simulation& a, const Simulation& b) {
+  if (a.bonds().size() != b.bonds().size()) return false;
+  for (std::size_t k = 0; k < a.bonds().size(); ++k) {
+    const Bond &p = a.bonds()[k], &q = b.bonds()[k];
+    if (p.id_i != q.id_i || p.id_j != q.id_j || p.state.intact != q.state.intact ||
+        p.state.normal_force_n != q.state.normal_force_n || p.state.shear_force != q.state.shear_force ||
+        p.state.bend_moment != q.state.bend_moment || p.state.twist_moment_nm != q.state.twist_moment_nm ||
+        p.broken_step != q.broken_step || p.stress_ratio != q.stress_ratio)
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST(BondEngine, PairPulledApartFollowsTheClosedFormAndBreaksAtTheTensileStrength) {
+  // Two heavy spheres 1 % of R apart (no contact force), pulled apart along x at 1 mm/s each:
+  // ΔUn = v_rel Δt per step, so F̄n = −k̄n A u with u the opening since formation, the sphere
+  // forces are ±F̄n n, and the bond breaks in the first step with k̄n u ≥ σ̄c.
+  const double dt = 1e-6;
+  Simulation sim(no_gravity(dt));
+  const int m = add_soil(sim, 1e11);  // so heavy that the bond hardly slows them
+  const double gap = 0.01 * kR;
+  sim.add_sphere(Vector3(0, 0, 0), kR, m, Vector3(-1e-3, 0, 0));
+  sim.add_sphere(Vector3(2 * kR + gap, 0, 0), kR, m, Vector3(1e-3, 0, 0));
+  const BondParameters p = bond_params();
+  sim.set_bond_parameters(p);
+  EXPECT_EQ(sim.form_bonds(0.05), 1u);
+  EXPECT_EQ(sim.form_bonds(0.05), 0u);  // a pair is bonded once
+  const double area = kPi * std::pow(0.5 * kR, 2);
+  const double d0 = 2 * kR + gap;
+  const double u_break = p.tensile_strength_pa / p.normal_stiffness_pa_m;  // 20 µm
+  int broke_at = 0;
+  double u_prev = 0;
+  for (int k = 1; k <= 20000 && broke_at == 0; ++k) {
+    sim.step();
+    const auto& s = sim.spheres();
+    const double u = (s.x[1] - s.x[0]).norm() - d0;
+    const Bond& b = sim.bonds()[0];
+    if (!b.state.intact) {
+      broke_at = k;
+      EXPECT_GE(p.normal_stiffness_pa_m * u, p.tensile_strength_pa * (1 - 1e-9));
+      EXPECT_LT(p.normal_stiffness_pa_m * u_prev, p.tensile_strength_pa * (1 + 1e-9));
+      EXPECT_EQ(b.broken_step, sim.step_count());
+      EXPECT_GE(b.stress_ratio, 1.0);
+      EXPECT_EQ(s.f[0].norm(), 0.0);  // its load is not applied in the step it breaks
+      break;
+    }
+    // Sphere 0 (id 0, the bond's side i, at −x) is pulled towards +x: F̄n < 0 (tension).
+    const double expect_fn = -p.normal_stiffness_pa_m * area * u;
+    EXPECT_NEAR(b.state.normal_force_n, expect_fn, 1e-9 * std::abs(expect_fn) + 1e-15);
+    const Vector3 n = (s.x[0] - s.x[1]).normalized();
+    EXPECT_NEAR(s.f[0].dot(n), expect_fn, 1e-9 * std::abs(expect_fn) + 1e-15);
+    EXPECT_EQ(s.f[0], -s.f[1]);
+    EXPECT_NEAR(b.stress_ratio, -expect_fn / area / p.tensile_strength_pa, 1e-9);
+    u_prev = u;
+  }
+  ASSERT_GT(broke_at, 0);
+  EXPECT_NEAR(u_prev, u_break, 2 * 2e-3 * dt);  // within one step's opening
+  EXPECT_EQ(sim.intact_bonds(), 0u);
+  // Broken for good: the pair (apart) feels no force any more, and the bond never re-forms.
+  sim.run(10);
+  EXPECT_EQ(sim.spheres().f[0].norm(), 0.0);
+  EXPECT_EQ(sim.form_bonds(1.0), 0u);
+  EXPECT_EQ(sim.bonds().size(), 1u);
+}
+
+TEST(BondEngine, ShearedPairCarriesTheClosedFormShearForceAndTorque) {
+  // The upper sphere slides along x over the lower one (gap 1 % of R): F̄s = −k̄s A u on the upper
+  // sphere (side i: id 0), torque −l_i n × F̄s on it, and the pair's moments balance.
+  const double dt = 1e-6;
+  Simulation sim(no_gravity(dt));
+  const int m = add_soil(sim, 1e9);
+  const double gap = 0.01 * kR;
+  sim.add_sphere(Vector3(0, 0, 2 * kR + gap), kR, m, Vector3(5e-4, 0, 0));
+  sim.add_sphere(Vector3(0, 0, 0), kR, m, Vector3(-5e-4, 0, 0));
+  BondParameters p = bond_params();
+  p.shear_strength_pa = 1e12;
+  p.tensile_strength_pa = 1e12;
+  sim.set_bond_parameters(p);
+  ASSERT_EQ(sim.form_bonds(0.05), 1u);
+  const double area = kPi * std::pow(0.5 * kR, 2);
+  sim.run(200);
+  const auto& s = sim.spheres();
+  const Bond& b = sim.bonds()[0];
+  const double u = (s.x[0] - s.x[1]).x();  // relative slide of the upper centre (rotation ~ 0)
+  EXPECT_NEAR(b.state.shear_force.x(), -p.shear_stiffness_pa_m * area * u, 2e-3 * p.shear_stiffness_pa_m * area * u);
+  // Moments about the origin balance (forces are equal and opposite; torques about each centre).
+  const Vector3 total = s.x[0].cross(s.f[0]) + s.torque[0] + s.x[1].cross(s.f[1]) + s.torque[1];
+  EXPECT_LT(total.norm(), 1e-12 * (s.f[0].norm() * kR));
+  EXPECT_LT((s.f[0] + s.f[1]).norm(), 1e-15);
+}
+
+TEST(BondEngine, FreeBondedChainConservesEnergyAndMomentumAtTheChosenStep) {
+  // Five spheres in a line, 1 % of R apart, bonded, random small velocities and spins, no
+  // gravity, no damping: kinetic + bond strain energy is conserved by velocity Verlet (to the
+  // second-order error of the step), momentum exactly; the step is the engine's bond limit and
+  // its half.
+  auto run = [](double step_fraction, double& drift, double& momentum_change) {
+    Simulation sim(no_gravity(1e-7));
+    const int m = add_soil(sim);
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> g(0.0, 1e-3);
+    for (int k = 0; k < 5; ++k)
+      sim.add_sphere(Vector3(k * (2 * kR + 0.01 * kR), 0, 0), kR, m, Vector3(g(rng), g(rng), g(rng)),
+                     Vector3(g(rng), g(rng), g(rng)) / kR);
+    sim.set_bond_parameters(bond_params());
+    EXPECT_EQ(sim.form_bonds(0.05), 4u);
+    const BondStepLimit lim = sim.bond_time_step_limit_s();
+    sim.set_time_step(step_fraction * lim.dt_s);
+    const double e0 = sim.energy().kinetic_j() + sim.bond_energy_j();
+    const Vector3 p0 = sim.energy().momentum;
+    drift = 0;
+    const auto steps = static_cast<int>(200 * kStepsPerBondPeriod / step_fraction);  // ~200 bounded periods
+    for (int k = 0; k < steps; ++k) {
+      sim.step();
+      drift = std::max(drift, std::abs(sim.energy().kinetic_j() + sim.bond_energy_j() - e0) / e0);
+    }
+    EXPECT_EQ(sim.intact_bonds(), 4u);
+    momentum_change = (sim.energy().momentum - p0).norm() / p0.norm();
+  };
+  double drift1 = 0, drift2 = 0, dp1 = 0, dp2 = 0;
+  run(1.0, drift1, dp1);
+  run(0.5, drift2, dp2);
+  EXPECT_LT(drift1, 0.02) << "energy error at the bond step limit";
+  EXPECT_LT(drift2, drift1 / 3) << "second order: half the step, a quarter of the error";
+  EXPECT_LT(dp1, 1e-10);
+  EXPECT_LT(dp2, 1e-10);
+}
+
+TEST(BondEngine, StepLimitBoundsTheFastestModeOfAPairAndGrowsWithCoordination) {
+  Simulation pair(no_gravity(1e-7));
+  const int m = add_soil(pair);
+  pair.add_sphere(Vector3(0, 0, 0), kR, m);
+  pair.add_sphere(Vector3(2 * kR, 0, 0), kR, m);
+  EXPECT_TRUE(std::isinf(pair.bond_time_step_limit_s().dt_s));  // no bonds: no limit
+  const BondParameters p = bond_params();
+  pair.set_bond_parameters(p);
+  ASSERT_EQ(pair.form_bonds(0.0), 1u);
+  const auto& s = pair.spheres();
+  const double mass = s.mass[0], inertia = 1 / s.inv_inertia[0];
+  const double t_pair = bond_shortest_period_s(p, BondSection::of(p, kR, kR), 0.5 * mass, inertia, inertia);
+  const BondStepLimit one = pair.bond_time_step_limit_s();
+  EXPECT_GE(one.omega_bound_rad_s, 2 * kPi / t_pair);  // a bound on the fastest mode
+  EXPECT_EQ(one.bonds_of_body, 1);
+  EXPECT_NEAR(one.dt_s, 2 * kPi / one.omega_bound_rad_s / kStepsPerBondPeriod, 1e-18);
+  // A sphere with six bonded neighbours: the stiffnesses add, the limit shortens.
+  Simulation star(no_gravity(1e-7));
+  const int ms = add_soil(star);
+  star.add_sphere(Vector3::Zero(), kR, ms);
+  for (int a = 0; a < 3; ++a)
+    for (double sign : {-1.0, 1.0}) star.add_sphere(sign * 2 * kR * Vector3::Unit(a), kR, ms);
+  star.set_bond_parameters(p);
+  ASSERT_EQ(star.form_bonds(0.0), 6u);
+  const BondStepLimit six = star.bond_time_step_limit_s();
+  EXPECT_EQ(six.bonds_of_body, 6);
+  EXPECT_EQ(six.sphere_id, 0);
+  EXPECT_LT(six.dt_s, 0.5 * one.dt_s);
+}
+
+TEST(BondEngine, BondsFollowForcedResortsWithIdenticalResults) {
+  // A bonded cube of 27 spheres (gaps: no contact forces, so every sphere's force is its bonds'
+  // sum in bond order whatever its slot) spins at 500 rad/s about z (about a radian in the run,
+  // so the cell order changes), drifts and vibrates; the spin's centripetal load breaks some
+  // bonds. One run re-sorts the spheres at every neighbour rebuild, the other only at the first.
+  // Bit-identical by id, and the re-sorts did permute.
+  auto make = [](int sort_interval) {
+    SimulationSettings set = no_gravity(2e-7);
+    set.skin_m = 1e-6;  // rebuilds every few steps
+    set.sort_interval_steps = sort_interval;
+    auto sim = std::make_unique<Simulation>(set);
+    const int m = add_soil(*sim);
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> g(0.0, 2e-3);
+    std::vector<Vector3> sites;
+    for (int z = 0; z < 3; ++z)
+      for (int y = 0; y < 3; ++y)
+        for (int x = 0; x < 3; ++x) sites.push_back(Vector3(x, y, z) * (2 * kR + 0.02 * kR));
+    std::shuffle(sites.begin(), sites.end(), rng);  // inserted out of cell order
+    const Vector3 centre = Vector3::Constant(2 * kR + 0.02 * kR), spin(0, 0, 500.0);
+    for (const auto& x : sites)
+      sim->add_sphere(x, kR, m, Vector3(0.05, 0.02, 0) + spin.cross(x - centre) + Vector3(g(rng), g(rng), g(rng)),
+                      spin + Vector3(g(rng), 0, 0) / kR);
+    BondParameters p = bond_params();
+    p.tensile_strength_pa = 3e4;  // some break on the way
+    sim->set_bond_parameters(p);
+    EXPECT_EQ(sim->form_bonds(0.05), 54u);
+    return sim;
+  };
+  auto sorted = make(1);
+  auto unsorted = make(1000000000);
+  sorted->run(10000);
+  unsorted->run(10000);
+  EXPECT_GT(sorted->rebuilds(), 20);
+  bool permuted = false;
+  for (std::size_t k = 0; k < sorted->spheres().size(); ++k) permuted |= sorted->spheres().id[k] != unsorted->spheres().id[k];
+  EXPECT_TRUE(permuted);
+  EXPECT_TRUE(same_state_by_id(*sorted, *unsorted));
+  EXPECT_TRUE(same_bonds(*sorted, *unsorted));
+  EXPECT_GT(sorted->bonds().size() - sorted->intact_bonds(), 0u) << "some bonds should have broken";
+  EXPECT_GT(sorted->intact_bonds(), 0u);
+}
+
+TEST(BondEngine, BondedRestartMatchesTheUninterruptedRunBitForBit) {
+  // A settled peer bed (contacts, gravity, walls), bonded, pushed by its own weight and a kick;
+  // checkpoint in the middle, restart into a fresh engine with the same set-up.
+  const Config cfg = Config::from_string(
+      "", "test", {"bed.box_m=[0.03, 0.03, 0.2]", "bed.fill_hi_m=[0.0275, 0.0275, 0.03]", "dem.sort_interval_steps=100"});
+  constexpr double kTensile = 2e3;
+  double dt = 0;
+  auto make = [&] {
+    auto sim = make_bed(cfg, 5);
+    sim->run(1500);
+    sim->set_bond_parameters(soft_params(kTensile));
+    EXPECT_GT(sim->form_bonds(0.3), 100u);
+    dt = std::min(sim->time_step_s(), sim->bond_time_step_limit_s().dt_s);
+    sim->set_time_step(dt);
+    for (std::size_t k = 0; k < sim->spheres().size(); k += 7) sim->spheres().v[k] += Vector3(0.05, 0, 0.1);
+    return sim;
+  };
+  auto whole = make();
+  auto first = make();
+  whole->run(700);
+  first->run(300);
+  const auto path = temp_path("bonded_restart.bin");
+  first->save_checkpoint(path);
+  auto resumed = make_bed(cfg, 99);  // a different bed: everything must come from the checkpoint
+  resumed->set_bond_parameters(soft_params(kTensile));  // the set-up, as materials and walls
+  resumed->set_time_step(dt);
+  resumed->load_checkpoint(path);
+  EXPECT_TRUE(same_bonds(*first, *resumed));
+  resumed->run(400);
+  EXPECT_TRUE(auger::dem::test_support::same_state(*whole, *resumed));
+  EXPECT_TRUE(same_bonds(*whole, *resumed));
+  EXPECT_GT(whole->bonds().size() - whole->intact_bonds(), 0u) << "the kick should break some bonds";
+  // Equal states write equal files (no uninitialised bytes).
+  const auto again = temp_path("bonded_restart_again.bin");
+  resumed->save_checkpoint(again);
+  const auto path_whole = temp_path("bonded_whole.bin");
+  whole->save_checkpoint(path_whole);
+  std::ifstream fa(again, std::ios::binary), fb(path_whole, std::ios::binary);
+  const std::string a((std::istreambuf_iterator<char>(fa)), {}), b((std::istreambuf_iterator<char>(fb)), {});
+  EXPECT_EQ(a, b);
+  // The format is 05: a file claiming 04 is refused with a clear message.
+  std::string old = a;
+  old[7] = '4';
+  const auto old_path = temp_path("bonded_old.bin");
+  std::ofstream(old_path, std::ios::binary) << old;
+  try {
+    resumed->load_checkpoint(old_path);
+    ADD_FAILURE() << "a format-04 checkpoint was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("format 04: expected 05"), std::string::npos) << e.what();
+  }
+}
+
+TEST(BondEngine, NoBondsLeavesTheEngineUnchanged) {
+  // Bond parameters set and a formation that finds no pair (an overlap of half the radius is
+  // asked for): the run is bit-identical to one that never heard of bonds. Then one bond of a
+  // pair of the bed changes it (so the comparison can fail).
+  const Config cfg = Config::from_string("", "test", {"bed.box_m=[0.03, 0.03, 0.2]", "bed.fill_hi_m=[0.0275, 0.0275, 0.03]"});
+  auto plain = make_bed(cfg, 4);
+  auto empty = make_bed(cfg, 4);
+  auto bonded = make_bed(cfg, 4);
+  plain->run(800);
+  empty->run(800);
+  bonded->run(800);
+  empty->set_bond_parameters(soft_params(1e5));
+  EXPECT_EQ(empty->form_bonds(-0.5), 0u);
+  bonded->set_bond_parameters(soft_params(1e5));
+  EXPECT_GT(bonded->form_bonds(0.2), 0u);
+  plain->run(400);
+  empty->run(400);
+  bonded->run(400);
+  EXPECT_TRUE(auger::dem::test_support::same_state(*plain, *empty));
+  EXPECT_FALSE(auger::dem::test_support::same_state(*plain, *bonded));
+}
+
+TEST(BondEngine, BondConfigErrorsNameTheKey) {
+  auto message = [](const std::string& set) {
+    try {
+      const Config cfg = Config::from_string("", "test.toml", {set});
+      read_bonds(cfg);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  for (const char* set : {"bonds.normal_stiffness_pa_m=-1.0", "bonds.shear_stiffness_pa_m=0.0",
+                          "bonds.radius_multiplier=0.0", "bonds.tensile_strength_pa=-5.0",
+                          "bonds.shear_strength_pa=\"strong\"", "bonds.damping_ratio=1.5",
+                          "bonds.formation_gap_ratio=2.0", "bonds.depth_band_m=0.0", "bonds.enabled=1",
+                          "bonds.scenarios=[\"repose\"]"}) {
+    const std::string msg = message(set);
+    const std::string key(set, std::string(set).find('='));
+    EXPECT_NE(msg.find(key), std::string::npos) << set << " -> " << msg;
+  }
+  EXPECT_EQ(message("bonds.enabled=true"), "");
+  const BondConfig b = read_bonds(Config::from_string("", "t", {"bonds.enabled=true", "bonds.scenarios=[\"cone\"]"}));
+  EXPECT_TRUE(b.applies("cone"));
+  EXPECT_FALSE(b.applies("drill"));
+  EXPECT_FALSE(b.applies("repose"));
+  EXPECT_FALSE(read_bonds(Config::defaults()).applies("cone"));  // off by default
+}
+
+TEST(BondEngine, BondedDrillBreaksBondsAndReportsThemByDepth) {
+  // The small drilling case on a bed of single spheres and 2-sphere clumps (bonds between members
+  // of different clumps), bonded after the bed is loaded; the same bed unbonded beside it.
+  const auto cache = temp_path("drill_cache");
+  const std::vector<std::string> soil{"soil.clump_weights=[1.0, 1.0, 0.0, 0.0]"};
+  std::vector<std::string> bonded_sets = soil;
+  for (const char* s : {"bonds.enabled=true", "bonds.normal_stiffness_pa_m=1.0e8", "bonds.shear_stiffness_pa_m=4.0e7",
+                        "bonds.tensile_strength_pa=2.0e4", "bonds.shear_strength_pa=2.0e4"})
+    bonded_sets.emplace_back(s);
+  ScenarioOptions opt;
+  opt.quiet = true;
+  const Config loose_cfg = test_support::small_drill(cache, soil);
+  const Config bonded_cfg = test_support::small_drill(cache, bonded_sets);
+  const auto loose = drill_summary(loose_cfg, simulate_drill(loose_cfg, opt));
+  const auto bonded = drill_summary(bonded_cfg, simulate_drill(bonded_cfg, opt));
+  EXPECT_EQ(loose["bonds_formed"], 0);
+  EXPECT_EQ(loose["time_step_constraint"], "dem.time_step_fraction");
+  const auto formed = bonded["bonds_formed"].get<std::size_t>();
+  const auto broken = bonded["bonds_broken"].get<std::size_t>();
+  EXPECT_GT(formed, bonded["spheres"].get<std::size_t>());  // more than one bond per sphere on average
+  EXPECT_GT(broken, 0u);
+  EXPECT_LT(broken, formed);
+  std::size_t sum_formed = 0, sum_broken = 0;
+  for (const auto& band : bonded["bonds_by_depth"]) {
+    sum_formed += band["formed"].get<std::size_t>();
+    sum_broken += band["broken"].get<std::size_t>();
+  }
+  EXPECT_EQ(sum_formed, formed);
+  EXPECT_EQ(sum_broken, broken);
+  // The bonds set the step, and it is their limit.
+  EXPECT_EQ(bonded["time_step_constraint"], "bonds");
+  EXPECT_EQ(bonded["time_step_s"].get<double>(), bonded["bond_time_step_limit_s"].get<double>());
+  EXPECT_LT(bonded["time_step_s"].get<double>(), loose["time_step_s"].get<double>());
+  EXPECT_EQ(bonded["contact_time_step_s"].get<double>(), loose["time_step_s"].get<double>());
+  // Cutting an intact soil takes more torque than cutting the loose one.
+  EXPECT_GT(bonded["max_torque_nm"].get<double>(), loose["max_torque_nm"].get<double>());
+}
