@@ -37,6 +37,7 @@ BondConfig read_bonds(const Config& cfg) {
   b.params.damping_ratio = cfg.number("bonds.damping_ratio", 0.0, 1.0);
   b.formation_gap_ratio = cfg.number("bonds.formation_gap_ratio", -0.5, 1.0);
   b.depth_band_m = cfg.positive("bonds.depth_band_m");
+  b.steps_per_period = cfg.number("bonds.steps_per_period", 4.0, 1e4);
   return b;
 }
 
@@ -48,7 +49,7 @@ BondedBed bond_bed(Simulation& sim, const BondConfig& b, double surface_z_m, std
   out.contact_time_step_s = sim.time_step_s();
   sim.set_bond_parameters(b.params);
   out.formed = sim.form_bonds(b.formation_gap_ratio);
-  const BondStepLimit limit = sim.bond_time_step_limit_s();
+  const BondStepLimit limit = sim.bond_time_step_limit_s(b.steps_per_period);
   out.bond_time_step_limit_s = limit.dt_s;
   out.bonds_of_bounding_body = limit.bonds_of_body;
   out.constraint = std::string(step_key);

@@ -29,6 +29,7 @@ struct BondConfig {
   BondParameters params;
   double formation_gap_ratio = 0;  // bond_forms: surface gap ≤ ratio · min(R_i, R_j)
   double depth_band_m = 0.01;      // width of the summary's depth bands
+  double steps_per_period = 10;    // steps per bounded shortest bonded period (the bond step limit)
   /// Bonds on and `scenario` among bonds.scenarios.
   bool applies(std::string_view scenario) const;
 };

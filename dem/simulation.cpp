@@ -1013,7 +1013,7 @@ double Simulation::bond_energy_j() const {
   return e;
 }
 
-BondStepLimit Simulation::bond_time_step_limit_s() const {
+BondStepLimit Simulation::bond_time_step_limit_s(double steps_per_period) const {
   // Linearised about the current configuration, a bond couples the translations u and rotations θ
   // of its two bodies through the relative displacement of the bond point,
   //   Δ = (u_i + θ_i × r_i) − (u_j + θ_j × r_j)   (r: body centre → bond point),
@@ -1086,7 +1086,7 @@ BondStepLimit Simulation::bond_time_step_limit_s() const {
   }
   if (!(lambda > 0)) return out;
   out.omega_bound_rad_s = std::sqrt(lambda);
-  out.dt_s = 2.0 * std::numbers::pi / (out.omega_bound_rad_s * kStepsPerBondPeriod);
+  out.dt_s = 2.0 * std::numbers::pi / (out.omega_bound_rad_s * steps_per_period);
   return out;
 }
 

@@ -75,8 +75,9 @@ struct BondStepLimit {
   int bonds_of_body = 0;           // intact bonds of that sphere's body
 };
 
-/// Steps per shortest (bounded) bonded period that the bond limit keeps: ω_max Δt ≤ 2π/10 = 0.63,
-/// a margin of 3 on velocity Verlet's stability limit ω Δt < 2 (dem/BONDS.md "Time step").
+/// Steps per shortest (bounded) bonded period that the bond limit keeps by default
+/// (bonds.steps_per_period): ω_max Δt ≤ 2π/10 = 0.63, a margin of 3 on velocity Verlet's
+/// stability limit ω Δt < 2 (dem/BONDS.md "Time step").
 inline constexpr double kStepsPerBondPeriod = 10.0;
 
 class Simulation {
@@ -122,8 +123,8 @@ class Simulation {
   /// The largest step the intact bonds allow: the fastest frequency of the bonded, linearised
   /// system is bounded by block Gershgorin row sums of M^-1/2 K M^-1/2 over every body (the
   /// stiffnesses of its bonds add, its neighbours may move in antiphase), and the step keeps
-  /// kStepsPerBondPeriod steps per period of that frequency (dem/BONDS.md "Time step").
-  BondStepLimit bond_time_step_limit_s() const;
+  /// `steps_per_period` steps per period of that frequency (dem/BONDS.md "Time step").
+  BondStepLimit bond_time_step_limit_s(double steps_per_period = kStepsPerBondPeriod) const;
   /// Change the step (the bond limit after bonds formed). InputError unless positive.
   void set_time_step(double dt_s);
 

@@ -4,7 +4,7 @@
 // re-sorts, a bonded restart bit for bit, the [bonds] config errors, the bonded drill's summary,
 // and that an engine with no bonds is unchanged.
 #include <gtest/gtest.h>
-
+#include <omp.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -289,6 +289,37 @@ TEST(BondEngine, BondsFollowForcedResortsWithIdenticalResults) {
   EXPECT_GT(sorted->intact_bonds(), 0u);
 }
 
+TEST(BondEngine, BondLoadsDoNotDependOnTheThreadCount) {
+  // 2197 spheres (above the engine's parallel threshold of 2048) in a bonded lattice with gaps:
+  // no contact forces, so every sphere's force is its bond sum, which is the same for any thread
+  // count (updates per bond, sums per sphere in bond order). One thread and two, twice.
+  auto run = [](int threads) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    auto sim = std::make_unique<Simulation>(no_gravity(1e-6));
+    const int m = add_soil(*sim);
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> g(0.0, 0.2);
+    for (int z = 0; z < 13; ++z)
+      for (int y = 0; y < 13; ++y)
+        for (int x = 0; x < 13; ++x)
+          sim->add_sphere(Vector3(x, y, z) * (2 * kR + 0.02 * kR), kR, m, Vector3(g(rng), g(rng), g(rng)));
+    BondParameters p = bond_params();
+    p.tensile_strength_pa = 2e5;
+    sim->set_bond_parameters(p);
+    EXPECT_EQ(sim->form_bonds(0.05), 3u * 13u * 13u * 12u);
+    EXPECT_LT(sim->time_step_s(), sim->bond_time_step_limit_s().dt_s);
+    sim->run(60);  // about half a bond period
+    omp_set_num_threads(saved);
+    return sim;
+  };
+  auto one = run(1), two = run(2), again = run(2);
+  EXPECT_TRUE(auger::dem::test_support::same_state(*one, *two));
+  EXPECT_TRUE(auger::dem::test_support::same_state(*two, *again));
+  EXPECT_TRUE(same_bonds(*one, *two));
+  EXPECT_GT(one->bonds().size() - one->intact_bonds(), 0u) << "some bonds should have broken";
+}
+
 TEST(BondEngine, BondedRestartMatchesTheUninterruptedRunBitForBit) {
   // A settled peer bed (contacts, gravity, walls), bonded, pushed by its own weight and a kick;
   // checkpoint in the middle, restart into a fresh engine with the same set-up.
@@ -377,7 +408,8 @@ TEST(BondEngine, BondConfigErrorsNameTheKey) {
   for (const char* set : {"bonds.normal_stiffness_pa_m=-1.0", "bonds.shear_stiffness_pa_m=0.0",
                           "bonds.radius_multiplier=0.0", "bonds.tensile_strength_pa=-5.0",
                           "bonds.shear_strength_pa=\"strong\"", "bonds.damping_ratio=1.5",
-                          "bonds.formation_gap_ratio=2.0", "bonds.depth_band_m=0.0", "bonds.enabled=1",
+                          "bonds.formation_gap_ratio=2.0", "bonds.depth_band_m=0.0", "bonds.steps_per_period=2.0",
+                          "bonds.enabled=1",
                           "bonds.scenarios=[\"repose\"]"}) {
     const std::string msg = message(set);
     const std::string key(set, std::string(set).find('='));
