@@ -1648,6 +1648,15 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
     if (b.id_i < 0 || b.id_j <= b.id_i || b.id_j >= static_cast<std::int64_t>(s_.size()))
       throw InputError(fmt::format("{}: checkpoint is corrupt (a bond between sphere ids {} and {} of {} spheres)",
                                    path.string(), b.id_i, b.id_j, s_.size()));
+  if (!bonds.empty()) {  // the bonds find their spheres by id: the ids must be 0..n-1, each once
+    std::vector<char> seen(s_.size(), 0);
+    for (const std::int64_t id : s_.id) {
+      if (id < 0 || id >= static_cast<std::int64_t>(s_.size()) || seen[static_cast<std::size_t>(id)])
+        throw InputError(fmt::format("{}: checkpoint is corrupt (sphere id {} of {} spheres)", path.string(), id,
+                                     s_.size()));
+      seen[static_cast<std::size_t>(id)] = 1;
+    }
+  }
   bonds_ = std::move(bonds);
   bond_index_valid_ = false;
   update_pair_range();  // recomputes the ranges for the restored largest radius
