@@ -154,18 +154,30 @@ inline BondLoad update_bond(BondState& s, const BondParameters& p, const BondSec
   return out;
 }
 
-/// The shortest natural period of one bonded pair, s: the slowest-to-resolve of its normal, shear,
-/// bending and twisting modes, T = 2π sqrt(m/k) with the reduced mass (inertia) of the pair.
-/// inertia_*_kg_m2 are the spheres' moments of inertia about their centres.
-inline double bond_shortest_period_s(const BondParameters& p, const BondSection& x,
-                                     double mass_star_kg, double inertia_i_kg_m2,
-                                     double inertia_j_kg_m2) {
-  const double i_star = inertia_i_kg_m2 * inertia_j_kg_m2 / (inertia_i_kg_m2 + inertia_j_kg_m2);
-  const double k_over_m = std::max({p.normal_stiffness_pa_m * x.area_m2 / mass_star_kg,
-                                    p.shear_stiffness_pa_m * x.area_m2 / mass_star_kg,
-                                    p.normal_stiffness_pa_m * x.inertia_m4 / i_star,
-                                    p.shear_stiffness_pa_m * x.polar_m4 / i_star});
-  return 2.0 * std::numbers::pi / std::sqrt(k_over_m);
+/// The shortest natural period of one bonded pair, s, from its linearised modes (the pair alone,
+/// no contact law): normal ω² = k̄n A (1/m_i + 1/m_j), twist ω² = k̄s J (1/I_i + 1/I_j), and in each
+/// plane through n the coupled shear–rotation–bending pair of modes: the shear spring k̄s A acts on
+/// the bond point's slide Δ = u_i − l_i θ_i − u_j − l_j θ_j and the bending spring k̄n I on
+/// θ_i − θ_j, so the nonzero ω² are the eigenvalues of
+///   [[k̄s A a, √(k̄s A k̄n I) b], [√(k̄s A k̄n I) b, k̄n I d]],
+///   a = 1/m_i + 1/m_j + l_i²/I_i + l_j²/I_j, b = l_j/I_j − l_i/I_i, d = 1/I_i + 1/I_j.
+/// For two equal free spheres (l = R, I = 0.4 m R²) the shear–rotation mode is
+/// ω² = 7 k̄s A/m: both spheres turn the same way while their centres slide apart, faster than the
+/// slide alone (2 k̄s A/m). inertia_*: moments of inertia about the centres; lever_*: centre →
+/// bond point (their sum is the centre distance).
+inline double bond_shortest_period_s(const BondParameters& p, const BondSection& x, double mass_i_kg,
+                                     double mass_j_kg, double inertia_i_kg_m2, double inertia_j_kg_m2,
+                                     double lever_i_m, double lever_j_m) {
+  const double ks = p.shear_stiffness_pa_m * x.area_m2, kb = p.normal_stiffness_pa_m * x.inertia_m4;
+  const double a = 1 / mass_i_kg + 1 / mass_j_kg + lever_i_m * lever_i_m / inertia_i_kg_m2 +
+                   lever_j_m * lever_j_m / inertia_j_kg_m2;
+  const double b = lever_j_m / inertia_j_kg_m2 - lever_i_m / inertia_i_kg_m2;
+  const double d = 1 / inertia_i_kg_m2 + 1 / inertia_j_kg_m2;
+  const double g11 = ks * a, g22 = kb * d, g12 = std::sqrt(ks * kb) * b;
+  const double in_plane = 0.5 * (g11 + g22) + std::sqrt(0.25 * (g11 - g22) * (g11 - g22) + g12 * g12);
+  const double omega2 = std::max({p.normal_stiffness_pa_m * x.area_m2 * (1 / mass_i_kg + 1 / mass_j_kg),
+                                  p.shear_stiffness_pa_m * x.polar_m4 * d, in_plane});
+  return 2.0 * std::numbers::pi / std::sqrt(omega2);
 }
 
 /// The formation rule: a bond forms between two spheres whose surface gap (negative when they

@@ -227,9 +227,10 @@ TEST(BondEngine, StepLimitBoundsTheFastestModeOfAPairAndGrowsWithCoordination) {
   ASSERT_EQ(pair.form_bonds(0.0), 1u);
   const auto& s = pair.spheres();
   const double mass = s.mass[0], inertia = 1 / s.inv_inertia[0];
-  const double t_pair = bond_shortest_period_s(p, BondSection::of(p, kR, kR), 0.5 * mass, inertia, inertia);
+  const double t_pair = bond_shortest_period_s(p, BondSection::of(p, kR, kR), mass, mass, inertia, inertia, kR, kR);
   const BondStepLimit one = pair.bond_time_step_limit_s();
   EXPECT_GE(one.omega_bound_rad_s, 2 * kPi / t_pair);  // a bound on the fastest mode
+  EXPECT_LT(one.omega_bound_rad_s, 1.2 * 2 * kPi / t_pair);  // and not far above it (measured 1.13)
   EXPECT_EQ(one.bonds_of_body, 1);
   EXPECT_NEAR(one.dt_s, 2 * kPi / one.omega_bound_rad_s / kStepsPerBondPeriod, 1e-18);
   // A sphere with six bonded neighbours: the stiffnesses add, the limit shortens.

@@ -296,7 +296,7 @@ ChainRun free_chain(int steps_per_period) {
     o.v = 1e-3 * Vector3d(g(rng), g(rng), g(rng));
     o.w = 0.3 * Vector3d(g(rng), g(rng), g(rng));
   }
-  const double period = bond_shortest_period_s(p, c.x, kMass / 2, kInertia, kInertia);
+  const double period = bond_shortest_period_s(p, c.x, kMass, kMass, kInertia, kInertia, kR, kR);
   const double dt = period / steps_per_period;
   c.forces(0.0);  // zero increments: the bonds are stress-free where they formed
   const double e0 = c.energy();
@@ -321,7 +321,8 @@ ChainRun free_chain(int steps_per_period) {
 TEST(Bond, FreeElasticChainConservesEnergyAndMomentum) {
   const ChainRun coarse = free_chain(50), fine = free_chain(100);
   EXPECT_GT(coarse.strain_share, 0.2);  // the bonds do carry the motion (measured 0.75)
-  // Measured 0.32 % at 50 steps per shortest period; a consistent, conservative update halves
+  // Measured 0.22 % at 50 steps per shortest period (0.32 % before the period had the
+  // shear–rotation mode); a consistent, conservative update halves
   // its error twice per halving of the step (second order).
   EXPECT_LT(coarse.energy_drift, 0.01);
   EXPECT_GT(coarse.energy_drift / fine.energy_drift, 3.0);
@@ -332,10 +333,16 @@ TEST(Bond, FreeElasticChainConservesEnergyAndMomentum) {
 TEST(Bond, ShortestPeriodIsTheStiffestMode) {
   const BondParameters p = params();
   const BondSection x = BondSection::of(p, kR, kR);
-  // For R̄ = R/2 with I_sphere = 0.4 m R², the bending mode k̄n I / I* is below the normal mode
-  // k̄n A / m*: the normal mode sets the period.
-  const double t = bond_shortest_period_s(p, x, kMass / 2, kInertia, kInertia);
-  EXPECT_NEAR(t, 2 * kPi * std::sqrt(kMass / 2 / (p.normal_stiffness_pa_m * x.area_m2)), 1e-15);
+  // Two equal spheres, levers R: the in-plane modes decouple (b = 0); the shear–rotation mode
+  // ω² = 2 k̄s A (1/m + R²/I) = 7 k̄s A/m is above the normal mode 2 k̄n A/m for k̄s/k̄n = 0.4 and
+  // the bending mode 2 k̄n I/I_sphere (R̄ = R/2): it sets the period.
+  const double t = bond_shortest_period_s(p, x, kMass, kMass, kInertia, kInertia, kR, kR);
+  EXPECT_NEAR(t, 2 * kPi / std::sqrt(7 * p.shear_stiffness_pa_m * x.area_m2 / kMass), 1e-15);
+  // With stiff shear the normal mode sets it: T = 2π sqrt(m*/(k̄n A)).
+  BondParameters soft_shear = p;
+  soft_shear.shear_stiffness_pa_m = 0.1 * p.normal_stiffness_pa_m;
+  EXPECT_NEAR(bond_shortest_period_s(soft_shear, x, kMass, kMass, kInertia, kInertia, kR, kR),
+              2 * kPi * std::sqrt(kMass / 2 / (p.normal_stiffness_pa_m * x.area_m2)), 1e-15);
 }
 
 TEST(Bond, CantileverDeflectsAsItsDiscreteBeam) {
@@ -349,7 +356,7 @@ TEST(Bond, CantileverDeflectsAsItsDiscreteBeam) {
   Chain c(kBonds + 1, p);
   c.clamped = 0;
   const double load = 1e-4;  // N, along y
-  const double period = bond_shortest_period_s(p, c.x, kMass / 2, kInertia, kInertia);
+  const double period = bond_shortest_period_s(p, c.x, kMass, kMass, kInertia, kInertia, kR, kR);
   const double dt = period / 40;
   c.forces(0.0);
   double expected = kBonds * load / (p.shear_stiffness_pa_m * c.x.area_m2);
