@@ -32,8 +32,8 @@ foreach(dir ${module_dirs})
     target_compile_definitions(${exe} PRIVATE
       AUGER_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AUGER_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
     # LSAN_OPTIONS only matters to the asan preset: leaks inside uninstrumented HDF5 (lsan.supp).
-    gtest_discover_tests(${exe} PROPERTIES LABELS ${labels} DISCOVERY_TIMEOUT 60
-                         ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+    gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60
+                         PROPERTIES LABELS ${labels} ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
   endforeach()
 endforeach()
 
