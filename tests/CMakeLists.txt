@@ -41,8 +41,8 @@ endforeach()
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(script ${cli_tests})
   get_filename_component(name ${script} NAME_WE)
-  if(name MATCHES "^fem_" AND NOT AUGER_WITH_FEM)
-    continue()  # `auger fem` is not built (the asan preset leaves deal.II out)
+  if(name MATCHES "^(fem|optimize)_" AND NOT AUGER_WITH_FEM)
+    continue()  # they run `auger fem` (the study's chain too), not built by the asan preset
   endif()
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:auger>
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
