@@ -12,9 +12,9 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
+#include "io/csv.hpp"
 #include "meshes/trimesh.hpp"
 #include "validation/submodel_cases.hpp"
 
@@ -151,20 +151,11 @@ TEST(CrosscheckSlow, TheCollapsingColumnRunsOutAsInLiggghts) {
 // (γ 0.5: a fifth of the spheres off the floor) to a standing column (γ 5.85: all but the bottom
 // layer). LAMMPS's numbers: validation/peer/jkr_column_lammps.csv (run.sh's rows).
 TEST(CrosscheckSlow, TheCohesiveColumnSettlesAsInLammps) {
-  std::ifstream f(std::string(AUGER_SOURCE_DIR) + "/validation/peer/jkr_column_lammps.csv");
-  ASSERT_TRUE(f) << "validation/peer/jkr_column_lammps.csv";
-  std::string line;
+  // LAMMPS's rows: a comment line (the peer and its version), the header, one row per run.
+  const io::CsvTable t = io::read_csv(std::string(AUGER_SOURCE_DIR) + "/validation/peer/jkr_column_lammps.csv");
+  const auto g = t.numbers("gamma_j_m2"), zc = t.numbers("z_cm_m"), el = t.numbers("elevated_fraction");
   std::map<double, std::vector<std::array<double, 2>>> peer_runs;  // γ → (z_cm, elevated) per seed
-  while (std::getline(f, line)) {
-    // a comment line (# the peer and its version), the header (code,gamma_j_m2,seed,break,spheres,
-    // z_cm_m,elevated_fraction,height_m,inside_fraction), then one row per LAMMPS run
-    if (line.empty() || line[0] == '#' || line.rfind("code,", 0) == 0) continue;
-    std::vector<std::string> cell;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cell.push_back(c);
-    ASSERT_EQ(cell.size(), 9u) << line;
-    peer_runs[std::stod(cell[1])].push_back({std::stod(cell[5]), std::stod(cell[6])});
-  }
+  for (std::size_t k = 0; k < g.size(); ++k) peer_runs[g[k]].push_back({zc[k], el[k]});
   for (double gamma : {0.5, 2.0, 5.85}) {
     const auto& runs = peer_runs[gamma];
     ASSERT_GE(runs.size(), 4u) << gamma;
