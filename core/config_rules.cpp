@@ -65,6 +65,7 @@ std::vector<KeyRule> make_rules() {
       choice("scenario.kind", {"bed", "impact", "repose", "drill", "cone"}),
       // [dem]
       closed("dem.time_step_fraction", 1e-6, 1.0),
+      closed("dem.jkr_adhesion_steps", 0.0, 100.0),  // dem/time_step.hpp kMaxJkrAdhesionSteps
       positive("dem.skin_m"),
       integer("dem.sort_interval_steps", 1, 1e9),
       numbers("dem.gravity_m_s2", -1e3, 1e3, 3),

@@ -5,12 +5,18 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <numbers>
 #include <string>
 #include <vector>
 
 namespace auger::dem {
 
 using Vector3 = Eigen::Vector3d;
+
+/// Volume (4/3) π r³ of a sphere of radius r, m³.
+inline double sphere_volume_m3(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+/// Mass of a sphere of radius r and density ρ, kg.
+inline double sphere_mass_kg(double r, double density_kg_m3) { return density_kg_m3 * sphere_volume_m3(r); }
 
 /// Per-sphere arrays; index i is the sphere's slot (it changes when spheres are re-sorted by
 /// cell), `id` is its stable identity (insertion order).

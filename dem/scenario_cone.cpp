@@ -162,33 +162,27 @@ void write_outputs(const ConeSpec& c, const ConeResult& res, const std::filesyst
 
 }  // namespace
 
-std::string cone_step_key(const Config& cfg) {
-  return cfg.number("cone.time_step_s", 0.0, 1.0) > 0 ? "cone.time_step_s" : "dem.time_step_fraction";
-}
-
-double cone_time_step_s(const Config& cfg) {
+ChosenStep cone_time_step(const Config& cfg) {
   const SoilSpec soil = read_soil(cfg);
-  const double given = cfg.number("cone.time_step_s", 0.0, 1.0);
-  const double r = soil.min_soil_radius_m();
-  const double t_r = soil_rayleigh_step_s(soil);
-  const double dt = given > 0 ? given : cfg.number("dem.time_step_fraction", 1e-6, 1.0) * t_r;
   const Material steel = read_material(cfg, cfg.string("cone.wall_material"), "cone.wall_material");
-  const PairConstants pc = make_pair_constants(soil.soil, steel, read_pair(cfg, cfg.string("cone.wall_pair")));
-  const double m = soil.soil.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
   // Settling impacts are faster than the push (a fall through the column): 0.5 m/s bounds them.
   constexpr double kMinImpactSpeed_m_s = 0.5;
-  const double tc = hertz_contact_time_s(m, r, pc.e_star_pa, std::max(cfg.positive("cone.speed_m_s"), kMinImpactSpeed_m_s));
-  const TimeStepCheck chk = check_time_step(dt, t_r, tc, given > 0 ? "cone.time_step_s" : "dem.time_step_fraction");
-  if (!chk.warning.empty()) cone_log().warn("cone: {}", chk.warning);
-  return dt;
+  const double v = std::max(cfg.positive("cone.speed_m_s"), kMinImpactSpeed_m_s);
+  StepRule rule = step_rule(cfg, soil_rayleigh_step_s(soil), "cone.time_step_s");
+  rule.contacts = soil_step_contacts(soil, steel, read_pair(cfg, cfg.string("cone.wall_pair")), v, v);
+  ChosenStep step = choose_time_step(rule);
+  for (const std::string& w : step.warnings) cone_log().warn("cone: {}", w);
+  return step;
 }
 
 ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   const ConeSpec c = read_spec(cfg);
   const ThreadCountScope scope(opt.threads);
   ConeResult res;
-  const double dt = cone_time_step_s(cfg);
+  const ChosenStep step = cone_time_step(cfg);
+  const double dt = step.dt_s;
   res.time_step_s = dt;
+  res.step_constraint = step.constraint;
   const meshes::ConeMesh tool = meshes::make_cone_penetrometer(c.geometry);
   res.base_area_m2 = c.geometry.base_area_m2();
   const double h = c.geometry.height_m();
@@ -252,7 +246,7 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
                                "cone (raise soil.bed_depth_m)", res.surface_z_m, c.depth_m, h));
   // The intact state: bonds formed in the prepared (settled, compacted) bed, before the push.
   if (c.bonds.applies("cone")) {
-    res.bonded = bond_bed(sim, c.bonds, res.surface_z_m, cone_step_key(cfg), opt.quiet, cone_log());
+    res.bonded = bond_bed(sim, c.bonds, res.surface_z_m, step.constraint, opt.quiet, cone_log());
     res.time_step_s = sim.time_step_s();
   }
 
@@ -332,7 +326,7 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   res.push_wall_s = seconds_since(t1);
   res.steps = bed.steps + compaction_steps + steps;
   res.particle_steps_per_s = static_cast<double>(res.spheres) * static_cast<double>(steps) / res.push_wall_s;
-  res.bonds = bonds_summary(sim, c.bonds, res.bonded, cone_step_key(cfg));
+  res.bonds = bonds_summary(sim, c.bonds, res.bonded, res.step_constraint);
   if (!opt.out_dir.empty()) {
     write_outputs(c, res, opt.out_dir);
     out->finish(sim);

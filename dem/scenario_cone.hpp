@@ -44,6 +44,7 @@ struct ConeSample {
 struct ConeResult {
   std::vector<ConeSample> samples;
   double surface_z_m = 0, base_area_m2 = 0, time_step_s = 0;
+  std::string step_constraint;  // the key that set the contact step (ChosenStep::constraint)
   // Packing and pre-compaction (cone.compaction_pressure_pa > 0): the surface after settling
   // and after the piston, the solid fraction of the bed's core (r < 0.8 R, 20-80 % of the
   // height) after settling and before the push, the piston's highest and mean held pressure
@@ -61,13 +62,11 @@ struct ConeResult {
   nlohmann::json bonds;                   // bonds_summary: formed, broken by depth, Δt constraint
 };
 
-/// The key that set a cone run's contact step: "cone.time_step_s" when given, else
-/// "dem.time_step_fraction".
-std::string cone_step_key(const Config& cfg);
-
-/// Δt of a cone run: cone.time_step_s, or dem.time_step_fraction × the smallest Rayleigh step of
-/// the soil (and layer); warns by the Hertz contact time at the push speed.
-double cone_time_step_s(const Config& cfg);
+/// Δt of a cone run (choose_time_step): cone.time_step_s, or dem.time_step_fraction × the
+/// smallest Rayleigh step of the soil (and layer) capped by the JKR adhesion limit
+/// (dem.jkr_adhesion_steps); warns by the Hertz contact time at the push speed. `constraint`
+/// names what set it.
+ChosenStep cone_time_step(const Config& cfg);
 
 /// One cone run; writes cone_profile.csv, cone_index.svg (beside cone.reference_csv when given)
 /// and bed.csv (the prepared bed, which cone.bed_csv reads back) into opt.out_dir unless it is

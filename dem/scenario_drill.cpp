@@ -138,23 +138,19 @@ const char* drill_phase_name(DrillPhase p) {
   return "?";
 }
 
-double drill_time_step_s(const Config& cfg, const SoilSpec& soil) {
-  const double given = cfg.number("drill.time_step_s", 0.0, 1.0);
-  const double t_r = soil_rayleigh_step_s(soil);
-  const double dt = given > 0 ? given : cfg.number("dem.time_step_fraction", 1e-6, 1.0) * t_r;
+ChosenStep drill_time_step(const Config& cfg, const SoilSpec& soil) {
   // Fastest contact: the flight's rim at the auger's speed, or a particle of the bed dropping
   // from the top of the insertion column (falls are slower than 2.5 m/s for 0.3 m).
   const meshes::AugerGeometry g = meshes::read_auger(cfg);
   const double tip_speed = rpm_to_rad_s(cfg.number("drill.speed_rpm")) * g.outer_radius_m();
   const Material steel = read_material(cfg, cfg.string("drill.wall_material"), "drill.wall_material");
-  const PairConstants pc = make_pair_constants(soil.soil, steel, read_pair(cfg, cfg.string("drill.wall_pair")));
-  const double r = soil.min_soil_radius_m();
-  const double m = soil.soil.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
   constexpr double kMinImpactSpeed_m_s = 0.5;
-  const double tc = hertz_contact_time_s(m, r, pc.e_star_pa, std::max(tip_speed, kMinImpactSpeed_m_s));
-  const TimeStepCheck chk = check_time_step(dt, t_r, tc, given > 0 ? "drill.time_step_s" : "dem.time_step_fraction");
-  if (!chk.warning.empty()) drill_log().warn("drill: {}", chk.warning);
-  return dt;
+  const double v = std::max(tip_speed, kMinImpactSpeed_m_s);
+  StepRule rule = step_rule(cfg, soil_rayleigh_step_s(soil), "drill.time_step_s");
+  rule.contacts = soil_step_contacts(soil, steel, read_pair(cfg, cfg.string("drill.wall_pair")), v, v);
+  ChosenStep step = choose_time_step(rule);
+  for (const std::string& w : step.warnings) drill_log().warn("drill: {}", w);
+  return step;
 }
 
 std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int threads, bool quiet, double& made_wall_s,
@@ -163,7 +159,7 @@ std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int thr
   from_cache = false;
   const DrillSpec d = read_spec(cfg);
   if (!d.bed_csv.empty()) return d.bed_csv;
-  const double dt = drill_time_step_s(cfg, d.soil);
+  const double dt = drill_time_step(cfg, d.soil).dt_s;
   const std::uint64_t key = fnv1a64(bed_key_text(cfg, seed, dt));  // stable across runs and machines
   std::filesystem::path path;
   if (!d.cache_dir.empty()) {
@@ -205,7 +201,8 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
   DrillResult res;
   res.bed_csv = prepare_bed(cfg, opt.seed, opt.threads, opt.quiet, res.bed_wall_s, res.bed_from_cache);
   const ThreadCountScope scope(opt.threads);
-  double dt = drill_time_step_s(cfg, d.soil);
+  const ChosenStep step = drill_time_step(cfg, d.soil);
+  double dt = step.dt_s;
   res.time_step_s = dt;
   const meshes::AugerMesh parts = meshes::load_auger_parts(cfg);
   const double auger_length = [&] {
@@ -226,7 +223,7 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
                                       2 * std::max(d.soil.max_soil_radius_m(), d.soil.radius_m));
   res.layer_spheres = assign_soil_materials(sim, d.soil, mats, res.surface_z_m);
   add_bin(sim, d, top, wall);
-  const std::string step_key = cfg.number("drill.time_step_s", 0.0, 1.0) > 0 ? "drill.time_step_s" : "dem.time_step_fraction";
+  const std::string& step_key = step.constraint;
   // The intact state: bonds formed in the prepared bed (after its lifts), before the auger enters.
   BondedBed bonded;
   if (d.bonds.applies("drill")) {

@@ -71,10 +71,11 @@ struct DrillResult {
   nlohmann::json bonds;  // [bonds] summary (dem/bonded_bed.hpp): formed, broken by depth, Δt constraint
 };
 
-/// Δt of a drilling run: drill.time_step_s, or dem.time_step_fraction × the smallest Rayleigh
-/// step over the soil spheres (and stones). Warns (or refuses) by the contact time at the
-/// auger's tip speed.
-double drill_time_step_s(const Config& cfg, const SoilSpec& soil);
+/// Δt of a drilling run (choose_time_step): drill.time_step_s, or dem.time_step_fraction × the
+/// smallest Rayleigh step over the soil spheres (and stones), capped by the JKR adhesion limit
+/// (dem.jkr_adhesion_steps) of the soil's cohesive pairs. Warns (or refuses) by the contact time
+/// at the auger's tip speed.
+ChosenStep drill_time_step(const Config& cfg, const SoilSpec& soil);
 
 /// The bed for this config: drill.bed_csv, else the cache entry, else made now (and cached).
 /// Returns the CSV path; `made_wall_s` gets the time spent making it (0 if reused).

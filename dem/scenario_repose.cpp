@@ -82,19 +82,23 @@ ReposeRun simulate_repose(const Config& cfg, std::uint64_t seed, int threads, bo
   const ThreadCountScope thread_scope(threads);
   const ReposeSpec s = read_spec(cfg);
   // EEPA: the Rayleigh step of the unloading stiffness (pair_rayleigh_step_s; Hertz, JKR: T_R).
-  const double t_r = pair_rayleigh_step_s(make_pair_constants(s.soil, s.soil, s.soil_pair),
-                                          rayleigh_step_s(s.radius_m, s.soil.density_kg_m3, s.soil.shear_modulus_pa, s.soil.poisson_ratio));
-  const double dt = cfg.number("dem.time_step_fraction", 1e-6, 1.0) * t_r;
-  SimulationSettings settings = read_dem_settings(cfg, dt);
+  const PairConstants pc = make_pair_constants(s.soil, s.soil, s.soil_pair);
+  SimulationSettings settings = read_dem_settings(cfg, 0.0);  // Δt set below
+  StepRule rule = step_rule(cfg, pair_rayleigh_step_s(pc, rayleigh_step_s(s.radius_m, s.soil.density_kg_m3,
+                                                                          s.soil.shear_modulus_pa, s.soil.poisson_ratio)),
+                            "");
   {
     // The fastest impact: a body generated at the top of the factory region falling to the floor.
-    const PairConstants pc = make_pair_constants(s.soil, s.soil, s.soil_pair);
-    const double m = s.soil.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(s.radius_m, 3);
     const double v = std::max(0.1, std::sqrt(2.0 * settings.gravity_m_s2.norm() * s.fill_height_m));
-    const double tc = pair_contact_time_s(pc, 0.5 * m, 0.5 * s.radius_m, v);
-    const TimeStepCheck chk = check_time_step(dt, t_r, tc, "dem.time_step_fraction");
-    if (!chk.warning.empty() && !quiet) spdlog::warn("repose: {}", chk.warning);
+    const double m = sphere_mass_kg(s.radius_m, s.soil.density_kg_m3);
+    rule.contacts.push_back({pc, 0.5 * m, 0.5 * s.radius_m, v, "soil–soil"});
+    rule.contacts.push_back({make_pair_constants(s.soil, s.steel, s.wall_pair), m, s.radius_m, v, "soil–steel"});
   }
+  const ChosenStep step = choose_time_step(rule);
+  if (!quiet)
+    for (const std::string& w : step.warnings) spdlog::warn("repose: {}", w);
+  const double dt = step.dt_s;
+  settings.time_step_s = dt;
   // Guard box: the run-out stays on the floor; anything far beyond it is an instability.
   const double reach = s.box_m + s.runout_m + 1.0;
   settings.domain_lo_m = Vector3(-0.1 * s.box_m, -0.1 * s.box_m, -0.1 * s.box_m);
@@ -150,6 +154,7 @@ ReposeRun simulate_repose(const Config& cfg, std::uint64_t seed, int threads, bo
   ReposeRun res;
   res.seed = seed;
   res.time_step_s = dt;
+  res.step_constraint = step.constraint;
   Progress progress(fmt::format("repose seed {}", seed), static_cast<double>(steps), quiet);
   const auto t0 = Clock::now();
   double sphere_steps = 0;
@@ -209,6 +214,7 @@ nlohmann::json run_repose(const Config& cfg, const ScenarioOptions& opt) {
   std::size_t spheres = 0, bodies = 0;
   bool any_standing = false;
   double dt = 0;
+  std::string constraint;
   for (int k = 0; k < n_seeds; ++k) {
     const std::uint64_t seed = opt.seed + static_cast<std::uint64_t>(k);
     const auto dir = opt.out_dir.empty() ? std::filesystem::path{} : opt.out_dir / fmt::format("seed_{}", seed);
@@ -221,6 +227,7 @@ nlohmann::json run_repose(const Config& cfg, const ScenarioOptions& opt) {
     spheres = std::max(spheres, r.spheres);
     bodies = std::max(bodies, r.bodies);
     dt = r.time_step_s;
+    constraint = r.step_constraint;
     nlohmann::json profile = nlohmann::json::array();
     for (auto [sx, z] : r.angle.profile) profile.push_back({sx, z});
     per_seed.push_back({{"seed", seed},
@@ -256,6 +263,7 @@ nlohmann::json run_repose(const Config& cfg, const ScenarioOptions& opt) {
           {"wall_s_per_run", wall / n_seeds},
           {"particle_steps_per_s", sphere_steps / wall},
           {"time_step_s", dt},
+          {"time_step_constraint", constraint},
           {"repose_angle_deg", mean},
           {"repose_angle_sd_deg", sd},
           {"repose_angles_deg", angles},

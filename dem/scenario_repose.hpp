@@ -48,6 +48,7 @@ struct ReposeRun {
                                      // was full (a skipped body is logged as a warning)
   std::int64_t steps = 0;
   double time_step_s = 0;
+  std::string step_constraint;  // what set Δt (ChosenStep::constraint)
   double wall_s = 0;
   double particle_steps_per_s = 0;  // spheres × steps / wall time
 };

@@ -228,23 +228,21 @@ std::unique_ptr<Simulation> make_bed(const Config& cfg, std::uint64_t seed) {
   const PairProperties soil_pair = read_pair(cfg, cfg.string("bed.pair"));
   const Material wall = read_material(cfg, cfg.string("bed.wall_material"));
   // EEPA: the Rayleigh step of the unloading stiffness (pair_rayleigh_step_s; Hertz, JKR: T_R).
-  const double t_r = pair_rayleigh_step_s(make_pair_constants(soil, soil, soil_pair),
-                                          rayleigh_step_s(r, soil.density_kg_m3, soil.shear_modulus_pa, soil.poisson_ratio));
-  const double given = cfg.number("bed.time_step_s", 0.0, 1.0);
-  const double dt = given > 0 ? given : cfg.number("dem.time_step_fraction", 1e-6, 1.0) * t_r;
-  SimulationSettings settings = read_dem_settings(cfg, dt);
+  const PairConstants pc = make_pair_constants(soil, soil, soil_pair);
+  StepRule rule = step_rule(cfg, pair_rayleigh_step_s(pc, rayleigh_step_s(r, soil.density_kg_m3, soil.shear_modulus_pa, soil.poisson_ratio)),
+                            "bed.time_step_s");
   // Pairs of the bed: a sphere of the fill falling from the top of the fill region is the
   // fastest impact there.
   const Vector3 fill_lo = read_vector3(cfg, "bed.fill_lo_m", 0.0, 1e3);
   const Vector3 fill_hi = read_vector3(cfg, "bed.fill_hi_m", 0.0, 1e3);
   {
-    const PairConstants pc = make_pair_constants(soil, soil, soil_pair);
-    const double m = soil.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
-    const double v = std::max(0.1, free_fall_speed_m_s(settings.gravity_m_s2.norm(), fill_hi.z()));
-    const double tc = pair_contact_time_s(pc, 0.5 * m, 0.5 * r, v);
-    const TimeStepCheck chk = check_time_step(dt, t_r, tc, given > 0 ? "bed.time_step_s" : "dem.time_step_fraction");
-    if (!chk.warning.empty()) spdlog::warn("{}", chk.warning);
+    const double v = std::max(0.1, free_fall_speed_m_s(read_vector3(cfg, "dem.gravity_m_s2", -1e3, 1e3).norm(), fill_hi.z()));
+    rule.contacts.push_back({pc, 0.5 * sphere_mass_kg(r, soil.density_kg_m3), 0.5 * r, v, "soil–soil"});
   }
+  const ChosenStep step = choose_time_step(rule);
+  for (const std::string& w : step.warnings) spdlog::warn("{}", w);
+  const double dt = step.dt_s;
+  SimulationSettings settings = read_dem_settings(cfg, dt);
   settings.domain_lo_m = Vector3::Constant(-0.5 * r) - 0.5 * box;
   settings.domain_hi_m = box + 0.5 * box + Vector3(0, 0, box.z());
   auto sim = std::make_unique<Simulation>(settings);

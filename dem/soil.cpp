@@ -25,8 +25,6 @@ constexpr double kLatticeGap = 0.02;          // fcc site spacing ≥ (1 + gap) 
 constexpr double kLevelExcess = 1.1;          // insert 10 % more than the nominal count when levelling
 constexpr double kStoneRadiusTolerance = 1e-6;  // relative: a free sphere this close to the stone radius is a stone
 
-double sphere_volume_m3(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
-
 /// Uniform random rotation (Shoemake, Graphics Gems III, 1992).
 Eigen::Quaterniond random_rotation(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u01(0.0, 1.0);
@@ -295,6 +293,21 @@ SoilSpec SoilSpec::lift(std::size_t k) const {
   one.bed_depth_m = lifts.thickness_m.at(k);
   one.level = level && k + 1 == lifts.thickness_m.size();
   return one;
+}
+
+std::vector<StepContact> soil_step_contacts(const SoilSpec& s, const Material& wall, PairProperties wall_pair,
+                                           double soil_speed_m_s, double wall_speed_m_s) {
+  const double r = s.min_soil_radius_m();
+  const double m = sphere_mass_kg(r, s.soil.density_kg_m3);
+  std::vector<StepContact> out;
+  out.push_back({make_pair_constants(s.soil, s.soil, s.soil_pair), 0.5 * m, 0.5 * r, soil_speed_m_s, "soil–soil"});
+  for (const SoilBand& b : s.bands) {
+    const double mb = sphere_mass_kg(r, b.material.density_kg_m3);
+    out.push_back({make_pair_constants(b.material, b.material, b.pair), 0.5 * mb, 0.5 * r, soil_speed_m_s, "band–band"});
+  }
+  if (s.adhesion_j_m2 > 0) wall_pair.surface_energy_j_m2 = s.adhesion_j_m2;
+  out.push_back({make_pair_constants(s.soil, wall, wall_pair), m, r, wall_speed_m_s, "soil–wall"});
+  return out;
 }
 
 SoilMaterials add_soil_materials(Simulation& sim, const SoilSpec& s, int wall, PairProperties wall_pair) {

@@ -18,6 +18,7 @@
 
 #include "dem/materials.hpp"
 #include "dem/particles.hpp"
+#include "dem/time_step.hpp"
 
 namespace auger {
 class Config;
@@ -77,6 +78,13 @@ SoilSpec read_soil(const Config& cfg);
 /// stiffness (dem/time_step.hpp pair_rayleigh_step_s), so dem.time_step_fraction keeps an EEPA
 /// soil stable; for Hertz and JKR pairs it is the materials' T_R.
 double soil_rayleigh_step_s(const SoilSpec& s);
+
+/// The contacts a soil's time step must resolve (choose_time_step): two smallest soil spheres of
+/// the soil pair and of each band's pair at `soil_speed_m_s`, and a smallest soil sphere against
+/// `wall` with `wall_pair` (soil.adhesion's γ applied, as add_soil_materials does) at
+/// `wall_speed_m_s`.
+std::vector<StepContact> soil_step_contacts(const SoilSpec& s, const Material& wall, PairProperties wall_pair,
+                                           double soil_speed_m_s, double wall_speed_m_s);
 
 /// Material indices of a soil in a simulation (bands: one per SoilSpec::bands).
 struct SoilMaterials {

@@ -3,10 +3,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
+#include "core/config.hpp"
 #include "core/error.hpp"
+#include "dem/contact_jkr.hpp"
 
 namespace auger::dem {
 
@@ -74,6 +78,68 @@ TimeStepCheck check_time_step(double dt_s, double rayleigh_s, double contact_tim
         contact_time_s / kWarnStepsPerContact);
   }
   return c;
+}
+
+double jkr_separation_work_j(const PairConstants& pc, double r_star_m) {
+  if (!pc.jkr) return 0.0;
+  const double e = pc.e_star_pa, c = pc.jkr_c, r = r_star_m;
+  const auto antiderivative = [&](double a) {
+    return 8.0 * e / (15.0 * r * r) * std::pow(a, 5) - 8.0 * c * e / (3.0 * r) * a * a * a * std::sqrt(a) +
+           2.0 * c * c * e * a * a;
+  };
+  const double a0 = std::cbrt(9.0 * c * c * r * r);
+  const double dc = std::cbrt(pc.jkr_break_cube * r);  // δ_c < 0
+  const double a_break = jkr_contact_radius_from_c(dc, c, r, 0.0);
+  // ∫ F dδ from δ_c to δ0 is negative (tension all the way): W is its opposite.
+  return antiderivative(a_break) - antiderivative(a0);
+}
+
+double jkr_adhesion_step_s(const PairConstants& pc, double m_star_kg, double r_star_m, double steps) {
+  if (!pc.jkr || !(steps > 0)) return std::numeric_limits<double>::infinity();
+  const double w = jkr_separation_work_j(pc, r_star_m);
+  const double v_esc = std::sqrt(2.0 * w / m_star_kg);
+  return std::abs(std::cbrt(pc.jkr_break_cube * r_star_m)) / (steps * v_esc);
+}
+
+ChosenStep choose_time_step(const StepRule& rule) {
+  ChosenStep out;
+  out.jkr_limit_s = std::numeric_limits<double>::infinity();
+  double tc = std::numeric_limits<double>::infinity();
+  for (const StepContact& k : rule.contacts) {
+    out.jkr_limit_s = std::min(out.jkr_limit_s, jkr_adhesion_step_s(k.pc, k.m_star_kg, k.r_star_m, rule.jkr_adhesion_steps));
+    tc = std::min(tc, pair_contact_time_s(k.pc, k.m_star_kg, k.r_star_m, k.impact_speed_m_s));
+  }
+  if (rule.given_s > 0) {
+    out.dt_s = rule.given_s;
+    out.constraint = rule.given_key;
+  } else {
+    out.dt_s = rule.fraction * rule.rayleigh_s;
+    out.constraint = "dem.time_step_fraction";
+    if (out.jkr_limit_s < out.dt_s) {
+      out.dt_s = out.jkr_limit_s;
+      out.constraint = "dem.jkr_adhesion_steps";
+    }
+  }
+  out.check = check_time_step(out.dt_s, rule.rayleigh_s, tc, out.constraint);
+  if (rule.given_s > 0 && rule.given_s > out.jkr_limit_s * (1 + 1e-12)) {
+    out.warnings.push_back(fmt::format(
+        "{} = {:.4g} s is above the JKR adhesion limit {:.4g} s (dem.jkr_adhesion_steps = {}): a cohesive "
+        "contact crosses its adhesive range in {:.1f} steps and the cohesive loads move with Δt",
+        rule.given_key, rule.given_s, out.jkr_limit_s, rule.jkr_adhesion_steps,
+        rule.jkr_adhesion_steps * out.jkr_limit_s / rule.given_s));
+  }
+  if (!out.check.warning.empty()) out.warnings.push_back(out.check.warning);
+  return out;
+}
+
+StepRule step_rule(const Config& cfg, double rayleigh_s, std::string_view given_key) {
+  StepRule r;
+  r.rayleigh_s = rayleigh_s;
+  r.given_key = std::string(given_key);
+  if (!given_key.empty()) r.given_s = cfg.number(given_key, 0.0, 1.0);
+  r.fraction = cfg.number("dem.time_step_fraction", 1e-6, 1.0);
+  r.jkr_adhesion_steps = cfg.number("dem.jkr_adhesion_steps", 0.0, kMaxJkrAdhesionSteps);
+  return r;
 }
 
 }  // namespace auger::dem

@@ -8,8 +8,13 @@
 // Δt = 0.133 ms and about 7–10 steps per contact between 0.5 and 2 m/s: the warning.
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "dem/materials.hpp"
+
+namespace auger {
+class Config;
+}
 
 namespace auger::dem {
 
@@ -42,6 +47,8 @@ double pair_rayleigh_step_s(const PairConstants& pc, double rayleigh_s);
 
 /// Largest step fraction of T_R that is accepted, and the steps-per-contact thresholds.
 inline constexpr double kMaxRayleighFraction = 0.4;
+/// Upper end of dem.jkr_adhesion_steps (100 steps over |δ_c|: about 0.3 % T_R).
+inline constexpr double kMaxJkrAdhesionSteps = 100.0;
 inline constexpr double kWarnStepsPerContact = 10.0;
 inline constexpr double kMinStepsPerContact = 5.0;
 
@@ -59,5 +66,60 @@ struct TimeStepCheck {
 /// dt > 0.4 T_R or fewer than 5 steps resolve a contact; a warning string below 10.
 TimeStepCheck check_time_step(double dt_s, double rayleigh_s, double contact_time_s,
                               std::string_view what = "time step");
+
+// ------------------------------------------------------------------ JKR adhesion limit
+// A JKR contact holds in tension over the adhesive range from δ = 0 down to δ_c < 0, where
+// its force jumps to zero. The energy a contact gives back when it breaks or snaps on sets the
+// speeds of a cohesive packing: a pair bound at zero load escapes from the well with
+// v_esc = sqrt(2 W / m*), W the work to pull it apart to δ_c. At the seed paper's 25 % T_R
+// such a pair crosses |δ_c| in 1.4 steps (for every soil of this project: the number scales as
+// (γ / (E* R*))^(-1/6)), and the cone index of the JKR soils moves 16–19 % when the step halves
+// (dem/VALIDATION.md "Time step of the JKR soils"). The adhesion limit asks for
+// `steps` steps over |δ_c| at v_esc: Δt ≤ |δ_c| / (steps · v_esc) (dem.jkr_adhesion_steps).
+
+/// W = −∫ F dδ from the zero-load contact (a0³ = 9 π γ R*² / E*) to the break δ_c of the pair's
+/// jkr_break rule, along the stable branch, J (> 0). With c = sqrt(π γ / E*) the integrand in a
+/// has the antiderivative (8 E*/(15 R*²)) a⁵ − (8 c E*/(3 R*)) a^(7/2) + 2 c² E* a².
+double jkr_separation_work_j(const PairConstants& pc, double r_star_m);
+/// |δ_c| / (steps · sqrt(2 W / m*)), s; +inf for a pair without JKR or steps ≤ 0.
+double jkr_adhesion_step_s(const PairConstants& pc, double m_star_kg, double r_star_m, double steps);
+
+// ------------------------------------------------------------------ the one step rule
+/// One kind of contact the step must resolve: the pair, the effective mass and radius of its
+/// smallest contact, and the fastest normal impact speed expected for it (Hertz contact time).
+struct StepContact {
+  PairConstants pc;
+  double m_star_kg = 0, r_star_m = 0, impact_speed_m_s = 0;
+  std::string what;  // "soil–soil", "soil–steel", ... (messages)
+};
+
+/// What a scenario's step is made of (step_rule reads the keys).
+struct StepRule {
+  double rayleigh_s = 0;           // T_R of the smallest sphere (pair_rayleigh_step_s for EEPA)
+  double given_s = 0;              // the scenario's explicit step (> 0), else the rule below
+  std::string given_key;           // its key ("drill.time_step_s"); "" when the scenario has none
+  double fraction = 0.25;          // dem.time_step_fraction of T_R
+  double jkr_adhesion_steps = 0;   // dem.jkr_adhesion_steps (0: no JKR limit)
+  std::vector<StepContact> contacts;
+};
+
+struct ChosenStep {
+  double dt_s = 0;
+  /// What set Δt: the explicit key, "dem.time_step_fraction" or "dem.jkr_adhesion_steps".
+  std::string constraint;
+  double jkr_limit_s = 0;   // the smallest JKR adhesion limit of the contacts (+inf: none)
+  TimeStepCheck check;      // against the shortest Hertz contact time of the contacts
+  /// Non-empty when an explicit step is above the JKR adhesion limit (the cohesive response is
+  /// then not converged in Δt), or the check's warning.
+  std::vector<std::string> warnings;
+};
+
+/// Δt = given_s, else min(fraction · T_R, JKR adhesion limit); then check_time_step against
+/// T_R and the shortest contact time. InputError as check_time_step (naming the key that set Δt).
+ChosenStep choose_time_step(const StepRule& rule);
+
+/// StepRule with rayleigh_s, `given_key`'s value (when given_key is not empty; range [0, 1] s),
+/// dem.time_step_fraction and dem.jkr_adhesion_steps read from cfg; contacts left to the caller.
+StepRule step_rule(const Config& cfg, double rayleigh_s, std::string_view given_key);
 
 }  // namespace auger::dem

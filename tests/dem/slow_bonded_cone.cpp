@@ -54,7 +54,7 @@ TEST(BondedCone, BondsRaiseTheConeIndexBreakNearThePathAndConvergeInTheStep) {
   EXPECT_GT(q, 5 * q_loose) << "bonded " << q << " kPa, loose " << q_loose << " kPa";
   EXPECT_NEAR(q_half, q, 0.05 * q) << "the cone index at half the bond step";
   EXPECT_EQ(bonded.bonds["time_step_constraint"], "bonds");
-  EXPECT_EQ(loose.bonds["time_step_constraint"], "dem.time_step_fraction");
+  EXPECT_EQ(loose.bonds["time_step_constraint"], "dem.jkr_adhesion_steps");  // the paper soil is JKR
   EXPECT_LT(bonded.time_step_s, loose.time_step_s);
   EXPECT_EQ(bonded_half.time_step_s, 0.5 * bonded.time_step_s);
   // Broken bonds: most near the surface, none in the bottom band (the tip stays 15 mm above it).

@@ -440,7 +440,7 @@ TEST(BondEngine, BondedDrillBreaksBondsAndReportsThemByDepth) {
   const auto loose = drill_summary(loose_cfg, simulate_drill(loose_cfg, opt));
   const auto bonded = drill_summary(bonded_cfg, simulate_drill(bonded_cfg, opt));
   EXPECT_EQ(loose["bonds_formed"], 0);
-  EXPECT_EQ(loose["time_step_constraint"], "dem.time_step_fraction");
+  EXPECT_EQ(loose["time_step_constraint"], "dem.jkr_adhesion_steps");  // the paper's JKR soil
   const auto formed = bonded["bonds_formed"].get<std::size_t>();
   const auto broken = bonded["bonds_broken"].get<std::size_t>();
   EXPECT_GT(formed, bonded["spheres"].get<std::size_t>());  // more than one bond per sphere on average
