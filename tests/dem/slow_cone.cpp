@@ -241,3 +241,42 @@ TEST(ConeScenario, LowerLiftCompactedHarderIsStronger) {
   EXPECT_GT(zc.down, zc.up);
   EXPECT_GT(zc.down, 1.15 * zu.down);
 }
+
+// The JKR adhesion limit (dem.jkr_adhesion_steps, dem/VALIDATION.md "Time step of the JKR soils"):
+// on one bed of the paper soil, the cone index at the default rule and at half its step agree
+// within 5 %, and the seed paper's 25 % T_R reads lower (measured 30.6 against 38.4 and 37.1 kPa on
+// one thread). About 2 min of one core.
+TEST(ConeScenario, TheJkrConeIndexIsConvergedAtTheDefaultStepRule) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "auger_cone_jkr_step";
+  std::filesystem::remove_all(dir);
+  ScenarioOptions opt;
+  opt.threads = 1;
+  opt.quiet = true;
+  opt.out_dir = dir;
+  const std::vector<std::string> paper{"pairs.soil_soil.surface_energy_j_m2=5.85", "cone.depth_m=0.015"};
+  auto with = [&](std::vector<std::string> extra) {
+    extra.insert(extra.begin(), paper.begin(), paper.end());
+    return small_cone(extra);
+  };
+  simulate_cone(with({"dem.jkr_adhesion_steps=0"}), opt);  // the bed, made at 25 % T_R
+  opt.out_dir.clear();
+  const std::string bed = "cone.bed_csv=\"" + (dir / "bed.csv").string() + "\"";
+  auto q = [](const ConeResult& r) {
+    double sum = 0;
+    int n = 0;
+    for (const auto& s : r.samples)
+      if (s.base_depth_m >= -1e-9) sum += s.cone_index_kpa, ++n;
+    return n ? sum / n : 0.0;
+  };
+  const ConeResult paper_step = simulate_cone(with({bed, "dem.jkr_adhesion_steps=0"}), opt);
+  const ConeResult rule = simulate_cone(with({bed}), opt);
+  const ConeResult half = simulate_cone(with({bed, "dem.jkr_adhesion_steps=6"}), opt);
+  EXPECT_EQ(rule.step_constraint, "dem.jkr_adhesion_steps");
+  EXPECT_NEAR(half.time_step_s, 0.5 * rule.time_step_s, 1e-15);
+  ASSERT_GT(q(rule), 0.0);
+  EXPECT_NEAR(q(half) / q(rule), 1.0, 0.05) << q(half) << " vs " << q(rule) << " kPa";
+  EXPECT_LT(q(paper_step), 0.9 * q(rule)) << "25 % T_R: " << q(paper_step) << " kPa";
+  std::cout << "cone index 0-15 mm: 25 % T_R " << q(paper_step) << " kPa, default rule " << q(rule) << " kPa, half "
+            << q(half) << " kPa\n";
+  std::filesystem::remove_all(dir);
+}
