@@ -138,8 +138,6 @@ int Simulation::add_sphere(const Vector3& x, double radius_m, int material, cons
   s_.clump[i] = -1;
   s_.id[i] = static_cast<std::int64_t>(i);
   s_.f[i] = m * settings_.gravity_m_s2;
-  plane_history_.resize(s_.size() * planes_.size());
-  cylinder_history_.resize(s_.size() * cylinders_.size());
   mesh_history_.resize(s_.size());
   if (radius_m > max_radius_m_) {
     max_radius_m_ = radius_m;
@@ -182,8 +180,6 @@ int Simulation::add_clump(int t, const Vector3& x, const Eigen::Quaterniond& q, 
     max_radius_m_ = std::max(max_radius_m_, tpl.radii[k]);
   }
   update_pair_range();
-  plane_history_.resize(s_.size() * planes_.size());
-  cylinder_history_.resize(s_.size() * cylinders_.size());
   mesh_history_.resize(s_.size());
   // The members are the spheres just appended: x = X + R b, v = V + ω × (R b), ω shared.
   const Vector3 w = c_.omega(c);
@@ -199,27 +195,12 @@ int Simulation::add_clump(int t, const Vector3& x, const Eigen::Quaterniond& q, 
   return c;
 }
 
-namespace {
-/// Wall history is laid out [sphere * walls + wall]: re-lay it out for one more wall.
-void add_wall_history(std::vector<ContactHistory>& history, std::size_t spheres, std::size_t walls) {
-  std::vector<ContactHistory> h(spheres * (walls + 1));
-  for (std::size_t i = 0; i < spheres; ++i)
-    for (std::size_t k = 0; k < walls; ++k) h[i * (walls + 1) + k] = history[i * walls + k];
-  history = std::move(h);
-}
-/// The same history after the spheres were re-sorted: new slot k holds old slot order[k].
-void permute_wall_history(std::vector<ContactHistory>& history, const std::vector<int>& order, std::size_t walls) {
-  if (walls == 0) return;
-  std::vector<ContactHistory> h(history.size());
-  for (std::size_t k = 0; k < order.size(); ++k)
-    for (std::size_t w = 0; w < walls; ++w) h[k * walls + w] = history[order[k] * walls + w];
-  history.swap(h);
-}
-}  // namespace
-
 int Simulation::add_plane(const PlaneWall& w) {
   const std::size_t np = planes_.size();
-  add_wall_history(plane_history_, s_.size(), np);
+  // The cylinders' wall numbers follow the planes': move them up by one (the new plane np has
+  // no contacts yet, so every sphere's entries stay sorted by wall).
+  for (auto& e : wall_contacts_)
+    if (e.wall >= static_cast<int>(np)) ++e.wall;
   PlaneWall p = w;
   p.normal.normalize();
   planes_.push_back(p);
@@ -231,7 +212,6 @@ int Simulation::add_cylinder(const CylinderWall& w) {
     throw InputError(fmt::format("dem: cylinder wall '{}': radius {} m and z range [{}, {}] m: expected a radius > 0 "
                                  "and z_hi > z_lo", w.name, w.radius_m, w.z_lo_m, w.z_hi_m));
   const std::size_t nc = cylinders_.size();
-  add_wall_history(cylinder_history_, s_.size(), nc);
   cylinders_.push_back(w);
   return static_cast<int>(nc);
 }
@@ -331,8 +311,10 @@ void Simulation::rebuild(bool resort) {
     const std::vector<int> order = grid_.sorted;
     s_.permute(order);
     for (int k = 0; k < n; ++k) new_index[order[k]] = k;
-    permute_wall_history(plane_history_, order, planes_.size());
-    permute_wall_history(cylinder_history_, order, cylinders_.size());
+    for (auto& e : wall_contacts_) e.sphere = new_index[e.sphere];
+    std::sort(wall_contacts_.begin(), wall_contacts_.end(), [](const WallContact& a, const WallContact& b) {
+      return a.sphere != b.sphere ? a.sphere < b.sphere : a.wall < b.wall;
+    });
     permute_vector(mesh_history_, order);
     clump_index_valid_ = false;
     bond_index_valid_ = false;  // the bonds keep their ids; their slots moved
@@ -580,8 +562,12 @@ bool Simulation::first_half_fused() {
   return moved != 0;
 }
 
-void Simulation::wall_prepare(WallStep& w, int nthreads) const {
+void Simulation::wall_prepare(WallStep& w, int nthreads) {
   const double t = time_s_;
+  // Every buffer emptied here: a thread that does not run (fewer threads than asked for) leaves
+  // nothing stale behind.
+  if (static_cast<int>(wall_contacts_out_.size()) < nthreads) wall_contacts_out_.resize(nthreads);
+  for (auto& b : wall_contacts_out_) b.clear();
   const std::size_t np = planes_.size(), nmesh = meshes_.size();
   w.nthreads = nthreads;
   w.plane_reaction.assign(nthreads * np, Vector3::Zero());
@@ -619,6 +605,12 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
   const auto& plane_point = ws.plane_point;
   const auto& frames = ws.frames;
   using MeshFrame = WallStep::MeshFrame;
+  // This step's plane and cylinder contacts of spheres [lo, hi) go to the thread's buffer; the
+  // last step's are read from wall_contacts_ (sorted by sphere, then wall), from lo on.
+  const WallContact* old = wall_contacts_.data();
+  const WallContact* old_end = old + wall_contacts_.size();
+  old = std::lower_bound(old, old_end, lo, [](const WallContact& e, int i) { return e.sphere < i; });
+  std::vector<WallContact>& out = wall_contacts_out_[th];
   {
 #ifdef AUGER_DEM_MESH_CONTACT
     std::vector<MeshContactPoint> points;
@@ -668,35 +660,52 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
         point_out = xi + ai;
         return true;
       };
+      // The sphere's history against wall `wid` (fresh when it has no entry): its entries are
+      // the next ones of `old`, in wall order, as the walls are visited. A contact that ends
+      // leaves a fresh history behind (every law clears it), so only touching ones are kept.
+      while (old != old_end && old->sphere < i) ++old;
+      auto history_of = [&](int wid, ContactHistory& h) -> const WallContact* {
+        if (old != old_end && old->sphere == i && old->wall == wid) {
+          h = old->history;
+          return old++;
+        }
+        h = ContactHistory{};
+        return nullptr;
+      };
       for (std::size_t p = 0; p < np; ++p) {
         const PlaneWall& wall = planes_[p];
-        ContactHistory& h = plane_history_[i * np + p];
+        ContactHistory h;
+        const WallContact* had = history_of(static_cast<int>(p), h);
         const double overlap = ri - (xi - plane_point[p]).dot(wall.normal);
-        if (!h.touching && overlap < 0) continue;
+        if (!h.touching && overlap < 0) {
+          if (had) out.push_back(*had);
+          continue;
+        }
         Vector3 fo, pt;
         double fn, vt;
         const Vector3 vw = wall.motion.translational_velocity(t);
         if (contact(wall.normal, overlap, vw, Vector3::Zero(), wall.material, h, fo, fn, vt, pt))
           plane_reaction[th * np + p] -= fo;
+        if (h.touching) out.push_back({i, static_cast<int>(p), h});
       }
       for (std::size_t c = 0; c < ncyl; ++c) {
         // The radial distance of the centre from the axis: the wall is the nearest point of the
         // surface, on the centre's side (dem/walls.hpp).
         const CylinderWall& wall = cylinders_[c];
-        ContactHistory& h = cylinder_history_[i * ncyl + c];
-        if (!(xi.z() >= wall.z_lo_m && xi.z() <= wall.z_hi_m)) {  // above the rim: no wall
-          h = ContactHistory{};
-          continue;
-        }
+        const int wid = static_cast<int>(np + c);
+        ContactHistory h;
+        const WallContact* had = history_of(wid, h);
+        if (!(xi.z() >= wall.z_lo_m && xi.z() <= wall.z_hi_m)) continue;  // above the rim: no wall
         const double dx = xi.x() - wall.axis_x_m, dy = xi.y() - wall.axis_y_m;
         const double rho = std::sqrt(dx * dx + dy * dy);
         const double gap = wall.radius_m - rho;  // > 0 inside
         const double overlap = ri - std::abs(gap);
-        if (!h.touching && overlap < 0) continue;
-        if (!(rho > 0)) {  // on the axis: no normal (and no wall within reach of a sphere that fits)
-          h = ContactHistory{};
+        if (!h.touching && overlap < 0) {
+          if (had) out.push_back(*had);
           continue;
         }
+        // On the axis: no normal (and no wall within reach of a sphere that fits).
+        if (!(rho > 0)) continue;
         const double sign = gap >= 0 ? -1.0 : 1.0;  // normal from the wall to the centre
         const Vector3 normal(sign * dx / rho, sign * dy / rho, 0.0);
         Vector3 fo, pt;
@@ -706,7 +715,9 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
           const Vector3 arm(pt.x() - wall.axis_x_m, pt.y() - wall.axis_y_m, pt.z());
           ws.cylinder_torque[th * ncyl + c] += arm.cross(-fo);
         }
+        if (h.touching) out.push_back({i, wid, h});
       }
+      while (old != old_end && old->sphere == i) ++old;  // (none: every wall was visited)
       if (nmesh == 0) continue;
       auto& mine = mesh_history_[i];
       fresh.clear();
@@ -772,6 +783,13 @@ void Simulation::wall_finish(WallStep& ws) {
     }
     cylinders_[c].force_n = f;
     cylinders_[c].torque_nm = m;
+  }
+  if (np + ncyl > 0) {
+    // The threads' ranges are ascending and each visited its spheres in order: the buffers in
+    // thread order are sorted by sphere, then wall.
+    wall_contacts_.clear();
+    for (std::size_t u = 0; u < wall_contacts_out_.size(); ++u)
+      wall_contacts_.insert(wall_contacts_.end(), wall_contacts_out_[u].begin(), wall_contacts_out_[u].end());
   }
   if (nmesh == 0) return;
   // Serial pass in sphere order: reactions, per-triangle loads and Archard wear.
@@ -1322,13 +1340,9 @@ std::vector<int> Simulation::contact_counts() const {
   for (std::size_t i = 0; i + 1 < list_.offsets.size(); ++i)
     for (int k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k)
       if (list_.history[k].touching) ++count[i], ++count[list_.partner[k]];
-  const std::size_t np = planes_.size();
-  for (std::size_t i = 0; i < s_.size(); ++i) {
-    for (std::size_t p = 0; p < np; ++p) count[i] += plane_history_[i * np + p].touching;
-    const std::size_t nc = cylinders_.size();
-    for (std::size_t c = 0; c < nc; ++c) count[i] += cylinder_history_[i * nc + c].touching;
-    if (i < mesh_history_.size()) count[i] += static_cast<int>(mesh_history_[i].size());
-  }
+  for (const WallContact& e : wall_contacts_) count[e.sphere] += e.history.touching;
+  for (std::size_t i = 0; i < s_.size() && i < mesh_history_.size(); ++i)
+    count[i] += static_cast<int>(mesh_history_[i].size());
   return count;
 }
 
@@ -1341,9 +1355,41 @@ double Simulation::mean_contacts() const {
 }
 
 double Simulation::bytes_per_sphere() const {
+  const double n = std::max<double>(1.0, static_cast<double>(s_.size()));
+  // Wall contacts: the entries held (the step's and the per-thread buffers) and the mesh lists'
+  // headers and contents.
+  double walls = static_cast<double>(wall_contacts_.capacity());
+  for (const auto& b : wall_contacts_out_) walls += static_cast<double>(b.capacity());
+  walls *= sizeof(WallContact);
+  for (const auto& l : mesh_history_) walls += static_cast<double>(l.capacity() * sizeof(MeshContact));
   return SphereArrays::bytes_per_sphere() + list_.bytes_per_sphere() + sizeof(Vector3) /* x_ref */ +
-         (planes_.size() + cylinders_.size()) * sizeof(ContactHistory) + sizeof(std::vector<MeshContact>) +
-         static_cast<double>(thread_f_.size()) * 2 * sizeof(Vector3);
+         sizeof(std::vector<MeshContact>) + walls / n + static_cast<double>(thread_f_.size()) * 2 * sizeof(Vector3);
+}
+
+std::vector<ContactHistory> Simulation::dense_wall_history(bool cylinders) const {
+  const std::size_t np = planes_.size(), nw = cylinders ? cylinders_.size() : np;
+  std::vector<ContactHistory> h(s_.size() * nw);
+  for (const WallContact& e : wall_contacts_) {
+    const bool is_cylinder = e.wall >= static_cast<int>(np);
+    if (is_cylinder != cylinders) continue;
+    h[static_cast<std::size_t>(e.sphere) * nw + static_cast<std::size_t>(e.wall) - (cylinders ? np : 0)] = e.history;
+  }
+  return h;
+}
+
+void Simulation::set_wall_history(const std::vector<ContactHistory>& planes, const std::vector<ContactHistory>& cylinders) {
+  // Every entry that differs from a fresh history, in sphere, then wall order.
+  const std::size_t np = planes_.size(), nc = cylinders_.size(), n = s_.size();
+  const ContactHistory fresh{};
+  auto differs = [&](const ContactHistory& h) { return std::memcmp(&h, &fresh, sizeof h) != 0; };
+  wall_contacts_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t p = 0; p < np; ++p)
+      if (differs(planes[i * np + p])) wall_contacts_.push_back({static_cast<int>(i), static_cast<int>(p), planes[i * np + p]});
+    for (std::size_t c = 0; c < nc; ++c)
+      if (differs(cylinders[i * nc + c]))
+        wall_contacts_.push_back({static_cast<int>(i), static_cast<int>(np + c), cylinders[i * nc + c]});
+  }
 }
 
 // ------------------------------------------------------------------ checkpoint
@@ -1532,8 +1578,10 @@ void Simulation::save_checkpoint(const std::filesystem::path& path) const {
     w.pod(last_sort_step_);
     w.pod(rebuilds_);
     w.pod(max_radius_m_);
-    w.vec(plane_history_);
-    w.vec(cylinder_history_);
+    // Plane and cylinder history in the dense layout of the format (a fresh history for every
+    // (sphere, wall) without an entry).
+    w.vec(dense_wall_history(false));
+    w.vec(dense_wall_history(true));
     w.pod(static_cast<std::uint64_t>(mesh_history_.size()));
     for (const auto& l : mesh_history_) w.vec(l);
     for (const auto& m : meshes_) {
@@ -1614,8 +1662,12 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   r.pod(last_sort_step_);
   r.pod(rebuilds_);
   r.pod(max_radius_m_);
-  r.vec(plane_history_);
-  r.vec(cylinder_history_);
+  std::vector<ContactHistory> plane_history, cylinder_history;
+  r.vec(plane_history);
+  r.vec(cylinder_history);
+  if (plane_history.size() != s_.size() * planes_.size() || cylinder_history.size() != s_.size() * cylinders_.size())
+    throw InputError(path.string() + ": checkpoint is corrupt (wall history of the wrong size)");
+  set_wall_history(plane_history, cylinder_history);
   std::uint64_t nmh = 0;
   r.pod(nmh);
   if (nmh > r.remaining / sizeof(std::uint64_t)) throw InputError(path.string() + ": checkpoint is corrupt");

@@ -189,7 +189,7 @@ class Simulation {
   /// Returns true when the guard found a bad sphere (fused only).
   bool pair_forces(bool fused);
   void wall_forces();
-  void wall_prepare(WallStep& w, int nthreads) const;
+  void wall_prepare(WallStep& w, int nthreads);
   void wall_range(WallStep& w, int lo, int hi, int thread);
   void wall_finish(WallStep& w);
   /// Fused first half for free spheres only: kick, drift and the displacement check in one
@@ -230,10 +230,21 @@ class Simulation {
   double max_wall_range_m_ = 0;  // the same against walls (R* = R)
   double max_radius_m_ = 0;
 
-  // Wall contact history: planes [i * planes + w], cylinders [i * cylinders + w]; meshes a
-  // short list per sphere.
-  std::vector<ContactHistory> plane_history_;
-  std::vector<ContactHistory> cylinder_history_;
+  // Plane and cylinder contact history: one entry per touching (sphere, wall), sorted by sphere
+  // slot, then by wall (planes 0..planes-1, then cylinders planes + c); a sphere touching no wall
+  // holds nothing. Each thread writes the entries of its sphere range of the step into its own
+  // buffer (wall_contacts_out_), concatenated in thread order after the step (wall_finish).
+  // Meshes: a short list per sphere.
+  struct WallContact {
+    int sphere, wall;
+    ContactHistory history;
+  };
+  std::vector<WallContact> wall_contacts_;
+  std::vector<std::vector<WallContact>> wall_contacts_out_;
+  /// The dense per-sphere, per-wall history of the checkpoint format (AUGDEM05: planes
+  /// [i * planes + p], cylinders [i * cylinders + c]) from the entries, and back.
+  std::vector<ContactHistory> dense_wall_history(bool cylinders) const;
+  void set_wall_history(const std::vector<ContactHistory>& planes, const std::vector<ContactHistory>& cylinders);
   struct MeshContact {
     int mesh, triangle;
     Vector3 point_ref;  // contact point in the mesh's reference frame (matches across triangles)

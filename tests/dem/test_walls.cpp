@@ -1,5 +1,6 @@
 // Analytic walls: the vertical cylinder of the soil bin (dem/walls.hpp CylinderWall) against the
 // plane it is tangent to, its reaction and torque accounting, both sides, the rim, and a restart.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -146,6 +147,108 @@ TEST(CylinderWall, RestartMatchesAnUninterruptedRunBitForBit) {
   EXPECT_EQ(j_whole, j_resumed);
   EXPECT_GT(j_whole, 0.0);  // the ring slides counter-clockwise: friction drags the wall along (+z)
   std::filesystem::remove(path);
+}
+
+namespace {
+/// 12 spheres sliding along the bin's wall on its floor under gravity, the wall holding them on
+/// their circle, apart from each other (so each sphere's force is its walls' alone).
+WallCase sliding_ring(int sort_interval_steps = 1000) {
+  SimulationSettings st;
+  st.time_step_s = 1e-5;
+  st.sort_interval_steps = sort_interval_steps;
+  WallCase s;
+  s.sim = std::make_unique<Simulation>(st);
+  s.soil = s.sim->add_material(Material{"soil", 1e6, 0.35, 1570});
+  s.steel = s.sim->add_material(Material{"steel", 7.94e10, 0.3, 7850});
+  s.sim->set_pair(s.soil, s.soil, PairProperties{0.5, 0.5, 0.0, 0.0});
+  s.sim->set_pair(s.soil, s.steel, PairProperties{0.3, 0.5, 0.0, 0.0});
+  add_cylinder_bin(*s.sim, kBinRadius_m, 0.2, s.steel);
+  for (int k = 0; k < 12; ++k) {
+    const double phi = 2 * std::numbers::pi * k / 12;
+    const Vector3 e(std::cos(phi), std::sin(phi), 0);
+    s.sim->add_sphere((kBinRadius_m - kSphereRadius_m + 1e-5) * e + Vector3(0, 0, kSphereRadius_m - 1e-5),
+                      kSphereRadius_m, s.soil, 3.0 * Vector3(-e.y(), e.x(), 0));
+  }
+  return s;
+}
+
+PlaneWall far_lid(int material) {  // z = 1 m, facing down: no sphere of the ring reaches it
+  PlaneWall p;
+  p.name = "lid";
+  p.point_m = Vector3(0, 0, 1.0);
+  p.normal = -Vector3::UnitZ();
+  p.material = material;
+  return p;
+}
+}  // namespace
+
+TEST(WallHistory, APlaneAddedMidRunKeepsTheCylindersContacts) {
+  // Plane and cylinder contacts are kept per touching (sphere, wall), the cylinders numbered
+  // after the planes: a plane added while the ring slides along the wall must leave the
+  // cylinder's tangential springs where they were. Against a run with that plane from the start.
+  WallCase early = sliding_ring(), late = sliding_ring();
+  early.sim->add_plane(far_lid(early.steel));
+  early.sim->run(30);
+  late.sim->run(30);
+  ASSERT_EQ(late.sim->contact_counts(), early.sim->contact_counts());
+  late.sim->add_plane(far_lid(late.steel));
+  double impulse = 0;
+  for (int k = 0; k < 400; ++k) {
+    early.sim->step();
+    late.sim->step();
+    ASSERT_TRUE(test_support::same_state(*early.sim, *late.sim)) << "step " << k;
+    ASSERT_EQ(early.sim->cylinders()[0].torque_nm, late.sim->cylinders()[0].torque_nm) << "step " << k;
+    impulse += late.sim->cylinders()[0].torque_nm.z();
+  }
+  EXPECT_GT(impulse, 0.0);  // the ring slid along the wall, dragging it along (+z)
+  EXPECT_EQ(late.sim->planes()[1].force_n, Vector3::Zero());
+}
+
+TEST(WallHistory, ReSortingTheSpheresKeepsEachOnesWallContacts) {
+  // The same ring re-sorted by cell at every list rebuild and never: each sphere (by id) must
+  // follow the same path, i.e. its floor and wall history moved with it.
+  WallCase sorted = sliding_ring(1), unsorted = sliding_ring(1 << 30);
+  sorted.sim->run(1500);
+  unsorted.sim->run(1500);
+  ASSERT_GE(sorted.sim->rebuilds(), 3);
+  const auto &a = sorted.sim->spheres(), &b = unsorted.sim->spheres();
+  bool permuted = false;
+  for (std::size_t i = 0; i < a.size(); ++i) permuted = permuted || a.id[i] != b.id[i];
+  EXPECT_TRUE(permuted) << "the re-sort did not move any sphere: the test checks nothing";
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t k = 0; k < b.size(); ++k)
+      if (a.id[i] == b.id[k]) {
+        EXPECT_EQ(a.x[i], b.x[k]) << "id " << a.id[i];
+        EXPECT_EQ(a.v[i], b.v[k]) << "id " << a.id[i];
+        EXPECT_EQ(a.omega[i], b.omega[k]) << "id " << a.id[i];
+      }
+  int contacts = 0;  // the floor and the wall's
+  for (int c : sorted.sim->contact_counts()) contacts += c;
+  EXPECT_GT(contacts, 12) << "no sphere touches the wall at the end: the test checks little";
+}
+
+TEST(WallHistory, SpheresAwayFromTheWallsHoldNoWallState) {
+  // Five planes around a lattice of spheres that touch none of them: the memory per sphere is
+  // that of no walls at all (one history per sphere per wall before).
+  auto build = [](bool walls) {
+    WallCase s = make_sim(0.5, 0.5);
+    if (walls)
+      for (int k = 0; k < 5; ++k) {
+        PlaneWall p;
+        p.name = fmt::format("p{}", k);
+        p.point_m = Vector3(0, 0, -1.0 - k);
+        p.normal = Vector3::UnitZ();
+        p.material = s.steel;
+        s.sim->add_plane(p);
+      }
+    for (int k = 0; k < 64; ++k)
+      s.sim->add_sphere(Vector3(0.01 * (k % 4), 0.01 * ((k / 4) % 4), 0.01 * (k / 16)), kSphereRadius_m, s.soil);
+    s.sim->run(3);
+    return s;
+  };
+  const WallCase bare = build(false), walled = build(true);
+  EXPECT_EQ(walled.sim->bytes_per_sphere(), bare.sim->bytes_per_sphere());
+  for (int c : walled.sim->contact_counts()) EXPECT_EQ(c, 0);
 }
 
 TEST(CylinderWall, RefusesABadRadiusOrHeight) {
