@@ -103,6 +103,12 @@ void NeighborList::build(const SphereArrays& s, const CellGrid& grid, double ext
     std::sort(partner.begin() + offsets[i], partner.begin() + offsets[i + 1]);
   }
   history.assign(partner.size(), ContactHistory{});
+  touching.assign(partner.size(), 0);
+}
+
+void NeighborList::sync_touching() {
+  touching.resize(history.size());
+  for (std::size_t k = 0; k < history.size(); ++k) touching[k] = history[k].touching ? 1 : 0;
 }
 
 void NeighborList::carry_history(const NeighborList& old, const std::vector<int>& new_index) {
@@ -114,8 +120,7 @@ void NeighborList::carry_history(const NeighborList& old, const std::vector<int>
   const int n_old = static_cast<int>(old.offsets.size()) - 1;
   for (int i = 0; i < n_old; ++i) {
     for (int k = old.offsets[i]; k < old.offsets[i + 1]; ++k) {
-      const ContactHistory& h = old.history[k];
-      if (!h.touching && h.xi.squaredNorm() == 0.0) continue;
+      if (!old.touching[k] && old.history[k].xi.squaredNorm() == 0.0) continue;
       int a = new_index[i], b = new_index[old.partner[k]];
       if (a > b) std::swap(a, b);
       carried.push_back({a, b, k});
@@ -133,7 +138,10 @@ void NeighborList::carry_history(const NeighborList& old, const std::vector<int>
     const int end = offsets[i + 1];
     while (c < carried.size() && carried[c].i == i) {
       while (k < end && partner[k] < carried[c].j) ++k;
-      if (k < end && partner[k] == carried[c].j) history[k] = old.history[carried[c].source];
+      if (k < end && partner[k] == carried[c].j) {
+        history[k] = old.history[carried[c].source];
+        touching[k] = old.touching[carried[c].source];
+      }
       ++c;
     }
   }
@@ -141,7 +149,7 @@ void NeighborList::carry_history(const NeighborList& old, const std::vector<int>
 
 double NeighborList::bytes_per_sphere() const {
   const double n = std::max<double>(1.0, static_cast<double>(offsets.size()) - 1);
-  return (offsets.size() * sizeof(int) + partner.size() * (sizeof(int) + sizeof(ContactHistory))) / n;
+  return (offsets.size() * sizeof(int) + partner.size() * (sizeof(int) + sizeof(ContactHistory) + sizeof(std::uint8_t))) / n;
 }
 
 std::vector<std::pair<int, int>> brute_force_pairs(const SphereArrays& s, double extra_m) {

@@ -6,6 +6,7 @@
 // r_i + r_j + range + skin, sorted by j, with the contact history of each pair beside it. At a
 // rebuild the history of every touching pair is carried to the new list by a sorted merge
 // (LAMMPS fix neigh/history), also across a re-sort of the spheres by cell.
+#include <cstdint>
 #include <vector>
 
 #include "dem/contact.hpp"
@@ -33,6 +34,9 @@ class NeighborList {
   std::vector<int> offsets;   // n + 1
   std::vector<int> partner;   // j of each pair
   std::vector<ContactHistory> history;
+  /// history[k].touching of each pair, kept beside it (the pair loop keeps both equal), so
+  /// that a pair only within the skin is skipped without reading its 72-byte history.
+  std::vector<std::uint8_t> touching;
 
   std::size_t pairs() const { return partner.size(); }
   /// Build from scratch (history all fresh). Pairs inside one clump are left out (no self
@@ -45,6 +49,8 @@ class NeighborList {
   void carry_history(const NeighborList& old, const std::vector<int>& new_index);
   /// Bytes of list storage per sphere (benchmark memory figure).
   double bytes_per_sphere() const;
+  /// `touching` from the history (after the history was read from a checkpoint).
+  void sync_touching();
 };
 
 /// Every pair closer than r_i + r_j + extra_m, by brute force (tests and `auger verify`).

@@ -416,6 +416,7 @@ bool Simulation::pair_forces(bool fused) {
   const int* clump = s_.clump.data();
   const int* partner = list_.partner.data();
   ContactHistory* hist = list_.history.data();
+  std::uint8_t* touch = list_.touching.data();
   const PairConstants* pcs = pairs_.data();
   const Vector3* com = c_.x.data();
   const double* inv_inertia = s_.inv_inertia.data();
@@ -458,8 +459,8 @@ bool Simulation::pair_forces(bool fused) {
         const Vector3 d = xi - x[j];
         const double r2 = d.squaredNorm();
         const double rsum = ri + rad[j];
+        if (!touch[k] && r2 >= rsum * rsum) continue;  // apart and never touched: no force
         ContactHistory& h = hist[k];
-        if (!h.touching && r2 >= rsum * rsum) continue;  // apart and never touched: no force
         const double dist = std::sqrt(r2);
         ContactGeometry g;
         g.n = d / dist;
@@ -472,6 +473,7 @@ bool Simulation::pair_forces(bool fused) {
         g.v_rel = (v[i] + w[i].cross(ai)) - (v[j] + w[j].cross(aj));
         const PairConstants& pc = pcs[mat[i] * nm + mat[j]];
         const ContactResult r = evaluate_pair(pc, g, h, dt);
+        touch[k] = h.touching;
         if (!r.active) continue;
         fi += r.force_on_i;
         ti += ai.cross(r.force_on_i);
@@ -1339,7 +1341,7 @@ std::vector<int> Simulation::contact_counts() const {
   std::vector<int> count(s_.size(), 0);
   for (std::size_t i = 0; i + 1 < list_.offsets.size(); ++i)
     for (int k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k)
-      if (list_.history[k].touching) ++count[i], ++count[list_.partner[k]];
+      if (list_.touching[k]) ++count[i], ++count[list_.partner[k]];
   for (const WallContact& e : wall_contacts_) count[e.sphere] += e.history.touching;
   for (std::size_t i = 0; i < s_.size() && i < mesh_history_.size(); ++i)
     count[i] += static_cast<int>(mesh_history_[i].size());
@@ -1656,6 +1658,9 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   r.vec(list_.offsets);
   r.vec(list_.partner);
   r.vec(list_.history);
+  if (list_.history.size() != list_.partner.size())
+    throw InputError(path.string() + ": checkpoint is corrupt (neighbour history of the wrong size)");
+  list_.sync_touching();
   r.vec(x_ref_);
   std::uint8_t valid = 0;
   r.pod(valid);
