@@ -88,19 +88,30 @@ void NeighborList::build(const SphereArrays& s, const CellGrid& grid, double ext
       }
     }
   };
-#pragma omp parallel for schedule(static) if (n >= 2048)
-  for (int i = 0; i < n; ++i) {
-    int c = 0;
-    visit(i, [&](int) { ++c; });
-    count[i] = c;
-  }
-  for (int i = 0; i < n; ++i) offsets[i + 1] = offsets[i] + count[i];
-  partner.resize(offsets[n]);
-#pragma omp parallel for schedule(static) if (n >= 2048)
-  for (int i = 0; i < n; ++i) {
-    int k = offsets[i];
-    visit(i, [&](int j) { partner[k++] = j; });
-    std::sort(partner.begin() + offsets[i], partner.begin() + offsets[i + 1]);
+  // One search pass: each thread lists the partners of its contiguous rows into its own buffer
+  // (each row sorted by j), then the rows are laid out by their counts and copied into place.
+  // The layout is the same for any thread count.
+  const int nthreads = n >= 2048 ? omp_get_max_threads() : 1;
+  std::vector<std::vector<int>> found(nthreads);
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const int lo = static_cast<int>(static_cast<long>(n) * t / nt), hi = static_cast<int>(static_cast<long>(n) * (t + 1) / nt);
+    std::vector<int>& mine = found[t];
+    mine.reserve(static_cast<std::size_t>(hi - lo) * 8);  // about twice a dense bed's pairs per row
+    for (int i = lo; i < hi; ++i) {
+      const std::size_t start = mine.size();
+      visit(i, [&](int j) { mine.push_back(j); });
+      std::sort(mine.begin() + static_cast<std::ptrdiff_t>(start), mine.end());
+      count[i] = static_cast<int>(mine.size() - start);
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      for (int i = 0; i < n; ++i) offsets[i + 1] = offsets[i] + count[i];
+      partner.resize(offsets[n]);
+    }
+    if (lo < hi) std::copy(mine.begin(), mine.end(), partner.begin() + offsets[lo]);
   }
   history.assign(partner.size(), ContactHistory{});
   touching.assign(partner.size(), 0);
@@ -112,12 +123,34 @@ void NeighborList::sync_touching() {
 }
 
 void NeighborList::carry_history(const NeighborList& old, const std::vector<int>& new_index) {
+  const int n_old = static_cast<int>(old.offsets.size()) - 1;
+  const int rows = std::min(n_old, static_cast<int>(offsets.size()) - 1);
+  bool same_slots = rows == n_old;
+  for (int i = 0; i < n_old && same_slots; ++i) same_slots = new_index[i] == i;
+  if (same_slots) {
+    // Nothing re-sorted: old row i becomes new row i, both sorted by partner. Merge row by row,
+    // in parallel (each row writes only its own pairs).
+#pragma omp parallel for schedule(static) if (n_old >= 2048)
+    for (int i = 0; i < n_old; ++i) {
+      int k = offsets[i];
+      const int end = offsets[i + 1];
+      for (int q = old.offsets[i]; q < old.offsets[i + 1]; ++q) {
+        if (!old.touching[q] && old.history[q].xi.squaredNorm() == 0.0) continue;
+        const int j = old.partner[q];
+        while (k < end && partner[k] < j) ++k;
+        if (k < end && partner[k] == j) {
+          history[k] = old.history[q];
+          touching[k] = old.touching[q];
+        }
+      }
+    }
+    return;
+  }
   struct Carried {
     int i, j;
     int source;  // index into old.history
   };
   std::vector<Carried> carried;
-  const int n_old = static_cast<int>(old.offsets.size()) - 1;
   for (int i = 0; i < n_old; ++i) {
     for (int k = old.offsets[i]; k < old.offsets[i + 1]; ++k) {
       if (!old.touching[k] && old.history[k].xi.squaredNorm() == 0.0) continue;

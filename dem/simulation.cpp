@@ -662,27 +662,22 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
         point_out = xi + ai;
         return true;
       };
-      // The sphere's history against wall `wid` (fresh when it has no entry): its entries are
-      // the next ones of `old`, in wall order, as the walls are visited. A contact that ends
+      // The sphere's entry for wall `wid` (none: a fresh history) is the next one of `old`: its
+      // entries are in wall order, as the walls are visited. A contact that ends
       // leaves a fresh history behind (every law clears it), so only touching ones are kept.
       while (old != old_end && old->sphere < i) ++old;
-      auto history_of = [&](int wid, ContactHistory& h) -> const WallContact* {
-        if (old != old_end && old->sphere == i && old->wall == wid) {
-          h = old->history;
-          return old++;
-        }
-        h = ContactHistory{};
-        return nullptr;
+      auto entry_of = [&](int wid) -> const WallContact* {
+        return old != old_end && old->sphere == i && old->wall == wid ? old++ : nullptr;
       };
       for (std::size_t p = 0; p < np; ++p) {
         const PlaneWall& wall = planes_[p];
-        ContactHistory h;
-        const WallContact* had = history_of(static_cast<int>(p), h);
+        const WallContact* had = entry_of(static_cast<int>(p));
         const double overlap = ri - (xi - plane_point[p]).dot(wall.normal);
-        if (!h.touching && overlap < 0) {
+        if (overlap < 0 && !(had && had->history.touching)) {
           if (had) out.push_back(*had);
           continue;
         }
+        ContactHistory h = had ? had->history : ContactHistory{};
         Vector3 fo, pt;
         double fn, vt;
         const Vector3 vw = wall.motion.translational_velocity(t);
@@ -695,17 +690,17 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
         // surface, on the centre's side (dem/walls.hpp).
         const CylinderWall& wall = cylinders_[c];
         const int wid = static_cast<int>(np + c);
-        ContactHistory h;
-        const WallContact* had = history_of(wid, h);
+        const WallContact* had = entry_of(wid);
         if (!(xi.z() >= wall.z_lo_m && xi.z() <= wall.z_hi_m)) continue;  // above the rim: no wall
         const double dx = xi.x() - wall.axis_x_m, dy = xi.y() - wall.axis_y_m;
         const double rho = std::sqrt(dx * dx + dy * dy);
         const double gap = wall.radius_m - rho;  // > 0 inside
         const double overlap = ri - std::abs(gap);
-        if (!h.touching && overlap < 0) {
+        if (overlap < 0 && !(had && had->history.touching)) {
           if (had) out.push_back(*had);
           continue;
         }
+        ContactHistory h = had ? had->history : ContactHistory{};
         // On the axis: no normal (and no wall within reach of a sphere that fits).
         if (!(rho > 0)) continue;
         const double sign = gap >= 0 ? -1.0 : 1.0;  // normal from the wall to the centre
