@@ -439,12 +439,10 @@ bool Simulation::pair_forces(bool fused) {
   {
     const int t = omp_get_thread_num();
     const int lo = bounds[t], hi = bounds[t + 1];
+    // The spill buffers hold the window of partners j >= hi, at j - hi (all zero between steps);
+    // they grow to the farthest partner seen (a few cell layers of spheres, not n).
     auto& SF = thread_f_[t];
     auto& ST = thread_t_[t];
-    if (SF.size() != static_cast<std::size_t>(n)) {
-      SF.assign(n, Vector3::Zero());
-      ST.assign(n, Vector3::Zero());
-    }
     for (int i = lo; i < hi; ++i) {
       gf[i].setZero();
       gt[i].setZero();
@@ -502,8 +500,14 @@ bool Simulation::pair_forces(bool fused) {
           gf[j] -= r.force_on_i;
           gt[j] += tj;
         } else {
-          SF[j] -= r.force_on_i;
-          ST[j] += tj;
+          const std::size_t q = static_cast<std::size_t>(j - hi);
+          if (q >= SF.size()) {
+            const std::size_t grown = std::max(q + 1, 2 * SF.size());
+            SF.resize(grown, Vector3::Zero());
+            ST.resize(grown, Vector3::Zero());
+          }
+          SF[q] -= r.force_on_i;
+          ST[q] += tj;
           max_spill = std::max(max_spill, j + 1);
         }
       }
@@ -516,12 +520,12 @@ bool Simulation::pair_forces(bool fused) {
     for (int u = 0; u < t; ++u) {
       auto& UF = thread_f_[u];
       auto& UT = thread_t_[u];
-      const int e = std::min(hi, spill_end[u]);
-      for (int i = std::max(lo, bounds[u + 1]); i < e; ++i) {
-        gf[i] += UF[i];
-        gt[i] += UT[i];
-        UF[i].setZero();
-        UT[i].setZero();
+      const int e = std::min(hi, spill_end[u]), base = bounds[u + 1];
+      for (int i = std::max(lo, base); i < e; ++i) {
+        gf[i] += UF[i - base];
+        gt[i] += UT[i - base];
+        UF[i - base].setZero();
+        UT[i - base].setZero();
       }
     }
     // The bond loads of this thread's spheres, in parallel with their contact laws.
@@ -1359,8 +1363,11 @@ double Simulation::bytes_per_sphere() const {
   for (const auto& b : wall_contacts_out_) walls += static_cast<double>(b.capacity());
   walls *= sizeof(WallContact);
   for (const auto& l : mesh_history_) walls += static_cast<double>(l.capacity() * sizeof(MeshContact));
+  double spill = 0;  // the pair loop's per-thread spill windows
+  for (std::size_t t = 0; t < thread_f_.size(); ++t)
+    spill += static_cast<double>((thread_f_[t].capacity() + thread_t_[t].capacity()) * sizeof(Vector3));
   return SphereArrays::bytes_per_sphere() + list_.bytes_per_sphere() + sizeof(Vector3) /* x_ref */ +
-         sizeof(std::vector<MeshContact>) + walls / n + static_cast<double>(thread_f_.size()) * 2 * sizeof(Vector3);
+         sizeof(std::vector<MeshContact>) + (walls + spill) / n;
 }
 
 std::vector<ContactHistory> Simulation::dense_wall_history(bool cylinders) const {
