@@ -91,8 +91,8 @@ ReposeRun simulate_repose(const Config& cfg, std::uint64_t seed, int threads, bo
     // The fastest impact: a body generated at the top of the factory region falling to the floor.
     const double v = std::max(0.1, std::sqrt(2.0 * settings.gravity_m_s2.norm() * s.fill_height_m));
     const double m = sphere_mass_kg(s.radius_m, s.soil.density_kg_m3);
-    rule.contacts.push_back({pc, 0.5 * m, 0.5 * s.radius_m, v, "soil–soil"});
-    rule.contacts.push_back({make_pair_constants(s.soil, s.steel, s.wall_pair), m, s.radius_m, v, "soil–steel"});
+    rule.contacts.push_back({pc, 0.5 * m, 0.5 * s.radius_m, v});
+    rule.contacts.push_back({make_pair_constants(s.soil, s.steel, s.wall_pair), m, s.radius_m, v});
   }
   const ChosenStep step = choose_time_step(rule);
   if (!quiet)

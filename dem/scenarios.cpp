@@ -237,7 +237,7 @@ std::unique_ptr<Simulation> make_bed(const Config& cfg, std::uint64_t seed) {
   const Vector3 fill_hi = read_vector3(cfg, "bed.fill_hi_m", 0.0, 1e3);
   {
     const double v = std::max(0.1, free_fall_speed_m_s(read_vector3(cfg, "dem.gravity_m_s2", -1e3, 1e3).norm(), fill_hi.z()));
-    rule.contacts.push_back({pc, 0.5 * sphere_mass_kg(r, soil.density_kg_m3), 0.5 * r, v, "soil–soil"});
+    rule.contacts.push_back({pc, 0.5 * sphere_mass_kg(r, soil.density_kg_m3), 0.5 * r, v});
   }
   const ChosenStep step = choose_time_step(rule);
   for (const std::string& w : step.warnings) spdlog::warn("{}", w);

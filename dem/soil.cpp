@@ -300,13 +300,13 @@ std::vector<StepContact> soil_step_contacts(const SoilSpec& s, const Material& w
   const double r = s.min_soil_radius_m();
   const double m = sphere_mass_kg(r, s.soil.density_kg_m3);
   std::vector<StepContact> out;
-  out.push_back({make_pair_constants(s.soil, s.soil, s.soil_pair), 0.5 * m, 0.5 * r, soil_speed_m_s, "soil–soil"});
+  out.push_back({make_pair_constants(s.soil, s.soil, s.soil_pair), 0.5 * m, 0.5 * r, soil_speed_m_s});
   for (const SoilBand& b : s.bands) {
     const double mb = sphere_mass_kg(r, b.material.density_kg_m3);
-    out.push_back({make_pair_constants(b.material, b.material, b.pair), 0.5 * mb, 0.5 * r, soil_speed_m_s, "band–band"});
+    out.push_back({make_pair_constants(b.material, b.material, b.pair), 0.5 * mb, 0.5 * r, soil_speed_m_s});
   }
   if (s.adhesion_j_m2 > 0) wall_pair.surface_energy_j_m2 = s.adhesion_j_m2;
-  out.push_back({make_pair_constants(s.soil, wall, wall_pair), m, r, wall_speed_m_s, "soil–wall"});
+  out.push_back({make_pair_constants(s.soil, wall, wall_pair), m, r, wall_speed_m_s});
   return out;
 }
 

@@ -72,9 +72,9 @@ TimeStepCheck check_time_step(double dt_s, double rayleigh_s, double contact_tim
 // its force jumps to zero. The energy a contact gives back when it breaks or snaps on sets the
 // speeds of a cohesive packing: a pair bound at zero load escapes from the well with
 // v_esc = sqrt(2 W / m*), W the work to pull it apart to δ_c. At the seed paper's 25 % T_R
-// such a pair crosses |δ_c| in 1.4 steps (for every soil of this project: the number scales as
-// (γ / (E* R*))^(-1/6)), and the cone index of the JKR soils moves 16–19 % when the step halves
-// (dem/VALIDATION.md "Time step of the JKR soils"). The adhesion limit asks for
+// such a pair crosses |δ_c| in 1.4–1.5 steps (for every soil of this project: the number scales as
+// (γ / (E* R*))^(-1/6)), and the cone index of the JKR soils reads 12–17 % below its converged
+// value (dem/VALIDATION.md "Time step of the JKR soils"). The adhesion limit asks for
 // `steps` steps over |δ_c| at v_esc: Δt ≤ |δ_c| / (steps · v_esc) (dem.jkr_adhesion_steps).
 
 /// W = −∫ F dδ from the zero-load contact (a0³ = 9 π γ R*² / E*) to the break δ_c of the pair's
@@ -90,7 +90,6 @@ double jkr_adhesion_step_s(const PairConstants& pc, double m_star_kg, double r_s
 struct StepContact {
   PairConstants pc;
   double m_star_kg = 0, r_star_m = 0, impact_speed_m_s = 0;
-  std::string what;  // "soil–soil", "soil–steel", ... (messages)
 };
 
 /// What a scenario's step is made of (step_rule reads the keys).

@@ -261,13 +261,7 @@ TEST(ConeScenario, TheJkrConeIndexIsConvergedAtTheDefaultStepRule) {
   simulate_cone(with({"dem.jkr_adhesion_steps=0"}), opt);  // the bed, made at 25 % T_R
   opt.out_dir.clear();
   const std::string bed = "cone.bed_csv=\"" + (dir / "bed.csv").string() + "\"";
-  auto q = [](const ConeResult& r) {
-    double sum = 0;
-    int n = 0;
-    for (const auto& s : r.samples)
-      if (s.base_depth_m >= -1e-9) sum += s.cone_index_kpa, ++n;
-    return n ? sum / n : 0.0;
-  };
+  auto q = [](const ConeResult& r) { return mean_index_base_in(r, 0.015); };
   const ConeResult paper_step = simulate_cone(with({bed, "dem.jkr_adhesion_steps=0"}), opt);
   const ConeResult rule = simulate_cone(with({bed}), opt);
   const ConeResult half = simulate_cone(with({bed, "dem.jkr_adhesion_steps=6"}), opt);

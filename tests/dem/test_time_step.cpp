@@ -83,7 +83,7 @@ StepRule rule_for(double gamma, double adhesion_steps) {
   rule.rayleigh_s = rayleigh_step_s(r, 1570.0, 1.0e6, 0.35);
   rule.fraction = 0.25;
   rule.jkr_adhesion_steps = adhesion_steps;
-  rule.contacts.push_back({make_pair_constants(paper_soil(), paper_soil(), paper_pair(gamma)), 0.5 * m, 0.5 * r, 0.5, "soil–soil"});
+  rule.contacts.push_back({make_pair_constants(paper_soil(), paper_soil(), paper_pair(gamma)), 0.5 * m, 0.5 * r, 0.5});
   return rule;
 }
 
