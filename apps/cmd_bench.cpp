@@ -19,8 +19,9 @@ nlohmann::json bench_bed(auger::app::RunContext& ctx) {
   opt.quiet = ctx.quiet;
   const auto r = auger::dem::run_bed(ctx.config, opt);
   if (!ctx.json)
-    fmt::print("auger    threads={} particles={} particle_steps_per_s={:.3e} bytes_per_particle={:.0f}\n", ctx.threads,
-               r.particles, r.particle_steps_per_s, r.bytes_per_particle);
+    fmt::print(
+        "auger    threads={} particles={} particle_steps_per_s={:.3e} bytes_per_particle={:.0f}\n",
+        ctx.threads, r.particles, r.particle_steps_per_s, r.bytes_per_particle);
   return {{"particles", r.particles},
           {"steps", r.timed_steps},
           {"settle_steps", r.settle_steps},
@@ -44,12 +45,15 @@ nlohmann::json bench_drill(auger::app::RunContext& ctx) {
     phases[auger::dem::drill_phase_name(static_cast<auger::dem::DrillPhase>(p))] = {
         {"steps", t.steps},
         {"wall_s", t.wall_s},
-        {"particle_steps_per_s", static_cast<double>(r.spheres) * static_cast<double>(t.steps) / t.wall_s}};
+        {"particle_steps_per_s",
+         static_cast<double>(r.spheres) * static_cast<double>(t.steps) / t.wall_s}};
   }
   if (!ctx.json)
-    fmt::print("auger drill threads={} spheres={} steps={} wall_s={:.2f} particle_steps_per_s={:.3e} (bed {})\n",
-               ctx.threads, r.spheres, r.steps, r.wall_s, r.particle_steps_per_s,
-               r.bed_from_cache ? "from the cache" : fmt::format("made in {:.1f} s", r.bed_wall_s));
+    fmt::print(
+        "auger drill threads={} spheres={} steps={} wall_s={:.2f} particle_steps_per_s={:.3e} (bed "
+        "{})\n",
+        ctx.threads, r.spheres, r.steps, r.wall_s, r.particle_steps_per_s,
+        r.bed_from_cache ? "from the cache" : fmt::format("made in {:.1f} s", r.bed_wall_s));
   return {{"particles", r.particles},
           {"spheres", r.spheres},
           {"steps", r.steps},
@@ -63,13 +67,16 @@ nlohmann::json bench_drill(auger::app::RunContext& ctx) {
 }
 }  // namespace
 
-AUGER_COMMAND("bench", "whole-run benchmarks (bed: the peer soil-bed case; drill: the default drilling run)", 70,
-              [](CLI::App& sub, auger::app::Leaves& leaves) {
+AUGER_COMMAND("bench",
+              "whole-run benchmarks (bed: the peer soil-bed case; drill: the default drilling run)",
+              70, [](CLI::App& sub, auger::app::Leaves& leaves) {
                 sub.require_subcommand(1);
-                CLI::App* bed = sub.add_subcommand("bed", "the settled soil bed of bench/peers, timed phase");
+                CLI::App* bed =
+                    sub.add_subcommand("bed", "the settled soil bed of bench/peers, timed phase");
                 leaves.add(bed, "bench bed", bench_bed);
                 CLI::App* drill = sub.add_subcommand(
-                    "drill", "the drilling phase of the [drill] case (bed from the cache), timed per phase");
+                    "drill",
+                    "the drilling phase of the [drill] case (bed from the cache), timed per phase");
                 leaves.add(drill, "bench drill", bench_drill);
               });
 #endif

@@ -28,7 +28,8 @@ std::vector<std::string> split_list(const std::string& text) {
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = text.find(',', start);
-    std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    std::string item =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     item.erase(0, item.find_first_not_of(" \t"));
     item.erase(item.find_last_not_of(" \t") + 1);
     out.push_back(item);
@@ -49,7 +50,8 @@ std::vector<double> number_list(const std::string& option, const std::string& te
       used = 0;
     }
     if (used == 0 || used != item.size() || !std::isfinite(v))
-      throw InputError(fmt::format("{} = '{}': '{}' is not a number: expected comma-separated numbers", option, text, item));
+      throw InputError(fmt::format(
+          "{} = '{}': '{}' is not a number: expected comma-separated numbers", option, text, item));
     out.push_back(v);
   }
   return out;
@@ -73,21 +75,26 @@ struct DesignOptions {
 };
 
 /// Factor names and ranges from --factors/--low/--high; `count` is the default number of factors.
-std::vector<Factor> factors_from(const std::vector<std::string>& names, const std::vector<double>& low,
-                                 const std::vector<double>& high, std::size_t count) {
+std::vector<Factor> factors_from(const std::vector<std::string>& names,
+                                 const std::vector<double>& low, const std::vector<double>& high,
+                                 std::size_t count) {
   const std::size_t k = !names.empty() ? names.size() : !low.empty() ? low.size() : count;
   auto f = letter_factors(k);
   if (k > 26) throw InputError(fmt::format("--factors: {} factors: expected at most 26", k));
   for (std::size_t j = 0; j < names.size(); ++j) f[j].name = names[j];
   if (!low.empty() && low.size() != k)
-    throw InputError(fmt::format("--low: {} values for {} factors: expected one per factor", low.size(), k));
+    throw InputError(
+        fmt::format("--low: {} values for {} factors: expected one per factor", low.size(), k));
   if (!high.empty() && high.size() != k)
-    throw InputError(fmt::format("--high: {} values for {} factors: expected one per factor", high.size(), k));
-  if (low.empty() != high.empty()) throw InputError("--low/--high: only one given: expected both or neither");
+    throw InputError(
+        fmt::format("--high: {} values for {} factors: expected one per factor", high.size(), k));
+  if (low.empty() != high.empty())
+    throw InputError("--low/--high: only one given: expected both or neither");
   for (std::size_t j = 0; j < low.size(); ++j) {
     if (!(high[j] > low[j]))
-      throw InputError(fmt::format("--low/--high: factor '{}' low = {}, high = {}: expected low < high", f[j].name,
-                                   low[j], high[j]));
+      throw InputError(
+          fmt::format("--low/--high: factor '{}' low = {}, high = {}: expected low < high",
+                      f[j].name, low[j], high[j]));
     f[j].low = low[j];
     f[j].high = high[j];
   }
@@ -107,29 +114,37 @@ nlohmann::json run_design(const DesignOptions& o, app::RunContext& ctx) {
     const std::size_t k = o.kind == "bbd" ? 3 : static_cast<std::size_t>(o.kind.back() - '0');
     auto f = factors_from(names, low, high, k);
     if (o.kind != "bbd" && f.size() != k)
-      throw InputError(fmt::format("doe design {}: {} factors given: expected {}", o.kind, f.size(), k));
+      throw InputError(
+          fmt::format("doe design {}: {} factors given: expected {}", o.kind, f.size(), k));
     d = box_behnken(f, o.centre >= 0 ? o.centre : default_centre_points("bbd", f.size()));
   } else if (o.kind == "ccd") {
     auto f = factors_from(names, low, high, 3);
     d = central_composite(f, o.alpha == "face" ? CcdKind::face_centred : CcdKind::rotatable,
                           o.centre >= 0 ? o.centre : default_centre_points("ccd", f.size()));
   } else {  // steepest
-    if (coef.empty()) throw InputError("doe design steepest: --coef not given: expected the coded first-order coefficients");
+    if (coef.empty())
+      throw InputError(
+          "doe design steepest: --coef not given: expected the coded first-order coefficients");
     auto f = factors_from(names, low, high, coef.size());
     if (o.base_step > 0) {
       std::vector<double> start = start_given;
-      for (std::size_t j = 0; j < start.size() && j < f.size(); ++j) start[j] = f[j].to_coded(start[j]);
+      for (std::size_t j = 0; j < start.size() && j < f.size(); ++j)
+        start[j] = f[j].to_coded(start[j]);
       if (start.empty()) start.assign(f.size(), 0.0);
       d = steepest_path_gradient(f, coef, start, o.base_step, o.points, !o.descent);
     } else {
       if (step.empty())
-        throw InputError("doe design steepest: neither --step (actual units per factor) nor --base-step given: expected one");
+        throw InputError(
+            "doe design steepest: neither --step (actual units per factor) nor --base-step given: "
+            "expected one");
       if (coef.size() != f.size())
-        throw InputError(fmt::format("doe design steepest: {} coefficients for {} factors: expected one per factor",
-                                     coef.size(), f.size()));
+        throw InputError(fmt::format(
+            "doe design steepest: {} coefficients for {} factors: expected one per factor",
+            coef.size(), f.size()));
       std::vector<double> start = start_given;
       if (start.empty())
-        for (std::size_t j = 0; j < f.size(); ++j) start.push_back(o.descent == (coef[j] > 0) ? f[j].high : f[j].low);
+        for (std::size_t j = 0; j < f.size(); ++j)
+          start.push_back(o.descent == (coef[j] > 0) ? f[j].high : f[j].low);
       d = steepest_path_fixed_steps(f, coef, start, step, o.points, !o.descent);
     }
   }
@@ -138,11 +153,16 @@ nlohmann::json run_design(const DesignOptions& o, app::RunContext& ctx) {
   write_file_atomic(ctx.out_dir / "design.csv", csv);
   if (!ctx.json) fmt::print("{}", csv);
   nlohmann::json factors = nlohmann::json::array();
-  for (const auto& f : d.factors) factors.push_back({{"name", f.name}, {"low", f.low}, {"high", f.high}});
-  nlohmann::json j{{"runs", d.runs()}, {"kind", d.kind}, {"factors", factors}, {"randomised", o.randomise},
+  for (const auto& f : d.factors)
+    factors.push_back({{"name", f.name}, {"low", f.low}, {"high", f.high}});
+  nlohmann::json j{{"runs", d.runs()},
+                   {"kind", d.kind},
+                   {"factors", factors},
+                   {"randomised", o.randomise},
                    {"design_csv", (ctx.out_dir / "design.csv").string()}};
-  if (d.kind.rfind("ccd", 0) == 0) j["alpha"] = ccd_alpha(static_cast<int>(d.factors.size()),
-                                                         o.alpha == "face" ? CcdKind::face_centred : CcdKind::rotatable);
+  if (d.kind.rfind("ccd", 0) == 0)
+    j["alpha"] = ccd_alpha(static_cast<int>(d.factors.size()),
+                           o.alpha == "face" ? CcdKind::face_centred : CcdKind::rotatable);
   return j;
 }
 
@@ -174,7 +194,8 @@ nlohmann::json run_analyze(const AnalyzeOptions& o, app::RunContext& ctx) {
   data.x.resize(data.y.size(), static_cast<Eigen::Index>(names.size()));
   for (std::size_t j = 0; j < names.size(); ++j) {
     const auto col = table.numbers(names[j]);
-    for (std::size_t i = 0; i < col.size(); ++i) data.x(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = col[i];
+    for (std::size_t i = 0; i < col.size(); ++i)
+      data.x(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = col[i];
   }
   const ModelKind kind = parse_model_kind(o.model);
   std::vector<Factor> ranges;
@@ -208,60 +229,75 @@ nlohmann::json run_analyze(const AnalyzeOptions& o, app::RunContext& ctx) {
   }
   write_file_atomic(ctx.out_dir / "anova.txt", text);
   if (!ctx.json) fmt::print("{}", text);
-  spdlog::info("{} model of {} over {} runs: R² = {:.4f}", to_string(kind), o.response, a.runs, a.r2);
+  spdlog::info("{} model of {} over {} runs: R² = {:.4f}", to_string(kind), o.response, a.runs,
+               a.r2);
   return j;
 }
 
 }  // namespace
 
-AUGER_COMMAND("doe", "design of experiments: write designs, fit and analyse responses (ANOVA)", 40,
-              [](CLI::App& sub, auger::app::Leaves& leaves) {
-                sub.require_subcommand(1);
-                {
-                  auto o = std::make_shared<DesignOptions>();
-                  CLI::App* d = sub.add_subcommand("design", "write a design (pb12, bbd3/bbd4/bbd5, ccd, steepest) as design.csv");
-                  d->add_option("kind", o->kind, "pb12, bbd3, bbd4, bbd5, ccd or steepest")
-                      ->required()
-                      ->check(CLI::IsMember({"pb12", "bbd", "bbd3", "bbd4", "bbd5", "ccd", "steepest"}));
-                  d->add_option("--factors", o->factors, "factor names (default A, B, C, ...)");
-                  d->add_option("--low", o->low, "low level of each factor, actual units (default -1)");
-                  d->add_option("--high", o->high, "high level of each factor, actual units (default 1)");
-                  d->add_option("--centre,--center", o->centre, "centre points (bbd: 5 for 3 factors, else 6; ccd: 6)")
-                      ->check(CLI::Range(0, 100));
-                  d->add_option("--alpha", o->alpha, "ccd axial distance: rotatable or face")
-                      ->check(CLI::IsMember({"rotatable", "face"}));
-                  d->add_flag("--randomise,--randomize", o->randomise, "randomise the run order with --seed");
-                  d->add_option("--coef", o->coef, "steepest: first-order coefficients in coded units");
-                  d->add_option("--start", o->start, "steepest: start point, actual units (default: the low end "
-                                                    "up the slope)");
-                  d->add_option("--step", o->step, "steepest: step of each factor, actual units");
-                  d->add_option("--base-step", o->base_step, "steepest: coded step of the largest effect instead "
-                                                             "of --step (gradient path)")->check(CLI::PositiveNumber);
-                  d->add_option("--points", o->points, "steepest: points on the path including the start (default 4)")
-                      ->check(CLI::Range(2, 1000));
-                  d->add_flag("--descent", o->descent, "steepest: go down the slope");
-                  leaves.add(d, "doe design", [o](auger::app::RunContext& ctx) { return run_design(*o, ctx); }, false);
-                }
-                {
-                  auto o = std::make_shared<AnalyzeOptions>();
-                  CLI::App* an = sub.add_subcommand("analyze", "fit a model to a CSV of runs and print its ANOVA");
-                  an->alias("analyse");
-                  an->add_option("csv", o->csv, "CSV with one row per run")->required();
-                  an->add_option("--response", o->response, "response column")->required();
-                  an->add_option("--factors", o->factors, "factor columns (default: all but the response, run, std_order)")
-                      ;
-                  an->add_option("--model", o->model, "linear, interaction, quadratic (default) or twoway")
-                      ->check(CLI::IsMember({"linear", "interaction", "quadratic", "twoway"}));
-                  an->add_option("--low", o->low, "coding: actual value of -1 per factor (default: column minimum)")
-                      ;
-                  an->add_option("--high", o->high, "coding: actual value of +1 per factor (default: column maximum)")
-                      ;
-                  an->add_option("--ss-type", o->ss_type, "term sums of squares: 3 partial (default), 2 hierarchical, 1 sequential")
-                      ->check(CLI::IsMember({"1", "2", "3"}));
-                  an->add_option("--target", o->target, "find every setting in the coded box whose prediction hits this value");
-                  an->add_option("--starts", o->starts, "random starts of the target search (default 200)")
-                      ->check(CLI::Range(0, 100000));
-                  leaves.add(an, "doe analyze", [o](auger::app::RunContext& ctx) { return run_analyze(*o, ctx); }, false);
-                }
-              });
+AUGER_COMMAND(
+    "doe", "design of experiments: write designs, fit and analyse responses (ANOVA)", 40,
+    [](CLI::App& sub, auger::app::Leaves& leaves) {
+      sub.require_subcommand(1);
+      {
+        auto o = std::make_shared<DesignOptions>();
+        CLI::App* d = sub.add_subcommand(
+            "design", "write a design (pb12, bbd3/bbd4/bbd5, ccd, steepest) as design.csv");
+        d->add_option("kind", o->kind, "pb12, bbd3, bbd4, bbd5, ccd or steepest")
+            ->required()
+            ->check(CLI::IsMember({"pb12", "bbd", "bbd3", "bbd4", "bbd5", "ccd", "steepest"}));
+        d->add_option("--factors", o->factors, "factor names (default A, B, C, ...)");
+        d->add_option("--low", o->low, "low level of each factor, actual units (default -1)");
+        d->add_option("--high", o->high, "high level of each factor, actual units (default 1)");
+        d->add_option("--centre,--center", o->centre,
+                      "centre points (bbd: 5 for 3 factors, else 6; ccd: 6)")
+            ->check(CLI::Range(0, 100));
+        d->add_option("--alpha", o->alpha, "ccd axial distance: rotatable or face")
+            ->check(CLI::IsMember({"rotatable", "face"}));
+        d->add_flag("--randomise,--randomize", o->randomise, "randomise the run order with --seed");
+        d->add_option("--coef", o->coef, "steepest: first-order coefficients in coded units");
+        d->add_option("--start", o->start,
+                      "steepest: start point, actual units (default: the low end "
+                      "up the slope)");
+        d->add_option("--step", o->step, "steepest: step of each factor, actual units");
+        d->add_option("--base-step", o->base_step,
+                      "steepest: coded step of the largest effect instead "
+                      "of --step (gradient path)")
+            ->check(CLI::PositiveNumber);
+        d->add_option("--points", o->points,
+                      "steepest: points on the path including the start (default 4)")
+            ->check(CLI::Range(2, 1000));
+        d->add_flag("--descent", o->descent, "steepest: go down the slope");
+        leaves.add(
+            d, "doe design", [o](auger::app::RunContext& ctx) { return run_design(*o, ctx); },
+            false);
+      }
+      {
+        auto o = std::make_shared<AnalyzeOptions>();
+        CLI::App* an =
+            sub.add_subcommand("analyze", "fit a model to a CSV of runs and print its ANOVA");
+        an->alias("analyse");
+        an->add_option("csv", o->csv, "CSV with one row per run")->required();
+        an->add_option("--response", o->response, "response column")->required();
+        an->add_option("--factors", o->factors,
+                       "factor columns (default: all but the response, run, std_order)");
+        an->add_option("--model", o->model, "linear, interaction, quadratic (default) or twoway")
+            ->check(CLI::IsMember({"linear", "interaction", "quadratic", "twoway"}));
+        an->add_option("--low", o->low,
+                       "coding: actual value of -1 per factor (default: column minimum)");
+        an->add_option("--high", o->high,
+                       "coding: actual value of +1 per factor (default: column maximum)");
+        an->add_option("--ss-type", o->ss_type,
+                       "term sums of squares: 3 partial (default), 2 hierarchical, 1 sequential")
+            ->check(CLI::IsMember({"1", "2", "3"}));
+        an->add_option("--target", o->target,
+                       "find every setting in the coded box whose prediction hits this value");
+        an->add_option("--starts", o->starts, "random starts of the target search (default 200)")
+            ->check(CLI::Range(0, 100000));
+        leaves.add(
+            an, "doe analyze", [o](auger::app::RunContext& ctx) { return run_analyze(*o, ctx); },
+            false);
+      }
+    });
 #endif

@@ -30,9 +30,12 @@ namespace {
 namespace cp = auger::coupling;
 
 bool same_blade(const auger::fem::BladeGeometry& a, const auger::fem::BladeGeometry& b) {
-  const auto close = [](double x, double y) { return std::abs(x - y) <= 1e-12 * std::max(1.0, std::abs(x)); };
-  return close(a.r_inner_m, b.r_inner_m) && close(a.r_outer_m, b.r_outer_m) && close(a.pitch_m, b.pitch_m) &&
-         close(a.thickness_m, b.thickness_m) && close(a.turns, b.turns);
+  const auto close = [](double x, double y) {
+    return std::abs(x - y) <= 1e-12 * std::max(1.0, std::abs(x));
+  };
+  return close(a.r_inner_m, b.r_inner_m) && close(a.r_outer_m, b.r_outer_m) &&
+         close(a.pitch_m, b.pitch_m) && close(a.thickness_m, b.thickness_m) &&
+         close(a.turns, b.turns);
 }
 
 /// The FE solution's cell stresses as the maps take them.
@@ -42,8 +45,8 @@ cp::StressField stress_field(const auger::fem::ElasticityResult& r, double yield
   f.yield_pa = yield_pa;
   f.required_safety_factor = r.required_safety_factor;
   for (const auto& c : r.cell_stress)
-    f.cells.push_back({c.width_lo_m, c.width_hi_m, c.along_lo, c.along_hi, c.max_von_mises_pa, c.at_m, c.samples_1d,
-                       c.sample_max_pa});
+    f.cells.push_back({c.width_lo_m, c.width_hi_m, c.along_lo, c.along_hi, c.max_von_mises_pa,
+                       c.at_m, c.samples_1d, c.sample_max_pa});
   return f;
 }
 
@@ -74,7 +77,8 @@ nlohmann::json fem_run(auger::app::RunContext& ctx, const std::string& loads_dir
     dem = std::make_unique<cp::BladeLoads>(cp::read_blade_loads(loads_dir, c));
     const fem::BladeGeometry run_blade = fem::blade_geometry(dem->blade);
     if (!same_blade(std::get<fem::BladeGeometry>(p.shape), run_blade)) {
-      spdlog::warn("fem: the blade of [auger] differs from the one the run drilled with; using the run's");
+      spdlog::warn(
+          "fem: the blade of [auger] differs from the one the run drilled with; using the run's");
     }
     p.shape = run_blade;
     p.pressure_pa = 0;  // the soil loads replace the uniform test load
@@ -88,21 +92,28 @@ nlohmann::json fem_run(auger::app::RunContext& ctx, const std::string& loads_dir
     helicoid = auger::meshes::read_auger(ctx.config).helicoid();
   }
   const auto& blade = std::get<fem::BladeGeometry>(p.shape);
-  spdlog::info("fem: blade r {}–{} mm, pitch {} mm, t {} mm, {} turns; Q{} on {} rank(s), {} Pa on the {} face",
-               blade.r_inner_m * 1e3, blade.r_outer_m * 1e3, blade.pitch_m * 1e3, blade.thickness_m * 1e3,
-               blade.turns, p.element_degree, mpi.size, p.pressure_pa,
-               p.pressure_face == fem::Face::upper ? "upper" : "lower");
+  spdlog::info(
+      "fem: blade r {}–{} mm, pitch {} mm, t {} mm, {} turns; Q{} on {} rank(s), {} Pa on the {} "
+      "face",
+      blade.r_inner_m * 1e3, blade.r_outer_m * 1e3, blade.pitch_m * 1e3, blade.thickness_m * 1e3,
+      blade.turns, p.element_degree, mpi.size, p.pressure_pa,
+      p.pressure_face == fem::Face::upper ? "upper" : "lower");
   fem::BladeModel model(p);
   if (dem) {
     const fem::FeSurface fs = model.loaded_surface();
     const cp::FeSurface surface{fs.nodes, fs.quads};
-    const cp::ForceMapping m = cp::map_forces(dem->window, surface, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 1));
-    const double f_scale = std::max(m.dem.force.norm(), 1e-300), m_scale = std::max(m.dem.moment.norm(), 1e-300);
+    const cp::ForceMapping m =
+        cp::map_forces(dem->window, surface, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 1));
+    const double f_scale = std::max(m.dem.force.norm(), 1e-300),
+                 m_scale = std::max(m.dem.moment.norm(), 1e-300);
     const cp::WearLife life = cp::wear_life(dem->window, c.holes_per_run, c.wear_allowance_m);
-    spdlog::info("fem: {} window of {} flight triangles (peak torque {:.4g} N m at {:.3f} s): total force {:.4g} N, "
-                 "torque {:.4g} N m; mapped onto {} faces, farthest load point {:.3g} mm from the FE surface",
-                 dem->window_name, dem->triangles(), dem->choice.peak_torque_nm, dem->choice.peak_time_s,
-                 m.dem.force.norm(), m.dem_torque_nm, m.loaded_faces, m.max_projection_distance_m * 1e3);
+    spdlog::info(
+        "fem: {} window of {} flight triangles (peak torque {:.4g} N m at {:.3f} s): total force "
+        "{:.4g} N, "
+        "torque {:.4g} N m; mapped onto {} faces, farthest load point {:.3g} mm from the FE "
+        "surface",
+        dem->window_name, dem->triangles(), dem->choice.peak_torque_nm, dem->choice.peak_time_s,
+        m.dem.force.norm(), m.dem_torque_nm, m.loaded_faces, m.max_projection_distance_m * 1e3);
     coupling_json = {
         {"loads_dir", loads_dir},
         {"load_window", dem->window_name},
@@ -117,39 +128,49 @@ nlohmann::json fem_run(auger::app::RunContext& ctx, const std::string& loads_dir
         {"loaded_faces", m.loaded_faces},
         {"wear_max_depth_per_hole_m", life.max_depth_per_hole_m},
         {"wear_worst_triangle_centroid_m",
+         life.worst_triangle >= 0 ? nlohmann::json{dem->window.centroid[life.worst_triangle].x(),
+                                                   dem->window.centroid[life.worst_triangle].y(),
+                                                   dem->window.centroid[life.worst_triangle].z()}
+                                  : nlohmann::json(nullptr)},
+        {"wear_worst_triangle_at_helix",
          life.worst_triangle >= 0
-             ? nlohmann::json{dem->window.centroid[life.worst_triangle].x(), dem->window.centroid[life.worst_triangle].y(),
-                              dem->window.centroid[life.worst_triangle].z()}
+             ? cp::helix_json(dem->window.centroid[life.worst_triangle], dem->blade.pitch_m)
              : nlohmann::json(nullptr)},
-        {"wear_worst_triangle_at_helix", life.worst_triangle >= 0
-                                             ? cp::helix_json(dem->window.centroid[life.worst_triangle], dem->blade.pitch_m)
-                                             : nlohmann::json(nullptr)},
         {"wear_allowance_m", c.wear_allowance_m},
-        {"holes_to_wear_allowance", std::isfinite(life.holes_to_allowance) ? nlohmann::json(life.holes_to_allowance)
-                                                                          : nlohmann::json(nullptr)},
+        {"holes_to_wear_allowance", std::isfinite(life.holes_to_allowance)
+                                        ? nlohmann::json(life.holes_to_allowance)
+                                        : nlohmann::json(nullptr)},
     };
     model.set_nodal_forces(m.nodal_force);
   }
   const fem::ElasticityResult r = model.run();
-  spdlog::info("fem: {} DoFs, {} CG iterations, max von Mises {:.4g} MPa, max |u| {:.4g} mm, safety factor {:.3g}",
-               r.dofs, r.solver_iterations, r.max_von_mises_pa * 1e-6, r.max_displacement_m * 1e3, r.safety_factor);
+  spdlog::info(
+      "fem: {} DoFs, {} CG iterations, max von Mises {:.4g} MPa, max |u| {:.4g} mm, safety factor "
+      "{:.3g}",
+      r.dofs, r.solver_iterations, r.max_von_mises_pa * 1e-6, r.max_displacement_m * 1e3,
+      r.safety_factor);
   // Maps of where stress (and with DEM loads wear and pressure) peak, drawn by rank 0.
   nlohmann::json maps = nlohmann::json::object();
   const auto maps_start = std::chrono::steady_clock::now();
   if (ctx.config.boolean("fem.write_maps") && mpi.rank == 0) {
-    const std::string mesh_text = fmt::format("Q{} FE, {} cells, {} DoFs", p.element_degree, r.cells, r.dofs);
-    std::string subtitle = fmt::format("uniform {:.4g} kPa on the {} face; {}", p.pressure_pa * 1e-3,
-                                       p.pressure_face == fem::Face::upper ? "upper" : "lower", mesh_text);
+    const std::string mesh_text =
+        fmt::format("Q{} FE, {} cells, {} DoFs", p.element_degree, r.cells, r.dofs);
+    std::string subtitle =
+        fmt::format("uniform {:.4g} kPa on the {} face; {}", p.pressure_pa * 1e-3,
+                    p.pressure_face == fem::Face::upper ? "upper" : "lower", mesh_text);
     if (dem) {
       std::filesystem::path run = std::filesystem::path(loads_dir).lexically_normal();
       if (run.filename().empty()) run = run.parent_path();
-      subtitle = fmt::format("loads of run {}, {} window (torque {:.3g} N m at t = {:.3f} s); {}", run.filename().string(),
-                             dem->window_name, dem->choice.peak_torque_nm, dem->choice.peak_time_s, mesh_text);
+      subtitle = fmt::format("loads of run {}, {} window (torque {:.3g} N m at t = {:.3f} s); {}",
+                             run.filename().string(), dem->window_name, dem->choice.peak_torque_nm,
+                             dem->choice.peak_time_s, mesh_text);
     }
-    maps = cp::write_stress_maps(ctx.out_dir, stress_field(r, p.steel.yield_strength_pa), helicoid, subtitle);
+    maps = cp::write_stress_maps(ctx.out_dir, stress_field(r, p.steel.yield_strength_pa), helicoid,
+                                 subtitle);
     if (dem) maps.update(cp::write_dem_maps(ctx.out_dir, *dem, dem_fields_of, subtitle));
   }
-  const double maps_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - maps_start).count();
+  const double maps_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - maps_start).count();
   nlohmann::json timings = nlohmann::json::object();
   for (const auto& [name, s] : r.timings_s) timings[name] = s;
   if (!maps.empty()) timings["maps"] = maps_s;
@@ -162,7 +183,8 @@ nlohmann::json fem_run(auger::app::RunContext& ctx, const std::string& loads_dir
       {"cells", r.cells},
       {"ranks", r.ranks},
       {"max_von_mises_pa", r.max_von_mises_pa},
-      {"max_von_mises_at_m", {r.max_von_mises_at.x(), r.max_von_mises_at.y(), r.max_von_mises_at.z()}},
+      {"max_von_mises_at_m",
+       {r.max_von_mises_at.x(), r.max_von_mises_at.y(), r.max_von_mises_at.z()}},
       {"max_von_mises_at_helix", cp::helix_json(r.max_von_mises_at, blade.pitch_m)},
       {"max_displacement_m", r.max_displacement_m},
       {"safety_factor", r.safety_factor},
@@ -179,19 +201,25 @@ nlohmann::json fem_run(auger::app::RunContext& ctx, const std::string& loads_dir
   if (!coupling_json.is_null()) j["coupling"] = coupling_json;
   if (!maps.empty()) j["maps"] = maps;
   if (!ctx.json && mpi.rank == 0)
-    fmt::print("blade: {} DoFs on {} rank(s); max von Mises {:.4g} MPa; max displacement {:.4g} mm; "
-               "safety factor {:.3g} (required {:.3g})\n",
-               r.dofs, r.ranks, r.max_von_mises_pa * 1e-6, r.max_displacement_m * 1e3, r.safety_factor,
-               r.required_safety_factor);
+    fmt::print(
+        "blade: {} DoFs on {} rank(s); max von Mises {:.4g} MPa; max displacement {:.4g} mm; "
+        "safety factor {:.3g} (required {:.3g})\n",
+        r.dofs, r.ranks, r.max_von_mises_pa * 1e-6, r.max_displacement_m * 1e3, r.safety_factor,
+        r.required_safety_factor);
   return j;
 }
 }  // namespace
 
-AUGER_COMMAND("fem", "blade stress (deal.II FEM) under the uniform test load of [fem], or the loads of a drilling run", 50,
-              [](CLI::App& sub, auger::app::Leaves& leaves) {
+AUGER_COMMAND("fem",
+              "blade stress (deal.II FEM) under the uniform test load of [fem], or the loads of a "
+              "drilling run",
+              50, [](CLI::App& sub, auger::app::Leaves& leaves) {
                 auto loads = std::make_shared<std::string>();
-                sub.add_option("--loads", *loads, "output folder of a drilling run: map its blade loads "
-                               "([coupling] load_window) onto the blade and report stress and wear life");
-                leaves.add(&sub, "fem", [loads](auger::app::RunContext& ctx) { return fem_run(ctx, *loads); });
+                sub.add_option(
+                    "--loads", *loads,
+                    "output folder of a drilling run: map its blade loads "
+                    "([coupling] load_window) onto the blade and report stress and wear life");
+                leaves.add(&sub, "fem",
+                           [loads](auger::app::RunContext& ctx) { return fem_run(ctx, *loads); });
               });
 #endif

@@ -1,13 +1,14 @@
 // `auger gap --measured DIR [CONFIG]` and `auger gap selftest [--cases N] [CONFIG]`: sim-to-real
-// gap diagnosis of measured drilling data against the DEM drilling scenario (CLI.md, gap/README.md).
-// The DEM runs are cached per model in gap.run_cache_dir (keyed by the model config, the operating
-// point and the effect settings; "" = OUT/dem-runs), so a rerun resumes and a second data set of the
-// same rig reuses the baseline and surrogate runs. The summary reports the cost (runs, cache hits,
-// wall time).
+// gap diagnosis of measured drilling data against the DEM drilling scenario (CLI.md,
+// gap/README.md). The DEM runs are cached per model in gap.run_cache_dir (keyed by the model
+// config, the operating point and the effect settings; "" = OUT/dem-runs), so a rerun resumes and a
+// second data set of the same rig reuses the baseline and surrogate runs. The summary reports the
+// cost (runs, cache hits, wall time).
 #if defined(HAVE_AUGER_GAP) && defined(HAVE_AUGER_DEM)
+#include <spdlog/spdlog.h>
+
 #include <chrono>
 #include <memory>
-#include <spdlog/spdlog.h>
 
 #include "apps/command.hpp"
 #include "core/error.hpp"
@@ -29,11 +30,13 @@ std::filesystem::path run_cache_dir(const auger::app::RunContext& ctx) {
 }
 
 auger::gap::DemCaseSimulator make_simulator(const auger::app::RunContext& ctx) {
-  return auger::gap::DemCaseSimulator(ctx.config, run_cache_dir(ctx), ctx.threads, ctx.seed, ctx.quiet);
+  return auger::gap::DemCaseSimulator(ctx.config, run_cache_dir(ctx), ctx.threads, ctx.seed,
+                                      ctx.quiet);
 }
 
 nlohmann::json add_run_counts(nlohmann::json j, const auger::app::RunContext& ctx,
-                              const auger::gap::DemCaseSimulator& sim, const auger::gap::SurrogateSimulator* surrogate,
+                              const auger::gap::DemCaseSimulator& sim,
+                              const auger::gap::SurrogateSimulator* surrogate,
                               std::chrono::steady_clock::time_point t0) {
   j["dem_runs"] = sim.runs();
   j["dem_cache_hits"] = sim.cache_hits();
@@ -72,7 +75,8 @@ nlohmann::json run_diagnosis(auger::app::RunContext& ctx, const GapCli& cli) {
   auto sim = make_simulator(ctx);
   const auto surrogate = make_surrogate(ctx, sim, opts);
   spdlog::info("gap: {} measured cases from {}", data.cases.size(), cli.measured);
-  nlohmann::json j = auger::gap::diagnose(data, surrogate ? static_cast<auger::gap::CaseSimulator&>(*surrogate) : sim, opts);
+  nlohmann::json j = auger::gap::diagnose(
+      data, surrogate ? static_cast<auger::gap::CaseSimulator&>(*surrogate) : sim, opts);
   j["measured"] = cli.measured;
   return add_run_counts(std::move(j), ctx, sim, surrogate.get(), t0);
 }
@@ -84,7 +88,8 @@ nlohmann::json run_selftest(auger::app::RunContext& ctx, const GapCli& cli) {
   auto sim = make_simulator(ctx);
   const auto surrogate = make_surrogate(ctx, sim, opts);
   nlohmann::json j =
-      auger::gap::selftest(surrogate ? static_cast<auger::gap::CaseSimulator&>(*surrogate) : sim, cli.cases, ctx.seed, opts);
+      auger::gap::selftest(surrogate ? static_cast<auger::gap::CaseSimulator&>(*surrogate) : sim,
+                           cli.cases, ctx.seed, opts);
   return add_run_counts(std::move(j), ctx, sim, surrogate.get(), t0);
 }
 
@@ -93,11 +98,16 @@ nlohmann::json run_selftest(auger::app::RunContext& ctx, const GapCli& cli) {
 AUGER_COMMAND("gap", "sim-to-real gap diagnosis of measured drilling data against the DEM", 70,
               [](CLI::App& sub, auger::app::Leaves& leaves) {
                 auto o = std::make_shared<GapCli>();
-                sub.add_option("--measured", o->measured,
-                               "folder with conditions.csv + <case>.csv time series, or scalars.csv");
-                leaves.add(&sub, "gap", [o](auger::app::RunContext& ctx) { return run_diagnosis(ctx, *o); });
-                CLI::App* st = sub.add_subcommand("selftest", "blind self-test on DEM data with a withheld effect");
-                st->add_option("--cases", o->cases, "generated cases (default 10)")->check(CLI::Range(2, 1000));
-                leaves.add(st, "gap selftest", [o](auger::app::RunContext& ctx) { return run_selftest(ctx, *o); });
+                sub.add_option(
+                    "--measured", o->measured,
+                    "folder with conditions.csv + <case>.csv time series, or scalars.csv");
+                leaves.add(&sub, "gap",
+                           [o](auger::app::RunContext& ctx) { return run_diagnosis(ctx, *o); });
+                CLI::App* st = sub.add_subcommand(
+                    "selftest", "blind self-test on DEM data with a withheld effect");
+                st->add_option("--cases", o->cases, "generated cases (default 10)")
+                    ->check(CLI::Range(2, 1000));
+                leaves.add(st, "gap selftest",
+                           [o](auger::app::RunContext& ctx) { return run_selftest(ctx, *o); });
               });
 #endif

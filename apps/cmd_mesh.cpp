@@ -49,19 +49,24 @@ nlohmann::json mesh(auger::app::RunContext& ctx) {
     j["pitch_end_m"] = g.pitch_end_m > 0 ? g.pitch_end_m : g.pitch_m;
     j["exact_volume_m3"] = g.exact_volume_m3();
     j["tip"] = to_string(g.tip);
-    j["parts"] = {{"shaft_triangles", counts[kShaft]}, {"flight_triangles", counts[kFlight]},
+    j["parts"] = {{"shaft_triangles", counts[kShaft]},
+                  {"flight_triangles", counts[kFlight]},
                   {"tip_triangles", counts[kTip]}};
   }
-  if (!watertight) spdlog::warn("the auger mesh is not watertight (open edges or inconsistent orientation)");
+  if (!watertight)
+    spdlog::warn("the auger mesh is not watertight (open edges or inconsistent orientation)");
   if (!ctx.json) {
-    fmt::print("auger mesh: {} triangles, {}watertight, volume {:.6g} m³, Ø{:.4g} m, length {:.4g} m\n",
-               a.mesh.size(), watertight ? "" : "NOT ", a.mesh.volume(), 2 * r_max, z_max - z_min);
+    fmt::print(
+        "auger mesh: {} triangles, {}watertight, volume {:.6g} m³, Ø{:.4g} m, length {:.4g} m\n",
+        a.mesh.size(), watertight ? "" : "NOT ", a.mesh.volume(), 2 * r_max, z_max - z_min);
     fmt::print("wrote {}\n", (ctx.out_dir / "auger.stl").string());
   }
   return j;
 }
 }  // namespace
 
-AUGER_COMMAND("mesh", "write the auger's triangle mesh (STL) from [auger] and report its size and volume", 15,
+AUGER_COMMAND("mesh",
+              "write the auger's triangle mesh (STL) from [auger] and report its size and volume",
+              15,
               [](CLI::App& sub, auger::app::Leaves& leaves) { leaves.add(&sub, "mesh", mesh); });
 #endif

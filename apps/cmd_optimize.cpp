@@ -37,7 +37,8 @@ nlohmann::json hand_over(auger::app::RunContext& ctx, const auger::app::Optimize
 
 }  // namespace
 
-AUGER_COMMAND("optimize", auger::app::kOptimizeHelp, 60, [](CLI::App& sub, auger::app::Leaves& leaves) {
-  auger::app::setup_optimize_command(sub, leaves, hand_over);
-});
+AUGER_COMMAND("optimize", auger::app::kOptimizeHelp, 60,
+              [](CLI::App& sub, auger::app::Leaves& leaves) {
+                auger::app::setup_optimize_command(sub, leaves, hand_over);
+              });
 #endif

@@ -26,8 +26,12 @@ nlohmann::json verify(auger::app::RunContext& ctx) {
   std::string table = fmt::format("{:<48} {:>14} {:>14} {:>10} {:>8}  {}\n", "case", "expected",
                                   "got", "rel.err", "tol", "");
   for (const auto& c : cases) {
-    list.push_back({{"name", c.name}, {"expected", c.expected}, {"got", c.got},
-                    {"rel_error", c.rel_error()}, {"tolerance", c.tolerance}, {"unit", c.unit},
+    list.push_back({{"name", c.name},
+                    {"expected", c.expected},
+                    {"got", c.got},
+                    {"rel_error", c.rel_error()},
+                    {"tolerance", c.tolerance},
+                    {"unit", c.unit},
                     {"pass", c.pass()}});
     failed += !c.pass();
     table += fmt::format("{:<48} {:>14.6g} {:>14.6g} {:>10.2e} {:>8.1e}  {}\n", c.name, c.expected,
@@ -45,5 +49,7 @@ nlohmann::json verify(auger::app::RunContext& ctx) {
 }
 }  // namespace
 
-AUGER_COMMAND("verify", "run the physics verification cases (PHYSICS.md) and print them as a table", 80,
-              [](CLI::App& sub, auger::app::Leaves& leaves) { leaves.add(&sub, "verify", verify); });
+AUGER_COMMAND("verify", "run the physics verification cases (PHYSICS.md) and print them as a table",
+              80, [](CLI::App& sub, auger::app::Leaves& leaves) {
+                leaves.add(&sub, "verify", verify);
+              });

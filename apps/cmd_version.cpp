@@ -44,4 +44,6 @@ nlohmann::json info(auger::app::RunContext& ctx) {
 }  // namespace
 
 AUGER_COMMAND("info", "version, built modules and machine facts", 90,
-              [](CLI::App& sub, auger::app::Leaves& leaves) { leaves.add(&sub, "info", info, false); });
+              [](CLI::App& sub, auger::app::Leaves& leaves) {
+                leaves.add(&sub, "info", info, false);
+              });

@@ -28,12 +28,12 @@ struct CommonOptions {
 /// What a subcommand gets to run with.
 struct RunContext {
   Config config = Config::defaults();
-  std::string config_file;            // empty: built-in default
-  std::filesystem::path out_dir;      // created before the run
+  std::string config_file;        // empty: built-in default
+  std::filesystem::path out_dir;  // created before the run
   int threads = 1;
   std::uint64_t seed = 1;
   bool quiet = false, json = false;
-  std::string command;                // "run", "doe analyze", ...
+  std::string command;  // "run", "doe analyze", ...
 };
 
 /// A leaf returns its summary object; main adds the common keys and writes DIR/summary.json.
@@ -86,5 +86,7 @@ RunContext make_context(const CommonOptions& opts, const std::string& command);
 #define AUGER_CONCAT_INNER(a, b) a##b
 #define AUGER_CONCAT(a, b) AUGER_CONCAT_INNER(a, b)
 /// AUGER_COMMAND("name", "help", order, [](CLI::App& sub, auger::app::Leaves& leaves) {...});
-#define AUGER_COMMAND(name, help, order, setup) \
-  static const ::auger::app::Registrar AUGER_CONCAT(auger_registrar_, __LINE__){name, help, order, setup}
+#define AUGER_COMMAND(name, help, order, setup)                                   \
+  static const ::auger::app::Registrar AUGER_CONCAT(auger_registrar_, __LINE__) { \
+    name, help, order, setup                                                      \
+  }

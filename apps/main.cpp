@@ -1,4 +1,5 @@
 // The `auger` executable: subcommands wired to the libraries, nothing else (ARCHITECTURE.md).
+#include <fmt/format.h>
 #include <omp.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -7,7 +8,6 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
-#include <fmt/format.h>
 #include <iostream>
 #include <thread>
 
@@ -36,11 +36,13 @@ std::vector<CommandSpec>& command_specs() {
 CommonOptions& Leaves::add(CLI::App* app, std::string name, Runner run, bool config_positional) {
   auto opts = std::make_shared<CommonOptions>();
   if (config_positional) {
-    app->add_option("config", opts->config_file, "TOML config (default: the built-in examples/default.toml)");
+    app->add_option("config", opts->config_file,
+                    "TOML config (default: the built-in examples/default.toml)");
   }
   app->add_option("--set", opts->sets, "override one config entry: section.key=value (repeatable)");
   app->add_option("--out", opts->out, "output folder (default results/<command>-<timestamp>)");
-  app->add_option("--threads", opts->threads, "threads (default: all cores)")->check(CLI::Range(0, 4096));
+  app->add_option("--threads", opts->threads, "threads (default: all cores)")
+      ->check(CLI::Range(0, 4096));
   app->add_option("--seed", opts->seed, "random seed (default: run.seed of the config)")
       ->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 62));
   app->add_flag("--quiet", opts->quiet, "no progress output");
@@ -59,11 +61,14 @@ RunContext make_context(const CommonOptions& opts, const std::string& command) {
                             opts.sets);
   ctx.quiet = opts.quiet || opts.json;
   ctx.json = opts.json;
-  ctx.threads = opts.threads > 0 ? opts.threads
-                                 : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  ctx.threads = opts.threads > 0
+                    ? opts.threads
+                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   omp_set_num_threads(ctx.threads);
-  ctx.seed = opts.seed >= 0 ? static_cast<std::uint64_t>(opts.seed)
-                            : static_cast<std::uint64_t>(ctx.config.integer("run.seed", 0, std::int64_t{1} << 62));
+  ctx.seed =
+      opts.seed >= 0
+          ? static_cast<std::uint64_t>(opts.seed)
+          : static_cast<std::uint64_t>(ctx.config.integer("run.seed", 0, std::int64_t{1} << 62));
   if (!opts.out.empty()) {
     ctx.out_dir = opts.out;
   } else {
@@ -127,7 +132,8 @@ int main(int argc, char** argv) {
     if (summary.is_discarded()) return kExitOk;  // a worker rank: rank 0 writes the summary
     if (!summary.is_object()) summary = nlohmann::json::object();
     if (!summary.contains("wall_s")) {
-      summary["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      summary["wall_s"] =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
     summary["command"] = chosen->name;
     summary["version"] = std::string(version());

@@ -13,17 +13,20 @@ struct OptimizeOptions {
   std::string table;  // --table CSV: the seed paper's Table 11 form instead of DEM + FEM runs
 };
 
-inline void setup_optimize_command(CLI::App& sub, Leaves& leaves,
-                                   const std::function<nlohmann::json(RunContext&, const OptimizeOptions&)>& run) {
+inline void setup_optimize_command(
+    CLI::App& sub, Leaves& leaves,
+    const std::function<nlohmann::json(RunContext&, const OptimizeOptions&)>& run) {
   auto o = std::make_shared<OptimizeOptions>();
   sub.add_option("--table", o->table,
-                 "optimise on measured or published runs instead (CSV with speed_rpm, feed_m_s, max_torque_nm, "
+                 "optimise on measured or published runs instead (CSV with speed_rpm, feed_m_s, "
+                 "max_torque_nm, "
                  "e.g. the seed paper's data/seed-paper/table11_torque_runs.csv)")
       ->check(CLI::ExistingFile);
   leaves.add(&sub, "optimize", [o, run](RunContext& ctx) { return run(ctx, *o); });
 }
 
 inline constexpr const char* kOptimizeHelp =
-    "design study: speed, feed and blade geometry for minimum power under stress, wear and time limits";
+    "design study: speed, feed and blade geometry for minimum power under stress, wear and time "
+    "limits";
 
 }  // namespace auger::app

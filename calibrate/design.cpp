@@ -15,14 +15,17 @@ namespace auger::calibrate {
 
 namespace {
 
-void check_factors(const std::vector<Factor>& factors, std::size_t lo, std::size_t hi, const char* design) {
+void check_factors(const std::vector<Factor>& factors, std::size_t lo, std::size_t hi,
+                   const char* design) {
   if (factors.size() < lo || factors.size() > hi) {
-    throw InputError(fmt::format("{}: {} factors given: expected {} to {}", design, factors.size(), lo, hi));
+    throw InputError(
+        fmt::format("{}: {} factors given: expected {} to {}", design, factors.size(), lo, hi));
   }
   for (const auto& f : factors) {
     if (!(std::isfinite(f.low) && std::isfinite(f.high) && f.high > f.low)) {
-      throw InputError(fmt::format("{}: factor '{}' low = {}, high = {}: expected finite low < high", design,
-                                   f.name, f.low, f.high));
+      throw InputError(
+          fmt::format("{}: factor '{}' low = {}, high = {}: expected finite low < high", design,
+                      f.name, f.low, f.high));
     }
   }
 }
@@ -37,7 +40,8 @@ Design with_standard_order(Design d) {
 
 std::vector<Factor> letter_factors(std::size_t count) {
   std::vector<Factor> f;
-  for (std::size_t i = 0; i < count; ++i) f.push_back({std::string(1, static_cast<char>('A' + i)), -1.0, 1.0});
+  for (std::size_t i = 0; i < count; ++i)
+    f.push_back({std::string(1, static_cast<char>('A' + i)), -1.0, 1.0});
   return f;
 }
 
@@ -56,14 +60,17 @@ Design plackett_burman_12(const std::vector<Factor>& factors) {
   Design d{"pb12", factors, Eigen::MatrixXd(kRuns, static_cast<Eigen::Index>(factors.size())), {}};
   for (int i = 0; i < kColumns; ++i)
     for (std::size_t j = 0; j < factors.size(); ++j)
-      d.coded(i, static_cast<Eigen::Index>(j)) = kGenerator[(static_cast<int>(j) - i + kColumns) % kColumns];
+      d.coded(i, static_cast<Eigen::Index>(j)) =
+          kGenerator[(static_cast<int>(j) - i + kColumns) % kColumns];
   d.coded.row(kRuns - 1).setConstant(-1.0);
   return with_standard_order(std::move(d));
 }
 
 Design box_behnken(const std::vector<Factor>& factors, int centre_points) {
   check_factors(factors, 3, 5, "Box-Behnken design");
-  if (centre_points < 0) throw InputError(fmt::format("Box-Behnken design: centre points = {}: expected >= 0", centre_points));
+  if (centre_points < 0)
+    throw InputError(
+        fmt::format("Box-Behnken design: centre points = {}: expected >= 0", centre_points));
   const auto k = static_cast<Eigen::Index>(factors.size());
   std::vector<Eigen::VectorXd> rows;
   for (Eigen::Index a = 0; a < k; ++a)
@@ -76,7 +83,8 @@ Design box_behnken(const std::vector<Factor>& factors, int centre_points) {
       }
   for (int c = 0; c < centre_points; ++c) rows.push_back(Eigen::VectorXd::Zero(k));
   Design d{"bbd", factors, Eigen::MatrixXd(static_cast<Eigen::Index>(rows.size()), k), {}};
-  for (std::size_t i = 0; i < rows.size(); ++i) d.coded.row(static_cast<Eigen::Index>(i)) = rows[i].transpose();
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    d.coded.row(static_cast<Eigen::Index>(i)) = rows[i].transpose();
   return with_standard_order(std::move(d));
 }
 
@@ -88,13 +96,16 @@ double ccd_alpha(int k, CcdKind kind) {
 Design central_composite(const std::vector<Factor>& factors, CcdKind kind, int centre_points) {
   check_factors(factors, 2, 6, "central composite design");
   if (centre_points < 0)
-    throw InputError(fmt::format("central composite design: centre points = {}: expected >= 0", centre_points));
+    throw InputError(
+        fmt::format("central composite design: centre points = {}: expected >= 0", centre_points));
   const int k = static_cast<int>(factors.size());
   const double alpha = ccd_alpha(k, kind);
   const int factorial = 1 << k;
   const int runs = factorial + 2 * k + centre_points;
-  Design d{kind == CcdKind::rotatable ? "ccd-rotatable" : "ccd-face-centred", factors,
-           Eigen::MatrixXd::Zero(runs, k), {}};
+  Design d{kind == CcdKind::rotatable ? "ccd-rotatable" : "ccd-face-centred",
+           factors,
+           Eigen::MatrixXd::Zero(runs, k),
+           {}};
   for (int i = 0; i < factorial; ++i)
     for (int j = 0; j < k; ++j) d.coded(i, j) = ((i >> j) & 1) ? 1.0 : -1.0;
   for (int j = 0; j < k; ++j) {
@@ -104,24 +115,30 @@ Design central_composite(const std::vector<Factor>& factors, CcdKind kind, int c
   return with_standard_order(std::move(d));
 }
 
-Design steepest_path_fixed_steps(const std::vector<Factor>& factors, const std::vector<double>& coef_coded,
+Design steepest_path_fixed_steps(const std::vector<Factor>& factors,
+                                 const std::vector<double>& coef_coded,
                                  const std::vector<double>& start_actual,
                                  const std::vector<double>& step_actual, int points, bool ascent) {
   check_factors(factors, 1, 64, "steepest path");
   const std::size_t k = factors.size();
   if (coef_coded.size() != k || start_actual.size() != k || step_actual.size() != k) {
-    throw InputError(fmt::format("steepest path: {} factors but {} coefficients, {} start values, {} steps: "
-                                 "expected one of each per factor",
-                                 k, coef_coded.size(), start_actual.size(), step_actual.size()));
+    throw InputError(
+        fmt::format("steepest path: {} factors but {} coefficients, {} start values, {} steps: "
+                    "expected one of each per factor",
+                    k, coef_coded.size(), start_actual.size(), step_actual.size()));
   }
-  if (points < 2) throw InputError(fmt::format("steepest path: points = {}: expected >= 2", points));
+  if (points < 2)
+    throw InputError(fmt::format("steepest path: points = {}: expected >= 2", points));
   Design d{"steepest", factors, Eigen::MatrixXd(points, static_cast<Eigen::Index>(k)), {}};
   for (std::size_t j = 0; j < k; ++j) {
     if (!(std::abs(step_actual[j]) >= 0) || !std::isfinite(step_actual[j]))
-      throw InputError(fmt::format("steepest path: step of '{}' = {}: expected a finite number", factors[j].name,
-                                   step_actual[j]));
+      throw InputError(fmt::format("steepest path: step of '{}' = {}: expected a finite number",
+                                   factors[j].name, step_actual[j]));
     // Direction: up the fitted slope for ascent, down it for descent; a zero effect stays put.
-    const double sign = (coef_coded[j] > 0 ? 1.0 : coef_coded[j] < 0 ? -1.0 : 0.0) * (ascent ? 1.0 : -1.0);
+    const double sign = (coef_coded[j] > 0   ? 1.0
+                         : coef_coded[j] < 0 ? -1.0
+                                             : 0.0) *
+                        (ascent ? 1.0 : -1.0);
     for (int i = 0; i < points; ++i)
       d.coded(i, static_cast<Eigen::Index>(j)) =
           factors[j].to_coded(start_actual[j] + sign * std::abs(step_actual[j]) * i);
@@ -129,20 +146,24 @@ Design steepest_path_fixed_steps(const std::vector<Factor>& factors, const std::
   return with_standard_order(std::move(d));
 }
 
-Design steepest_path_gradient(const std::vector<Factor>& factors, const std::vector<double>& coef_coded,
-                              const std::vector<double>& start_coded, double base_step_coded, int points,
-                              bool ascent) {
+Design steepest_path_gradient(const std::vector<Factor>& factors,
+                              const std::vector<double>& coef_coded,
+                              const std::vector<double>& start_coded, double base_step_coded,
+                              int points, bool ascent) {
   check_factors(factors, 1, 64, "steepest path");
   const std::size_t k = factors.size();
   if (coef_coded.size() != k || start_coded.size() != k) {
-    throw InputError(fmt::format("steepest path: {} factors but {} coefficients and {} start values: expected "
-                                 "one of each per factor",
-                                 k, coef_coded.size(), start_coded.size()));
+    throw InputError(
+        fmt::format("steepest path: {} factors but {} coefficients and {} start values: expected "
+                    "one of each per factor",
+                    k, coef_coded.size(), start_coded.size()));
   }
-  if (points < 2) throw InputError(fmt::format("steepest path: points = {}: expected >= 2", points));
+  if (points < 2)
+    throw InputError(fmt::format("steepest path: points = {}: expected >= 2", points));
   double bmax = 0;
   for (double b : coef_coded) bmax = std::max(bmax, std::abs(b));
-  if (!(bmax > 0)) throw InputError("steepest path: every coefficient is zero: expected a non-zero slope");
+  if (!(bmax > 0))
+    throw InputError("steepest path: every coefficient is zero: expected a non-zero slope");
   Design d{"steepest", factors, Eigen::MatrixXd(points, static_cast<Eigen::Index>(k)), {}};
   const double direction = ascent ? 1.0 : -1.0;
   for (std::size_t j = 0; j < k; ++j)
@@ -161,7 +182,8 @@ void randomise_run_order(Design& design, std::uint64_t seed) {
   // this is not, so a seed reproduces the order everywhere.
   for (std::size_t i = n; i > 1; --i) {
     const std::uint64_t bound = i;
-    const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % bound;
+    const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() -
+                                std::numeric_limits<std::uint64_t>::max() % bound;
     std::uint64_t r;
     do r = rng();
     while (r >= limit);
@@ -178,17 +200,21 @@ void randomise_run_order(Design& design, std::uint64_t seed) {
 }
 
 std::vector<double> main_effects(const Eigen::MatrixXd& coded, const Eigen::VectorXd& y) {
-  if (coded.rows() != y.size()) throw InputError("main effects: the design and the response differ in length");
+  if (coded.rows() != y.size())
+    throw InputError("main effects: the design and the response differ in length");
   std::vector<double> effects;
   for (Eigen::Index j = 0; j < coded.cols(); ++j) {
     double hi = 0, lo = 0;
     int nh = 0, nl = 0;
     for (Eigen::Index i = 0; i < coded.rows(); ++i) {
-      if (coded(i, j) > 0) hi += y(i), ++nh;
-      else if (coded(i, j) < 0) lo += y(i), ++nl;
+      if (coded(i, j) > 0)
+        hi += y(i), ++nh;
+      else if (coded(i, j) < 0)
+        lo += y(i), ++nl;
     }
     if (nh == 0 || nl == 0)
-      throw InputError(fmt::format("main effects: factor {} has no run at one of its levels", j + 1));
+      throw InputError(
+          fmt::format("main effects: factor {} has no run at one of its levels", j + 1));
     effects.push_back(hi / nh - lo / nl);
   }
   return effects;

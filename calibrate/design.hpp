@@ -8,11 +8,10 @@
 //
 // Designs come in standard order; randomise_run_order() shuffles the runs with a seed and keeps
 // each run's standard-order number.
+#include <Eigen/Dense>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
 
 namespace auger::calibrate {
 
@@ -57,7 +56,8 @@ Design plackett_burman_12(const std::vector<Factor>& factors);
 Design box_behnken(const std::vector<Factor>& factors, int centre_points);
 
 enum class CcdKind {
-  rotatable,     // α = (2^k)^(1/4): the prediction variance depends only on the distance from the centre
+  rotatable,     // α = (2^k)^(1/4): the prediction variance depends only on the distance from the
+                 // centre
   face_centred,  // α = 1: every run inside low..high
 };
 
@@ -73,7 +73,8 @@ double ccd_alpha(int k, CcdKind kind);
 /// the direction of the sign of its coefficient (opposite for descent), starting from
 /// `start_actual`; `points` rows including the start. This is how the seed paper's Table 6 was
 /// laid out (G, A, E each stepped from its low level by a chosen step).
-Design steepest_path_fixed_steps(const std::vector<Factor>& factors, const std::vector<double>& coef_coded,
+Design steepest_path_fixed_steps(const std::vector<Factor>& factors,
+                                 const std::vector<double>& coef_coded,
                                  const std::vector<double>& start_actual,
                                  const std::vector<double>& step_actual, int points, bool ascent);
 
@@ -81,9 +82,10 @@ Design steepest_path_fixed_steps(const std::vector<Factor>& factors, const std::
 /// of Experiments, §11.2): the factor with the largest |b_j| moves `base_step_coded` coded units
 /// per step, every other factor moves Δx_j = base_step_coded · b_j / |b_max| coded units, i.e.
 /// along the gradient of the first-order model. Starts at `start_coded`.
-Design steepest_path_gradient(const std::vector<Factor>& factors, const std::vector<double>& coef_coded,
-                              const std::vector<double>& start_coded, double base_step_coded, int points,
-                              bool ascent);
+Design steepest_path_gradient(const std::vector<Factor>& factors,
+                              const std::vector<double>& coef_coded,
+                              const std::vector<double>& start_coded, double base_step_coded,
+                              int points, bool ascent);
 
 /// Shuffle the runs (Fisher–Yates driven by std::mt19937_64 with `seed`; the same seed gives the
 /// same order on every platform) keeping each run's standard-order number.

@@ -20,13 +20,20 @@ constexpr double kStepTol = 1e-12;                // stop when a projected step 
 /// Squared distance of ŷ to the set where d = 1, and its gradient: smooth (C¹) and zero exactly
 /// where the goal is met, so descent ends on the target surface when it is reachable and at the
 /// closest reachable value when it is not.
-double shortfall(const Analysis& a, const ResponseGoal& g, const Eigen::VectorXd& x, Eigen::VectorXd* grad) {
+double shortfall(const Analysis& a, const ResponseGoal& g, const Eigen::VectorXd& x,
+                 Eigen::VectorXd* grad) {
   const double y = a.predict_coded(x);
   double r = 0;
   switch (g.goal) {
-    case Goal::target: r = y - g.target; break;
-    case Goal::maximize: r = std::min(0.0, y - g.upper); break;
-    case Goal::minimize: r = std::max(0.0, y - g.lower); break;
+    case Goal::target:
+      r = y - g.target;
+      break;
+    case Goal::maximize:
+      r = std::min(0.0, y - g.upper);
+      break;
+    case Goal::minimize:
+      r = std::max(0.0, y - g.lower);
+      break;
   }
   if (grad) *grad = 2 * r * a.gradient_coded(x);
   return r * r;
@@ -34,7 +41,8 @@ double shortfall(const Analysis& a, const ResponseGoal& g, const Eigen::VectorXd
 
 Eigen::VectorXd project(Eigen::VectorXd x) { return x.cwiseMax(kBoxLow).cwiseMin(kBoxHigh); }
 
-Eigen::VectorXd descend(const Analysis& a, const ResponseGoal& g, Eigen::VectorXd x, int max_iterations) {
+Eigen::VectorXd descend(const Analysis& a, const ResponseGoal& g, Eigen::VectorXd x,
+                        int max_iterations) {
   x = project(x);
   Eigen::VectorXd grad;
   double f = shortfall(a, g, x, &grad);
@@ -73,8 +81,9 @@ ResponseGoal target_goal(const Analysis& a, double target) {
   g.lower = a.y.minCoeff();
   g.upper = a.y.maxCoeff();
   if (!(target > g.lower && target < g.upper))
-    throw InputError(fmt::format("target {} = {}: expected a value inside the observed range {} .. {}", a.response,
-                                 target, g.lower, g.upper));
+    throw InputError(
+        fmt::format("target {} = {}: expected a value inside the observed range {} .. {}",
+                    a.response, target, g.lower, g.upper));
   return g;
 }
 
@@ -99,10 +108,13 @@ double desirability(const ResponseGoal& g, double y) {
 std::vector<TargetSolution> optimise_target(const Analysis& a, const ResponseGoal& goal,
                                             const TargetSearchOptions& opt) {
   if (a.kind == ModelKind::two_way)
-    throw InputError("target optimisation: the twoway model has categorical factors: expected a polynomial model");
+    throw InputError(
+        "target optimisation: the twoway model has categorical factors: expected a polynomial "
+        "model");
   const auto k = static_cast<Eigen::Index>(a.factors.size());
   std::vector<Eigen::VectorXd> starts;
-  for (Eigen::Index i = 0; i < a.x_coded.rows(); ++i) starts.push_back(project(a.x_coded.row(i).transpose()));
+  for (Eigen::Index i = 0; i < a.x_coded.rows(); ++i)
+    starts.push_back(project(a.x_coded.row(i).transpose()));
   std::mt19937_64 rng(opt.seed);
   for (int s = 0; s < opt.random_starts; ++s) {
     Eigen::VectorXd x(k);
@@ -116,7 +128,8 @@ std::vector<TargetSolution> optimise_target(const Analysis& a, const ResponseGoa
     sol.predicted = a.predict_coded(sol.coded);
     sol.desirability = desirability(goal, sol.predicted);
     sol.actual.resize(k);
-    for (Eigen::Index j = 0; j < k; ++j) sol.actual(j) = a.factors[static_cast<std::size_t>(j)].to_actual(sol.coded(j));
+    for (Eigen::Index j = 0; j < k; ++j)
+      sol.actual(j) = a.factors[static_cast<std::size_t>(j)].to_actual(sol.coded(j));
     ends.push_back(std::move(sol));
   }
   std::vector<TargetSolution> out;
@@ -128,8 +141,9 @@ std::vector<TargetSolution> optimise_target(const Analysis& a, const ResponseGoa
   std::vector<TargetSolution> near;
   for (auto& e : ends)
     if (e.desirability >= best - opt.tolerance) near.push_back(std::move(e));
-  std::stable_sort(near.begin(), near.end(),
-                   [](const TargetSolution& p, const TargetSolution& q) { return p.coded.norm() < q.coded.norm(); });
+  std::stable_sort(near.begin(), near.end(), [](const TargetSolution& p, const TargetSolution& q) {
+    return p.coded.norm() < q.coded.norm();
+  });
   for (auto& e : near) {
     const bool distinct = std::none_of(out.begin(), out.end(), [&](const TargetSolution& o) {
       return (o.coded - e.coded).norm() < opt.cluster_radius_coded;

@@ -10,10 +10,9 @@
 // coded box −1..1 it moves to the nearest setting where d is largest (projected gradient descent
 // on the squared distance of ŷ to the d = 1 set), then clusters the end points and reports every
 // distinct solution within `tolerance` of the best desirability, not only one.
+#include <Eigen/Dense>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "calibrate/regression.hpp"
 
@@ -23,9 +22,9 @@ enum class Goal { target, maximize, minimize };
 
 struct ResponseGoal {
   Goal goal = Goal::target;
-  double target = 0;  // T (Goal::target)
-  double lower = 0;   // L
-  double upper = 0;   // U
+  double target = 0;       // T (Goal::target)
+  double lower = 0;        // L
+  double upper = 0;        // U
   double weight_low = 1;   // s
   double weight_high = 1;  // t
 };
@@ -38,10 +37,11 @@ ResponseGoal target_goal(const Analysis& analysis, double target);
 double desirability(const ResponseGoal& goal, double y);
 
 struct TargetSearchOptions {
-  int random_starts = 200;           // besides the design points
+  int random_starts = 200;  // besides the design points
   std::uint64_t seed = 1;
-  double cluster_radius_coded = 0.2;  // end points closer than this (Euclidean, coded) are one solution
-  double tolerance = 1e-3;           // solutions with d ≥ d_best − tolerance are reported
+  double cluster_radius_coded =
+      0.2;                  // end points closer than this (Euclidean, coded) are one solution
+  double tolerance = 1e-3;  // solutions with d ≥ d_best − tolerance are reported
   int max_iterations = 2000;
   int max_solutions = 100;
 };

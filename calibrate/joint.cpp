@@ -68,13 +68,15 @@ JointPoint joint_at(const std::vector<JointTerm>& terms, const Eigen::VectorXd& 
   return p;
 }
 
-JointPoint minimise_joint(const std::vector<JointTerm>& terms, const std::vector<Eigen::VectorXd>& starts,
-                          const JointOptions& opt) {
+JointPoint minimise_joint(const std::vector<JointTerm>& terms,
+                          const std::vector<Eigen::VectorXd>& starts, const JointOptions& opt) {
   if (terms.empty()) throw RunError("calibrate: joint target without responses");
   const int d = static_cast<int>(terms.front().model->factors.size());
   for (const auto& t : terms)
-    if (!t.model || static_cast<int>(t.model->factors.size()) != d || !(t.sd > 0) || !(t.weight >= 0))
-      throw RunError("calibrate: joint target terms must share the factors and have sd > 0, weight >= 0");
+    if (!t.model || static_cast<int>(t.model->factors.size()) != d || !(t.sd > 0) ||
+        !(t.weight >= 0))
+      throw RunError(
+          "calibrate: joint target terms must share the factors and have sd > 0, weight >= 0");
   std::vector<Eigen::VectorXd> all{Eigen::VectorXd::Zero(d)};
   for (const auto& s : starts) all.push_back(clip(s));
   std::mt19937_64 rng(opt.seed);
@@ -100,9 +102,11 @@ JointPoint minimise_joint(const std::vector<JointTerm>& terms, const std::vector
   return best;
 }
 
-std::vector<ParetoPoint> pareto_front(const std::vector<JointTerm>& terms, const std::vector<Eigen::VectorXd>& starts,
-                                      int n, const JointOptions& opt) {
-  if (terms.size() < 2 || n < 2) throw RunError("calibrate: a Pareto front needs two responses and two weights");
+std::vector<ParetoPoint> pareto_front(const std::vector<JointTerm>& terms,
+                                      const std::vector<Eigen::VectorXd>& starts, int n,
+                                      const JointOptions& opt) {
+  if (terms.size() < 2 || n < 2)
+    throw RunError("calibrate: a Pareto front needs two responses and two weights");
   std::vector<ParetoPoint> front;
   for (int k = 0; k < n; ++k) {
     const double lambda = static_cast<double>(k) / (n - 1);

@@ -15,11 +15,10 @@
 // box, traced by sweeping the weight λ in J_λ = λ z_1² + (1 − λ) z_2² (the other responses, if
 // any, keep their weights). Both targets can be met when the joint optimum has |z_i| ≤ 1 for
 // every response (each fitted value inside its target's one-sd band).
+#include <Eigen/Dense>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "calibrate/regression.hpp"
 
@@ -50,7 +49,8 @@ struct JointPoint {
 JointPoint joint_at(const std::vector<JointTerm>& terms, const Eigen::VectorXd& coded);
 
 /// The minimum of J in the coded box −1..1 (`starts`: extra start points, e.g. the design's).
-JointPoint minimise_joint(const std::vector<JointTerm>& terms, const std::vector<Eigen::VectorXd>& starts,
+JointPoint minimise_joint(const std::vector<JointTerm>& terms,
+                          const std::vector<Eigen::VectorXd>& starts,
                           const JointOptions& options = {});
 
 struct ParetoPoint {
@@ -59,8 +59,9 @@ struct ParetoPoint {
 };
 
 /// The front of responses 0 and 1: the minimum of J_λ for λ = 0, 1/(n−1), …, 1 (n ≥ 2 points).
-std::vector<ParetoPoint> pareto_front(const std::vector<JointTerm>& terms, const std::vector<Eigen::VectorXd>& starts,
-                                      int n, const JointOptions& options = {});
+std::vector<ParetoPoint> pareto_front(const std::vector<JointTerm>& terms,
+                                      const std::vector<Eigen::VectorXd>& starts, int n,
+                                      const JointOptions& options = {});
 
 /// Whether every response's misfit is within its uncertainty (|z_i| ≤ 1).
 bool all_met(const JointPoint& p);

@@ -23,10 +23,12 @@ constexpr double kExactFitRelTol = 1e-20;
 constexpr double kLeverageOneTol = 1e-9;
 
 bool single_letters(const std::vector<std::string>& names) {
-  return std::all_of(names.begin(), names.end(), [](const std::string& s) { return s.size() == 1; });
+  return std::all_of(names.begin(), names.end(),
+                     [](const std::string& s) { return s.size() == 1; });
 }
 
-std::string product_name(const std::vector<std::string>& names, const std::vector<std::size_t>& idx) {
+std::string product_name(const std::vector<std::string>& names,
+                         const std::vector<std::size_t>& idx) {
   std::string s;
   const bool letters = single_letters(names);
   for (std::size_t k = 0; k < idx.size(); ++k) {
@@ -84,9 +86,11 @@ bool same_setting(const Eigen::MatrixXd& x, Eigen::Index a, Eigen::Index b) {
 }
 
 /// Residual sum of squares of the least-squares fit of y on the columns `cols` of X.
-double rss_on(const Eigen::MatrixXd& X, const std::vector<Eigen::Index>& cols, const Eigen::VectorXd& y) {
+double rss_on(const Eigen::MatrixXd& X, const std::vector<Eigen::Index>& cols,
+              const Eigen::VectorXd& y) {
   Eigen::MatrixXd S(X.rows(), static_cast<Eigen::Index>(cols.size()));
-  for (std::size_t c = 0; c < cols.size(); ++c) S.col(static_cast<Eigen::Index>(c)) = X.col(cols[c]);
+  for (std::size_t c = 0; c < cols.size(); ++c)
+    S.col(static_cast<Eigen::Index>(c)) = X.col(cols[c]);
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(S);
   const Eigen::VectorXd b = qr.solve(y);
   return (y - S * b).squaredNorm();
@@ -124,7 +128,8 @@ bool contains(const TermEstimate& u, const TermEstimate& t) {
     return true;
   }
   for (std::size_t f : t.categorical)
-    if (std::find(u.categorical.begin(), u.categorical.end(), f) == u.categorical.end()) return false;
+    if (std::find(u.categorical.begin(), u.categorical.end(), f) == u.categorical.end())
+      return false;
   return true;
 }
 
@@ -141,22 +146,30 @@ ModelKind parse_model_kind(std::string_view text) {
   if (text == "interaction" || text == "2fi") return ModelKind::interaction;
   if (text == "quadratic") return ModelKind::quadratic;
   if (text == "twoway" || text == "two_way") return ModelKind::two_way;
-  throw InputError(fmt::format("model = '{}': expected linear, interaction, quadratic or twoway", text));
+  throw InputError(
+      fmt::format("model = '{}': expected linear, interaction, quadratic or twoway", text));
 }
 
 SumOfSquares parse_ss_type(std::string_view text) {
   if (text == "3" || text == "III" || text == "partial") return SumOfSquares::partial_type3;
-  if (text == "2" || text == "II" || text == "hierarchical") return SumOfSquares::hierarchical_type2;
+  if (text == "2" || text == "II" || text == "hierarchical")
+    return SumOfSquares::hierarchical_type2;
   if (text == "1" || text == "I" || text == "sequential") return SumOfSquares::sequential_type1;
-  throw InputError(fmt::format("sum-of-squares type = '{}': expected 3 (partial), 2 (hierarchical) or 1 (sequential)", text));
+  throw InputError(fmt::format(
+      "sum-of-squares type = '{}': expected 3 (partial), 2 (hierarchical) or 1 (sequential)",
+      text));
 }
 
 std::string to_string(ModelKind kind) {
   switch (kind) {
-    case ModelKind::linear: return "linear";
-    case ModelKind::interaction: return "interaction";
-    case ModelKind::quadratic: return "quadratic";
-    case ModelKind::two_way: return "twoway";
+    case ModelKind::linear:
+      return "linear";
+    case ModelKind::interaction:
+      return "interaction";
+    case ModelKind::quadratic:
+      return "quadratic";
+    case ModelKind::two_way:
+      return "twoway";
   }
   return "?";
 }
@@ -164,17 +177,21 @@ std::string to_string(ModelKind kind) {
 std::vector<Factor> ranges_from_data(const Dataset& data) {
   std::vector<Factor> f;
   for (Eigen::Index j = 0; j < data.x.cols(); ++j)
-    f.push_back({data.factor_names[static_cast<std::size_t>(j)], data.x.col(j).minCoeff(), data.x.col(j).maxCoeff()});
+    f.push_back({data.factor_names[static_cast<std::size_t>(j)], data.x.col(j).minCoeff(),
+                 data.x.col(j).maxCoeff()});
   return f;
 }
 
-Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>& ranges, SumOfSquares ss_type) {
+Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>& ranges,
+                 SumOfSquares ss_type) {
   const Eigen::Index n = data.x.rows();
   const Eigen::Index k = data.x.cols();
   if (data.y.size() != n || static_cast<Eigen::Index>(data.factor_names.size()) != k || k == 0)
-    throw InputError("analysis: factor names, factor columns and response differ in size or are empty");
+    throw InputError(
+        "analysis: factor names, factor columns and response differ in size or are empty");
   if (!data.x.allFinite() || !data.y.allFinite())
-    throw InputError(fmt::format("analysis of '{}': the data contain a non-finite value", data.response));
+    throw InputError(
+        fmt::format("analysis of '{}': the data contain a non-finite value", data.response));
 
   Analysis a;
   a.kind = kind;
@@ -189,8 +206,10 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
   columns.push_back(Eigen::VectorXd::Ones(n));
   if (kind == ModelKind::two_way) {
     if (k != 2)
-      throw InputError(fmt::format("twoway model: {} factors given: expected exactly 2 categorical factors", k));
-    for (Eigen::Index j = 0; j < k; ++j) a.factors.push_back({data.factor_names[static_cast<std::size_t>(j)], 0, 1});
+      throw InputError(
+          fmt::format("twoway model: {} factors given: expected exactly 2 categorical factors", k));
+    for (Eigen::Index j = 0; j < k; ++j)
+      a.factors.push_back({data.factor_names[static_cast<std::size_t>(j)], 0, 1});
     std::vector<std::vector<int>> level_of(2, std::vector<int>(static_cast<std::size_t>(n)));
     for (int j = 0; j < 2; ++j) {
       std::vector<double> lv;
@@ -207,9 +226,12 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
                                      data.factor_names[static_cast<std::size_t>(j)], lv.size()));
       for (Eigen::Index i = 0; i < n; ++i) {
         const double v = data.x(i, j);
-        level_of[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)] = static_cast<int>(
-            std::min_element(lv.begin(), lv.end(), [&](double p, double q) { return std::abs(p - v) < std::abs(q - v); }) -
-            lv.begin());
+        level_of[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)] =
+            static_cast<int>(std::min_element(lv.begin(), lv.end(),
+                                              [&](double p, double q) {
+                                                return std::abs(p - v) < std::abs(q - v);
+                                              }) -
+                             lv.begin());
       }
       a.levels.push_back(lv);
     }
@@ -228,7 +250,8 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
       return cols;
     };
     const auto c0 = effect_columns(0), c1 = effect_columns(1);
-    auto add_term = [&](std::string name, std::vector<std::size_t> facs, const std::vector<Eigen::VectorXd>& cols) {
+    auto add_term = [&](std::string name, std::vector<std::size_t> facs,
+                        const std::vector<Eigen::VectorXd>& cols) {
       TermEstimate t;
       t.name = std::move(name);
       t.categorical = std::move(facs);
@@ -256,9 +279,10 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
               level_of[1][static_cast<std::size_t>(i)] == static_cast<int>(l1))
             cell.mean += data.y(i), ++cell.count;
         if (cell.count == 0)
-          throw InputError(fmt::format("twoway model: no run at {} = {}, {} = {}: expected every combination of "
-                                       "levels at least once (the interaction is not estimable)",
-                                       data.factor_names[0], a.levels[0][l0], data.factor_names[1], a.levels[1][l1]));
+          throw InputError(fmt::format(
+              "twoway model: no run at {} = {}, {} = {}: expected every combination of "
+              "levels at least once (the interaction is not estimable)",
+              data.factor_names[0], a.levels[0][l0], data.factor_names[1], a.levels[1][l1]));
         cell.mean /= cell.count;
         a.cells.push_back(cell);
       }
@@ -269,10 +293,12 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
     a.factors = ranges;
     for (const auto& f : ranges)
       if (!(f.high > f.low) || !std::isfinite(f.low) || !std::isfinite(f.high))
-        throw InputError(fmt::format("factor '{}': low = {}, high = {}: expected finite low < high", f.name, f.low, f.high));
+        throw InputError(fmt::format("factor '{}': low = {}, high = {}: expected finite low < high",
+                                     f.name, f.low, f.high));
     a.x_coded.resize(n, k);
     for (Eigen::Index j = 0; j < k; ++j)
-      for (Eigen::Index i = 0; i < n; ++i) a.x_coded(i, j) = ranges[static_cast<std::size_t>(j)].to_coded(data.x(i, j));
+      for (Eigen::Index i = 0; i < n; ++i)
+        a.x_coded(i, j) = ranges[static_cast<std::size_t>(j)].to_coded(data.x(i, j));
     a.terms = polynomial_terms(data.factor_names, kind);
     for (const auto& t : a.terms) {
       Eigen::VectorXd c(n);
@@ -284,8 +310,9 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
   const auto p = static_cast<Eigen::Index>(columns.size());
   a.parameters = static_cast<int>(p);
   if (n <= p)
-    throw InputError(fmt::format("{} model of '{}': {} coefficients but {} runs: expected at least {} runs",
-                                 to_string(kind), data.response, p, n, p + 1));
+    throw InputError(
+        fmt::format("{} model of '{}': {} coefficients but {} runs: expected at least {} runs",
+                    to_string(kind), data.response, p, n, p + 1));
   Eigen::MatrixXd X(n, p);
   for (Eigen::Index c = 0; c < p; ++c) X.col(c) = columns[static_cast<std::size_t>(c)];
 
@@ -297,11 +324,13 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
       used += static_cast<Eigen::Index>(term_cols[t].size());
       Eigen::ColPivHouseholderQR<Eigen::MatrixXd> part(X.leftCols(used));
       if (part.rank() < used)
-        throw InputError(fmt::format("{} model of '{}': singular design: term {} is not estimable from these runs "
-                                     "(its column depends on the others): expected a design that supports the model",
-                                     to_string(kind), data.response, a.terms[t].name));
+        throw InputError(fmt::format(
+            "{} model of '{}': singular design: term {} is not estimable from these runs "
+            "(its column depends on the others): expected a design that supports the model",
+            to_string(kind), data.response, a.terms[t].name));
     }
-    throw InputError(fmt::format("{} model of '{}': singular design", to_string(kind), data.response));
+    throw InputError(
+        fmt::format("{} model of '{}': singular design", to_string(kind), data.response));
   }
   const Eigen::VectorXd beta = qr.solve(data.y);
   a.fitted = X * beta;
@@ -309,7 +338,9 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
   const double ss_res = e.squaredNorm();
   a.mean = data.y.mean();
   const double ss_tot = (data.y.array() - a.mean).square().sum();
-  if (!(ss_tot > 0)) throw InputError(fmt::format("response '{}' does not vary: expected different values", data.response));
+  if (!(ss_tot > 0))
+    throw InputError(
+        fmt::format("response '{}' does not vary: expected different values", data.response));
 
   const int df_res = static_cast<int>(n - p);
   const double ms_res = ss_res > kExactFitRelTol * ss_tot ? ss_res / df_res : 0.0;
@@ -342,7 +373,8 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
     term.std_error.resize(term.df);
     for (int c = 0; c < term.df; ++c) {
       term.coef_coded(c) = beta(cols[static_cast<std::size_t>(c)]);
-      term.std_error(c) = std::sqrt(ms_res * XtX_inv(cols[static_cast<std::size_t>(c)], cols[static_cast<std::size_t>(c)]));
+      term.std_error(c) = std::sqrt(
+          ms_res * XtX_inv(cols[static_cast<std::size_t>(c)], cols[static_cast<std::size_t>(c)]));
     }
     if (term.df == 1) {
       const Eigen::Index c = cols[0];
@@ -397,7 +429,8 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
   const int df_lof = df_res - df_pe;
   if (df_pe > 0) {
     a.pure_error = line(ss_pe, df_pe, 0, 0);
-    if (df_lof > 0) a.lack_of_fit = line(std::max(ss_res - ss_pe, 0.0), df_lof, ss_pe / df_pe, df_pe);
+    if (df_lof > 0)
+      a.lack_of_fit = line(std::max(ss_res - ss_pe, 0.0), df_lof, ss_pe / df_pe, df_pe);
   }
 
   // ---- summary statistics
@@ -418,7 +451,8 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
   if (kind != ModelKind::two_way) {
     std::map<std::vector<int>, double> actual;
     auto expand = [&](const std::vector<int>& powers, double coef) {
-      std::map<std::vector<int>, double> acc{{std::vector<int>(static_cast<std::size_t>(k), 0), coef}};
+      std::map<std::vector<int>, double> acc{
+          {std::vector<int>(static_cast<std::size_t>(k), 0), coef}};
       for (Eigen::Index j = 0; j < k; ++j) {
         const int pj = powers[static_cast<std::size_t>(j)];
         if (pj == 0) continue;
@@ -450,8 +484,9 @@ double Analysis::predict_coded(const Eigen::VectorXd& x) const {
       if (std::abs(c.levels[0] - x(0)) <= kReplicateRelTol * std::max(std::abs(x(0)), 1.0) &&
           std::abs(c.levels[1] - x(1)) <= kReplicateRelTol * std::max(std::abs(x(1)), 1.0))
         return c.mean;
-    throw InputError(fmt::format("twoway model: {} = {}, {} = {} is not a level combination of the data",
-                                 factors[0].name, x(0), factors[1].name, x(1)));
+    throw InputError(
+        fmt::format("twoway model: {} = {}, {} = {} is not a level combination of the data",
+                    factors[0].name, x(0), factors[1].name, x(1)));
   }
   double y_hat = intercept_coded;
   for (const auto& t : terms) y_hat += t.coef_coded(0) * monomial(x, t.powers);
@@ -474,7 +509,8 @@ Eigen::VectorXd Analysis::gradient_coded(const Eigen::VectorXd& x) const {
 double Analysis::predict_actual(const Eigen::VectorXd& x_actual) const {
   if (kind == ModelKind::two_way) return predict_coded(x_actual);
   Eigen::VectorXd x(x_actual.size());
-  for (Eigen::Index j = 0; j < x.size(); ++j) x(j) = factors[static_cast<std::size_t>(j)].to_coded(x_actual(j));
+  for (Eigen::Index j = 0; j < x.size(); ++j)
+    x(j) = factors[static_cast<std::size_t>(j)].to_coded(x_actual(j));
   return predict_coded(x);
 }
 

@@ -36,12 +36,11 @@
 // interaction (its hypothesis weights the cells by their counts), which Table 12 shows is
 // present. For balanced data all three agree. The seed paper's Table 12 is Type II (its n and v
 // sums of squares are reproduced exactly with hierarchical_type2, not with Type III).
+#include <Eigen/Dense>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "calibrate/design.hpp"
 
@@ -82,14 +81,14 @@ struct AnovaLine {
 
 /// One model term: its coefficients, their standard errors and its line in the ANOVA.
 struct TermEstimate {
-  std::string name;                     // "A", "AB", "A^2"; "x*y", "x^2" for longer factor names
-  std::vector<int> powers;              // polynomial: exponent of each factor
+  std::string name;                      // "A", "AB", "A^2"; "x*y", "x^2" for longer factor names
+  std::vector<int> powers;               // polynomial: exponent of each factor
   std::vector<std::size_t> categorical;  // two_way: the factors the term involves
   int df = 1;
-  Eigen::VectorXd coef_coded;           // df values (effect-coded levels 1..L−1 for categorical)
+  Eigen::VectorXd coef_coded;  // df values (effect-coded levels 1..L−1 for categorical)
   Eigen::VectorXd std_error;
-  std::optional<double> coef_actual;    // polynomial terms
-  std::optional<double> vif;            // single-column terms
+  std::optional<double> coef_actual;  // polynomial terms
+  std::optional<double> vif;          // single-column terms
   AnovaLine anova;
 };
 
@@ -104,10 +103,10 @@ struct Analysis {
   ModelKind kind = ModelKind::linear;
   SumOfSquares ss_type = SumOfSquares::partial_type3;
   std::string response;
-  std::vector<Factor> factors;               // coding ranges (polynomial) or names (two_way)
-  std::vector<std::vector<double>> levels;   // two_way: sorted distinct levels of each factor
+  std::vector<Factor> factors;              // coding ranges (polynomial) or names (two_way)
+  std::vector<std::vector<double>> levels;  // two_way: sorted distinct levels of each factor
   int runs = 0;
-  int parameters = 0;                        // p, including the intercept
+  int parameters = 0;  // p, including the intercept
 
   double intercept_coded = 0, intercept_actual = 0, intercept_se = 0;
   std::vector<TermEstimate> terms;
@@ -118,14 +117,14 @@ struct Analysis {
   std::optional<double> r2_pred, press;
   double std_dev = 0, mean = 0, cv_pct = 0;
   std::optional<double> adeq_precision;
-  double t_crit_95 = 0;                      // two-sided 95 % t quantile on df_res (confidence intervals;
-                                             // the "t-value limit" of a Design-Expert Pareto chart)
-  double bonferroni_t_95 = 0;                // the same at 5 %/(number of terms): the Pareto chart's
-                                             // "Bonferroni limit"
+  double t_crit_95 = 0;        // two-sided 95 % t quantile on df_res (confidence intervals;
+                               // the "t-value limit" of a Design-Expert Pareto chart)
+  double bonferroni_t_95 = 0;  // the same at 5 %/(number of terms): the Pareto chart's
+                               // "Bonferroni limit"
 
-  Eigen::MatrixXd x_coded;                   // runs × factors
+  Eigen::MatrixXd x_coded;  // runs × factors
   Eigen::VectorXd y, fitted, leverage;
-  std::vector<CellMean> cells;               // two_way
+  std::vector<CellMean> cells;  // two_way
 
   /// ŷ at a point in coded units (polynomial models); for two_way the cell mean at these actual
   /// levels (InputError when the combination is not in the data).

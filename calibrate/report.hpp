@@ -1,10 +1,9 @@
 #pragma once
 // ANOVA and designs as people read them: the Design-Expert table layout, summary JSON
 // (the fixed keys of CLI.md `auger doe analyze`), and a design as CSV text.
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "calibrate/design.hpp"
 #include "calibrate/desirability.hpp"
@@ -24,7 +23,8 @@ nlohmann::json analysis_json(const Analysis& analysis);
 std::string analysis_text(const Analysis& analysis);
 
 /// Target-optimisation solutions: factor → actual value, coded values, predicted, desirability.
-nlohmann::json solutions_json(const Analysis& analysis, const std::vector<TargetSolution>& solutions);
+nlohmann::json solutions_json(const Analysis& analysis,
+                              const std::vector<TargetSolution>& solutions);
 std::string solutions_text(const Analysis& analysis, const std::vector<TargetSolution>& solutions);
 
 /// CSV text: run, std_order, each factor in actual units, then each factor coded (`<name>_coded`).

@@ -1,8 +1,9 @@
 #include "core/config.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <sstream>
 
 #include "core/config_rules.hpp"
@@ -13,13 +14,20 @@ namespace {
 
 std::string type_name(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "true or false";
-    default: return "a date/time";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "true or false";
+    default:
+      return "a date/time";
   }
 }
 
@@ -100,12 +108,12 @@ void merge_checked(const toml::table& schema_root, const toml::table& schema, to
     const std::string key = join(path, k.str());
     const toml::node* expected = schema.get(k.str());
     if (!expected) {
-      throw InputError(fmt::format("{}: unknown key '{}'{}", origin, key,
-                                   suggestion(schema_root, key)));
+      throw InputError(
+          fmt::format("{}: unknown key '{}'{}", origin, key, suggestion(schema_root, key)));
     }
     if (!compatible(*expected, v)) {
-      throw InputError(fmt::format("{}: {} = {}: expected {}", origin, key, render(v),
-                                   type_name(*expected)));
+      throw InputError(
+          fmt::format("{}: {} = {}: expected {}", origin, key, render(v), type_name(*expected)));
     }
     if (auto ut = v.as_table()) {
       merge_checked(schema_root, *expected->as_table(), *target.get(k.str())->as_table(), *ut, key,
@@ -136,8 +144,8 @@ void merge_checked(const toml::table& schema_root, const toml::table& schema, to
                                              suggestion(el_schema, ek.str())));
               }
               if (!compatible(*ex, ev)) {
-                throw InputError(fmt::format("{}: {}.{} = {}: expected {}", origin, ekey,
-                                             ek.str(), render(ev), type_name(*ex)));
+                throw InputError(fmt::format("{}: {}.{} = {}: expected {}", origin, ekey, ek.str(),
+                                             render(ev), type_name(*ex)));
               }
             }
           }
@@ -180,8 +188,8 @@ toml::table parse(std::string_view text, std::string_view origin) {
     return toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
     const auto& s = e.source().begin;
-    throw InputError(fmt::format("{}:{}:{}: not valid TOML: {}", origin, s.line, s.column,
-                                 e.description()));
+    throw InputError(
+        fmt::format("{}:{}:{}: not valid TOML: {}", origin, s.line, s.column, e.description()));
   }
 }
 
@@ -223,8 +231,8 @@ Config Config::load(const std::optional<std::filesystem::path>& file,
     user = toml::parse_file(file->string());
   } catch (const toml::parse_error& e) {
     const auto& s = e.source().begin;
-    throw InputError(fmt::format("{}:{}:{}: not valid TOML: {}", file->string(), s.line,
-                                 s.column, e.description()));
+    throw InputError(fmt::format("{}:{}:{}: not valid TOML: {}", file->string(), s.line, s.column,
+                                 e.description()));
   }
   Config c;
   c.root_ = parse(default_config_text(), "built-in default");
@@ -277,8 +285,8 @@ const toml::node& Config::node(std::string_view key) const {
   auto n = root_.at_path(key);
   if (!n) {
     // A program error (a module reads a key the default lacks), not a user error.
-    throw std::logic_error(fmt::format("config key '{}{}' is missing from examples/default.toml",
-                                       prefix_, key));
+    throw std::logic_error(
+        fmt::format("config key '{}{}' is missing from examples/default.toml", prefix_, key));
   }
   return *n.node();
 }
@@ -319,7 +327,8 @@ double Config::number(std::string_view key) const {
 
 double Config::number(std::string_view key, double lo, double hi) const {
   const double v = number(key);
-  if (!(std::isfinite(v) && v >= lo && v <= hi)) fail(key, fmt::format("a number in [{}, {}]", lo, hi));
+  if (!(std::isfinite(v) && v >= lo && v <= hi))
+    fail(key, fmt::format("a number in [{}, {}]", lo, hi));
   return v;
 }
 
@@ -349,7 +358,8 @@ std::string Config::string(std::string_view key) const {
   return s->get();
 }
 
-std::string Config::choice(std::string_view key, const std::vector<std::string_view>& allowed) const {
+std::string Config::choice(std::string_view key,
+                           const std::vector<std::string_view>& allowed) const {
   const std::string v = string(key);
   for (auto a : allowed)
     if (a == v) return v;
@@ -364,10 +374,14 @@ std::vector<double> Config::numbers(std::string_view key, double lo, double hi) 
   std::vector<double> out;
   for (auto&& el : *a) {
     double v;
-    if (auto f = el.as_floating_point()) v = f->get();
-    else if (auto i = el.as_integer()) v = static_cast<double>(i->get());
-    else fail(key, "an array of numbers");
-    if (!(std::isfinite(v) && v >= lo && v <= hi)) fail(key, fmt::format("numbers in [{}, {}]", lo, hi));
+    if (auto f = el.as_floating_point())
+      v = f->get();
+    else if (auto i = el.as_integer())
+      v = static_cast<double>(i->get());
+    else
+      fail(key, "an array of numbers");
+    if (!(std::isfinite(v) && v >= lo && v <= hi))
+      fail(key, fmt::format("numbers in [{}, {}]", lo, hi));
     out.push_back(v);
   }
   return out;

@@ -9,6 +9,8 @@
 // where a module reads them (fail_relation names the key the user set).
 // Every failure is an InputError whose one-line message names the file, the key, the value and
 // what was expected; an unknown key also gets the nearest known key as a suggestion.
+#include <toml++/toml.h>
+
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -16,8 +18,6 @@
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <toml++/toml.h>
 
 namespace auger {
 
@@ -39,7 +39,8 @@ class Config {
   void set(std::string_view assignment, std::string_view origin = "--set");
   /// Set a number programmatically (batch studies vary factors this way); key must exist.
   void set_number(std::string_view key, double value, std::string_view origin = "program");
-  void set_string(std::string_view key, std::string_view value, std::string_view origin = "program");
+  void set_string(std::string_view key, std::string_view value,
+                  std::string_view origin = "program");
 
   // Typed reads by dotted key ("dem.time_step_fraction"). The key must exist in the default.
   double number(std::string_view key) const;
@@ -67,8 +68,8 @@ class Config {
   /// A relation between two keys does not hold: throw as fail(a, expected_a), unless only `b`
   /// was set by the user (a is a built-in default), then as fail(b, expected_b), so the message
   /// names the key the user set ("soil.radius_m too large", not "soil.bed_depth_m too small").
-  [[noreturn]] void fail_relation(std::string_view a, std::string_view expected_a, std::string_view b,
-                                  std::string_view expected_b) const;
+  [[noreturn]] void fail_relation(std::string_view a, std::string_view expected_a,
+                                  std::string_view b, std::string_view expected_b) const;
 
   /// The merged configuration as TOML text (stored inside every result file).
   std::string to_toml() const;

@@ -19,26 +19,39 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // ---------------------------------------------------------------- rule builders
 
-KeyRule closed(std::string_view p, double lo, double hi) { return {p, K::number, lo, hi, false, false, {}, 0}; }
+KeyRule closed(std::string_view p, double lo, double hi) {
+  return {p, K::number, lo, hi, false, false, {}, 0};
+}
 /// > 0 (and finite).
 KeyRule positive(std::string_view p) { return {p, K::number, 0.0, kInf, true, false, {}, 0}; }
 /// lo < v ≤ hi.
-KeyRule above(std::string_view p, double lo, double hi) { return {p, K::number, lo, hi, true, false, {}, 0}; }
+KeyRule above(std::string_view p, double lo, double hi) {
+  return {p, K::number, lo, hi, true, false, {}, 0};
+}
 /// lo ≤ v < hi.
-KeyRule below(std::string_view p, double lo, double hi) { return {p, K::number, lo, hi, false, true, {}, 0}; }
+KeyRule below(std::string_view p, double lo, double hi) {
+  return {p, K::number, lo, hi, false, true, {}, 0};
+}
 KeyRule at_least(std::string_view p, double lo) { return closed(p, lo, kInf); }
 KeyRule finite(std::string_view p) { return closed(p, -kInf, kInf); }
-KeyRule integer(std::string_view p, double lo, double hi) { return {p, K::integer, lo, hi, false, false, {}, 0}; }
+KeyRule integer(std::string_view p, double lo, double hi) {
+  return {p, K::integer, lo, hi, false, false, {}, 0};
+}
 KeyRule flag(std::string_view p) { return {p, K::flag, 0, 0, false, false, {}, 0}; }
 KeyRule text(std::string_view p) { return {p, K::text, 0, 0, false, false, {}, 0}; }
 KeyRule choice(std::string_view p, std::vector<std::string_view> words) {
   return {p, K::choice, 0, 0, false, false, std::move(words), 0};
 }
-KeyRule section(std::string_view p, std::string_view table) { return {p, K::section, 0, 0, false, false, {table}, 0}; }
-KeyRule numbers(std::string_view p, double lo, double hi, std::size_t count = 0, bool lo_open = false) {
+KeyRule section(std::string_view p, std::string_view table) {
+  return {p, K::section, 0, 0, false, false, {table}, 0};
+}
+KeyRule numbers(std::string_view p, double lo, double hi, std::size_t count = 0,
+                bool lo_open = false) {
   return {p, K::numbers, lo, hi, lo_open, false, {}, count};
 }
-KeyRule bounds(std::string_view p, double lo, double hi) { return {p, K::bounds, lo, hi, false, false, {}, 2}; }
+KeyRule bounds(std::string_view p, double lo, double hi) {
+  return {p, K::bounds, lo, hi, false, false, {}, 2};
+}
 KeyRule choices(std::string_view p, std::vector<std::string_view> words) {
   return {p, K::choices, 0, 0, false, false, std::move(words), 0};
 }
@@ -47,7 +60,7 @@ KeyRule schema_key(std::string_view p) { return {p, K::schema_key, 0, 0, false, 
 
 // Shared limits (the module readers use the same, or stricter relative ones).
 constexpr double kMaxSteps = 1099511627776.0;  // 2^40
-constexpr double kMaxAugerSize_m = 2.0;         // beyond any soil auger; catches mm given for m
+constexpr double kMaxAugerSize_m = 2.0;        // beyond any soil auger; catches mm given for m
 constexpr double kMinRatio = 1e-3, kMaxRatio = 1e3;
 constexpr double kMaxRayleighFractionOfImpact = 0.4;
 constexpr double kMaxRun_s = 1e6;
@@ -384,7 +397,8 @@ namespace {
 
 /// The built-in schema, parsed once (not through Config, which checks its rules with this).
 const toml::table& schema() {
-  static const toml::table t = toml::parse(default_config_text(), std::string_view("built-in default"));
+  static const toml::table t =
+      toml::parse(default_config_text(), std::string_view("built-in default"));
   return t;
 }
 
@@ -421,7 +435,9 @@ void check(const Config& cfg, const KeyRule& r, const std::string& key) {
     }
     case K::integer: {
       const auto* i = n.as_integer();
-      if (i == nullptr || static_cast<double>(i->get()) < r.lo || static_cast<double>(i->get()) > r.hi) fail();
+      if (i == nullptr || static_cast<double>(i->get()) < r.lo ||
+          static_cast<double>(i->get()) > r.hi)
+        fail();
       return;
     }
     case K::flag:
@@ -442,7 +458,8 @@ void check(const Config& cfg, const KeyRule& r, const std::string& key) {
       const auto* s = n.as_string();
       if (s == nullptr) fail();
       const toml::node* t = cfg.table().at_path(r.words.at(0)).node();
-      if (t == nullptr || !t->is_table() || !t->as_table()->get(s->get()) || !t->as_table()->get(s->get())->is_table())
+      if (t == nullptr || !t->is_table() || !t->as_table()->get(s->get()) ||
+          !t->as_table()->get(s->get())->is_table())
         fail();
       return;
     }
@@ -481,9 +498,11 @@ void check(const Config& cfg, const KeyRule& r, const std::string& key) {
         std::string target = text.substr(0, eq == std::string::npos ? 0 : eq);
         while (!target.empty() && target.back() == ' ') target.pop_back();
         if (eq == std::string::npos || target.empty() || !schema().at_path(target))
-          cfg.fail(key, fmt::format("an array of \"section.key=value\" strings naming keys of the configuration "
-                                    "(not \"{}\")",
-                                    text));
+          cfg.fail(key,
+                   fmt::format(
+                       "an array of \"section.key=value\" strings naming keys of the configuration "
+                       "(not \"{}\")",
+                       text));
       }
       return;
     }
@@ -499,7 +518,8 @@ void check(const Config& cfg, const KeyRule& r, const std::string& key) {
 
 void collect(const toml::table& t, const std::string& prefix, std::vector<std::string>& out) {
   for (auto&& [k, v] : t) {
-    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    const std::string key =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
     if (const auto* sub = v.as_table()) {
       collect(*sub, key, out);
     } else if (const auto* a = v.as_array(); a != nullptr && !a->empty() && a->get(0)->is_table()) {
@@ -521,24 +541,36 @@ std::string KeyRule::expected() const {
     if (lo == 0.0 && lo_open && hi == kInf) return std::string("positive");
     if (hi == kInf) return fmt::format("{} {}", lo_open ? ">" : "≥", number_text(lo));
     if (lo == -kInf) return fmt::format("{} {}", hi_open ? "<" : "≤", number_text(hi));
-    return fmt::format("in {}{}, {}{}", lo_open ? "(" : "[", number_text(lo), number_text(hi), hi_open ? ")" : "]");
+    return fmt::format("in {}{}, {}{}", lo_open ? "(" : "[", number_text(lo), number_text(hi),
+                       hi_open ? ")" : "]");
   };
   switch (kind) {
     case K::number:
       if (lo == -kInf && hi == kInf) return "a finite number";
       return range() == "positive" ? "a positive number" : "a number " + range();
-    case K::integer: return fmt::format("an integer in [{}, {}]", number_text(lo), number_text(hi));
-    case K::flag: return "true or false";
-    case K::text: return "a string";
-    case K::choice: return "one of " + quoted_list(words);
-    case K::section: return fmt::format("the name of a [{}.<name>] section", words.at(0));
+    case K::integer:
+      return fmt::format("an integer in [{}, {}]", number_text(lo), number_text(hi));
+    case K::flag:
+      return "true or false";
+    case K::text:
+      return "a string";
+    case K::choice:
+      return "one of " + quoted_list(words);
+    case K::section:
+      return fmt::format("the name of a [{}.<name>] section", words.at(0));
     case K::numbers:
-      return fmt::format("{} numbers{}", count == 0 ? std::string("an array of") : fmt::format("an array of {}", count),
-                         range() == "positive" ? ", each positive" : ", each " + range());
-    case K::bounds: return fmt::format("two bounds [lower, upper] with lower < upper, each {}", range());
-    case K::choices: return "an array of strings, each one of " + quoted_list(words);
-    case K::assignments: return "an array of \"section.key=value\" strings";
-    case K::schema_key: return "a numeric key of the configuration, e.g. pairs.soil_soil.restitution";
+      return fmt::format(
+          "{} numbers{}",
+          count == 0 ? std::string("an array of") : fmt::format("an array of {}", count),
+          range() == "positive" ? ", each positive" : ", each " + range());
+    case K::bounds:
+      return fmt::format("two bounds [lower, upper] with lower < upper, each {}", range());
+    case K::choices:
+      return "an array of strings, each one of " + quoted_list(words);
+    case K::assignments:
+      return "an array of \"section.key=value\" strings";
+    case K::schema_key:
+      return "a numeric key of the configuration, e.g. pairs.soil_soil.restitution";
   }
   return "";
 }
@@ -563,7 +595,9 @@ std::vector<std::string> leaf_keys(const toml::table& t) {
 void check_key_rules(const Config& cfg) {
   for (const auto& key : leaf_keys(cfg.table())) {
     const KeyRule* r = rule_for(key);
-    if (r == nullptr) throw std::logic_error(fmt::format("config key '{}' has no rule in core/config_rules.cpp", key));
+    if (r == nullptr)
+      throw std::logic_error(
+          fmt::format("config key '{}' has no rule in core/config_rules.cpp", key));
     const auto cut = key.find("[]");
     if (cut == std::string::npos) {
       check(cfg, *r, key);

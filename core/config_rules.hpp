@@ -9,12 +9,12 @@
 //
 // Key patterns: dotted keys, where `*` stands for any one name ([materials.*], [pairs.*]) and
 // `[]` for every element of an array of tables (`calibrate.factors[].low`).
+#include <toml++/toml.h>
+
 #include <cstddef>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <toml++/toml.h>
 
 namespace auger {
 

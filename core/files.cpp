@@ -1,10 +1,10 @@
 #include "core/files.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <atomic>
-#include <fmt/format.h>
 #include <fstream>
 #include <sstream>
 
@@ -34,7 +34,8 @@ void ensure_directory(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) {
-    throw RunError(fmt::format("{}: cannot create the output folder: {}", dir.string(), ec.message()));
+    throw RunError(
+        fmt::format("{}: cannot create the output folder: {}", dir.string(), ec.message()));
   }
 }
 
@@ -53,7 +54,8 @@ void write_atomically(const fs::path& path, const std::function<void(const fs::p
   fs::rename(tmp, path, ec);
   if (ec) {
     fs::remove(tmp, ec);
-    throw RunError(fmt::format("{}: cannot write the result file: {}", path.string(), ec.message()));
+    throw RunError(
+        fmt::format("{}: cannot write the result file: {}", path.string(), ec.message()));
   }
 }
 
@@ -72,7 +74,9 @@ void write_json_atomic(const fs::path& path, const nlohmann::json& j) {
 
 std::string read_file(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read the file: expected a readable file", path.string()));
+  if (!in)
+    throw InputError(
+        fmt::format("{}: cannot read the file: expected a readable file", path.string()));
   std::ostringstream os;
   os << in.rdbuf();
   return os.str();

@@ -3,9 +3,8 @@
 // renamed into place, so a killed run never leaves a half-written result.
 #include <filesystem>
 #include <functional>
-#include <string_view>
-
 #include <nlohmann/json.hpp>
+#include <string_view>
 
 namespace auger {
 

@@ -24,6 +24,8 @@ inline std::uint64_t fnv1a64_update(std::uint64_t h, const void* data, std::size
   return h;
 }
 
-inline std::uint64_t fnv1a64(std::string_view s) { return fnv1a64_update(kFnv1a64Basis, s.data(), s.size()); }
+inline std::uint64_t fnv1a64(std::string_view s) {
+  return fnv1a64_update(kFnv1a64Basis, s.data(), s.size());
+}
 
 }  // namespace auger

@@ -7,11 +7,11 @@
 namespace auger {
 
 struct VerifyCase {
-  std::string name;       // "hertz_contact_time_sphere_sphere"
-  double expected = 0;    // closed-form value
-  double got = 0;         // simulated value
-  double tolerance = 0;   // relative tolerance that decides `pass`
-  std::string unit;       // "s", "N", "" ...
+  std::string name;      // "hertz_contact_time_sphere_sphere"
+  double expected = 0;   // closed-form value
+  double got = 0;        // simulated value
+  double tolerance = 0;  // relative tolerance that decides `pass`
+  std::string unit;      // "s", "N", "" ...
   double rel_error() const {
     const double scale = std::abs(expected) > 0 ? std::abs(expected) : 1.0;
     return std::abs(got - expected) / scale;

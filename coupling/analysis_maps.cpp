@@ -16,11 +16,15 @@ namespace auger::coupling {
 
 nlohmann::json helix_json(const Eigen::Vector3d& x, double pitch_m) {
   const HelixPoint h = helix_coordinates(x, pitch_m);
-  return {{"r_m", h.r_m}, {"theta_deg", h.theta_rad * 180.0 / std::numbers::pi}, {"s_m", h.s_m}, {"z_m", x.z()}};
+  return {{"r_m", h.r_m},
+          {"theta_deg", h.theta_rad * 180.0 / std::numbers::pi},
+          {"s_m", h.s_m},
+          {"z_m", x.z()}};
 }
 
 /// Summary entry of one map: its file and the critical point drawn in it.
-nlohmann::json map_json(const std::string& file, const BladeMap& map, const MapPeak& peak, double pitch_m) {
+nlohmann::json map_json(const std::string& file, const BladeMap& map, const MapPeak& peak,
+                        double pitch_m) {
   const MapPatch& q = map.patches[peak.patch];
   const HelixPoint h = helix_coordinates(q.at_m, pitch_m);
   return {{"file", file},
@@ -43,8 +47,10 @@ nlohmann::json write_stress_maps(const std::filesystem::path& dir, const StressF
   stress.subtitle = subtitle;
   stress.x_lo = 0;
   stress.x_hi = 2.0 * std::numbers::pi * blade.turns;
-  stress.panels.push_back({"blade: weld to the shaft at r = r_shaft (bottom edge), rim at the top; largest value through the thickness", "r (mm)", blade.r_inner_m,
-                           blade.r_outer_m, 1e3});
+  stress.panels.push_back(
+      {"blade: weld to the shaft at r = r_shaft (bottom edge), rim at the top; largest value "
+       "through the thickness",
+       "r (mm)", blade.r_inner_m, blade.r_outer_m, 1e3});
   stress.value_label = "von Mises stress (MPa)";
   stress.value_unit = "MPa";
   stress.value_display_scale = 1e-6;
@@ -53,7 +59,8 @@ nlohmann::json write_stress_maps(const std::filesystem::path& dir, const StressF
   const std::vector<double>& xi = r.sample_points_1d;
   const int n = int(xi.size());
   std::vector<double> edge{0.0};
-  for (int i = 0; i + 1 < n; ++i) edge.push_back(0.5 * (xi[std::size_t(i)] + xi[std::size_t(i + 1)]));
+  for (int i = 0; i + 1 < n; ++i)
+    edge.push_back(0.5 * (xi[std::size_t(i)] + xi[std::size_t(i + 1)]));
   edge.push_back(1.0);
   const double c = blade.pitch_m / (2.0 * std::numbers::pi);
   for (const auto& cell : r.cells) {
@@ -65,8 +72,10 @@ nlohmann::json write_stress_maps(const std::filesystem::path& dir, const StressF
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
         MapPatch q;
-        const double r0 = cell.r_lo_m + edge[std::size_t(i)] * dr, r1 = cell.r_lo_m + edge[std::size_t(i + 1)] * dr;
-        const double t0 = cell.theta_lo_rad + edge[std::size_t(j)] * dth, t1 = cell.theta_lo_rad + edge[std::size_t(j + 1)] * dth;
+        const double r0 = cell.r_lo_m + edge[std::size_t(i)] * dr,
+                     r1 = cell.r_lo_m + edge[std::size_t(i + 1)] * dr;
+        const double t0 = cell.theta_lo_rad + edge[std::size_t(j)] * dth,
+                     t1 = cell.theta_lo_rad + edge[std::size_t(j + 1)] * dth;
         q.corners = {{t0, r0}, {t1, r0}, {t1, r1}, {t0, r1}};
         q.value = cell.sample_max_pa[std::size_t(i + n * j)];
         if (!peak_given && q.value == cell.max_von_mises_pa) {
@@ -75,7 +84,8 @@ nlohmann::json write_stress_maps(const std::filesystem::path& dir, const StressF
           q.at_m = cell.at_m;
           peak_given = true;
         } else {
-          const double rr = cell.r_lo_m + xi[std::size_t(i)] * dr, th = cell.theta_lo_rad + xi[std::size_t(j)] * dth;
+          const double rr = cell.r_lo_m + xi[std::size_t(i)] * dr,
+                       th = cell.theta_lo_rad + xi[std::size_t(j)] * dth;
           q.mark = {th, rr};
           q.at_m = {rr * std::cos(th), rr * std::sin(th), c * th};
         }
@@ -83,8 +93,9 @@ nlohmann::json write_stress_maps(const std::filesystem::path& dir, const StressF
       }
   }
   BladeMap safety = stress;
-  safety.title = fmt::format("Safety factor yield / von Mises (yield {:.0f} MPa, required {:.3g}), blade unrolled", yield_pa * 1e-6,
-                             r.required_safety_factor);
+  safety.title = fmt::format(
+      "Safety factor yield / von Mises (yield {:.0f} MPa, required {:.3g}), blade unrolled",
+      yield_pa * 1e-6, r.required_safety_factor);
   safety.value_label = "safety factor (-)";
   safety.value_unit = "";
   safety.value_display_scale = 1;
@@ -97,8 +108,10 @@ nlohmann::json write_stress_maps(const std::filesystem::path& dir, const StressF
   // Colour the range that matters: from the smallest factor to 3 × max(required, smallest).
   safety.colour_hi = 3.0 * std::max(r.required_safety_factor, sf_min);
   nlohmann::json out;
-  out["stress"] = map_json("stress_map.svg", stress, write_blade_map(dir / "stress_map.svg", stress), blade.pitch_m);
-  out["safety"] = map_json("safety_map.svg", safety, write_blade_map(dir / "safety_map.svg", safety), blade.pitch_m);
+  out["stress"] = map_json("stress_map.svg", stress,
+                           write_blade_map(dir / "stress_map.svg", stress), blade.pitch_m);
+  out["safety"] = map_json("safety_map.svg", safety,
+                           write_blade_map(dir / "safety_map.svg", safety), blade.pitch_m);
   return out;
 }
 
@@ -108,7 +121,8 @@ DemFields dem_fields(const BladeLoads& d, double holes_per_run) {
   for (std::size_t i = 0; i < d.window.size(); ++i) {
     f.wear_per_hole_m.push_back(depth[i] / holes_per_run);
     const double a = d.window.area_m2[i];
-    f.pressure_pa.push_back(a > 0 && !d.normal.empty() ? std::abs(d.window.force[i].dot(d.normal[i])) / a : 0.0);
+    f.pressure_pa.push_back(
+        a > 0 && !d.normal.empty() ? std::abs(d.window.force[i].dot(d.normal[i])) / a : 0.0);
   }
   return f;
 }
@@ -117,14 +131,17 @@ DemFields dem_fields(const BladeLoads& d, double holes_per_run) {
 /// ParaView; their centroids as points when the run's mesh could not be rebuilt.
 void write_dem_vtp(const std::filesystem::path& file, const BladeLoads& d, const DemFields& f) {
   io::SurfaceMesh m;
-  io::Field wear{"wear_depth_per_hole_m", 1, f.wear_per_hole_m}, vol{"wear_volume_m3", 1, d.window.wear_volume_m3},
-      pressure{"normal_pressure_pa", 1, f.pressure_pa}, force{"force_n", 3, {}}, area{"area_m2", 1, d.window.area_m2};
+  io::Field wear{"wear_depth_per_hole_m", 1, f.wear_per_hole_m},
+      vol{"wear_volume_m3", 1, d.window.wear_volume_m3},
+      pressure{"normal_pressure_pa", 1, f.pressure_pa}, force{"force_n", 3, {}},
+      area{"area_m2", 1, d.window.area_m2};
   if (d.corners.empty()) {
     io::PointCloud pc;
     for (std::size_t i = 0; i < d.window.size(); ++i) {
       const auto& x = d.window.centroid[i];
       pc.xyz.insert(pc.xyz.end(), {x.x(), x.y(), x.z()});
-      force.values.insert(force.values.end(), {d.window.force[i].x(), d.window.force[i].y(), d.window.force[i].z()});
+      force.values.insert(force.values.end(),
+                          {d.window.force[i].x(), d.window.force[i].y(), d.window.force[i].z()});
     }
     pc.fields = {wear, vol, pressure, force, area};
     io::write_vtp_points(file, pc);
@@ -134,7 +151,8 @@ void write_dem_vtp(const std::filesystem::path& file, const BladeLoads& d, const
     for (const auto& v : d.corners[i]) m.xyz.insert(m.xyz.end(), {v.x(), v.y(), v.z()});
     const int base = int(3 * i);
     m.triangles.insert(m.triangles.end(), {base, base + 1, base + 2});
-    force.values.insert(force.values.end(), {d.window.force[i].x(), d.window.force[i].y(), d.window.force[i].z()});
+    force.values.insert(force.values.end(),
+                        {d.window.force[i].x(), d.window.force[i].y(), d.window.force[i].z()});
   }
   m.cell_fields = {wear, vol, pressure, force};
   io::write_vtp_mesh(file, m);
@@ -144,17 +162,18 @@ void write_dem_vtp(const std::filesystem::path& file, const BladeLoads& d, const
 /// panels: upper face (θ × r), lower face (θ × r), outer edge (θ × offset s through the thickness).
 /// The flight's two end faces (θ = 0 and θ_end) are drawn in the upper-face panel, where they are
 /// thin lines; the marker still finds them.
-nlohmann::json write_dem_maps(const std::filesystem::path& dir, const BladeLoads& d, const DemFields& f,
-                              const std::string& subtitle) {
+nlohmann::json write_dem_maps(const std::filesystem::path& dir, const BladeLoads& d,
+                              const DemFields& f, const std::string& subtitle) {
   const auto& b = d.blade;
   const double c = b.pitch_m / (2.0 * std::numbers::pi);
   BladeMap wear;
   wear.subtitle = subtitle;
   wear.x_lo = 0;
   wear.x_hi = 2.0 * std::numbers::pi * b.turns;
-  wear.panels = {{"upper face (lifts the soil), with the end faces", "r (mm)", b.r_inner_m, b.r_outer_m, 1e3},
-                 {"lower face", "r (mm)", b.r_inner_m, b.r_outer_m, 1e3},
-                 {"outer edge (rim)", "s (mm)", -0.5 * b.thickness_m, 0.5 * b.thickness_m, 1e3}};
+  wear.panels = {
+      {"upper face (lifts the soil), with the end faces", "r (mm)", b.r_inner_m, b.r_outer_m, 1e3},
+      {"lower face", "r (mm)", b.r_inner_m, b.r_outer_m, 1e3},
+      {"outer edge (rim)", "s (mm)", -0.5 * b.thickness_m, 0.5 * b.thickness_m, 1e3}};
   const bool exact = !d.corners.empty();
   for (std::size_t i = 0; i < d.window.size(); ++i) {
     const HelixPoint h = helix_coordinates(d.window.centroid[i], b.pitch_m);
@@ -164,8 +183,11 @@ nlohmann::json write_dem_maps(const std::filesystem::path& dir, const BladeLoads
     MapPatch q;
     if (exact) {
       const double along_n = d.normal[i].dot(e.normal), along_r = d.normal[i].dot(e.radial);
-      rim = std::abs(along_r) > std::max(0.5, std::abs(along_n)) && h.r_m > 0.5 * (b.r_inner_m + b.r_outer_m);
-      q.panel = rim ? 2 : along_n < -0.5 ? 1 : 0;  // end faces (normal along the helix) with the upper face
+      rim = std::abs(along_r) > std::max(0.5, std::abs(along_n)) &&
+            h.r_m > 0.5 * (b.r_inner_m + b.r_outer_m);
+      q.panel = rim              ? 2
+                : along_n < -0.5 ? 1
+                                 : 0;  // end faces (normal along the helix) with the upper face
       for (const auto& v : d.corners[i]) {
         const HelixPoint hv = helix_coordinates(v, b.pitch_m);
         q.corners.emplace_back(hv.theta_rad, rim ? hv.s_m : hv.r_m);
@@ -179,25 +201,30 @@ nlohmann::json write_dem_maps(const std::filesystem::path& dir, const BladeLoads
       const double dy = rim ? std::min(a, b.thickness_m) : a;
       const double dx = rim ? d.window.area_m2[i] / (h.r_m * dy) : a / rho;
       const double y = rim ? h.s_m : h.r_m;
-      q.corners = {{h.theta_rad - dx / 2, y - dy / 2}, {h.theta_rad + dx / 2, y - dy / 2},
-                   {h.theta_rad + dx / 2, y + dy / 2}, {h.theta_rad - dx / 2, y + dy / 2}};
+      q.corners = {{h.theta_rad - dx / 2, y - dy / 2},
+                   {h.theta_rad + dx / 2, y - dy / 2},
+                   {h.theta_rad + dx / 2, y + dy / 2},
+                   {h.theta_rad - dx / 2, y + dy / 2}};
     }
     q.mark = {h.theta_rad, rim ? h.s_m : h.r_m};
     q.at_m = d.window.centroid[i];
     wear.patches.push_back(std::move(q));
   }
-  for (std::size_t i = 0; i < wear.patches.size(); ++i) wear.patches[i].value = f.wear_per_hole_m[i];
+  for (std::size_t i = 0; i < wear.patches.size(); ++i)
+    wear.patches[i].value = f.wear_per_hole_m[i];
   // A shallow run loads only the first part of the flight: draw θ up to a quarter past the last
   // loaded or worn triangle (in steps of 30°, at least 90°) and say so.
   double theta_loaded = 0;
   for (std::size_t i = 0; i < wear.patches.size(); ++i)
     if (f.wear_per_hole_m[i] > 0 || f.pressure_pa[i] > 0)
-      for (const auto& corner : wear.patches[i].corners) theta_loaded = std::max(theta_loaded, corner.x());
+      for (const auto& corner : wear.patches[i].corners)
+        theta_loaded = std::max(theta_loaded, corner.x());
   const double step = std::numbers::pi / 6;
   const double x_hi = std::max(3 * step, std::ceil(1.25 * theta_loaded / step) * step);
   if (x_hi < wear.x_hi) {
-    const std::string note = fmt::format("; none beyond θ = {:.0f}° of {:.0f}°", theta_loaded * 180 / std::numbers::pi,
-                                         wear.x_hi * 180 / std::numbers::pi);
+    const std::string note =
+        fmt::format("; none beyond θ = {:.0f}° of {:.0f}°", theta_loaded * 180 / std::numbers::pi,
+                    wear.x_hi * 180 / std::numbers::pi);
     wear.subtitle += note;
     wear.x_hi = x_hi;
   }
@@ -213,14 +240,17 @@ nlohmann::json write_dem_maps(const std::filesystem::path& dir, const BladeLoads
   wear.value_display_scale = nano ? 1e9 : micro ? 1e6 : 1e3;
   wear.title = "Archard wear depth per hole, per DEM triangle, blade unrolled";
   wear.value_label = fmt::format("wear depth per hole ({})", wear.value_unit);
-  pressure.title = fmt::format("Normal contact pressure |F·n|/A per DEM triangle ({} window), blade unrolled",
-                               d.window_name);
+  pressure.title =
+      fmt::format("Normal contact pressure |F·n|/A per DEM triangle ({} window), blade unrolled",
+                  d.window_name);
   pressure.value_label = "normal pressure (kPa)";
   pressure.value_unit = "kPa";
   pressure.value_display_scale = 1e-3;
   nlohmann::json out;
-  out["wear"] = map_json("wear_map.svg", wear, write_blade_map(dir / "wear_map.svg", wear), b.pitch_m);
-  out["pressure"] = map_json("pressure_map.svg", pressure, write_blade_map(dir / "pressure_map.svg", pressure), b.pitch_m);
+  out["wear"] =
+      map_json("wear_map.svg", wear, write_blade_map(dir / "wear_map.svg", wear), b.pitch_m);
+  out["pressure"] = map_json("pressure_map.svg", pressure,
+                             write_blade_map(dir / "pressure_map.svg", pressure), b.pitch_m);
   return out;
 }
 

@@ -21,7 +21,8 @@ nlohmann::json helix_json(const Eigen::Vector3d& x, double pitch_m);
 
 /// Summary entry of one map: its file and the critical point drawn in it
 /// ({file, value, at_m, r_m, theta_deg, z_m, surface, label}).
-nlohmann::json map_json(const std::string& file, const BladeMap& map, const MapPeak& peak, double pitch_m);
+nlohmann::json map_json(const std::string& file, const BladeMap& map, const MapPeak& peak,
+                        double pitch_m);
 
 /// One FE cell's stress on the unrolled blade (fem::CellStress as plain data): its box in
 /// r × θ, its largest von Mises stress with the point, and the largest through the thickness at
@@ -63,7 +64,7 @@ void write_dem_vtp(const std::filesystem::path& file, const BladeLoads& d, const
 /// three panels, upper face (θ × r, with the end faces), lower face (θ × r) and outer rim
 /// (θ × s); a shallow run's maps stop a quarter past the last loaded triangle (at least 90°).
 /// Returns {"wear": map_json, "pressure": map_json}.
-nlohmann::json write_dem_maps(const std::filesystem::path& dir, const BladeLoads& d, const DemFields& f,
-                              const std::string& subtitle);
+nlohmann::json write_dem_maps(const std::filesystem::path& dir, const BladeLoads& d,
+                              const DemFields& f, const std::string& subtitle);
 
 }  // namespace auger::coupling

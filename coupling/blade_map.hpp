@@ -27,10 +27,10 @@ HelixPoint helix_coordinates(const Eigen::Vector3d& x, double pitch_m);
 /// One panel of a map: its own y axis (radius for a face, thickness offset for the rim), all
 /// panels sharing the x axis (helix angle).
 struct MapPanel {
-  std::string title;              // e.g. "upper face (soil side)"
-  std::string y_label;            // e.g. "r (mm)"
-  double y_lo = 0, y_hi = 1;      // data range, in map units (m)
-  double y_display_scale = 1e3;   // map units → label units (m → mm)
+  std::string title;             // e.g. "upper face (soil side)"
+  std::string y_label;           // e.g. "r (mm)"
+  double y_lo = 0, y_hi = 1;     // data range, in map units (m)
+  double y_display_scale = 1e3;  // map units → label units (m → mm)
 };
 
 /// One coloured patch: a polygon in map coordinates (x = θ in rad, y in the panel's units), its
@@ -45,18 +45,19 @@ struct MapPatch {
 
 struct BladeMap {
   std::string title;
-  std::string subtitle;                     // load case, mesh, ...
+  std::string subtitle;  // load case, mesh, ...
   std::string x_label = "helix angle θ from the flight start (°)";
-  double x_lo = 0, x_hi = 1;                // θ range, rad
+  double x_lo = 0, x_hi = 1;                   // θ range, rad
   double x_display_scale = 57.29577951308232;  // rad → degrees
   std::vector<MapPanel> panels;
-  std::string value_label;                  // colour-bar title, e.g. "von Mises stress (MPa)"
-  std::string value_unit;                   // unit in the peak label, e.g. "MPa"
-  double value_display_scale = 1;           // value → label units (Pa → MPa: 1e-6)
+  std::string value_label;         // colour-bar title, e.g. "von Mises stress (MPa)"
+  std::string value_unit;          // unit in the peak label, e.g. "MPa"
+  double value_display_scale = 1;  // value → label units (Pa → MPa: 1e-6)
   /// Mark the smallest value (a safety factor) instead of the largest; the colours run the other
   /// way so the critical end is always the dark red one.
   bool mark_minimum = false;
-  /// Colour scale ends (value units); NaN = the data's own range. Values beyond take the end colour.
+  /// Colour scale ends (value units); NaN = the data's own range. Values beyond take the end
+  /// colour.
   double colour_lo = std::numeric_limits<double>::quiet_NaN();
   double colour_hi = std::numeric_limits<double>::quiet_NaN();
   std::vector<MapPatch> patches;
@@ -66,8 +67,8 @@ struct BladeMap {
 struct MapPeak {
   std::size_t patch = 0;
   double value = 0;
-  double x_px = 0, y_px = 0;   // marker centre in SVG user units
-  std::string label;           // the text written beside the title
+  double x_px = 0, y_px = 0;  // marker centre in SVG user units
+  std::string label;          // the text written beside the title
 };
 
 /// Index of the patch with the largest value (smallest with mark_minimum); the first on ties.

@@ -22,10 +22,14 @@ SurfaceKind surface_kind(const HelixPoint& h, const meshes::HelicoidParam& b) {
 Eigen::Vector3d surface_normal(const HelixPoint& h, const meshes::HelicoidParam& b) {
   const HelixFrame e = helix_frame(h, b.pitch_m);
   switch (surface_kind(h, b)) {
-    case SurfaceKind::upper: return e.normal;
-    case SurfaceKind::lower: return -e.normal;
-    case SurfaceKind::rim: return e.radial;
-    case SurfaceKind::end: break;
+    case SurfaceKind::upper:
+      return e.normal;
+    case SurfaceKind::lower:
+      return -e.normal;
+    case SurfaceKind::rim:
+      return e.radial;
+    case SurfaceKind::end:
+      break;
   }
   return h.theta_rad < std::numbers::pi * b.turns ? Eigen::Vector3d(-e.along) : e.along;
 }

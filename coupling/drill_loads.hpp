@@ -23,13 +23,14 @@ namespace auger::coupling {
 /// The datasets of drill_loads.h5 as stored (mesh frame, every auger triangle).
 struct DrillLoadsFile {
   std::filesystem::path path;
-  std::string config_toml;                         // the run's config
-  std::vector<Eigen::Vector3d> centroid;           // [triangle], m
-  std::vector<std::array<Eigen::Vector3d, 3>> corners;  // [triangle]; empty in files written before they were stored
-  std::vector<double> area_m2, wear_volume_m3;     // [triangle]
-  std::vector<int> part;                           // [triangle]: meshes::AugerPart
-  std::vector<double> time_s;                      // [sample]
-  std::vector<Eigen::Vector3d> force;              // [sample · triangles + triangle], N, on the auger
+  std::string config_toml;                // the run's config
+  std::vector<Eigen::Vector3d> centroid;  // [triangle], m
+  std::vector<std::array<Eigen::Vector3d, 3>>
+      corners;  // [triangle]; empty in files written before they were stored
+  std::vector<double> area_m2, wear_volume_m3;  // [triangle]
+  std::vector<int> part;                        // [triangle]: meshes::AugerPart
+  std::vector<double> time_s;                   // [sample]
+  std::vector<Eigen::Vector3d> force;           // [sample · triangles + triangle], N, on the auger
   std::size_t triangles() const { return centroid.size(); }
 };
 
@@ -39,16 +40,17 @@ DrillLoadsFile read_drill_loads_file(const std::filesystem::path& file);
 
 /// The blade's loads from a drilling run, in the FE frame.
 struct BladeLoads {
-  meshes::HelicoidParam blade;        // the blade the run drilled with (z_start_m: its DEM-frame start)
-  LoadSeries series;                  // flight triangles only, FE frame
-  TriangleLoads window;               // the chosen load window of `series`
+  meshes::HelicoidParam blade;  // the blade the run drilled with (z_start_m: its DEM-frame start)
+  LoadSeries series;            // flight triangles only, FE frame
+  TriangleLoads window;         // the chosen load window of `series`
   WindowChoice choice;
   std::string window_name;
   /// The flight triangles' corners (FE frame), in the order of `window`; empty when the file has
   /// none and the run's mesh could not be rebuilt from its config (the maps then draw tiles of
   /// each triangle's area at its centroid).
   std::vector<std::array<Eigen::Vector3d, 3>> corners;
-  std::vector<Eigen::Vector3d> normal;  // outward unit normals (estimated from the surface without corners)
+  std::vector<Eigen::Vector3d>
+      normal;  // outward unit normals (estimated from the surface without corners)
   /// Where the corners came from: "stored" (the file), "rebuilt" (the run's config, every centroid
   /// matched) or "none".
   std::string corners_source;

@@ -27,18 +27,20 @@ Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& r) {
 
 void TriangleLoads::check() const {
   const std::size_t n = centroid.size();
-  if (force.size() != n || area_m2.size() != n || (!wear_volume_m3.empty() && wear_volume_m3.size() != n))
-    throw RunError(fmt::format("triangle loads: {} centroids but {} forces, {} areas and {} wear volumes "
-                               "(expected one of each per triangle)",
-                               n, force.size(), area_m2.size(), wear_volume_m3.size()));
+  if (force.size() != n || area_m2.size() != n ||
+      (!wear_volume_m3.empty() && wear_volume_m3.size() != n))
+    throw RunError(
+        fmt::format("triangle loads: {} centroids but {} forces, {} areas and {} wear volumes "
+                    "(expected one of each per triangle)",
+                    n, force.size(), area_m2.size(), wear_volume_m3.size()));
   for (std::size_t i = 0; i < n; ++i)
     if (!centroid[i].allFinite() || !force[i].allFinite() || !std::isfinite(area_m2[i]) ||
         (!wear_volume_m3.empty() && !std::isfinite(wear_volume_m3[i])))
       throw RunError(fmt::format("triangle loads: triangle {} has a non-finite value", i));
 }
 
-ForceResultant resultant(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& forces,
-                         const Eigen::Vector3d& point) {
+ForceResultant resultant(const std::vector<Eigen::Vector3d>& points,
+                         const std::vector<Eigen::Vector3d>& forces, const Eigen::Vector3d& point) {
   ForceResultant r;
   for (std::size_t i = 0; i < points.size(); ++i) {
     r.force += forces[i];
@@ -53,7 +55,8 @@ std::array<double, 4> bilinear_weights(double xi, double eta) {
 
 FaceProjection project_onto_face(const FeSurface& s, int q, const Eigen::Vector3d& x) {
   const auto& quad = s.quads[q];
-  const Eigen::Vector3d &p0 = s.nodes[quad[0]], &p1 = s.nodes[quad[1]], &p2 = s.nodes[quad[2]], &p3 = s.nodes[quad[3]];
+  const Eigen::Vector3d &p0 = s.nodes[quad[0]], &p1 = s.nodes[quad[1]], &p2 = s.nodes[quad[2]],
+                        &p3 = s.nodes[quad[3]];
   // X(ξ, η) = Σ N_a p_a; X_ξη = p0 − p1 + p2 − p3 (the twist of a non-planar face).
   const Eigen::Vector3d twist = p0 - p1 + p2 - p3;
   double xi = 0.5, eta = 0.5;
@@ -66,13 +69,15 @@ FaceProjection project_onto_face(const FeSurface& s, int q, const Eigen::Vector3
     const Eigen::Vector3d d_xi = (1 - eta) * (p1 - p0) + eta * (p2 - p3);
     const Eigen::Vector3d d_eta = (1 - xi) * (p3 - p0) + xi * (p2 - p1);
     Eigen::Matrix2d h;
-    h << d_xi.dot(d_xi), d_xi.dot(d_eta) + r.dot(twist), d_xi.dot(d_eta) + r.dot(twist), d_eta.dot(d_eta);
+    h << d_xi.dot(d_xi), d_xi.dot(d_eta) + r.dot(twist), d_xi.dot(d_eta) + r.dot(twist),
+        d_eta.dot(d_eta);
     // Newton on |X − x|²/2; Gauss–Newton (no twist term) where that Hessian is not positive.
     if (h.determinant() <= 0 || h(0, 0) <= 0) h(0, 1) = h(1, 0) = d_xi.dot(d_eta);
     const Eigen::Vector2d g(d_xi.dot(r), d_eta.dot(r));
     const Eigen::Vector2d step = -h.ldlt().solve(g);
     if (!step.allFinite()) break;
-    const double nxi = std::clamp(xi + step.x(), 0.0, 1.0), neta = std::clamp(eta + step.y(), 0.0, 1.0);
+    const double nxi = std::clamp(xi + step.x(), 0.0, 1.0),
+                 neta = std::clamp(eta + step.y(), 0.0, 1.0);
     const double moved = std::abs(nxi - xi) + std::abs(neta - eta);
     xi = nxi;
     eta = neta;
@@ -87,15 +92,16 @@ FaceProjection project_onto_face(const FeSurface& s, int q, const Eigen::Vector3
   return p;
 }
 
-ForceMapping map_forces(const TriangleLoads& loads, const FeSurface& surface, const Eigen::Vector3d& axis_point,
-                        const Eigen::Vector3d& axis_dir) {
+ForceMapping map_forces(const TriangleLoads& loads, const FeSurface& surface,
+                        const Eigen::Vector3d& axis_point, const Eigen::Vector3d& axis_dir) {
   loads.check();
   if (surface.quads.empty()) throw RunError("force mapping: the FE surface has no faces");
   const int nq = static_cast<int>(surface.quads.size());
   for (const auto& q : surface.quads)
     for (int a : q)
       if (a < 0 || a >= static_cast<int>(surface.nodes.size()))
-        throw RunError(fmt::format("force mapping: FE face node {} out of range (0..{})", a, surface.nodes.size()));
+        throw RunError(fmt::format("force mapping: FE face node {} out of range (0..{})", a,
+                                   surface.nodes.size()));
   if (!(axis_dir.norm() > 0)) throw RunError("force mapping: the axis direction is zero");
 
   ForceMapping out;
@@ -108,7 +114,8 @@ ForceMapping map_forces(const TriangleLoads& loads, const FeSurface& surface, co
   std::vector<double> radius(nq);
   for (int q = 0; q < nq; ++q) {
     const auto& f = surface.quads[q];
-    centre[q] = 0.25 * (surface.nodes[f[0]] + surface.nodes[f[1]] + surface.nodes[f[2]] + surface.nodes[f[3]]);
+    centre[q] = 0.25 * (surface.nodes[f[0]] + surface.nodes[f[1]] + surface.nodes[f[2]] +
+                        surface.nodes[f[3]]);
     radius[q] = 0;
     for (int a : f) radius[q] = std::max(radius[q], (surface.nodes[a] - centre[q]).norm());
   }
@@ -133,9 +140,11 @@ ForceMapping map_forces(const TriangleLoads& loads, const FeSurface& surface, co
       const FaceProjection p = project_onto_face(surface, q, x);
       if (p.distance2 < best.distance2) best = p;
     }
-    out.max_projection_distance_m = std::max(out.max_projection_distance_m, std::sqrt(best.distance2));
+    out.max_projection_distance_m =
+        std::max(out.max_projection_distance_m, std::sqrt(best.distance2));
     const auto w = bilinear_weights(best.xi, best.eta);
-    for (int k = 0; k < 4; ++k) out.nodal_force[surface.quads[best.face][k]] += w[k] * loads.force[i];
+    for (int k = 0; k < 4; ++k)
+      out.nodal_force[surface.quads[best.face][k]] += w[k] * loads.force[i];
     loaded[best.face] = 1;
   }
 
@@ -195,7 +204,8 @@ ForceMapping map_forces(const TriangleLoads& loads, const FeSurface& surface, co
   return out;
 }
 
-std::vector<Eigen::Vector3d> map_forces_conservative(const TriangleLoads& loads, const FeSurface& surface,
+std::vector<Eigen::Vector3d> map_forces_conservative(const TriangleLoads& loads,
+                                                     const FeSurface& surface,
                                                      const Eigen::Vector3d& axis_point,
                                                      const Eigen::Vector3d& axis_dir) {
   return map_forces(loads, surface, axis_point, axis_dir).nodal_force;

@@ -19,11 +19,11 @@ namespace auger::coupling {
 
 struct ForceMapping {
   std::vector<Eigen::Vector3d> nodal_force;  // N, one per FeSurface node
-  ForceResultant dem;                        // the DEM's total force and moment (about the axis point)
-  ForceResultant fe;                         // the same of the nodal forces
-  double dem_torque_nm = 0;                  // dem.moment · axis_dir
-  double max_projection_distance_m = 0;      // how far a DEM load point was from the FE surface
-  double correction_ratio = 0;               // |δf| / |spread forces| (2-norms): small when the surfaces agree
+  ForceResultant dem;                    // the DEM's total force and moment (about the axis point)
+  ForceResultant fe;                     // the same of the nodal forces
+  double dem_torque_nm = 0;              // dem.moment · axis_dir
+  double max_projection_distance_m = 0;  // how far a DEM load point was from the FE surface
+  double correction_ratio = 0;  // |δf| / |spread forces| (2-norms): small when the surfaces agree
   int loaded_faces = 0;
 };
 
@@ -33,7 +33,8 @@ ForceMapping map_forces(const TriangleLoads& loads, const FeSurface& surface,
                         const Eigen::Vector3d& axis_point, const Eigen::Vector3d& axis_dir);
 
 /// The nodal forces alone.
-std::vector<Eigen::Vector3d> map_forces_conservative(const TriangleLoads& loads, const FeSurface& surface,
+std::vector<Eigen::Vector3d> map_forces_conservative(const TriangleLoads& loads,
+                                                     const FeSurface& surface,
                                                      const Eigen::Vector3d& axis_point,
                                                      const Eigen::Vector3d& axis_dir);
 

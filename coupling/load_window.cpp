@@ -13,17 +13,19 @@ namespace auger::coupling {
 void LoadSeries::check() const {
   const std::size_t n = centroid.size();
   if (force.size() != time_s.size())
-    throw RunError(fmt::format("load series: {} times but {} force samples", time_s.size(), force.size()));
+    throw RunError(
+        fmt::format("load series: {} times but {} force samples", time_s.size(), force.size()));
   if (area_m2.size() != n || (!wear_volume_m3.empty() && wear_volume_m3.size() != n))
-    throw RunError(fmt::format("load series: {} triangles but {} areas and {} wear volumes", n, area_m2.size(),
-                               wear_volume_m3.size()));
+    throw RunError(fmt::format("load series: {} triangles but {} areas and {} wear volumes", n,
+                               area_m2.size(), wear_volume_m3.size()));
   for (std::size_t k = 0; k < force.size(); ++k) {
     if (force[k].size() != n)
-      throw RunError(fmt::format("load series: sample {} has {} forces (expected {}, one per triangle)", k,
-                                 force[k].size(), n));
+      throw RunError(
+          fmt::format("load series: sample {} has {} forces (expected {}, one per triangle)", k,
+                      force[k].size(), n));
     if (k > 0 && !(time_s[k] > time_s[k - 1]))
-      throw RunError(fmt::format("load series: times must increase (sample {} at {} s after {} s)", k, time_s[k],
-                                 time_s[k - 1]));
+      throw RunError(fmt::format("load series: times must increase (sample {} at {} s after {} s)",
+                                 k, time_s[k], time_s[k - 1]));
   }
 }
 
@@ -31,14 +33,18 @@ LoadWindow load_window_from_string(const std::string& name) {
   if (name == "peak_torque") return LoadWindow::kPeakTorque;
   if (name == "mean") return LoadWindow::kMean;
   if (name == "envelope") return LoadWindow::kEnvelope;
-  throw InputError(fmt::format("load window '{}': expected \"peak_torque\", \"mean\" or \"envelope\"", name));
+  throw InputError(
+      fmt::format("load window '{}': expected \"peak_torque\", \"mean\" or \"envelope\"", name));
 }
 
 const char* to_string(LoadWindow w) {
   switch (w) {
-    case LoadWindow::kPeakTorque: return "peak_torque";
-    case LoadWindow::kMean: return "mean";
-    case LoadWindow::kEnvelope: return "envelope";
+    case LoadWindow::kPeakTorque:
+      return "peak_torque";
+    case LoadWindow::kMean:
+      return "mean";
+    case LoadWindow::kEnvelope:
+      return "envelope";
   }
   return "?";
 }
@@ -47,12 +53,13 @@ double sample_torque(const LoadSeries& s, std::size_t k, const Eigen::Vector3d& 
                      const Eigen::Vector3d& axis_dir) {
   const Eigen::Vector3d e = axis_dir.normalized();
   double t = 0;
-  for (std::size_t i = 0; i < s.centroid.size(); ++i) t += (s.centroid[i] - axis_point).cross(s.force[k][i]).dot(e);
+  for (std::size_t i = 0; i < s.centroid.size(); ++i)
+    t += (s.centroid[i] - axis_point).cross(s.force[k][i]).dot(e);
   return t;
 }
 
-WindowChoice choose_window(const LoadSeries& s, const Eigen::Vector3d& axis_point, const Eigen::Vector3d& axis_dir,
-                           double t_begin_s, double t_end_s) {
+WindowChoice choose_window(const LoadSeries& s, const Eigen::Vector3d& axis_point,
+                           const Eigen::Vector3d& axis_dir, double t_begin_s, double t_end_s) {
   s.check();
   if (!(axis_dir.norm() > 0)) throw RunError("load window: the axis direction is zero");
   WindowChoice w;
@@ -72,9 +79,11 @@ WindowChoice choose_window(const LoadSeries& s, const Eigen::Vector3d& axis_poin
     }
   }
   if (!any)
-    throw RunError(fmt::format("load window: no sample between {} s and {} s ({} samples{})", t_begin_s, t_end_s,
-                               s.time_s.size(),
-                               s.time_s.empty() ? "" : fmt::format(" from {} s to {} s", s.time_s.front(), s.time_s.back())));
+    throw RunError(fmt::format(
+        "load window: no sample between {} s and {} s ({} samples{})", t_begin_s, t_end_s,
+        s.time_s.size(),
+        s.time_s.empty() ? ""
+                         : fmt::format(" from {} s to {} s", s.time_s.front(), s.time_s.back())));
   return w;
 }
 
@@ -100,7 +109,8 @@ TriangleLoads select_window(const LoadSeries& s, LoadWindow kind, const Eigen::V
       const double span = s.time_s[w.last] - s.time_s[w.first];
       for (std::size_t k = w.first; k < w.last; ++k) {
         const double half_dt = 0.5 * (s.time_s[k + 1] - s.time_s[k]) / span;
-        for (std::size_t i = 0; i < n; ++i) out.force[i] += half_dt * (s.force[k][i] + s.force[k + 1][i]);
+        for (std::size_t i = 0; i < n; ++i)
+          out.force[i] += half_dt * (s.force[k][i] + s.force[k + 1][i]);
       }
       break;
     }

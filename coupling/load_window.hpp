@@ -11,17 +11,18 @@ namespace auger::coupling {
 
 /// A DEM time series of per-triangle forces on the blade, in the frame that turns with it.
 struct LoadSeries {
-  std::vector<double> time_s;                         // per sample, increasing
-  std::vector<std::vector<Eigen::Vector3d>> force;    // [sample][triangle], N, on the blade
-  std::vector<Eigen::Vector3d> centroid;              // [triangle], m
-  std::vector<double> area_m2;                        // [triangle], m²
-  std::vector<double> wear_volume_m3;                 // [triangle], m³ over the whole run (may be empty)
+  std::vector<double> time_s;                       // per sample, increasing
+  std::vector<std::vector<Eigen::Vector3d>> force;  // [sample][triangle], N, on the blade
+  std::vector<Eigen::Vector3d> centroid;            // [triangle], m
+  std::vector<double> area_m2;                      // [triangle], m²
+  std::vector<double> wear_volume_m3;  // [triangle], m³ over the whole run (may be empty)
   /// RunError unless the arrays agree in size and the times increase.
   void check() const;
 };
 
 enum class LoadWindow {
-  kPeakTorque,  // the forces at the sample of largest |torque about the axis| (one instant: in balance)
+  kPeakTorque,  // the forces at the sample of largest |torque about the axis| (one instant: in
+                // balance)
   kMean,        // time average (trapezoidal in time) over the window
   kEnvelope,    // per triangle, the force of largest magnitude in the window (instants differ:
                 // conservative for stress, not one physical state)
@@ -38,7 +39,8 @@ struct WindowChoice {
   std::size_t peak_sample = 0;      // sample of largest |torque| in the window
   double peak_time_s = 0, peak_torque_nm = 0;
 };
-WindowChoice choose_window(const LoadSeries& s, const Eigen::Vector3d& axis_point, const Eigen::Vector3d& axis_dir,
+WindowChoice choose_window(const LoadSeries& s, const Eigen::Vector3d& axis_point,
+                           const Eigen::Vector3d& axis_dir,
                            double t_begin_s = -std::numeric_limits<double>::infinity(),
                            double t_end_s = std::numeric_limits<double>::infinity());
 

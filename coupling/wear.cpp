@@ -21,10 +21,13 @@ std::vector<double> wear_depth_m(const TriangleLoads& loads) {
 
 WearLife wear_life(const TriangleLoads& loads, double holes_per_run, double allowance_m) {
   if (!(holes_per_run > 0) || !std::isfinite(holes_per_run))
-    throw RunError(fmt::format("wear life: holes per run = {}: expected a positive number", holes_per_run));
+    throw RunError(
+        fmt::format("wear life: holes per run = {}: expected a positive number", holes_per_run));
   if (!(allowance_m > 0) || !std::isfinite(allowance_m))
-    throw RunError(fmt::format("wear life: allowance = {} m: expected a positive number", allowance_m));
-  if (loads.wear_volume_m3.empty()) throw RunError("wear life: the DEM loads carry no wear volumes");
+    throw RunError(
+        fmt::format("wear life: allowance = {} m: expected a positive number", allowance_m));
+  if (loads.wear_volume_m3.empty())
+    throw RunError("wear life: the DEM loads carry no wear volumes");
   const std::vector<double> depth = wear_depth_m(loads);
   WearLife life;
   for (std::size_t i = 0; i < depth.size(); ++i) {

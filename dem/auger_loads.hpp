@@ -19,7 +19,7 @@
 namespace auger::dem {
 
 struct AugerLoads {
-  double torque_nm = 0;   // M
+  double torque_nm = 0;  // M
   double fx_n = 0, fy_n = 0, fz_n = 0;
   double total_n() const { return std::sqrt(fx_n * fx_n + fy_n * fy_n + fz_n * fz_n); }
   double power_w(double omega_rad_s, double feed_m_s) const {
@@ -28,13 +28,16 @@ struct AugerLoads {
 };
 
 /// The seed paper's power in kW from a torque in N m and a speed in rpm.
-inline double paper_power_kw(double torque_nm, double speed_rpm) { return torque_nm * speed_rpm / 9550.0; }
+inline double paper_power_kw(double torque_nm, double speed_rpm) {
+  return torque_nm * speed_rpm / 9550.0;
+}
 inline double rpm_to_rad_s(double rpm) { return rpm * 2.0 * std::numbers::pi / 60.0; }
 
 /// Accumulates contact forces on the auger into AugerLoads.
 class AugerLoadAccumulator {
  public:
-  /// `axis_point` on the auger axis, `omega_hat` unit rotation vector, `feed_hat` unit feed direction.
+  /// `axis_point` on the auger axis, `omega_hat` unit rotation vector, `feed_hat` unit feed
+  /// direction.
   AugerLoadAccumulator(const Eigen::Vector3d& axis_point, const Eigen::Vector3d& omega_hat,
                        const Eigen::Vector3d& feed_hat)
       : p_(axis_point), w_(omega_hat.normalized()), f_(feed_hat.normalized()) {}

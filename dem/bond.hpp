@@ -165,18 +165,20 @@ inline BondLoad update_bond(BondState& s, const BondParameters& p, const BondSec
 /// ω² = 7 k̄s A/m: both spheres turn the same way while their centres slide apart, faster than the
 /// slide alone (2 k̄s A/m). inertia_*: moments of inertia about the centres; lever_*: centre →
 /// bond point (their sum is the centre distance).
-inline double bond_shortest_period_s(const BondParameters& p, const BondSection& x, double mass_i_kg,
-                                     double mass_j_kg, double inertia_i_kg_m2, double inertia_j_kg_m2,
-                                     double lever_i_m, double lever_j_m) {
+inline double bond_shortest_period_s(const BondParameters& p, const BondSection& x,
+                                     double mass_i_kg, double mass_j_kg, double inertia_i_kg_m2,
+                                     double inertia_j_kg_m2, double lever_i_m, double lever_j_m) {
   const double ks = p.shear_stiffness_pa_m * x.area_m2, kb = p.normal_stiffness_pa_m * x.inertia_m4;
   const double a = 1 / mass_i_kg + 1 / mass_j_kg + lever_i_m * lever_i_m / inertia_i_kg_m2 +
                    lever_j_m * lever_j_m / inertia_j_kg_m2;
   const double b = lever_j_m / inertia_j_kg_m2 - lever_i_m / inertia_i_kg_m2;
   const double d = 1 / inertia_i_kg_m2 + 1 / inertia_j_kg_m2;
   const double g11 = ks * a, g22 = kb * d, g12 = std::sqrt(ks * kb) * b;
-  const double in_plane = 0.5 * (g11 + g22) + std::sqrt(0.25 * (g11 - g22) * (g11 - g22) + g12 * g12);
-  const double omega2 = std::max({p.normal_stiffness_pa_m * x.area_m2 * (1 / mass_i_kg + 1 / mass_j_kg),
-                                  p.shear_stiffness_pa_m * x.polar_m4 * d, in_plane});
+  const double in_plane =
+      0.5 * (g11 + g22) + std::sqrt(0.25 * (g11 - g22) * (g11 - g22) + g12 * g12);
+  const double omega2 =
+      std::max({p.normal_stiffness_pa_m * x.area_m2 * (1 / mass_i_kg + 1 / mass_j_kg),
+                p.shear_stiffness_pa_m * x.polar_m4 * d, in_plane});
   return 2.0 * std::numbers::pi / std::sqrt(omega2);
 }
 

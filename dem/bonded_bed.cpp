@@ -2,10 +2,10 @@
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
-#include <toml++/toml.h>
 
 #include "core/config.hpp"
 #include "dem/simulation.hpp"
@@ -20,12 +20,14 @@ BondConfig read_bonds(const Config& cfg) {
   BondConfig b;
   b.enabled = cfg.boolean("bonds.enabled");
   const toml::node* n = cfg.table().at_path("bonds.scenarios").node();
-  if (n == nullptr || !n->is_array()) cfg.fail("bonds.scenarios", "an array of strings, each \"cone\" or \"drill\"");
+  if (n == nullptr || !n->is_array())
+    cfg.fail("bonds.scenarios", "an array of strings, each \"cone\" or \"drill\"");
   for (const auto& e : *n->as_array()) {
     const auto* s = e.as_string();
     if (s == nullptr || (s->get() != "cone" && s->get() != "drill"))
       cfg.fail("bonds.scenarios",
-               "an array of strings, each \"cone\" or \"drill\" (the repose heap is poured loose soil: never bonded)");
+               "an array of strings, each \"cone\" or \"drill\" (the repose heap is poured loose "
+               "soil: never bonded)");
     b.scenarios.push_back(s->get());
   }
   b.params.normal_stiffness_pa_m = cfg.positive("bonds.normal_stiffness_pa_m");
@@ -41,8 +43,8 @@ BondConfig read_bonds(const Config& cfg) {
   return b;
 }
 
-BondedBed bond_bed(Simulation& sim, const BondConfig& b, double surface_z_m, std::string_view step_key, bool quiet,
-                   spdlog::logger& log) {
+BondedBed bond_bed(Simulation& sim, const BondConfig& b, double surface_z_m,
+                   std::string_view step_key, bool quiet, spdlog::logger& log) {
   BondedBed out;
   out.bonded = true;
   out.surface_z_m = surface_z_m;
@@ -58,15 +60,21 @@ BondedBed bond_bed(Simulation& sim, const BondConfig& b, double surface_z_m, std
     out.constraint = "bonds";
   }
   if (!quiet)
-    log.info("bonds: {} formed among {} spheres (mean {:.2f} per sphere); bond step limit {:.4g} s (a body with {} "
-             "bonds), contact step {:.4g} s: Δt = {:.4g} s set by {}",
-             out.formed, sim.spheres().size(),
-             sim.spheres().size() ? 2.0 * static_cast<double>(out.formed) / static_cast<double>(sim.spheres().size()) : 0.0,
-             limit.dt_s, limit.bonds_of_body, out.contact_time_step_s, sim.time_step_s(), out.constraint);
+    log.info(
+        "bonds: {} formed among {} spheres (mean {:.2f} per sphere); bond step limit {:.4g} s (a "
+        "body with {} "
+        "bonds), contact step {:.4g} s: Δt = {:.4g} s set by {}",
+        out.formed, sim.spheres().size(),
+        sim.spheres().size()
+            ? 2.0 * static_cast<double>(out.formed) / static_cast<double>(sim.spheres().size())
+            : 0.0,
+        limit.dt_s, limit.bonds_of_body, out.contact_time_step_s, sim.time_step_s(),
+        out.constraint);
   return out;
 }
 
-nlohmann::json bonds_summary(const Simulation& sim, const BondConfig& b, const BondedBed& bed, std::string_view step_key) {
+nlohmann::json bonds_summary(const Simulation& sim, const BondConfig& b, const BondedBed& bed,
+                             std::string_view step_key) {
   if (!bed.bonded) return {{"bonds_formed", 0}, {"time_step_constraint", std::string(step_key)}};
   std::size_t broken = 0;
   std::vector<std::size_t> formed_in, broken_in;
@@ -90,13 +98,15 @@ nlohmann::json bonds_summary(const Simulation& sim, const BondConfig& b, const B
                      {"bottom_depth_m", static_cast<double>(k + 1) * b.depth_band_m},
                      {"formed", formed_in[k]},
                      {"broken", broken_in[k]},
-                     {"broken_fraction", static_cast<double>(broken_in[k]) / static_cast<double>(formed_in[k])}});
+                     {"broken_fraction",
+                      static_cast<double>(broken_in[k]) / static_cast<double>(formed_in[k])}});
   }
   const std::size_t formed = sim.bonds().size();
   return {{"bonds_formed", formed},
           {"bonds_broken", broken},
           {"bonds_intact", formed - broken},
-          {"bonds_broken_fraction", formed ? static_cast<double>(broken) / static_cast<double>(formed) : 0.0},
+          {"bonds_broken_fraction",
+           formed ? static_cast<double>(broken) / static_cast<double>(formed) : 0.0},
           {"bonds_by_depth", bands},
           {"bond_time_step_limit_s", bed.bond_time_step_limit_s},
           {"contact_time_step_s", bed.contact_time_step_s},

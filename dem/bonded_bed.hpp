@@ -34,29 +34,31 @@ struct BondConfig {
   bool applies(std::string_view scenario) const;
 };
 
-/// [bonds] with range checks (InputError naming the file, the key, the value and what was expected).
+/// [bonds] with range checks (InputError naming the file, the key, the value and what was
+/// expected).
 BondConfig read_bonds(const Config& cfg);
 
 /// What bonding a bed did.
 struct BondedBed {
   bool bonded = false;
   std::size_t formed = 0;
-  double surface_z_m = 0;            // the bed surface the depths are measured from
-  double contact_time_step_s = 0;    // the step before the bonds (contact and Rayleigh rules)
-  double bond_time_step_limit_s = 0; // the bonds' limit (Simulation::bond_time_step_limit_s)
-  int bonds_of_bounding_body = 0;    // intact bonds of the body that sets that limit
-  std::string constraint;            // what set the run's Δt: the contact rule's key or "bonds"
+  double surface_z_m = 0;             // the bed surface the depths are measured from
+  double contact_time_step_s = 0;     // the step before the bonds (contact and Rayleigh rules)
+  double bond_time_step_limit_s = 0;  // the bonds' limit (Simulation::bond_time_step_limit_s)
+  int bonds_of_bounding_body = 0;     // intact bonds of the body that sets that limit
+  std::string constraint;             // what set the run's Δt: the contact rule's key or "bonds"
 };
 
 /// Forms the bonds of cfg's [bonds] in `sim` (stress-free, in its current configuration) and
 /// shortens the step to the bond limit when that is shorter. `step_key` names what set the
 /// current step (e.g. "dem.time_step_fraction" or "cone.time_step_s").
-BondedBed bond_bed(Simulation& sim, const BondConfig& b, double surface_z_m, std::string_view step_key, bool quiet,
-                   spdlog::logger& log);
+BondedBed bond_bed(Simulation& sim, const BondConfig& b, double surface_z_m,
+                   std::string_view step_key, bool quiet, spdlog::logger& log);
 
 /// The summary's bond keys: bonds (formed, intact, broken, broken_fraction, by_depth bands of
 /// depth_band_m below the surface at formation: formed, broken, broken_fraction), the bond step
 /// limit and time_step_constraint. Without bonds: {"bonds_formed": 0, "time_step_constraint": key}.
-nlohmann::json bonds_summary(const Simulation& sim, const BondConfig& b, const BondedBed& bed, std::string_view step_key);
+nlohmann::json bonds_summary(const Simulation& sim, const BondConfig& b, const BondedBed& bed,
+                             std::string_view step_key);
 
 }  // namespace auger::dem

@@ -20,7 +20,8 @@ bool spheres_overlap(const ClumpTemplate& t) {
 
 ClumpMassProperties clump_mass_properties(const ClumpTemplate& t, int cells_per_axis) {
   if (t.centres.empty() || t.centres.size() != t.radii.size())
-    throw InputError("clump template '" + t.name + "': needs as many radii as centres (at least one)");
+    throw InputError("clump template '" + t.name +
+                     "': needs as many radii as centres (at least one)");
   ClumpMassProperties p;
   Eigen::Matrix3d second = Eigen::Matrix3d::Zero();  // ∫ r rᵀ dV about the template origin
   Vector3 first = Vector3::Zero();                   // ∫ r dV
@@ -32,7 +33,8 @@ ClumpMassProperties clump_mass_properties(const ClumpTemplate& t, int cells_per_
       const double vs = 4.0 / 3.0 * std::numbers::pi * a * a * a;
       volume += vs;
       first += vs * t.centres[s];
-      second += vs * (t.centres[s] * t.centres[s].transpose() + a * a / 5.0 * Eigen::Matrix3d::Identity());
+      second += vs * (t.centres[s] * t.centres[s].transpose() +
+                      a * a / 5.0 * Eigen::Matrix3d::Identity());
     }
   } else {
     Vector3 lo = Vector3::Constant(1e300), hi = Vector3::Constant(-1e300);
@@ -76,13 +78,14 @@ std::vector<ClumpTemplate> seed_paper_templates(double radius_m) {
   out.push_back({"single", {Vector3::Zero()}, {radius_m}});
   out.push_back({"double", {Vector3(-e / 2, 0, 0), Vector3(e / 2, 0, 0)}, {radius_m, radius_m}});
   const double h3 = e * std::sqrt(3.0) / 2.0;
-  out.push_back({"triple", {Vector3(-e / 2, 0, 0), Vector3(e / 2, 0, 0), Vector3(0, h3, 0)},
+  out.push_back({"triple",
+                 {Vector3(-e / 2, 0, 0), Vector3(e / 2, 0, 0), Vector3(0, h3, 0)},
                  {radius_m, radius_m, radius_m}});
   const double ht = e * std::sqrt(2.0 / 3.0);
-  out.push_back({"quadruple",
-                 {Vector3(-e / 2, 0, 0), Vector3(e / 2, 0, 0), Vector3(0, h3, 0),
-                  Vector3(0, h3 / 3.0, ht)},
-                 {radius_m, radius_m, radius_m, radius_m}});
+  out.push_back(
+      {"quadruple",
+       {Vector3(-e / 2, 0, 0), Vector3(e / 2, 0, 0), Vector3(0, h3, 0), Vector3(0, h3 / 3.0, ht)},
+       {radius_m, radius_m, radius_m, radius_m}});
   return out;
 }
 
@@ -118,8 +121,8 @@ void principal_rotation(Eigen::Quaterniond& q, Vector3& l_body, const Vector3& i
 }
 }  // namespace
 
-void rotate_free(Eigen::Quaterniond& q, const Vector3& angular_momentum_world, const Vector3& inertia,
-                 double dt) {
+void rotate_free(Eigen::Quaterniond& q, const Vector3& angular_momentum_world,
+                 const Vector3& inertia, double dt) {
   Vector3 l_body = q.conjugate() * angular_momentum_world;
   principal_rotation(q, l_body, inertia, 0, 0.5 * dt);
   principal_rotation(q, l_body, inertia, 1, 0.5 * dt);

@@ -15,9 +15,11 @@ namespace {
 
 constexpr int kProgressEverySteps = 200;
 constexpr double kPaPerKpa = 1e3;
-constexpr double kSurfaceInnerFraction = 0.8;       // the surface is measured inside 0.8 R (away from the wall)
-constexpr double kPistonStartGapDiameters = 0.1;    // the piston starts this far above the highest sphere
-constexpr double kLiftGapDiameters = 0.01;          // a lift's column starts this far above the lifts below
+constexpr double kSurfaceInnerFraction =
+    0.8;  // the surface is measured inside 0.8 R (away from the wall)
+constexpr double kPistonStartGapDiameters =
+    0.1;                                    // the piston starts this far above the highest sphere
+constexpr double kLiftGapDiameters = 0.01;  // a lift's column starts this far above the lifts below
 constexpr std::uint64_t kLiftSeedStride = 1000003;  // seed of lift k: seed + k × this (a prime)
 
 double highest_top_z(const SphereArrays& s) {
@@ -26,7 +28,9 @@ double highest_top_z(const SphereArrays& s) {
   return z;
 }
 
-double largest_diameter_m(const SoilSpec& s) { return 2 * std::max(s.max_soil_radius_m(), s.radius_m); }
+double largest_diameter_m(const SoilSpec& s) {
+  return 2 * std::max(s.max_soil_radius_m(), s.radius_m);
+}
 
 std::int64_t settle(Simulation& sim, double settle_s, bool quiet, const std::string& what) {
   const auto steps = static_cast<std::int64_t>(std::ceil(settle_s / sim.time_step_s()));
@@ -41,13 +45,14 @@ std::int64_t settle(Simulation& sim, double settle_s, bool quiet, const std::str
 
 }  // namespace
 
-CompactionResult compact_bed(Simulation& sim, const PistonSpec& p, const BedBin& bin, double surface_z_m,
-                             double d_max_m, bool quiet, int& plane) {
+CompactionResult compact_bed(Simulation& sim, const PistonSpec& p, const BedBin& bin,
+                             double surface_z_m, double d_max_m, bool quiet, int& plane) {
   CompactionResult res;
   const double area = std::numbers::pi * bin.radius_m * bin.radius_m;
   const double f_max = p.pressure_pa * area;
   // Start just above the highest sphere (the measured surface is a mean of column tops).
-  const double z_start = std::max(surface_z_m, highest_top_z(sim.spheres())) + kPistonStartGapDiameters * d_max_m;
+  const double z_start =
+      std::max(surface_z_m, highest_top_z(sim.spheres())) + kPistonStartGapDiameters * d_max_m;
   if (plane < 0) {
     PlaneWall piston;
     piston.name = "piston";
@@ -77,7 +82,8 @@ CompactionResult compact_bed(Simulation& sim, const PistonSpec& p, const BedBin&
   // unstable. (A thin fresh lift of cohesive soil stands nearly as loose as it was inserted and
   // may well halve under the piston.)
   double solid_m3 = 0;
-  for (std::size_t i = 0; i < sim.spheres().size(); ++i) solid_m3 += 4.0 / 3.0 * std::numbers::pi * std::pow(sim.spheres().radius[i], 3);
+  for (std::size_t i = 0; i < sim.spheres().size(); ++i)
+    solid_m3 += 4.0 / 3.0 * std::numbers::pi * std::pow(sim.spheres().radius[i], 3);
   const double max_travel = z_start - solid_m3 / area;
   Progress progress(fmt::format("piston {:.4g} kPa", p.pressure_pa / kPaPerKpa), 1.0, quiet);
   auto step = [&] {
@@ -91,9 +97,11 @@ CompactionResult compact_bed(Simulation& sim, const PistonSpec& p, const BedBin&
     step();
     res.travel_m = z_start - piston_z();
     if (res.travel_m > max_travel)
-      throw RunError(fmt::format("{} = {} Pa: the compaction piston travelled {:.4g} m without "
-                                 "reaching it (the bed carries {:.4g} Pa; the piston stands where its spheres would be a solid)",
-                                 p.key, p.pressure_pa, res.travel_m, sim.planes()[index].force_n.z() / area));
+      throw RunError(
+          fmt::format("{} = {} Pa: the compaction piston travelled {:.4g} m without "
+                      "reaching it (the bed carries {:.4g} Pa; the piston stands where its spheres "
+                      "would be a solid)",
+                      p.key, p.pressure_pa, res.travel_m, sim.planes()[index].force_n.z() / area));
   }
   // Hold.
   set_speed(0.0);
@@ -104,7 +112,8 @@ CompactionResult compact_bed(Simulation& sim, const PistonSpec& p, const BedBin&
     hold_sum += sim.planes()[index].force_n.z();
     res.peak_pressure_pa = std::max(res.peak_pressure_pa, sim.planes()[index].force_n.z() / area);
   }
-  res.hold_pressure_pa = hold_steps > 0 ? hold_sum / static_cast<double>(hold_steps) / area : f_max / area;
+  res.hold_pressure_pa =
+      hold_steps > 0 ? hold_sum / static_cast<double>(hold_steps) / area : f_max / area;
   res.peak_pressure_pa = std::max(res.peak_pressure_pa, f_max / area);
   // Unload until the piston is free, then park it.
   set_speed(v);
@@ -120,30 +129,35 @@ CompactionResult compact_bed(Simulation& sim, const PistonSpec& p, const BedBin&
 }
 
 double bed_surface_z(const Simulation& sim, const SoilSpec& s, double bin_radius_m) {
-  return measure_surface_z(sim.spheres(), kSurfaceInnerFraction * bin_radius_m, largest_diameter_m(s));
+  return measure_surface_z(sim.spheres(), kSurfaceInnerFraction * bin_radius_m,
+                           largest_diameter_m(s));
 }
 
-BedBuild build_bed(Simulation& sim, const SoilSpec& s, const SoilMaterials& m, const BedBin& bin, std::uint64_t seed,
-                   double settle_s, bool quiet, const std::string& label, const std::function<void()>& add_walls) {
+BedBuild build_bed(Simulation& sim, const SoilSpec& s, const SoilMaterials& m, const BedBin& bin,
+                   std::uint64_t seed, double settle_s, bool quiet, const std::string& label,
+                   const std::function<void()>& add_walls) {
   BedBuild b;
   if (s.lifts.empty()) {
     b.counts = fill_cylinder(sim, s, m, bin.radius_m, seed);
     add_walls();
     b.steps = settle(sim, settle_s, quiet,
-                     fmt::format("{} ({} bodies, {} spheres)", label, b.counts.soil_bodies + b.counts.stones,
-                                 sim.spheres().size()));
+                     fmt::format("{} ({} bodies, {} spheres)", label,
+                                 b.counts.soil_bodies + b.counts.stones, sim.spheres().size()));
     return b;
   }
   const double d_max = largest_diameter_m(s);
   double base = 0;
   const std::size_t n = s.lifts.thickness_m.size();
   for (std::size_t k = 0; k < n; ++k) {
-    const BedCounts c = fill_cylinder(sim, s.lift(k), m, bin.radius_m, seed + k * kLiftSeedStride, base);
+    const BedCounts c =
+        fill_cylinder(sim, s.lift(k), m, bin.radius_m, seed + k * kLiftSeedStride, base);
     // The domain and the parked piston were sized by the sum of the lifts' columns; a lower lift
     // that stood higher than its column (it cannot settle looser than inserted) would break that.
     if (base + c.column_height_m > bin.park_z_m - d_max)
-      throw RunError(fmt::format("soil.lifts: lift {} would be inserted up to z = {:.4g} m, above the room made for "
-                                 "the lifts ({:.4g} m)", k + 1, base + c.column_height_m, bin.park_z_m - d_max));
+      throw RunError(fmt::format(
+          "soil.lifts: lift {} would be inserted up to z = {:.4g} m, above the room made for "
+          "the lifts ({:.4g} m)",
+          k + 1, base + c.column_height_m, bin.park_z_m - d_max));
     if (k == 0) {
       b.counts.column_height_m = c.column_height_m;
       add_walls();
@@ -155,12 +169,12 @@ BedBuild build_bed(Simulation& sim, const SoilSpec& s, const SoilMaterials& m, c
     lift.pressure_pa = s.lifts.pressure_pa[k];
     lift.bodies = c.soil_bodies + c.stones;
     b.steps += settle(sim, settle_s, quiet,
-                      fmt::format("{} lift {}/{} ({} bodies, {} spheres in all)", label, k + 1, n, lift.bodies,
-                                  sim.spheres().size()));
+                      fmt::format("{} lift {}/{} ({} bodies, {} spheres in all)", label, k + 1, n,
+                                  lift.bodies, sim.spheres().size()));
     lift.surface_settled_m = lift.surface_m = bed_surface_z(sim, s, bin.radius_m);
     if (lift.pressure_pa > 0) {
-      const PistonSpec p{lift.pressure_pa, s.lifts.piston_speed_m_s, s.lifts.hold_s, s.lifts.relax_s,
-                         fmt::format("soil.lifts.pressure_pa[{}]", k)};
+      const PistonSpec p{lift.pressure_pa, s.lifts.piston_speed_m_s, s.lifts.hold_s,
+                         s.lifts.relax_s, fmt::format("soil.lifts.pressure_pa[{}]", k)};
       lift.piston = compact_bed(sim, p, bin, lift.surface_settled_m, d_max, quiet, b.piston_plane);
       b.steps += lift.piston.steps;
       lift.surface_m = bed_surface_z(sim, s, bin.radius_m);

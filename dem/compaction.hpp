@@ -48,8 +48,8 @@ struct BedBin {
 /// in sim.planes(): −1 adds one (and sets it), otherwise that plane is moved and reused. A RunError
 /// when the piston comes down to the height at which the spheres would fill the bin as a solid
 /// (solid fraction 1) without reaching the pressure.
-CompactionResult compact_bed(Simulation& sim, const PistonSpec& p, const BedBin& bin, double surface_z_m,
-                             double d_max_m, bool quiet, int& plane);
+CompactionResult compact_bed(Simulation& sim, const PistonSpec& p, const BedBin& bin,
+                             double surface_z_m, double d_max_m, bool quiet, int& plane);
 
 /// What happened to one lift.
 struct LiftResult {
@@ -61,10 +61,10 @@ struct LiftResult {
 };
 
 struct BedBuild {
-  BedCounts counts;              // bodies placed (over all lifts); column height of the first fill
-  std::vector<LiftResult> lifts; // one per soil.lifts lift, bottom first; empty without lifts
-  std::int64_t steps = 0;        // settling and piston steps
-  int piston_plane = -1;         // the lifts' piston (−1: none added)
+  BedCounts counts;               // bodies placed (over all lifts); column height of the first fill
+  std::vector<LiftResult> lifts;  // one per soil.lifts lift, bottom first; empty without lifts
+  std::int64_t steps = 0;         // settling and piston steps
+  int piston_plane = -1;          // the lifts' piston (−1: none added)
 };
 
 /// Surface height of a bed for bed preparation: measure_surface_z inside 0.8 of the bin radius
@@ -76,7 +76,8 @@ double bed_surface_z(const Simulation& sim, const SoilSpec& s, double bin_radius
 /// of lift k: seed + k × a large prime; lift 0 has `seed`), settled for settle_s and compacted.
 /// `add_walls` is called once, after the first fill and before any step (a mesh bin's broad
 /// phase needs the largest sphere radius). Progress is labelled with `label`.
-BedBuild build_bed(Simulation& sim, const SoilSpec& s, const SoilMaterials& m, const BedBin& bin, std::uint64_t seed,
-                   double settle_s, bool quiet, const std::string& label, const std::function<void()>& add_walls);
+BedBuild build_bed(Simulation& sim, const SoilSpec& s, const SoilMaterials& m, const BedBin& bin,
+                   std::uint64_t seed, double settle_s, bool quiet, const std::string& label,
+                   const std::function<void()>& add_walls);
 
 }  // namespace auger::dem

@@ -30,8 +30,9 @@ using Vec3 = Eigen::Vector3d;
 
 /// Per-pair state carried from step to step (stored beside the neighbour pair).
 struct ContactHistory {
-  Vec3 xi = Vec3::Zero();       // accumulated tangential displacement ξ, m
-  Vec3 roll_rad = Vec3::Zero(); // rolling_model sds: accumulated relative rolling rotation θ_r, rad
+  Vec3 xi = Vec3::Zero();  // accumulated tangential displacement ξ, m
+  Vec3 roll_rad =
+      Vec3::Zero();  // rolling_model sds: accumulated relative rolling rotation θ_r, rad
   double contact_radius_m = 0;  // JKR: last contact radius (Newton's start), m
   double max_overlap_m = 0;     // EEPA: largest overlap δmax since the contact formed, m
   bool touching = false;        // JKR, EEPA: the contact has formed and not yet broken
@@ -39,7 +40,8 @@ struct ContactHistory {
   // the struct as it is, and uninitialised padding made equal states give different files.
   char padding_[7] = {};
 };
-static_assert(sizeof(ContactHistory) == 72, "ContactHistory: the explicit padding must fill it to 72 bytes");
+static_assert(sizeof(ContactHistory) == 72,
+              "ContactHistory: the explicit padding must fill it to 72 bytes");
 
 /// Filled by the caller per pair per step.
 struct ContactGeometry {
@@ -50,14 +52,14 @@ struct ContactGeometry {
 };
 
 struct ContactResult {
-  bool active = false;           // false: no force (separated beyond range or not yet touching)
+  bool active = false;             // false: no force (separated beyond range or not yet touching)
   Vec3 force_on_i = Vec3::Zero();  // normal + damping + tangential force on i; j gets −force_on_i
-  double normal_force_n = 0;     // signed normal force incl. damping (> 0 repulsive)
+  double normal_force_n = 0;       // signed normal force incl. damping (> 0 repulsive)
   /// The normal load that limits friction: |F_n,elastic + 2 F_pulloff| with F_pulloff = 3 π γ R*
   /// for JKR (LAMMPS's rule) and 0 for Hertz–Mindlin, i.e. the elastic Hertz force there.
   /// Used for the Coulomb cap μs·limit and by rolling_torque (μr·limit·R_i).
   double rolling_limit_n = 0;
-  double contact_radius_m = 0;   // a (Hertz: sqrt(R* δ)); for output and wear
+  double contact_radius_m = 0;  // a (Hertz: sqrt(R* δ)); for output and wear
 };
 
 // ------------------------------------------------------------------ shared kinematics
@@ -83,7 +85,8 @@ struct NormalState {
 // ------------------------------------------------------------------ normal pieces
 /// Hertz: F_n = (4/3) E* sqrt(R*) δ^(3/2) for δ > 0, no force otherwise.
 struct HertzNormal {
-  NormalState operator()(const PairConstants& pc, const ContactGeometry& g, ContactHistory& h) const {
+  NormalState operator()(const PairConstants& pc, const ContactGeometry& g,
+                         ContactHistory& h) const {
     NormalState s;
     if (!(g.overlap_m > 0)) {
       h.touching = false;
@@ -103,7 +106,8 @@ struct HertzNormal {
 /// branch, started from the previous step's radius. Needs PairConstants from
 /// make_pair_constants (jkr_c, jkr_break_cube).
 struct JkrNormal {
-  NormalState operator()(const PairConstants& pc, const ContactGeometry& g, ContactHistory& h) const {
+  NormalState operator()(const PairConstants& pc, const ContactGeometry& g,
+                         ContactHistory& h) const {
     NormalState s;
     const double rs = g.r_star_m, d = g.overlap_m;
     if (!h.touching) {
@@ -111,7 +115,7 @@ struct JkrNormal {
       h.touching = true;
       h.contact_radius_m = 0;  // fresh contact: Newton starts from its upper bound
     } else if (d < 0 && d * d * d < pc.jkr_break_cube * rs) {  // δ < δ_c = k R*^(1/3)
-      h.touching = false;  // broken: pulled apart beyond δ_c
+      h.touching = false;                                      // broken: pulled apart beyond δ_c
       h.contact_radius_m = 0;
       return s;
     }
@@ -144,7 +148,8 @@ inline EepaLaw eepa_law(const PairConstants& pc, double r_star_m) {
 /// a = sqrt(R* δ); the friction limit uses pulloff_force_n = −(most tensile force the contact
 /// can transmit at its δmax), as JKR's 3 π γ R* (dem/CONTACT_LAWS.md, EEPA decision 4).
 struct EepaNormal {
-  NormalState operator()(const PairConstants& pc, const ContactGeometry& g, ContactHistory& h) const {
+  NormalState operator()(const PairConstants& pc, const ContactGeometry& g,
+                         ContactHistory& h) const {
     NormalState s;
     const double d = g.overlap_m;
     if (!(d > 0)) {
@@ -237,7 +242,8 @@ struct HertzMindlinJKR : ContactModel<JkrNormal> {
 struct HertzMindlinEEPA : ContactModel<EepaNormal> {
   static constexpr std::string_view name = "eepa_mindlin";
 };
-/// The model of a pair from PairConstants::eepa and ::jkr (EEPA first), as `evaluate_pair` picks it.
+/// The model of a pair from PairConstants::eepa and ::jkr (EEPA first), as `evaluate_pair` picks
+/// it.
 using ContactModelVariant = std::variant<HertzMindlin, HertzMindlinJKR, HertzMindlinEEPA>;
 inline ContactModelVariant model_for(const PairConstants& pc) {
   if (pc.eepa) return HertzMindlinEEPA{};
@@ -320,8 +326,8 @@ struct RollingTorques {
 ///   k_r = 2.25 S_n μr² R*² (S_n = 2 E* a), c_r = η_r 2 sqrt(I_r k_r),
 ///   1/I_r = 1/(I_i + m_i l_i²) + 1/(I_j + m_j l_j²); |k_r θ_r| ≤ μr F R* (plastic: θ_r rescaled,
 ///   damping dropped), |M| ≤ μr F R*.
-inline RollingTorques rolling_torques(const PairConstants& pc, const RollingContact& c, const ContactResult& r,
-                                      ContactHistory& h, double dt_s) {
+inline RollingTorques rolling_torques(const PairConstants& pc, const RollingContact& c,
+                                      const ContactResult& r, ContactHistory& h, double dt_s) {
   RollingTorques out;
   switch (pc.rolling) {
     case RollingModel::edem:
@@ -332,7 +338,8 @@ inline RollingTorques rolling_torques(const PairConstants& pc, const RollingCont
       const Vec3 w = c.wall ? c.omega_i : Vec3(c.omega_i - c.omega_j);
       const double wm = w.norm();
       if (!(wm > kRollingTinyAngularSpeed_rad_s) || !(c.overlap_m > 0)) return out;
-      const double fh = 4.0 / 3.0 * pc.e_star_pa * std::sqrt(c.r_star_m * c.overlap_m) * c.overlap_m;
+      const double fh =
+          4.0 / 3.0 * pc.e_star_pa * std::sqrt(c.r_star_m * c.overlap_m) * c.overlap_m;
       Vec3 t = (pc.mu_r * fh * c.r_star_m / wm) * w;
       t -= t.dot(c.n) * c.n;
       out.on_i = -t;
@@ -361,8 +368,8 @@ inline RollingTorques rolling_torques(const PairConstants& pc, const RollingCont
         if (new2 > 0) h.roll_rad *= std::sqrt(len2 / new2);
       }
       h.roll_rad += w * dt_s;
-      const double k_r = kRollingStiffnessFactor * 2.0 * pc.e_star_pa * r.contact_radius_m * pc.mu_r * pc.mu_r *
-                         c.r_star_m * c.r_star_m;
+      const double k_r = kRollingStiffnessFactor * 2.0 * pc.e_star_pa * r.contact_radius_m *
+                         pc.mu_r * pc.mu_r * c.r_star_m * c.r_star_m;
       const double cap = pc.mu_r * r.rolling_limit_n * c.r_star_m;
       const Vec3 spring = -k_r * h.roll_rad;
       const double spring2 = spring.squaredNorm();
@@ -373,7 +380,8 @@ inline RollingTorques rolling_torques(const PairConstants& pc, const RollingCont
         m = spring * scale;
       } else {
         // I about the contact point: I + m l² of each body (a wall: infinite).
-        const double inv_i = 1.0 / (1.0 / c.inv_inertia_i + c.mass_i_kg * c.lever_i_m * c.lever_i_m);
+        const double inv_i =
+            1.0 / (1.0 / c.inv_inertia_i + c.mass_i_kg * c.lever_i_m * c.lever_i_m);
         const double inv_j =
             c.wall ? 0.0 : 1.0 / (1.0 / c.inv_inertia_j + c.mass_j_kg * c.lever_j_m * c.lever_j_m);
         const double i_r = 1.0 / (inv_i + inv_j);

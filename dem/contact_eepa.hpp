@@ -59,10 +59,10 @@ inline double eepa_min_force_n(const EepaLaw& law, double delta_max_m) {
 
 /// The unloading branch and the adhesive branch from a given δmax.
 struct EepaBranches {
-  double delta_p_n = 0;   // δp^n = λp δmax^n, m^n
-  double f_min_n = 0;     // f_min, N
-  double delta_min_m = 0; // start of the adhesive branch (0: none), m
-  double k_adh = 0;       // adhesive stiffness, N/m^χ (0 when there is no adhesive branch)
+  double delta_p_n = 0;    // δp^n = λp δmax^n, m^n
+  double f_min_n = 0;      // f_min, N
+  double delta_min_m = 0;  // start of the adhesive branch (0: none), m
+  double k_adh = 0;        // adhesive stiffness, N/m^χ (0 when there is no adhesive branch)
   /// The most tensile force the contact transmits (its pull-off), ≤ f0: f_min with an adhesive
   /// branch, else the end of the unloading line f0 − k2 δp^n.
   double pulloff_n = 0;
@@ -87,7 +87,8 @@ inline EepaBranches eepa_branches(const EepaLaw& law, double delta_max_m) {
 /// F(δ; δmax) for 0 < δ ≤ δmax (> 0 repulsive), N, with the branches `b` of that δmax
 /// (eepa_branches): the loading curve at δ ≥ δmax, else the unloading line down to δ_min, else
 /// the adhesive branch.
-inline double eepa_force_n(const EepaLaw& law, double delta_m, double delta_max_m, const EepaBranches& b) {
+inline double eepa_force_n(const EepaLaw& law, double delta_m, double delta_max_m,
+                           const EepaBranches& b) {
   const double dn = eepa_pow(delta_m, law.n);
   if (delta_m >= delta_max_m) return law.f0_n + law.k1 * dn;
   const double unloading = law.f0_n + law.k2() * (dn - b.delta_p_n);
@@ -111,7 +112,8 @@ inline double eepa_unloading_work_j(const EepaLaw& law, double delta_max_m) {
   const EepaBranches b = eepa_branches(law, delta_max_m);
   const double k2 = law.k2(), n = law.n, lo = b.delta_min_m;
   const double line = law.f0_n * (delta_max_m - lo) +
-                      k2 * ((eepa_pow(delta_max_m, n + 1) - eepa_pow(lo, n + 1)) / (n + 1) - b.delta_p_n * (delta_max_m - lo));
+                      k2 * ((eepa_pow(delta_max_m, n + 1) - eepa_pow(lo, n + 1)) / (n + 1) -
+                            b.delta_p_n * (delta_max_m - lo));
   const double adhesive = law.f0_n * lo - b.k_adh * eepa_pow(lo, law.chi + 1) / (law.chi + 1);
   return line + adhesive;
 }

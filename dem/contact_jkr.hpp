@@ -58,7 +58,8 @@ inline double jkr_turning_contact_radius(double gamma, double e_star, double r_s
 inline double jkr_contact_radius_from_c(double overlap, double c, double r_star, double a_guess) {
   double s = a_guess > 0 ? std::sqrt(a_guess) : 0.0;
   if (!(4.0 * s * s * s > 2.0 * c * r_star)) {
-    s = std::max(std::cbrt(4.0 * c * r_star), std::sqrt(std::sqrt(2.0 * r_star * std::max(overlap, 0.0))));
+    s = std::max(std::cbrt(4.0 * c * r_star),
+                 std::sqrt(std::sqrt(2.0 * r_star * std::max(overlap, 0.0))));
   }
   constexpr double kRelStepTolerance = 1e-8;
   constexpr int kMaxNewtonIterations = 60;
@@ -85,7 +86,8 @@ inline double jkr_contact_radius_from_c(double overlap, double c, double r_star,
 /// (0: no guess).
 inline double jkr_contact_radius(double overlap, double gamma, double e_star, double r_star,
                                  double a_guess) {
-  return jkr_contact_radius_from_c(overlap, std::sqrt(std::numbers::pi * gamma / e_star), r_star, a_guess);
+  return jkr_contact_radius_from_c(overlap, std::sqrt(std::numbers::pi * gamma / e_star), r_star,
+                                   a_guess);
 }
 
 /// u of the break radius a_c³ = u π γ R*² / E*: EDEM's a_c (the default) ...
@@ -97,7 +99,8 @@ inline constexpr double kJkrBreakLammpsU = 2.25;
 /// u = kJkrBreakEdemU unless given); k < 0. Lets the hot loop test δ < δ_c as δ³ < k³ R* without
 /// a cube root.
 inline double jkr_break_coefficient(double gamma, double e_star, double u = kJkrBreakEdemU) {
-  return std::cbrt(std::pow(std::numbers::pi * gamma / e_star, 2)) * (std::cbrt(u * u) - 2.0 * std::pow(u, 1.0 / 6.0));
+  return std::cbrt(std::pow(std::numbers::pi * gamma / e_star, 2)) *
+         (std::cbrt(u * u) - 2.0 * std::pow(u, 1.0 / 6.0));
 }
 
 }  // namespace auger::dem

@@ -30,7 +30,8 @@ void check_material(const Material& m) {
 }
 
 void check_pair(const PairProperties& p) {
-  if (!(p.restitution > 0 && p.restitution <= 1) || !(std::isfinite(p.static_friction) && p.static_friction >= 0) ||
+  if (!(p.restitution > 0 && p.restitution <= 1) ||
+      !(std::isfinite(p.static_friction) && p.static_friction >= 0) ||
       !(std::isfinite(p.rolling_friction) && p.rolling_friction >= 0) ||
       !(std::isfinite(p.surface_energy_j_m2) && p.surface_energy_j_m2 >= 0)) {
     throw InputError(fmt::format(
@@ -47,18 +48,22 @@ constexpr double kEepaMinAdhesiveExponent = 1.0, kEepaMaxAdhesiveExponent = 5.0;
 void check_eepa(const EepaProperties& e, double jkr_gamma) {
   if (!(e.plasticity_ratio >= 0 && e.plasticity_ratio < 1) ||
       !(e.exponent >= kEepaMinExponent && e.exponent <= kEepaMaxExponent) ||
-      !(e.adhesive_exponent >= kEepaMinAdhesiveExponent && e.adhesive_exponent <= kEepaMaxAdhesiveExponent) ||
+      !(e.adhesive_exponent >= kEepaMinAdhesiveExponent &&
+        e.adhesive_exponent <= kEepaMaxAdhesiveExponent) ||
       !(std::isfinite(e.pulloff_force_n) && e.pulloff_force_n <= 0) ||
       !(std::isfinite(e.surface_energy_j_m2) && e.surface_energy_j_m2 >= 0) ||
       !(std::isfinite(e.loading_modulus_pa) && e.loading_modulus_pa >= 0) ||
       !(std::isfinite(e.tangential_multiplier) && e.tangential_multiplier > 0) || jkr_gamma != 0) {
     throw InputError(fmt::format(
-        "EEPA pair: plasticity_ratio = {}, exponent = {}, adhesive_exponent = {}, pulloff_force_n = {}, "
-        "surface_energy_j_m2 = {}, loading_modulus_pa = {}, tangential_multiplier = {}, JKR surface energy = {}: "
-        "expected λp in [0, 1), n in [{}, {}], χ in [{}, {}], f0 ≤ 0, Δγ ≥ 0, E_load ≥ 0, η > 0, JKR γ = 0",
-        e.plasticity_ratio, e.exponent, e.adhesive_exponent, e.pulloff_force_n, e.surface_energy_j_m2,
-        e.loading_modulus_pa, e.tangential_multiplier, jkr_gamma, kEepaMinExponent, kEepaMaxExponent,
-        kEepaMinAdhesiveExponent, kEepaMaxAdhesiveExponent));
+        "EEPA pair: plasticity_ratio = {}, exponent = {}, adhesive_exponent = {}, pulloff_force_n "
+        "= {}, "
+        "surface_energy_j_m2 = {}, loading_modulus_pa = {}, tangential_multiplier = {}, JKR "
+        "surface energy = {}: "
+        "expected λp in [0, 1), n in [{}, {}], χ in [{}, {}], f0 ≤ 0, Δγ ≥ 0, E_load ≥ 0, η > 0, "
+        "JKR γ = 0",
+        e.plasticity_ratio, e.exponent, e.adhesive_exponent, e.pulloff_force_n,
+        e.surface_energy_j_m2, e.loading_modulus_pa, e.tangential_multiplier, jkr_gamma,
+        kEepaMinExponent, kEepaMaxExponent, kEepaMinAdhesiveExponent, kEepaMaxAdhesiveExponent));
   }
 }
 
@@ -73,7 +78,8 @@ void require_section(const Config& cfg, std::string_view section, std::string_vi
   }
   const std::string expected = fmt::format("the name of a [{}.*] section ({})", section, known);
   if (!referenced_by.empty() && cfg.has(referenced_by)) cfg.fail(referenced_by, expected);
-  throw InputError(fmt::format("{}: no section [{}]: expected {}", cfg.origin(section), key, expected));
+  throw InputError(
+      fmt::format("{}: no section [{}]: expected {}", cfg.origin(section), key, expected));
 }
 
 }  // namespace
@@ -103,8 +109,9 @@ PairConstants make_pair_constants(const Material& a, const Material& b, const Pa
   c.damping_factor = -2.0 * std::sqrt(5.0 / 6.0) * c.beta;
   if (c.jkr) {
     c.jkr_c = std::sqrt(std::numbers::pi * c.gamma_j_m2 / c.e_star_pa);
-    const double k = jkr_break_coefficient(c.gamma_j_m2, c.e_star_pa,
-                                           p.jkr_break == JkrBreak::lammps ? kJkrBreakLammpsU : kJkrBreakEdemU);
+    const double k =
+        jkr_break_coefficient(c.gamma_j_m2, c.e_star_pa,
+                              p.jkr_break == JkrBreak::lammps ? kJkrBreakLammpsU : kJkrBreakEdemU);
     c.jkr_break_cube = k * k * k;
   }
   if (p.law == NormalLaw::eepa) {
@@ -143,23 +150,30 @@ PairProperties read_pair(const Config& cfg, std::string_view pair, std::string_v
   p.static_friction = cfg.number(base + "static_friction", 0.0, HUGE_VAL);
   p.rolling_friction = cfg.number(base + "rolling_friction", 0.0, HUGE_VAL);
   const std::string rm = cfg.choice(base + "rolling_model", {"edem", "cdt", "cdt_limited", "sds"});
-  p.rolling_model = rm == "edem" ? RollingModel::edem
-                    : rm == "cdt" ? RollingModel::cdt
+  p.rolling_model = rm == "edem"          ? RollingModel::edem
+                    : rm == "cdt"         ? RollingModel::cdt
                     : rm == "cdt_limited" ? RollingModel::cdt_limited
                                           : RollingModel::sds;
   p.surface_energy_j_m2 = cfg.number(base + "surface_energy_j_m2", 0.0, HUGE_VAL);
-  p.jkr_break = cfg.choice(base + "jkr_break", {"edem", "lammps"}) == "lammps" ? JkrBreak::lammps : JkrBreak::edem;
+  p.jkr_break = cfg.choice(base + "jkr_break", {"edem", "lammps"}) == "lammps" ? JkrBreak::lammps
+                                                                               : JkrBreak::edem;
   p.tangential_cap_spring = cfg.choice(base + "tangential_cap", {"total", "spring"}) == "spring";
   if (cfg.choice(base + "model", {"hertz_jkr", "eepa"}) == "eepa") {
     p.law = NormalLaw::eepa;
     if (p.surface_energy_j_m2 != 0)
-      cfg.fail(base + "surface_energy_j_m2", fmt::format("0 with model = \"eepa\" (the EEPA surface energy is {}eepa.surface_energy_j_m2)", base));
+      cfg.fail(
+          base + "surface_energy_j_m2",
+          fmt::format(
+              "0 with model = \"eepa\" (the EEPA surface energy is {}eepa.surface_energy_j_m2)",
+              base));
     const std::string e = base + "eepa.";
     EepaProperties& q = p.eepa;
     q.plasticity_ratio = cfg.number(e + "plasticity_ratio", 0.0, HUGE_VAL);
-    if (!(q.plasticity_ratio < 1)) cfg.fail(e + "plasticity_ratio", "a plasticity ratio λp in [0, 1)");
+    if (!(q.plasticity_ratio < 1))
+      cfg.fail(e + "plasticity_ratio", "a plasticity ratio λp in [0, 1)");
     q.exponent = cfg.number(e + "exponent", kEepaMinExponent, kEepaMaxExponent);
-    q.adhesive_exponent = cfg.number(e + "adhesive_exponent", kEepaMinAdhesiveExponent, kEepaMaxAdhesiveExponent);
+    q.adhesive_exponent =
+        cfg.number(e + "adhesive_exponent", kEepaMinAdhesiveExponent, kEepaMaxAdhesiveExponent);
     q.pulloff_force_n = cfg.number(e + "pulloff_force_n", -HUGE_VAL, 0.0);
     q.surface_energy_j_m2 = cfg.number(e + "surface_energy_j_m2", 0.0, HUGE_VAL);
     q.loading_modulus_pa = cfg.number(e + "loading_modulus_pa", 0.0, HUGE_VAL);

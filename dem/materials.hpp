@@ -40,35 +40,35 @@ enum class JkrBreak { edem, lammps };
 
 /// EEPA parameters ([pairs.<name>.eepa]; dem/contact_eepa.hpp, dem/CONTACT_LAWS.md "EEPA").
 struct EepaProperties {
-  double plasticity_ratio = 0.5;      // λp = 1 − k1/k2 in [0, 1)
-  double exponent = 1.5;              // n of the loading and unloading branches, in [1, 2]
-  double adhesive_exponent = 1.5;     // χ of the adhesive branch, in [1, 5]
-  double pulloff_force_n = 0;         // constant pull-off f0 ≤ 0 (attractive), N
-  double surface_energy_j_m2 = 0;     // Δγ ≥ 0: f_min = f0 − (3/2) π Δγ sqrt(R* δmax)
-  double loading_modulus_pa = 0;      // E_load of k1 = (4/3) E_load R*^(2−n); 0: E* of the materials
-  double tangential_multiplier = 1;   // η > 0: tangential stiffness S_t = η 8 G* sqrt(R* δ)
+  double plasticity_ratio = 0.5;   // λp = 1 − k1/k2 in [0, 1)
+  double exponent = 1.5;           // n of the loading and unloading branches, in [1, 2]
+  double adhesive_exponent = 1.5;  // χ of the adhesive branch, in [1, 5]
+  double pulloff_force_n = 0;      // constant pull-off f0 ≤ 0 (attractive), N
+  double surface_energy_j_m2 = 0;  // Δγ ≥ 0: f_min = f0 − (3/2) π Δγ sqrt(R* δmax)
+  double loading_modulus_pa = 0;   // E_load of k1 = (4/3) E_load R*^(2−n); 0: E* of the materials
+  double tangential_multiplier = 1;  // η > 0: tangential stiffness S_t = η 8 G* sqrt(R* δ)
 };
 
 struct PairProperties {
-  double restitution = 1;           // e in (0, 1]
-  double static_friction = 0;       // μs ≥ 0
-  double rolling_friction = 0;      // μr ≥ 0 (dimensionless; its meaning depends on rolling_model)
-  double surface_energy_j_m2 = 0;   // γ ≥ 0; 0: plain Hertz–Mindlin, > 0: JKR cohesion
+  double restitution = 1;       // e in (0, 1]
+  double static_friction = 0;   // μs ≥ 0
+  double rolling_friction = 0;  // μr ≥ 0 (dimensionless; its meaning depends on rolling_model)
+  double surface_energy_j_m2 = 0;        // γ ≥ 0; 0: plain Hertz–Mindlin, > 0: JKR cohesion
   NormalLaw law = NormalLaw::hertz_jkr;  // eepa: surface_energy_j_m2 must be 0, `eepa` applies
   EepaProperties eepa{};
   RollingModel rolling_model = RollingModel::sds;  // the law μr belongs to
   JkrBreak jkr_break = JkrBreak::edem;             // where a JKR contact ends
-  bool tangential_cap_spring = false;              // "spring": LIGGGHTS's Coulomb cap (spring alone)
+  bool tangential_cap_spring = false;  // "spring": LIGGGHTS's Coulomb cap (spring alone)
 };
 
 /// Derived once per material pair; read by every contact of that pair.
 struct PairConstants {
-  double e_star_pa = 0;   // 1/E* = (1 − ν1²)/E1 + (1 − ν2²)/E2
-  double g_star_pa = 0;   // 1/G* = 2(2 − ν1)(1 + ν1)/E1 + 2(2 − ν2)(1 + ν2)/E2
-  double beta = 0;        // ln e / sqrt(ln²e + π²), ≤ 0 (0 for e = 1)
-  double mu_s = 0;        // static (sliding) friction coefficient
+  double e_star_pa = 0;          // 1/E* = (1 − ν1²)/E1 + (1 − ν2²)/E2
+  double g_star_pa = 0;          // 1/G* = 2(2 − ν1)(1 + ν1)/E1 + 2(2 − ν2)(1 + ν2)/E2
+  double beta = 0;               // ln e / sqrt(ln²e + π²), ≤ 0 (0 for e = 1)
+  double mu_s = 0;               // static (sliding) friction coefficient
   bool cap_spring_only = false;  // tangential_cap = "spring": only the spring is held to μs·limit
-  double mu_r = 0;        // rolling friction coefficient
+  double mu_r = 0;               // rolling friction coefficient
   RollingModel rolling = RollingModel::sds;
   double gamma_j_m2 = 0;  // surface energy (JKR)
   bool jkr = false;       // γ > 0
@@ -86,7 +86,7 @@ struct PairConstants {
   double eepa_f0_n = 0;                 // f0 ≤ 0, N
   double eepa_gamma_j_m2 = 0;           // Δγ, J/m²
   double eepa_lambda_p = 0;             // λp in [0, 1)
-  double e_star_materials_pa = 0;       // E* of the two materials (= e_star_pa unless EEPA's E_load)
+  double e_star_materials_pa = 0;  // E* of the two materials (= e_star_pa unless EEPA's E_load)
 };
 
 /// Effective moduli and damping of the pair (a, b) with the given interaction properties.
@@ -100,11 +100,13 @@ double damping_ratio_beta(double restitution);
 /// density_kg_m3 > 0. InputError naming the key otherwise. When there is no such section the
 /// error names `referenced_by` (the key that chose the name, e.g. "bed.material") and lists
 /// the sections that exist.
-Material read_material(const Config& cfg, std::string_view name, std::string_view referenced_by = {});
+Material read_material(const Config& cfg, std::string_view name,
+                       std::string_view referenced_by = {});
 /// [pairs.<pair>] of the config ("soil_soil", "soil_steel"): restitution in (0, 1],
 /// static_friction ≥ 0, rolling_friction ≥ 0, rolling_model "edem", "cdt", "cdt_limited" or
 /// "sds", surface_energy_j_m2 ≥ 0, model "hertz_jkr" or
 /// "eepa" (then [pairs.<pair>.eepa] is read and surface_energy_j_m2 must be 0).
-PairProperties read_pair(const Config& cfg, std::string_view pair, std::string_view referenced_by = {});
+PairProperties read_pair(const Config& cfg, std::string_view pair,
+                         std::string_view referenced_by = {});
 
 }  // namespace auger::dem

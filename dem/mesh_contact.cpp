@@ -8,7 +8,8 @@ namespace auger::dem {
 
 using Vec3 = Eigen::Vector3d;
 
-TrianglePoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+TrianglePoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b,
+                                        const Vec3& c) {
   // Ericson §5.1.5. d1..d6 are projections that locate p among the Voronoi regions.
   const Vec3 ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
@@ -40,8 +41,8 @@ TrianglePoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3
 }
 
 void resolve_mesh_contacts(const Vec3& centre, double radius, double range_m,
-                           const int* candidates_begin, const int* candidates_end, const meshes::TriMesh& mesh,
-                           std::vector<MeshContactPoint>& out) {
+                           const int* candidates_begin, const int* candidates_end,
+                           const meshes::TriMesh& mesh, std::vector<MeshContactPoint>& out) {
   out.clear();
   const double reach = radius + range_m;
   for (const int* it = candidates_begin; it != candidates_end; ++it) {

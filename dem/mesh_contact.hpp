@@ -17,8 +17,12 @@ namespace auger::dem {
 /// Regions of a triangle (a, b, c) for closest points.
 enum TriangleRegion : int {
   kRegionFace = 0,
-  kRegionEdgeAB = 1, kRegionEdgeBC = 2, kRegionEdgeCA = 3,
-  kRegionVertexA = 4, kRegionVertexB = 5, kRegionVertexC = 6,
+  kRegionEdgeAB = 1,
+  kRegionEdgeBC = 2,
+  kRegionEdgeCA = 3,
+  kRegionVertexA = 4,
+  kRegionVertexB = 5,
+  kRegionVertexC = 6,
 };
 
 struct TrianglePoint {
@@ -32,11 +36,11 @@ TrianglePoint closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::V
                                         const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
 struct MeshContactPoint {
-  int triangle;             // index into mesh.triangles
-  Eigen::Vector3d point;    // contact point on the triangle, m
-  Eigen::Vector3d normal;   // unit, from the wall to the sphere centre
-  double overlap_m;         // radius − distance (> 0 overlapping)
-  int region = kRegionFace; // where on the triangle (TriangleRegion)
+  int triangle;              // index into mesh.triangles
+  Eigen::Vector3d point;     // contact point on the triangle, m
+  Eigen::Vector3d normal;    // unit, from the wall to the sphere centre
+  double overlap_m;          // radius − distance (> 0 overlapping)
+  int region = kRegionFace;  // where on the triangle (TriangleRegion)
 };
 
 /// The distinct contacts of a sphere (centre, radius) with ONE mesh, from its candidate
@@ -60,8 +64,8 @@ void resolve_mesh_contacts(const Eigen::Vector3d& centre, double radius, double 
                            const int* candidates_begin, const int* candidates_end,
                            const meshes::TriMesh& mesh, std::vector<MeshContactPoint>& out);
 inline void resolve_mesh_contacts(const Eigen::Vector3d& centre, double radius, double range_m,
-                                  const std::vector<int>& candidate_triangles, const meshes::TriMesh& mesh,
-                                  std::vector<MeshContactPoint>& out) {
+                                  const std::vector<int>& candidate_triangles,
+                                  const meshes::TriMesh& mesh, std::vector<MeshContactPoint>& out) {
   resolve_mesh_contacts(centre, radius, range_m, candidate_triangles.data(),
                         candidate_triangles.data() + candidate_triangles.size(), mesh, out);
 }

@@ -1,10 +1,10 @@
 #include "dem/neighbor_list.hpp"
 
-#include <algorithm>
-#include <cmath>
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <cmath>
 
 namespace auger::dem {
 
@@ -29,7 +29,8 @@ void CellGrid::build(const std::vector<Vector3>& x, double min_cell_m) {
   const Vector3 extent = hi - lo;
   const double max_cells = std::max(27.0, kMaxCellsPerSphere * static_cast<double>(n));
   for (;;) {
-    const double cells = (std::floor(extent.x() / cell_m) + 1) * (std::floor(extent.y() / cell_m) + 1) *
+    const double cells = (std::floor(extent.x() / cell_m) + 1) *
+                         (std::floor(extent.y() / cell_m) + 1) *
                          (std::floor(extent.z() / cell_m) + 1);
     if (cells <= max_cells) break;
     cell_m *= 1.25;
@@ -96,7 +97,8 @@ void NeighborList::build(const SphereArrays& s, const CellGrid& grid, double ext
 #pragma omp parallel num_threads(nthreads)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    const int lo = static_cast<int>(static_cast<long>(n) * t / nt), hi = static_cast<int>(static_cast<long>(n) * (t + 1) / nt);
+    const int lo = static_cast<int>(static_cast<long>(n) * t / nt),
+              hi = static_cast<int>(static_cast<long>(n) * (t + 1) / nt);
     std::vector<int>& mine = found[t];
     mine.reserve(static_cast<std::size_t>(hi - lo) * 8);  // about twice a dense bed's pairs per row
     for (int i = lo; i < hi; ++i) {
@@ -182,7 +184,9 @@ void NeighborList::carry_history(const NeighborList& old, const std::vector<int>
 
 double NeighborList::bytes_per_sphere() const {
   const double n = std::max<double>(1.0, static_cast<double>(offsets.size()) - 1);
-  return (offsets.size() * sizeof(int) + partner.size() * (sizeof(int) + sizeof(ContactHistory) + sizeof(std::uint8_t))) / n;
+  return (offsets.size() * sizeof(int) +
+          partner.size() * (sizeof(int) + sizeof(ContactHistory) + sizeof(std::uint8_t))) /
+         n;
 }
 
 std::vector<std::pair<int, int>> brute_force_pairs(const SphereArrays& s, double extra_m) {

@@ -31,8 +31,8 @@ struct CellGrid {
 
 class NeighborList {
  public:
-  std::vector<int> offsets;   // n + 1
-  std::vector<int> partner;   // j of each pair
+  std::vector<int> offsets;  // n + 1
+  std::vector<int> partner;  // j of each pair
   std::vector<ContactHistory> history;
   /// history[k].touching of each pair, kept beside it (the pair loop keeps both equal), so
   /// that a pair only within the skin is skipped without reading its 72-byte history.

@@ -9,7 +9,8 @@
 
 namespace auger::dem {
 
-RunOutput::RunOutput(const Config& cfg, std::filesystem::path out_dir, std::uint64_t seed, const Simulation& sim)
+RunOutput::RunOutput(const Config& cfg, std::filesystem::path out_dir, std::uint64_t seed,
+                     const Simulation& sim)
     : dir_(std::move(out_dir)) {
   snapshot_interval_s_ = cfg.positive("output.snapshot_interval_s");
   series_interval_s_ = cfg.positive("output.series_interval_s");
@@ -17,19 +18,23 @@ RunOutput::RunOutput(const Config& cfg, std::filesystem::path out_dir, std::uint
   ensure_directory(dir_);
   if (cfg.boolean("output.hdf5")) {
     h5_ = std::make_unique<io::H5Results>(dir_ / "results.h5", cfg.to_toml(), seed);
-    std::vector<std::string> cols{"t_s", "translational_kinetic_j", "rotational_kinetic_j", "potential_j"};
+    std::vector<std::string> cols{"t_s", "translational_kinetic_j", "rotational_kinetic_j",
+                                  "potential_j"};
     for (const auto& m : sim.meshes())
-      for (const char* c : {"fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm"}) cols.push_back(m.name + "_" + c);
+      for (const char* c : {"fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm"})
+        cols.push_back(m.name + "_" + c);
     for (const auto& p : sim.planes()) cols.push_back(p.name + "_normal_force_n");
     for (const auto& c : sim.cylinders())
-      for (const char* k : {"fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm"}) cols.push_back(c.name + "_" + k);
+      for (const char* k : {"fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm"})
+        cols.push_back(c.name + "_" + k);
     h5_->define_series("series", cols);
   }
   if (cfg.boolean("output.paraview")) {
     ensure_directory(dir_ / "particles");
     particles_pvd_ = std::make_unique<io::PvdSeries>(dir_ / "particles.pvd");
     if (!sim.meshes().empty()) ensure_directory(dir_ / "meshes");
-    for (const auto& m : sim.meshes()) mesh_pvd_.push_back(std::make_unique<io::PvdSeries>(dir_ / (m.name + ".pvd")));
+    for (const auto& m : sim.meshes())
+      mesh_pvd_.push_back(std::make_unique<io::PvdSeries>(dir_ / (m.name + ".pvd")));
     last_impulse_ns_.resize(sim.meshes().size());
     last_snapshot_s_ = sim.time_s();
   }
@@ -90,7 +95,8 @@ void RunOutput::snapshot(const Simulation& sim) {
     // Bonded bed (dem/BONDS.md): intact bonds per sphere and the largest σ/σ̄c or τ/τ̄c of them.
     const auto bonds = sim.intact_bond_counts();
     const auto ratio = sim.bond_stress_ratios();
-    io::Field intact{"intact_bonds", 1, {bonds.begin(), bonds.end()}}, stress{"bond_stress_ratio", 1, ratio};
+    io::Field intact{"intact_bonds", 1, {bonds.begin(), bonds.end()}},
+        stress{"bond_stress_ratio", 1, ratio};
     pc.fields.push_back(std::move(intact));
     pc.fields.push_back(std::move(stress));
   }
@@ -112,8 +118,9 @@ void RunOutput::snapshot(const Simulation& sim) {
     for (const auto& t : mw.mesh.triangles)
       for (int k = 0; k < 3; ++k) sm.triangles.push_back(t[k]);
     io::Field load{"load_n", 3, {}}, fn{"normal_impulse_ns", 1, mw.normal_impulse_ns},
-        ft{"tangential_impulse_ns", 1, mw.tangential_impulse_ns}, slide{"sliding_distance_m", 1, mw.sliding_distance_m},
-        wear{"wear_depth_m", 1, {}}, wear_v{"wear_volume_m3", 1, mw.wear_volume_m3}, pressure{"pressure_pa", 1, {}};
+        ft{"tangential_impulse_ns", 1, mw.tangential_impulse_ns},
+        slide{"sliding_distance_m", 1, mw.sliding_distance_m}, wear{"wear_depth_m", 1, {}},
+        wear_v{"wear_volume_m3", 1, mw.wear_volume_m3}, pressure{"pressure_pa", 1, {}};
     // pressure_pa: mean normal pressure since the previous snapshot, ΔΣ F_n Δt / (Δt_snapshot A).
     std::vector<double>& prev = last_impulse_ns_[m];
     prev.resize(mw.normal_impulse_ns.size(), 0.0);
@@ -122,7 +129,8 @@ void RunOutput::snapshot(const Simulation& sim) {
       const double area = mw.triangle_area_m2(static_cast<int>(t));
       for (int a = 0; a < 3; ++a) load.values.push_back(mw.load_n[t][a]);
       wear.values.push_back(mw.wear_volume_m3[t] / area);  // depth = Q / A
-      pressure.values.push_back(window > 0 ? (mw.normal_impulse_ns[t] - prev[t]) / (window * area) : 0.0);
+      pressure.values.push_back(window > 0 ? (mw.normal_impulse_ns[t] - prev[t]) / (window * area)
+                                           : 0.0);
       prev[t] = mw.normal_impulse_ns[t];
     }
     sm.cell_fields = {load, fn, ft, slide, wear, wear_v, pressure};

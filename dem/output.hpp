@@ -24,7 +24,8 @@ class RunOutput {
  public:
   /// Reads [output] (snapshot and series intervals, paraview, hdf5) and
   /// dem.checkpoint_interval_steps.
-  RunOutput(const Config& cfg, std::filesystem::path out_dir, std::uint64_t seed, const Simulation& sim);
+  RunOutput(const Config& cfg, std::filesystem::path out_dir, std::uint64_t seed,
+            const Simulation& sim);
   ~RunOutput();
   /// Call after every step: writes what is due.
   void after_step(const Simulation& sim);
@@ -43,7 +44,8 @@ class RunOutput {
   std::unique_ptr<io::H5Results> h5_;
   std::unique_ptr<io::PvdSeries> particles_pvd_;
   std::vector<std::unique_ptr<io::PvdSeries>> mesh_pvd_;
-  std::vector<std::vector<double>> last_impulse_ns_;  // per mesh: normal impulses at the previous snapshot
+  std::vector<std::vector<double>>
+      last_impulse_ns_;  // per mesh: normal impulses at the previous snapshot
   double last_snapshot_s_ = 0;
 };
 

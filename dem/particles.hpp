@@ -16,22 +16,25 @@ using Vector3 = Eigen::Vector3d;
 /// Volume (4/3) π r³ of a sphere of radius r, m³.
 inline double sphere_volume_m3(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 /// Mass of a sphere of radius r and density ρ, kg.
-inline double sphere_mass_kg(double r, double density_kg_m3) { return density_kg_m3 * sphere_volume_m3(r); }
+inline double sphere_mass_kg(double r, double density_kg_m3) {
+  return density_kg_m3 * sphere_volume_m3(r);
+}
 
 /// Per-sphere arrays; index i is the sphere's slot (it changes when spheres are re-sorted by
 /// cell), `id` is its stable identity (insertion order).
 struct SphereArrays {
-  std::vector<Vector3> x;        // centre, m
-  std::vector<Vector3> v;        // velocity of the centre, m/s
-  std::vector<Vector3> omega;    // angular velocity (a clump member carries its clump's), rad/s
-  std::vector<Vector3> f;        // force of the current step, N
-  std::vector<Vector3> torque;   // torque about the centre (free) or clump COM (member), N·m
-  std::vector<double> radius;    // m
-  std::vector<double> mass;      // kg: the sphere's own mass, or its clump's mass (PHYSICS.md m*)
+  std::vector<Vector3> x;       // centre, m
+  std::vector<Vector3> v;       // velocity of the centre, m/s
+  std::vector<Vector3> omega;   // angular velocity (a clump member carries its clump's), rad/s
+  std::vector<Vector3> f;       // force of the current step, N
+  std::vector<Vector3> torque;  // torque about the centre (free) or clump COM (member), N·m
+  std::vector<double> radius;   // m
+  std::vector<double> mass;     // kg: the sphere's own mass, or its clump's mass (PHYSICS.md m*)
   std::vector<double> inv_inertia;  // 1/(2/5 m r²) for free spheres, 0 for clump members, 1/(kg m²)
-  std::vector<int> material;     // index into the simulation's material table
-  std::vector<int> clump;        // -1: free sphere; else index into ClumpArrays
-  std::vector<Vector3> body_offset;  // member: position relative to the clump COM in the body frame, m
+  std::vector<int> material;        // index into the simulation's material table
+  std::vector<int> clump;           // -1: free sphere; else index into ClumpArrays
+  std::vector<Vector3>
+      body_offset;               // member: position relative to the clump COM in the body frame, m
   std::vector<std::int64_t> id;  // stable identity
   std::vector<std::uint16_t> contacts;  // contact count of the last force evaluation
 
@@ -49,17 +52,17 @@ struct SphereArrays {
 /// A rigid clump template: equal or unequal spheres at fixed offsets (PHYSICS.md multi-sphere).
 struct ClumpTemplate {
   std::string name;
-  std::vector<Vector3> centres;   // sphere centres in the template's own frame, m
-  std::vector<double> radii;      // m
+  std::vector<Vector3> centres;  // sphere centres in the template's own frame, m
+  std::vector<double> radii;     // m
 };
 
 /// Mass properties of a template's union of spheres (overlaps counted once), unit density.
 struct ClumpMassProperties {
   double volume_m3 = 0;
-  Vector3 com = Vector3::Zero();          // in the template frame
-  Vector3 principal_inertia = Vector3::Zero();  // per unit density, m^5
+  Vector3 com = Vector3::Zero();                       // in the template frame
+  Vector3 principal_inertia = Vector3::Zero();         // per unit density, m^5
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  // columns: principal axes in template frame
-  std::vector<Vector3> body_offsets;      // sphere centres in the principal (body) frame
+  std::vector<Vector3> body_offsets;  // sphere centres in the principal (body) frame
 };
 
 /// Rigid clumps (bodies); the member spheres live in SphereArrays with clump = index.
@@ -71,7 +74,7 @@ struct ClumpArrays {
   std::vector<Vector3> inertia;           // principal moments, kg m²
   std::vector<double> mass;               // kg
   std::vector<int> template_id;
-  std::vector<Vector3> f, torque;         // gathered from the members, N and N·m (world)
+  std::vector<Vector3> f, torque;  // gathered from the members, N and N·m (world)
 
   std::size_t size() const { return x.size(); }
   /// Angular velocity in the world frame, ω = R I⁻¹ Rᵀ L.

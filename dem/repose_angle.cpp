@@ -1,8 +1,9 @@
 #include "dem/repose_angle.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <limits>
 #include <numbers>
 
@@ -15,17 +16,20 @@ ReposeMeasurement measure_repose_angle(const std::vector<Eigen::Vector3d>& x,
                                        const std::vector<double>& r, const ReposeOptions& opt) {
   if (x.size() != r.size()) throw RunError("repose angle: positions and radii differ in length");
   if (!(opt.column_width_m > 0) || !(opt.s_max_m > opt.s_min_m) ||
-      !(opt.lower_fraction >= 0 && opt.upper_fraction <= 1 && opt.lower_fraction < opt.upper_fraction)) {
+      !(opt.lower_fraction >= 0 && opt.upper_fraction <= 1 &&
+        opt.lower_fraction < opt.upper_fraction)) {
     throw RunError("repose angle: invalid measurement options");
   }
   const int lateral_axis = opt.flow_axis == 0 ? 1 : 0;
-  const int n_col = std::max(1, static_cast<int>(std::ceil((opt.s_max_m - opt.s_min_m) / opt.column_width_m)));
+  const int n_col =
+      std::max(1, static_cast<int>(std::ceil((opt.s_max_m - opt.s_min_m) / opt.column_width_m)));
   std::vector<double> top(n_col, -std::numeric_limits<double>::infinity());
   double r_sum = 0;
   std::size_t r_count = 0;
   for (std::size_t i = 0; i < x.size(); ++i) {
     const double s = x[i][opt.flow_axis], l = x[i][lateral_axis];
-    if (s < opt.s_min_m || s >= opt.s_max_m || l < opt.lateral_min_m || l > opt.lateral_max_m) continue;
+    if (s < opt.s_min_m || s >= opt.s_max_m || l < opt.lateral_min_m || l > opt.lateral_max_m)
+      continue;
     const int c = std::min(n_col - 1, static_cast<int>((s - opt.s_min_m) / opt.column_width_m));
     top[c] = std::max(top[c], x[i][2] + r[i]);
     r_sum += r[i], ++r_count;
@@ -59,8 +63,10 @@ ReposeMeasurement measure_repose_angle(const std::vector<Eigen::Vector3d>& x,
   }
   m.columns_used = static_cast<int>(used.size());
   if (zmax - zmin < 4 * r_mean) {
-    throw RunError(fmt::format("repose angle: crest and toe differ by {:.4f} m, less than two particle "
-                               "diameters: no heap to measure", zmax - zmin));
+    throw RunError(
+        fmt::format("repose angle: crest and toe differ by {:.4f} m, less than two particle "
+                    "diameters: no heap to measure",
+                    zmax - zmin));
   }
   // The steepest step between neighbouring columns: a heap that kept a near-vertical face (a
   // cohesive block that slid out and stands, an irregular wedge) has one; a flowing heap does not.
@@ -97,8 +103,10 @@ ReposeMeasurement measure_repose_angle(const std::vector<Eigen::Vector3d>& x,
 void write_repose_profile_svg(const std::filesystem::path& path, const ReposeMeasurement& m,
                               const std::string& title) {
   io::Plot p;
-  p.title = m.standing_face ? fmt::format("{}: standing face, steepest step {:.1f}°", title, m.angle_deg)
-                            : fmt::format("{}: {:.2f}° (R² {:.3f}, {} columns)", title, m.angle_deg, m.r2, m.columns_used);
+  p.title = m.standing_face
+                ? fmt::format("{}: standing face, steepest step {:.1f}°", title, m.angle_deg)
+                : fmt::format("{}: {:.2f}° (R² {:.3f}, {} columns)", title, m.angle_deg, m.r2,
+                              m.columns_used);
   p.x_label = "distance from the back wall, mm";
   p.y_label = "surface height, mm";
   io::PlotSeries surface{"surface (highest sphere top per column)", {}, {}, true};
@@ -106,19 +114,23 @@ void write_repose_profile_svg(const std::filesystem::path& path, const ReposeMea
   for (auto [s, z] : m.profile) {
     surface.x.push_back(1e3 * s);
     surface.y.push_back(1e3 * z);
-    if (z >= m.band_lo_z_m && z <= m.band_hi_z_m) s_lo = std::min(s_lo, s), s_hi = std::max(s_hi, s);
+    if (z >= m.band_lo_z_m && z <= m.band_hi_z_m)
+      s_lo = std::min(s_lo, s), s_hi = std::max(s_hi, s);
   }
   p.series.push_back(surface);
   if (!m.profile.empty()) {
     const double s0 = 1e3 * m.profile.front().first, s1 = 1e3 * m.profile.back().first;
-    p.series.push_back({"fitting band (lower)", {s0, s1}, {1e3 * m.band_lo_z_m, 1e3 * m.band_lo_z_m}, false});
-    p.series.push_back({"fitting band (upper)", {s0, s1}, {1e3 * m.band_hi_z_m, 1e3 * m.band_hi_z_m}, false});
+    p.series.push_back(
+        {"fitting band (lower)", {s0, s1}, {1e3 * m.band_lo_z_m, 1e3 * m.band_lo_z_m}, false});
+    p.series.push_back(
+        {"fitting band (upper)", {s0, s1}, {1e3 * m.band_hi_z_m, 1e3 * m.band_hi_z_m}, false});
   }
   if (!m.standing_face && s_lo <= s_hi) {
-    p.series.push_back({fmt::format("fitted line, {:.2f}°", m.angle_deg),
-                        {1e3 * s_lo, 1e3 * s_hi},
-                        {1e3 * (m.intercept_m + m.slope * s_lo), 1e3 * (m.intercept_m + m.slope * s_hi)},
-                        false});
+    p.series.push_back(
+        {fmt::format("fitted line, {:.2f}°", m.angle_deg),
+         {1e3 * s_lo, 1e3 * s_hi},
+         {1e3 * (m.intercept_m + m.slope * s_lo), 1e3 * (m.intercept_m + m.slope * s_hi)},
+         false});
   }
   io::write_svg_plot(path, p);
 }

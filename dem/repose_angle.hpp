@@ -21,13 +21,13 @@
 namespace auger::dem {
 
 struct ReposeOptions {
-  int flow_axis = 0;                 // 0: x, 1: y (the horizontal direction the soil flowed)
+  int flow_axis = 0;                    // 0: x, 1: y (the horizontal direction the soil flowed)
   double s_min_m = 0.0, s_max_m = 0.1;  // extent along the flow axis that is examined
   double lateral_min_m = 0.01, lateral_max_m = 0.09;  // band across it (away from side walls)
-  double column_width_m = 0.004;     // about one particle diameter
-  double lower_fraction = 0.2;       // fit between 20 % ...
-  double upper_fraction = 0.8;       // ... and 80 % of the toe-to-crest height
-  double floor_z_m = 0.0;            // height of the floor the heap stands on
+  double column_width_m = 0.004;                      // about one particle diameter
+  double lower_fraction = 0.2;                        // fit between 20 % ...
+  double upper_fraction = 0.8;                        // ... and 80 % of the toe-to-crest height
+  double floor_z_m = 0.0;                             // height of the floor the heap stands on
 };
 
 /// A height step between neighbouring columns of more than this many particle diameters is a
@@ -36,17 +36,17 @@ struct ReposeOptions {
 constexpr double kStandingStepDiameters = 3.0;
 
 struct ReposeMeasurement {
-  double angle_deg = 0;   // atan(|slope|) of the fitted surface line
-  double slope = 0;       // dz/ds (sign tells which way the heap faces)
-  double intercept_m = 0; // a of the fitted line z = a + slope s (for plotting the fit)
+  double angle_deg = 0;    // atan(|slope|) of the fitted surface line
+  double slope = 0;        // dz/ds (sign tells which way the heap faces)
+  double intercept_m = 0;  // a of the fitted line z = a + slope s (for plotting the fit)
   double band_lo_z_m = 0, band_hi_z_m = 0;  // surface heights between which the line was fitted
-  double r2 = 0;          // coefficient of determination of the fit
-  int columns_used = 0;   // surface points inside the fitting band
+  double r2 = 0;                            // coefficient of determination of the fit
+  int columns_used = 0;                     // surface points inside the fitting band
   double crest_z_m = 0, toe_z_m = 0;
-  bool standing_face = false;  // the soil kept a face: fewer than 3 columns on the slope, or a
-                               // step between neighbouring columns higher than
-                               // kStandingStepDiameters particle diameters; the angle is then
-                               // that of the steepest step between two columns
+  bool standing_face = false;    // the soil kept a face: fewer than 3 columns on the slope, or a
+                                 // step between neighbouring columns higher than
+                                 // kStandingStepDiameters particle diameters; the angle is then
+                                 // that of the steepest step between two columns
   double steepest_step_deg = 0;  // atan(largest height step between neighbouring columns / width)
   std::vector<std::pair<double, double>> profile;  // (s, surface z) of every non-empty column
 };

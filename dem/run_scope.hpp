@@ -1,7 +1,7 @@
 #pragma once
 // Small helpers every scenario run uses: wall time since a start, a named stderr logger, and an
-// OpenMP thread count that is restored when the run ends (a calibration or study runs several scenarios at once, each
-// with its own count).
+// OpenMP thread count that is restored when the run ends (a calibration or study runs several
+// scenarios at once, each with its own count).
 #include <omp.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>

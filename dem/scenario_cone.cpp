@@ -18,6 +18,7 @@
 #include "dem/bonded_bed.hpp"
 #include "dem/compaction.hpp"
 #include "dem/output.hpp"
+#include "dem/run_scope.hpp"
 #include "dem/soil.hpp"
 #include "dem/time_step.hpp"
 #include "io/csv.hpp"
@@ -25,22 +26,21 @@
 #include "meshes/cone.hpp"
 #include "meshes/trimesh.hpp"
 
-#include "dem/run_scope.hpp"
-
 namespace auger::dem {
 namespace {
-
 
 spdlog::logger& cone_log() {  // stderr: stdout is reserved for --json
   static const std::shared_ptr<spdlog::logger> log = stderr_logger("cone");
   return *log;
 }
 
-constexpr double kGuardMargin_m = 0.5;       // instability guard box beyond the bin
-constexpr double kBinInnerFraction = 0.8;    // the surface is measured inside 0.8 R (away from the wall)
+constexpr double kGuardMargin_m = 0.5;  // instability guard box beyond the bin
+constexpr double kBinInnerFraction =
+    0.8;  // the surface is measured inside 0.8 R (away from the wall)
 constexpr int kProgressEverySteps = 200;
 constexpr double kPaPerKpa = 1e3;
-constexpr double kMinWallGapDiameters = 2.0;  // the cone must clear the wall by two particle diameters
+constexpr double kMinWallGapDiameters =
+    2.0;  // the cone must clear the wall by two particle diameters
 
 struct ConeSpec {
   meshes::ConeGeometry geometry;
@@ -60,7 +60,8 @@ ConeSpec read_spec(const Config& cfg) {
   c.geometry.included_angle_deg = cfg.number("cone.included_angle_deg", 1.0, 179.0);
   c.geometry.shaft_diameter_m = cfg.positive("cone.shaft_diameter_m");
   if (!(c.geometry.shaft_diameter_m < c.geometry.base_diameter_m))
-    cfg.fail("cone.shaft_diameter_m", fmt::format("a diameter below cone.base_diameter_m = {}", c.geometry.base_diameter_m));
+    cfg.fail("cone.shaft_diameter_m",
+             fmt::format("a diameter below cone.base_diameter_m = {}", c.geometry.base_diameter_m));
   c.geometry.shaft_length_m = cfg.positive("cone.shaft_length_m");
   c.geometry.max_edge_m = cfg.positive("cone.max_edge_m");
   c.speed_m_s = cfg.positive("cone.speed_m_s");
@@ -84,13 +85,15 @@ ConeSpec read_spec(const Config& cfg) {
   c.bonds = read_bonds(cfg);
   const double rmax = std::max(c.soil.max_soil_radius_m(), c.soil.radius_m);
   if (!(0.5 * c.geometry.base_diameter_m + kMinWallGapDiameters * 2 * rmax < c.bin_radius_m))
-    cfg.fail("cone.bin_diameter_m", fmt::format("a bin wider than the cone (Ø{} m) by at least {} particle diameters",
-                                                c.geometry.base_diameter_m, 2 * kMinWallGapDiameters));
+    cfg.fail("cone.bin_diameter_m",
+             fmt::format("a bin wider than the cone (Ø{} m) by at least {} particle diameters",
+                         c.geometry.base_diameter_m, 2 * kMinWallGapDiameters));
   if (!(c.depth_m + c.geometry.height_m() < c.soil.bed_depth_m))
-    cfg.fail("cone.depth_m", fmt::format("a base depth with the tip (cone height {:.4g} m) above the bin floor: "
-                                         "less than soil.bed_depth_m − {:.4g} = {:.4g}",
-                                         c.geometry.height_m(), c.geometry.height_m(),
-                                         c.soil.bed_depth_m - c.geometry.height_m()));
+    cfg.fail("cone.depth_m",
+             fmt::format("a base depth with the tip (cone height {:.4g} m) above the bin floor: "
+                         "less than soil.bed_depth_m − {:.4g} = {:.4g}",
+                         c.geometry.height_m(), c.geometry.height_m(),
+                         c.soil.bed_depth_m - c.geometry.height_m()));
   return c;
 }
 
@@ -106,7 +109,8 @@ double solid_fraction(const SphereArrays& s, double inner_radius_m, double surfa
   double v = 0;
   for (std::size_t i = 0; i < s.size(); ++i) {
     const Vector3& x = s.x[i];
-    if (x.z() < z0 || x.z() > z1 || x.x() * x.x() + x.y() * x.y() > inner_radius_m * inner_radius_m) continue;
+    if (x.z() < z0 || x.z() > z1 || x.x() * x.x() + x.y() * x.y() > inner_radius_m * inner_radius_m)
+      continue;
     v += 4.0 / 3.0 * std::numbers::pi * std::pow(s.radius[i], 3);
   }
   return v / (std::numbers::pi * inner_radius_m * inner_radius_m * (z1 - z0));
@@ -120,7 +124,8 @@ std::vector<std::pair<double, std::vector<double>>> read_reference(const std::st
   std::vector<std::vector<double>> cols;
   for (const auto& name : t.columns)
     if (name != "depth_cm") cols.push_back(t.numbers(name));
-  if (cols.empty()) throw InputError(fmt::format("{}: expected repeat columns beside depth_cm", path));
+  if (cols.empty())
+    throw InputError(fmt::format("{}: expected repeat columns beside depth_cm", path));
   for (std::size_t k = 0; k < depth.size(); ++k) {
     std::vector<double> v;
     for (const auto& c : cols) v.push_back(c[k]);
@@ -132,8 +137,8 @@ std::vector<std::pair<double, std::vector<double>>> read_reference(const std::st
 void write_outputs(const ConeSpec& c, const ConeResult& res, const std::filesystem::path& dir) {
   std::string csv = "base_depth_m,tip_depth_m,cone_force_n,shaft_force_n,cone_index_kpa\n";
   for (const auto& s : res.samples)
-    csv += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", s.base_depth_m, s.tip_depth_m, s.cone_force_n,
-                       s.shaft_force_n, s.cone_index_kpa);
+    csv += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", s.base_depth_m, s.tip_depth_m,
+                       s.cone_force_n, s.shaft_force_n, s.cone_index_kpa);
   write_file_atomic(dir / "cone_profile.csv", csv);
   io::Plot p{"Cone index against depth", "depth of the cone base (m)", "cone index (kPa)", {}};
   io::PlotSeries dem{"DEM", {}, {}};
@@ -144,7 +149,8 @@ void write_outputs(const ConeSpec& c, const ConeResult& res, const std::filesyst
   p.series.push_back(dem);
   if (!c.reference_csv.empty()) {
     // Field reference (Table 1): mean of the repeats and mean ± half the range (the spread).
-    io::PlotSeries mean{"field mean", {}, {}, true}, lo{"field min", {}, {}, true}, hi{"field max", {}, {}, true};
+    io::PlotSeries mean{"field mean", {}, {}, true}, lo{"field min", {}, {}, true},
+        hi{"field max", {}, {}, true};
     for (const auto& [d, v] : read_reference(c.reference_csv)) {
       double sum = 0;
       for (double x : v) sum += x;
@@ -169,7 +175,8 @@ ChosenStep cone_time_step(const Config& cfg) {
   constexpr double kMinImpactSpeed_m_s = 0.5;
   const double v = std::max(cfg.positive("cone.speed_m_s"), kMinImpactSpeed_m_s);
   StepRule rule = step_rule(cfg, soil_rayleigh_step_s(soil), "cone.time_step_s");
-  rule.contacts = soil_step_contacts(soil, steel, read_pair(cfg, cfg.string("cone.wall_pair")), v, v);
+  rule.contacts =
+      soil_step_contacts(soil, steel, read_pair(cfg, cfg.string("cone.wall_pair")), v, v);
   ChosenStep step = choose_time_step(rule);
   for (const std::string& w : step.warnings) cone_log().warn("cone: {}", w);
   return step;
@@ -188,11 +195,14 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   const double h = c.geometry.height_m();
   const BedCounts want = bed_counts(c.soil, c.bin_radius_m);
   const double tool_top = c.soil.bed_depth_m + c.clearance_m + h + c.geometry.shaft_length_m;
-  const double top = std::max({c.bin_height_m, want.column_height_m + 4 * c.soil.radius_m, tool_top});
+  const double top =
+      std::max({c.bin_height_m, want.column_height_m + 4 * c.soil.radius_m, tool_top});
 
   SimulationSettings settings = read_dem_settings(cfg, dt);
-  settings.domain_lo_m = Vector3(-c.bin_radius_m - kGuardMargin_m, -c.bin_radius_m - kGuardMargin_m, -kGuardMargin_m);
-  settings.domain_hi_m = Vector3(c.bin_radius_m + kGuardMargin_m, c.bin_radius_m + kGuardMargin_m, top + kGuardMargin_m);
+  settings.domain_lo_m =
+      Vector3(-c.bin_radius_m - kGuardMargin_m, -c.bin_radius_m - kGuardMargin_m, -kGuardMargin_m);
+  settings.domain_hi_m = Vector3(c.bin_radius_m + kGuardMargin_m, c.bin_radius_m + kGuardMargin_m,
+                                 top + kGuardMargin_m);
   Simulation sim(settings);
   const int wall = sim.add_material(c.wall);
   const SoilMaterials mats = add_soil_materials(sim, c.soil, wall, c.wall_pair);
@@ -200,7 +210,8 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   const auto t0 = Clock::now();
   BedBuild bed;
   if (c.bed_csv.empty()) {
-    bed = build_bed(sim, c.soil, mats, bin, opt.seed, c.settle_s, opt.quiet, "cone bed", [&] { add_bin(sim, c, top, wall); });
+    bed = build_bed(sim, c.soil, mats, bin, opt.seed, c.settle_s, opt.quiet, "cone bed",
+                    [&] { add_bin(sim, c, top, wall); });
     res.particles = static_cast<std::size_t>(bed.counts.soil_bodies + bed.counts.stones);
     res.lifts = bed.lifts;
   } else {
@@ -208,31 +219,36 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
     // runs that differ in a numerical parameter only (Δt) push into the same bed.
     add_bin(sim, c, top, wall);
     res.particles = load_soil_bed(sim, c.soil, mats, c.bed_csv);
-    if (res.particles == 0) throw InputError(fmt::format("{}: the bed has no particles", c.bed_csv));
+    if (res.particles == 0)
+      throw InputError(fmt::format("{}: the bed has no particles", c.bed_csv));
     res.bed_csv = c.bed_csv;
     if (!opt.quiet)
-      cone_log().info("cone: bed from {} ({} bodies); fill, settling and compaction skipped", c.bed_csv, res.particles);
+      cone_log().info("cone: bed from {} ({} bodies); fill, settling and compaction skipped",
+                      c.bed_csv, res.particles);
   }
   res.spheres = sim.spheres().size();
 
   // The bed settled (its own weight compacts it; no levelling: the surface is measured instead).
   const double d_max = 2 * std::max(c.soil.max_soil_radius_m(), c.soil.radius_m);
   res.surface_z_m = bed_surface_z(sim, c.soil, c.bin_radius_m);
-  res.solid_fraction_settled = solid_fraction(sim.spheres(), kBinInnerFraction * c.bin_radius_m, res.surface_z_m);
+  res.solid_fraction_settled =
+      solid_fraction(sim.spheres(), kBinInnerFraction * c.bin_radius_m, res.surface_z_m);
   std::int64_t compaction_steps = 0;
   res.surface_z_settled_m = res.surface_z_m;
   if (c.compaction_pa > 0 && c.bed_csv.empty()) {
-    const PistonSpec piston{c.compaction_pa, c.compaction_speed_m_s, c.compaction_hold_s, c.compaction_relax_s,
-                            "cone.compaction_pressure_pa"};
+    const PistonSpec piston{c.compaction_pa, c.compaction_speed_m_s, c.compaction_hold_s,
+                            c.compaction_relax_s, "cone.compaction_pressure_pa"};
     int plane = bed.piston_plane;
-    const CompactionResult cr = compact_bed(sim, piston, bin, res.surface_z_m, d_max, opt.quiet, plane);
+    const CompactionResult cr =
+        compact_bed(sim, piston, bin, res.surface_z_m, d_max, opt.quiet, plane);
     res.compaction_peak_pa = cr.peak_pressure_pa;
     res.compaction_hold_pa = cr.hold_pressure_pa;
     res.piston_travel_m = cr.travel_m;
     compaction_steps = cr.steps;
     res.surface_z_m = bed_surface_z(sim, c.soil, c.bin_radius_m);
   }
-  res.solid_fraction = solid_fraction(sim.spheres(), kBinInnerFraction * c.bin_radius_m, res.surface_z_m);
+  res.solid_fraction =
+      solid_fraction(sim.spheres(), kBinInnerFraction * c.bin_radius_m, res.surface_z_m);
   res.settle_wall_s = seconds_since(t0);
   // The prepared bed, to push into again (cone.bed_csv) at another step or with other tool
   // settings; written before the layers are assigned (the file keeps soil and stone only).
@@ -242,8 +258,11 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   }
   res.layer_spheres = assign_soil_materials(sim, c.soil, mats, res.surface_z_m);
   if (!(res.surface_z_m > c.depth_m + h))
-    throw RunError(fmt::format("cone: the settled surface at z = {:.4g} m is too low for cone.depth_m = {} m and a {:.4g} m "
-                               "cone (raise soil.bed_depth_m)", res.surface_z_m, c.depth_m, h));
+    throw RunError(
+        fmt::format("cone: the settled surface at z = {:.4g} m is too low for cone.depth_m = {} m "
+                    "and a {:.4g} m "
+                    "cone (raise soil.bed_depth_m)",
+                    res.surface_z_m, c.depth_m, h));
   // The intact state: bonds formed in the prepared (settled, compacted) bed, before the push.
   if (c.bonds.applies("cone")) {
     res.bonded = bond_bed(sim, c.bonds, res.surface_z_m, step.constraint, opt.quiet, cone_log());
@@ -262,8 +281,9 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   }
   const double clearance = std::max(c.clearance_m, top_under_cone - res.surface_z_m + 0.1 * d_max);
   if (clearance > c.clearance_m)
-    cone_log().info("cone: start {:.4g} m above the surface (a sphere under the cone stands {:.4g} m above it)",
-                    clearance, top_under_cone - res.surface_z_m);
+    cone_log().info(
+        "cone: start {:.4g} m above the surface (a sphere under the cone stands {:.4g} m above it)",
+        clearance, top_under_cone - res.surface_z_m);
   const double z0 = res.surface_z_m + clearance;
   MeshWall cone;
   cone.name = "cone";
@@ -279,7 +299,8 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   if (!opt.out_dir.empty()) out = std::make_unique<RunOutput>(cfg, opt.out_dir, opt.seed, sim);
 
   const double t_start = sim.time_s();
-  const double travel = clearance + h + c.depth_m;  // tip from its start until the base is at depth_m
+  const double travel =
+      clearance + h + c.depth_m;  // tip from its start until the base is at depth_m
   const auto steps = static_cast<std::int64_t>(std::ceil(travel / c.speed_m_s / sim.time_step_s()));
   double sum_cone = 0, sum_shaft = 0;
   int n_in = 0;
@@ -289,7 +310,8 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   double interval_lo = base_depth0;
   double next_edge = (std::floor(base_depth0 / c.sample_depth_m) + 1) * c.sample_depth_m;
   res.first_contact_base_depth_m = std::numeric_limits<double>::quiet_NaN();
-  Progress progress(fmt::format("cone {} m/s ({} spheres)", c.speed_m_s, res.spheres), static_cast<double>(steps), opt.quiet);
+  Progress progress(fmt::format("cone {} m/s ({} spheres)", c.speed_m_s, res.spheres),
+                    static_cast<double>(steps), opt.quiet);
   const auto t1 = Clock::now();
   for (std::int64_t k = 0; k < steps; ++k) {
     sim.step();
@@ -325,7 +347,8 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   progress.finish();
   res.push_wall_s = seconds_since(t1);
   res.steps = bed.steps + compaction_steps + steps;
-  res.particle_steps_per_s = static_cast<double>(res.spheres) * static_cast<double>(steps) / res.push_wall_s;
+  res.particle_steps_per_s =
+      static_cast<double>(res.spheres) * static_cast<double>(steps) / res.push_wall_s;
   res.bonds = bonds_summary(sim, c.bonds, res.bonded, res.step_constraint);
   if (!opt.out_dir.empty()) {
     write_outputs(c, res, opt.out_dir);
@@ -355,37 +378,40 @@ nlohmann::json cone_summary(const Config& cfg, const ConeResult& r) {
                        {"tip_depth_m", s.tip_depth_m},
                        {"cone_index_kpa", s.cone_index_kpa},
                        {"shaft_force_n", s.shaft_force_n}});
-  nlohmann::json out = {{"scenario", "cone"},
-          {"particles", r.particles},
-          {"spheres", r.spheres},
-          {"layer_spheres", r.layer_spheres},
-          {"steps", r.steps},
-          {"wall_s", r.settle_wall_s + r.push_wall_s},
-          {"settle_wall_s", r.settle_wall_s},
-          {"push_wall_s", r.push_wall_s},
-          {"particle_steps_per_s", r.particle_steps_per_s},
-          {"time_step_s", r.time_step_s},
-          {"bed_csv", r.bed_csv.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.bed_csv)},
-          {"surface_z_m", r.surface_z_m},
-          {"surface_z_settled_m", r.surface_z_settled_m},
-          {"solid_fraction_settled", r.solid_fraction_settled},
-          {"solid_fraction", r.solid_fraction},
-          {"compaction_pressure_pa", cfg.number("cone.compaction_pressure_pa")},
-          {"compaction_peak_pa", r.compaction_peak_pa},
-          {"compaction_hold_pa", r.compaction_hold_pa},
-          {"piston_travel_m", r.piston_travel_m},
-          {"lifts", lifts_summary(r.lifts)},
-          {"base_area_m2", r.base_area_m2},
-          {"speed_m_s", cfg.number("cone.speed_m_s")},
-          {"max_cone_index_kpa", r.max_cone_index_kpa},
-          {"first_contact_depth_m", std::isnan(r.first_contact_base_depth_m)
-                                        ? nlohmann::json(nullptr)
-                                        : nlohmann::json(r.first_contact_base_depth_m)},
-          {"cone_index_profile", profile}};
+  nlohmann::json out = {
+      {"scenario", "cone"},
+      {"particles", r.particles},
+      {"spheres", r.spheres},
+      {"layer_spheres", r.layer_spheres},
+      {"steps", r.steps},
+      {"wall_s", r.settle_wall_s + r.push_wall_s},
+      {"settle_wall_s", r.settle_wall_s},
+      {"push_wall_s", r.push_wall_s},
+      {"particle_steps_per_s", r.particle_steps_per_s},
+      {"time_step_s", r.time_step_s},
+      {"bed_csv", r.bed_csv.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.bed_csv)},
+      {"surface_z_m", r.surface_z_m},
+      {"surface_z_settled_m", r.surface_z_settled_m},
+      {"solid_fraction_settled", r.solid_fraction_settled},
+      {"solid_fraction", r.solid_fraction},
+      {"compaction_pressure_pa", cfg.number("cone.compaction_pressure_pa")},
+      {"compaction_peak_pa", r.compaction_peak_pa},
+      {"compaction_hold_pa", r.compaction_hold_pa},
+      {"piston_travel_m", r.piston_travel_m},
+      {"lifts", lifts_summary(r.lifts)},
+      {"base_area_m2", r.base_area_m2},
+      {"speed_m_s", cfg.number("cone.speed_m_s")},
+      {"max_cone_index_kpa", r.max_cone_index_kpa},
+      {"first_contact_depth_m", std::isnan(r.first_contact_base_depth_m)
+                                    ? nlohmann::json(nullptr)
+                                    : nlohmann::json(r.first_contact_base_depth_m)},
+      {"cone_index_profile", profile}};
   for (const auto& [k, v] : r.bonds.items()) out[k] = v;
   return out;
 }
 
-nlohmann::json run_cone(const Config& cfg, const ScenarioOptions& opt) { return cone_summary(cfg, simulate_cone(cfg, opt)); }
+nlohmann::json run_cone(const Config& cfg, const ScenarioOptions& opt) {
+  return cone_summary(cfg, simulate_cone(cfg, opt));
+}
 
 }  // namespace auger::dem

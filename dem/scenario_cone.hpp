@@ -4,8 +4,9 @@
 // filled with the soil of [soil] by random sequential addition (dem/soil.hpp) and settles for
 // cone.settle_s (or is made in lifts, [soil.lifts]: each lift filled, settled for cone.settle_s and
 // compacted by a piston; dem/compaction.hpp); the surface is measured and the depth bands of
-// [soil.layer] / [soil.bands] assigned by depth. A 30° cone of 20 mm base diameter on a thinner shaft (meshes/cone.hpp) starts
-// cone.start_clearance_m above the surface and is pushed down at cone.speed_m_s.
+// [soil.layer] / [soil.bands] assigned by depth. A 30° cone of 20 mm base diameter on a thinner
+// shaft (meshes/cone.hpp) starts cone.start_clearance_m above the surface and is pushed down at
+// cone.speed_m_s.
 //
 // Cone index (ASABE EP542): the axial force on the cone body alone (lateral surface and base
 // annulus; the shaft's friction is excluded, as the meter's load cell behind the cone does)
@@ -34,11 +35,11 @@ class Config;
 namespace auger::dem {
 
 struct ConeSample {
-  double base_depth_m = 0;   // cone base below the surface at the interval's centre (negative above)
-  double tip_depth_m = 0;    // tip below the surface
-  double cone_force_n = 0;   // mean axial force on the cone, N (+ opposing the push)
-  double shaft_force_n = 0;  // mean axial force on the shaft (friction), N
-  double cone_index_kpa = 0; // cone_force / base area, kPa
+  double base_depth_m = 0;  // cone base below the surface at the interval's centre (negative above)
+  double tip_depth_m = 0;   // tip below the surface
+  double cone_force_n = 0;  // mean axial force on the cone, N (+ opposing the push)
+  double shaft_force_n = 0;   // mean axial force on the shaft (friction), N
+  double cone_index_kpa = 0;  // cone_force / base area, kPa
 };
 
 struct ConeResult {
@@ -57,9 +58,9 @@ struct ConeResult {
   double settle_wall_s = 0, push_wall_s = 0, particle_steps_per_s = 0;
   double max_cone_index_kpa = 0;
   double first_contact_base_depth_m = 0;  // NaN if the cone never touched
-  std::string bed_csv;  // cone.bed_csv the bed was loaded from ("" = prepared in this run)
-  BondedBed bonded;                       // [bonds] (bonded = false: the bed is loose)
-  nlohmann::json bonds;                   // bonds_summary: formed, broken by depth, Δt constraint
+  std::string bed_csv;   // cone.bed_csv the bed was loaded from ("" = prepared in this run)
+  BondedBed bonded;      // [bonds] (bonded = false: the bed is loose)
+  nlohmann::json bonds;  // bonds_summary: formed, broken by depth, Δt constraint
 };
 
 /// Δt of a cone run (choose_time_step): cone.time_step_s, or dem.time_step_fraction × the

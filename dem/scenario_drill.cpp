@@ -5,6 +5,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <toml++/toml.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -14,18 +15,17 @@
 #include <numbers>
 #include <sstream>
 
-#include <unistd.h>
-
 #include "core/config.hpp"
-#include "core/error.hpp"
 #include "core/drill_loads_file.hpp"
+#include "core/error.hpp"
 #include "core/files.hpp"
 #include "core/hash.hpp"
 #include "core/progress.hpp"
-#include "dem/clump.hpp"
 #include "dem/bonded_bed.hpp"
+#include "dem/clump.hpp"
 #include "dem/compaction.hpp"
 #include "dem/output.hpp"
+#include "dem/run_scope.hpp"
 #include "dem/time_step.hpp"
 #include "io/csv.hpp"
 #include "io/hdf5.hpp"
@@ -33,11 +33,8 @@
 #include "meshes/auger.hpp"
 #include "meshes/trimesh.hpp"
 
-#include "dem/run_scope.hpp"
-
 namespace auger::dem {
 namespace {
-
 
 /// The drill's log on stderr (stdout is reserved for --json). A logger of its own, because the
 /// default logger this library sees need not be the one the executable redirected.
@@ -46,12 +43,14 @@ spdlog::logger& drill_log() {
   return *log;
 }
 
-constexpr double kGuardMargin_m = 0.5;           // instability guard box beyond the bin
-constexpr double kBinInnerFraction = 0.8;        // the surface is measured inside 0.8 R (away from the wall)
+constexpr double kGuardMargin_m = 0.5;  // instability guard box beyond the bin
+constexpr double kBinInnerFraction =
+    0.8;  // the surface is measured inside 0.8 R (away from the wall)
 constexpr int kProgressEverySteps = 200;
 
 struct DrillSpec {
-  double speed_rpm, feed_m_s, depth_m, dwell_s, withdraw_m_s, clearance_m, bin_radius_m, bin_height_m, settle_s, sample_s;
+  double speed_rpm, feed_m_s, depth_m, dwell_s, withdraw_m_s, clearance_m, bin_radius_m,
+      bin_height_m, settle_s, sample_s;
   Material wall;
   PairProperties wall_pair;
   std::string cache_dir, bed_csv;
@@ -81,22 +80,25 @@ DrillSpec read_spec(const Config& cfg) {
   d.bonds = read_bonds(cfg);
   const meshes::AugerGeometry g = meshes::read_auger(cfg);
   if (!(g.outer_radius_m() < d.bin_radius_m - 4 * d.soil.radius_m))
-    cfg.fail_relation("drill.bin_diameter_m",
-                      fmt::format("a bin wider than the auger (Ø{} m) by at least four particle diameters",
-                                  g.outer_diameter_m),
-                      "soil.radius_m",
-                      fmt::format("a radius below (bin radius − auger radius) / 4 = {} m",
-                                  (d.bin_radius_m - g.outer_radius_m()) / 4));
+    cfg.fail_relation(
+        "drill.bin_diameter_m",
+        fmt::format("a bin wider than the auger (Ø{} m) by at least four particle diameters",
+                    g.outer_diameter_m),
+        "soil.radius_m",
+        fmt::format("a radius below (bin radius − auger radius) / 4 = {} m",
+                    (d.bin_radius_m - g.outer_radius_m()) / 4));
   if (!(d.depth_m < d.soil.bed_depth_m))
-    cfg.fail_relation("drill.depth_m", fmt::format("a depth less than soil.bed_depth_m = {}", d.soil.bed_depth_m),
-                      "soil.bed_depth_m", fmt::format("a bed deeper than drill.depth_m = {}", d.depth_m));
+    cfg.fail_relation(
+        "drill.depth_m", fmt::format("a depth less than soil.bed_depth_m = {}", d.soil.bed_depth_m),
+        "soil.bed_depth_m", fmt::format("a bed deeper than drill.depth_m = {}", d.depth_m));
   return d;
 }
 
 /// Everything that shapes a settled bed: [soil] (with its [soil.lifts] and bands), [materials],
 /// [pairs], [dem], the bin, the settle time, the time step, the seed and the fill method (the
 /// auger, speed and feed do not). The lifts' piston is of the wall material and pair (in the key).
-constexpr const char* kBedFillMethod = "fcc-lattice-1";  // change with fill_cylinder: beds of an old fill are not reused
+constexpr const char* kBedFillMethod =
+    "fcc-lattice-1";  // change with fill_cylinder: beds of an old fill are not reused
 // The bin the bed settles in: beds settled in the old triangulated bin (a 79-gon, its flats up to
 // 79 µm inside the circle) are not reused in the analytic one.
 constexpr const char* kBedBinWalls = "zcylinder-1";
@@ -104,18 +106,21 @@ std::string bed_key_text(const Config& cfg, std::uint64_t seed, double dt) {
   std::ostringstream o;
   for (const char* section : {"soil", "materials", "pairs", "dem"})
     if (const auto* t = cfg.table()[section].as_table()) o << "[" << section << "]\n" << *t << "\n";
-  o << fmt::format("bin {:.17g} {:.17g} settle {:.17g} dt {:.17g} wall {} {} seed {} fill {} walls {}\n",
-                   cfg.number("drill.bin_diameter_m"), cfg.number("drill.bin_height_m"), cfg.number("drill.settle_s"),
-                   dt, cfg.string("drill.wall_material"), cfg.string("drill.wall_pair"), seed, kBedFillMethod,
-                   kBedBinWalls);
+  o << fmt::format(
+      "bin {:.17g} {:.17g} settle {:.17g} dt {:.17g} wall {} {} seed {} fill {} walls {}\n",
+      cfg.number("drill.bin_diameter_m"), cfg.number("drill.bin_height_m"),
+      cfg.number("drill.settle_s"), dt, cfg.string("drill.wall_material"),
+      cfg.string("drill.wall_pair"), seed, kBedFillMethod, kBedBinWalls);
   return o.str();
 }
 
-std::unique_ptr<Simulation> new_simulation(const Config& cfg, const DrillSpec& d, double dt, double top_m,
-                                           int& wall_material, SoilMaterials& mats) {
+std::unique_ptr<Simulation> new_simulation(const Config& cfg, const DrillSpec& d, double dt,
+                                           double top_m, int& wall_material, SoilMaterials& mats) {
   SimulationSettings settings = read_dem_settings(cfg, dt);
-  settings.domain_lo_m = Vector3(-d.bin_radius_m - kGuardMargin_m, -d.bin_radius_m - kGuardMargin_m, -kGuardMargin_m);
-  settings.domain_hi_m = Vector3(d.bin_radius_m + kGuardMargin_m, d.bin_radius_m + kGuardMargin_m, top_m + kGuardMargin_m);
+  settings.domain_lo_m =
+      Vector3(-d.bin_radius_m - kGuardMargin_m, -d.bin_radius_m - kGuardMargin_m, -kGuardMargin_m);
+  settings.domain_hi_m = Vector3(d.bin_radius_m + kGuardMargin_m, d.bin_radius_m + kGuardMargin_m,
+                                 top_m + kGuardMargin_m);
   auto sim = std::make_unique<Simulation>(settings);
   wall_material = sim->add_material(d.wall);
   mats = add_soil_materials(*sim, d.soil, wall_material, d.wall_pair);
@@ -130,10 +135,14 @@ void add_bin(Simulation& sim, const DrillSpec& d, double height_m, int wall_mate
 
 const char* drill_phase_name(DrillPhase p) {
   switch (p) {
-    case DrillPhase::kApproach: return "approach";
-    case DrillPhase::kCutting: return "cutting";
-    case DrillPhase::kDwell: return "dwell";
-    case DrillPhase::kWithdraw: return "withdraw";
+    case DrillPhase::kApproach:
+      return "approach";
+    case DrillPhase::kCutting:
+      return "cutting";
+    case DrillPhase::kDwell:
+      return "dwell";
+    case DrillPhase::kWithdraw:
+      return "withdraw";
   }
   return "?";
 }
@@ -143,24 +152,27 @@ ChosenStep drill_time_step(const Config& cfg, const SoilSpec& soil) {
   // from the top of the insertion column (falls are slower than 2.5 m/s for 0.3 m).
   const meshes::AugerGeometry g = meshes::read_auger(cfg);
   const double tip_speed = rpm_to_rad_s(cfg.number("drill.speed_rpm")) * g.outer_radius_m();
-  const Material steel = read_material(cfg, cfg.string("drill.wall_material"), "drill.wall_material");
+  const Material steel =
+      read_material(cfg, cfg.string("drill.wall_material"), "drill.wall_material");
   constexpr double kMinImpactSpeed_m_s = 0.5;
   const double v = std::max(tip_speed, kMinImpactSpeed_m_s);
   StepRule rule = step_rule(cfg, soil_rayleigh_step_s(soil), "drill.time_step_s");
-  rule.contacts = soil_step_contacts(soil, steel, read_pair(cfg, cfg.string("drill.wall_pair")), v, v);
+  rule.contacts =
+      soil_step_contacts(soil, steel, read_pair(cfg, cfg.string("drill.wall_pair")), v, v);
   ChosenStep step = choose_time_step(rule);
   for (const std::string& w : step.warnings) drill_log().warn("drill: {}", w);
   return step;
 }
 
-std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int threads, bool quiet, double& made_wall_s,
-                                  bool& from_cache) {
+std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int threads, bool quiet,
+                                  double& made_wall_s, bool& from_cache) {
   made_wall_s = 0;
   from_cache = false;
   const DrillSpec d = read_spec(cfg);
   if (!d.bed_csv.empty()) return d.bed_csv;
   const double dt = drill_time_step(cfg, d.soil).dt_s;
-  const std::uint64_t key = fnv1a64(bed_key_text(cfg, seed, dt));  // stable across runs and machines
+  const std::uint64_t key =
+      fnv1a64(bed_key_text(cfg, seed, dt));  // stable across runs and machines
   std::filesystem::path path;
   if (!d.cache_dir.empty()) {
     path = std::filesystem::path(d.cache_dir) / fmt::format("bed_{:016x}.csv", key);
@@ -171,7 +183,8 @@ std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int thr
     }
     ensure_directory(d.cache_dir);
   } else {
-    path = std::filesystem::temp_directory_path() / fmt::format("auger_bed_{:016x}_{}.csv", key, ::getpid());
+    path = std::filesystem::temp_directory_path() /
+           fmt::format("auger_bed_{:016x}_{}.csv", key, ::getpid());
   }
   const ThreadCountScope scope(threads);
   const auto t0 = Clock::now();
@@ -180,26 +193,31 @@ std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int thr
   int wall = 0;
   SoilMaterials mats;
   auto sim = new_simulation(cfg, d, dt, top, wall, mats);
-  const BedBuild bed = build_bed(*sim, d.soil, mats, BedBin{d.bin_radius_m, wall, top + 0.5 * kGuardMargin_m}, seed,
-                                 d.settle_s, quiet, "drill bed", [&] { add_bin(*sim, d, top, wall); });
+  const BedBuild bed =
+      build_bed(*sim, d.soil, mats, BedBin{d.bin_radius_m, wall, top + 0.5 * kGuardMargin_m}, seed,
+                d.settle_s, quiet, "drill bed", [&] { add_bin(*sim, d, top, wall); });
   if (!quiet)
     for (std::size_t k = 0; k < bed.lifts.size(); ++k)
-      drill_log().info("drill: lift {} ({} bodies, {} Pa): surface {:.4g} m settled, {:.4g} m after the piston", k + 1,
-                       bed.lifts[k].bodies, bed.lifts[k].pressure_pa, bed.lifts[k].surface_settled_m,
-                       bed.lifts[k].surface_m);
+      drill_log().info(
+          "drill: lift {} ({} bodies, {} Pa): surface {:.4g} m settled, {:.4g} m after the piston",
+          k + 1, bed.lifts[k].bodies, bed.lifts[k].pressure_pa, bed.lifts[k].surface_settled_m,
+          bed.lifts[k].surface_m);
   const double ke = sim->energy().kinetic_j();
-  write_soil_bed(*sim, mats, d.soil.level ? d.soil.bed_depth_m : std::numeric_limits<double>::infinity(), path);
+  write_soil_bed(*sim, mats,
+                 d.soil.level ? d.soil.bed_depth_m : std::numeric_limits<double>::infinity(), path);
   made_wall_s = seconds_since(t0);
   if (!quiet)
-    drill_log().info("drill: bed of {} spheres settled in {:.1f} s (kinetic energy {:.3g} J at {} s) -> {}",
-                 sim->spheres().size(), made_wall_s, ke, d.settle_s, path.string());
+    drill_log().info(
+        "drill: bed of {} spheres settled in {:.1f} s (kinetic energy {:.3g} J at {} s) -> {}",
+        sim->spheres().size(), made_wall_s, ke, d.settle_s, path.string());
   return path;
 }
 
 DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
   const DrillSpec d = read_spec(cfg);
   DrillResult res;
-  res.bed_csv = prepare_bed(cfg, opt.seed, opt.threads, opt.quiet, res.bed_wall_s, res.bed_from_cache);
+  res.bed_csv =
+      prepare_bed(cfg, opt.seed, opt.threads, opt.quiet, res.bed_wall_s, res.bed_from_cache);
   const ThreadCountScope scope(opt.threads);
   const ChosenStep step = drill_time_step(cfg, d.soil);
   double dt = step.dt_s;
@@ -217,8 +235,10 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
   Simulation& sim = *sim_ptr;
   res.particles = load_soil_bed(sim, d.soil, mats, res.bed_csv);
   res.spheres = sim.spheres().size();
-  if (res.spheres == 0) throw InputError(fmt::format("{}: the bed has no particles", res.bed_csv.string()));
-  for (std::size_t i = 0; i < res.spheres; ++i) res.stones += sim.spheres().material[i] == mats.stone ? 1 : 0;
+  if (res.spheres == 0)
+    throw InputError(fmt::format("{}: the bed has no particles", res.bed_csv.string()));
+  for (std::size_t i = 0; i < res.spheres; ++i)
+    res.stones += sim.spheres().material[i] == mats.stone ? 1 : 0;
   res.surface_z_m = measure_surface_z(sim.spheres(), kBinInnerFraction * d.bin_radius_m,
                                       2 * std::max(d.soil.max_soil_radius_m(), d.soil.radius_m));
   res.layer_spheres = assign_soil_materials(sim, d.soil, mats, res.surface_z_m);
@@ -252,8 +272,10 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
   }
   const double clearance = std::max(d.clearance_m, top_under_auger - res.surface_z_m);
   if (clearance > d.clearance_m && !opt.quiet)
-    drill_log().info("drill: start {:.4g} m above the surface (a sphere under the auger stands {:.4g} m above it)",
-                     clearance, top_under_auger - res.surface_z_m);
+    drill_log().info(
+        "drill: start {:.4g} m above the surface (a sphere under the auger stands {:.4g} m above "
+        "it)",
+        clearance, top_under_auger - res.surface_z_m);
   const double z0 = res.surface_z_m + clearance;
   MeshWall auger;
   auger.name = "auger";
@@ -274,7 +296,8 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
   std::vector<double> area(n_tri);
   for (std::size_t t = 0; t < n_tri; ++t) {
     const auto& tr = aw.mesh.triangles[t];
-    centroid_ref[t] = (aw.mesh.vertices[tr[0]] + aw.mesh.vertices[tr[1]] + aw.mesh.vertices[tr[2]]) / 3.0;
+    centroid_ref[t] =
+        (aw.mesh.vertices[tr[0]] + aw.mesh.vertices[tr[1]] + aw.mesh.vertices[tr[2]]) / 3.0;
     area[t] = aw.triangle_area_m2(static_cast<int>(t));
   }
 
@@ -285,7 +308,8 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
   // height. Each piece starts at a step boundary and continues the previous displacement.
   const double t_feed = (clearance + d.depth_m) / d.feed_m_s;
   const double t_dwell = t_feed + d.dwell_s;
-  const double t_end = d.withdraw_m_s > 0 ? t_dwell + (clearance + d.depth_m) / d.withdraw_m_s : t_dwell;
+  const double t_end =
+      d.withdraw_m_s > 0 ? t_dwell + (clearance + d.depth_m) / d.withdraw_m_s : t_dwell;
   const auto steps = static_cast<std::int64_t>(std::ceil(t_end / dt));
   // Interval accumulators (sums over the steps of one sample interval; an interval never spans
   // two phases).
@@ -295,7 +319,8 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
   std::vector<Vector3> f_ref_sum(d.load_series ? n_tri : 0, Vector3::Zero());
   std::vector<std::vector<double>> force_series;  // per sample: 3 × triangles, reference frame
   double next_sample = d.sample_s;
-  DrillPhase motion_phase = DrillPhase::kCutting;  // of the motion: feeding (approach or cutting), dwell, withdraw
+  DrillPhase motion_phase =
+      DrillPhase::kCutting;  // of the motion: feeding (approach or cutting), dwell, withdraw
   DrillPhase cur = DrillPhase::kApproach;
   double last_t = 0, last_depth = 0, last_v = d.feed_m_s;
   auto flush = [&]() {
@@ -305,7 +330,8 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
     s.depth_m = last_depth;
     s.phase = cur;
     s.torque_nm = sum_torque * inv;
-    s.blade = {sum_blade.torque_nm * inv, sum_blade.fx_n * inv, sum_blade.fy_n * inv, sum_blade.fz_n * inv};
+    s.blade = {sum_blade.torque_nm * inv, sum_blade.fx_n * inv, sum_blade.fy_n * inv,
+               sum_blade.fz_n * inv};
     s.auger_fy_n = sum_auger_fy * inv;
     s.power_w = s.torque_nm * omega + s.blade.fy_n * last_v;
     s.power_paper_kw = paper_power_kw(s.torque_nm, d.speed_rpm);
@@ -321,8 +347,9 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
     sum_torque = sum_auger_fy = 0;
     n_in = 0;
   };
-  Progress progress(fmt::format("drill {} rpm {} m/s ({} spheres)", d.speed_rpm, d.feed_m_s, res.spheres),
-                    static_cast<double>(steps), opt.quiet);
+  Progress progress(
+      fmt::format("drill {} rpm {} m/s ({} spheres)", d.speed_rpm, d.feed_m_s, res.spheres),
+      static_cast<double>(steps), opt.quiet);
   const auto t0 = Clock::now();
   auto t_phase = t0;
   for (std::int64_t k = 0; k < steps; ++k) {
@@ -336,8 +363,10 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
         motion_phase = p;
       };
       if (motion_phase == DrillPhase::kCutting && tk >= t_feed - 0.5 * dt) {
-        if (d.dwell_s > 0) switch_to(DrillPhase::kDwell, 0.0);
-        else if (d.withdraw_m_s > 0) switch_to(DrillPhase::kWithdraw, d.withdraw_m_s);
+        if (d.dwell_s > 0)
+          switch_to(DrillPhase::kDwell, 0.0);
+        else if (d.withdraw_m_s > 0)
+          switch_to(DrillPhase::kWithdraw, d.withdraw_m_s);
       }
       if (motion_phase == DrillPhase::kDwell && tk >= t_dwell - 0.5 * dt && d.withdraw_m_s > 0)
         switch_to(DrillPhase::kWithdraw, d.withdraw_m_s);
@@ -347,12 +376,13 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
     const MeshWall& mw = sim.meshes()[static_cast<std::size_t>(auger_index)];
     const double depth = res.surface_z_m - (z0 + mw.motion.displacement(t).z());
     const DrillPhase phase = motion_phase != DrillPhase::kCutting ? motion_phase
-                             : depth < 0                           ? DrillPhase::kApproach
-                                                                   : DrillPhase::kCutting;
+                             : depth < 0                          ? DrillPhase::kApproach
+                                                                  : DrillPhase::kCutting;
     if (phase != cur) {
       if (n_in > 0) flush();
       const auto now = Clock::now();
-      res.phases[static_cast<std::size_t>(cur)].wall_s += std::chrono::duration<double>(now - t_phase).count();
+      res.phases[static_cast<std::size_t>(cur)].wall_s +=
+          std::chrono::duration<double>(now - t_phase).count();
       t_phase = now;
       cur = phase;
     }
@@ -363,7 +393,8 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
     for (std::size_t tri = 0; tri < n_tri; ++tri) {
       const Vector3& f = mw.load_n[tri];
       if (f.x() == 0 && f.y() == 0 && f.z() == 0) continue;
-      if (parts.part[tri] == meshes::kFlight) blade.add(rot * (centroid_ref[tri] - mw.motion.axis_point_m) + p, f);
+      if (parts.part[tri] == meshes::kFlight)
+        blade.add(rot * (centroid_ref[tri] - mw.motion.axis_point_m) + p, f);
       if (d.load_series) f_ref_sum[tri] += rot.transpose() * f;
     }
     // mw.torque_nm is Σ (x_c − p) × F_on_auger; the drive torque is its negative about ω̂.
@@ -389,7 +420,8 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
   res.bonds = bonds_summary(sim, d.bonds, bonded, step_key);
   res.wall_s = seconds_since(t0);
   res.steps = steps;
-  res.particle_steps_per_s = static_cast<double>(res.spheres) * static_cast<double>(steps) / res.wall_s;
+  res.particle_steps_per_s =
+      static_cast<double>(res.spheres) * static_cast<double>(steps) / res.wall_s;
   res.first_contact_depth_m = std::numeric_limits<double>::quiet_NaN();
   for (const auto& s : res.samples)
     if (s.torque_nm != 0 || s.auger_fy_n != 0) {
@@ -399,25 +431,33 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
 
   if (!opt.out_dir.empty()) {
     // Time series as CSV.
-    std::string csv = "t_s,depth_m,torque_nm,blade_torque_nm,fx_n,fy_n,fz_n,total_n,auger_fy_n,power_w,power_paper_kw,phase\n";
+    std::string csv =
+        "t_s,depth_m,torque_nm,blade_torque_nm,fx_n,fy_n,fz_n,total_n,auger_fy_n,power_w,power_"
+        "paper_kw,phase\n";
     for (const auto& s : res.samples)
-      csv += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{}\n", s.t_s,
-                         s.depth_m, s.torque_nm, s.blade.torque_nm, s.blade.fx_n, s.blade.fy_n, s.blade.fz_n,
-                         s.blade.total_n(), s.auger_fy_n, s.power_w, s.power_paper_kw, drill_phase_name(s.phase));
+      csv += fmt::format(
+          "{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{}\n",
+          s.t_s, s.depth_m, s.torque_nm, s.blade.torque_nm, s.blade.fx_n, s.blade.fy_n,
+          s.blade.fz_n, s.blade.total_n(), s.auger_fy_n, s.power_w, s.power_paper_kw,
+          drill_phase_name(s.phase));
     write_file_atomic(opt.out_dir / "drill_series.csv", csv);
-    // Per-triangle loads for the coupling step (reference frame = the auger mesh frame, tip at z = 0).
+    // Per-triangle loads for the coupling step (reference frame = the auger mesh frame, tip at z =
+    // 0).
     {
       namespace dl = drill_loads;
       io::H5Results h5(opt.out_dir / dl::kFileName, cfg.to_toml(), opt.seed);
-      h5.define_series(dl::kSeriesGroup, {"t_s", "depth_m", "torque_nm", "blade_torque_nm", "fx_n", "fy_n", "fz_n", "total_n",
-                                  "auger_fy_n", "power_w", "power_paper_kw"});
+      h5.define_series(dl::kSeriesGroup,
+                       {"t_s", "depth_m", "torque_nm", "blade_torque_nm", "fx_n", "fy_n", "fz_n",
+                        "total_n", "auger_fy_n", "power_w", "power_paper_kw"});
       for (const auto& s : res.samples)
-        h5.append_row(dl::kSeriesGroup, {s.t_s, s.depth_m, s.torque_nm, s.blade.torque_nm, s.blade.fx_n, s.blade.fy_n,
-                                 s.blade.fz_n, s.blade.total_n(), s.auger_fy_n, s.power_w, s.power_paper_kw});
+        h5.append_row(dl::kSeriesGroup,
+                      {s.t_s, s.depth_m, s.torque_nm, s.blade.torque_nm, s.blade.fx_n, s.blade.fy_n,
+                       s.blade.fz_n, s.blade.total_n(), s.auger_fy_n, s.power_w, s.power_paper_kw});
       std::vector<double> c, corners, part, time;
       for (std::size_t tri = 0; tri < n_tri; ++tri) {
         for (int a = 0; a < 3; ++a) c.push_back(centroid_ref[tri][a] - (a == 2 ? z0 : 0.0));
-        for (const int v : parts.mesh.triangles[tri])  // the mesh as built, so a reader maps exactly
+        for (const int v :
+             parts.mesh.triangles[tri])  // the mesh as built, so a reader maps exactly
           corners.insert(corners.end(), parts.mesh.vertices[static_cast<std::size_t>(v)].data(),
                          parts.mesh.vertices[static_cast<std::size_t>(v)].data() + 3);
         part.push_back(parts.part[tri]);
@@ -427,7 +467,8 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
         time.push_back(s.t_s);
         phase_code.push_back(static_cast<double>(s.phase));
       }
-      h5.write_array(dl::kSeriesPhase, phase_code);  // per series row: 0 approach, 1 cutting, 2 dwell, 3 withdraw
+      h5.write_array(dl::kSeriesPhase,
+                     phase_code);  // per series row: 0 approach, 1 cutting, 2 dwell, 3 withdraw
       const MeshWall& mw = sim.meshes()[static_cast<std::size_t>(auger_index)];
       h5.write_array(dl::kCentroid, c, 3);
       h5.write_array(dl::kVertices, corners, 9);
@@ -437,7 +478,8 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
       h5.write_array(dl::kNormalImpulse, mw.normal_impulse_ns);
       h5.write_array(dl::kSlidingDistance, mw.sliding_distance_m);
       std::vector<double> wear_depth(n_tri);
-      for (std::size_t tri = 0; tri < n_tri; ++tri) wear_depth[tri] = mw.wear_volume_m3[tri] / area[tri];
+      for (std::size_t tri = 0; tri < n_tri; ++tri)
+        wear_depth[tri] = mw.wear_volume_m3[tri] / area[tri];
       h5.write_array(dl::kWearDepth, wear_depth);
       if (d.load_series && !force_series.empty()) {
         std::vector<double> all, mean(3 * n_tri, 0.0), envelope(3 * n_tri, 0.0);
@@ -448,7 +490,8 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
           all.insert(all.end(), row.begin(), row.end());
           for (std::size_t tri = 0; tri < n_tri; ++tri) {
             const Vector3 f(row[3 * tri], row[3 * tri + 1], row[3 * tri + 2]);
-            for (int a = 0; a < 3; ++a) mean[3 * tri + a] += row[3 * tri + a] / static_cast<double>(force_series.size());
+            for (int a = 0; a < 3; ++a)
+              mean[3 * tri + a] += row[3 * tri + a] / static_cast<double>(force_series.size());
             const Vector3 e(envelope[3 * tri], envelope[3 * tri + 1], envelope[3 * tri + 2]);
             if (f.norm() > e.norm())
               for (int a = 0; a < 3; ++a) envelope[3 * tri + a] = f[a];
@@ -471,10 +514,13 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
       h5.close();
     }
     // Plots: torque and the three resistances against time and depth.
-    io::Plot pt{"Drive torque", "time (s)", "M (N m)", {}}, pd{"Drive torque against depth", "tip depth (m)", "M (N m)", {}};
-    io::Plot ft{"Blade resistances", "time (s)", "force (N)", {}}, fd{"Blade resistances against depth", "tip depth (m)", "force (N)", {}};
+    io::Plot pt{"Drive torque", "time (s)", "M (N m)", {}},
+        pd{"Drive torque against depth", "tip depth (m)", "M (N m)", {}};
+    io::Plot ft{"Blade resistances", "time (s)", "force (N)", {}},
+        fd{"Blade resistances against depth", "tip depth (m)", "force (N)", {}};
     io::PlotSeries m_t{"M", {}, {}}, m_d{"M", {}, {}};
-    io::PlotSeries fx_t{"Fx horizontal", {}, {}}, fy_t{"Fy vertical", {}, {}}, fz_t{"Fz lateral", {}, {}}, tot_t{"total", {}, {}};
+    io::PlotSeries fx_t{"Fx horizontal", {}, {}}, fy_t{"Fy vertical", {}, {}},
+        fz_t{"Fz lateral", {}, {}}, tot_t{"total", {}, {}};
     for (const auto& s : res.samples) {
       m_t.x.push_back(s.t_s);
       m_t.y.push_back(s.torque_nm);
@@ -514,7 +560,8 @@ nlohmann::json drill_summary(const Config& cfg, const DrillResult& r) {
     int k = 0;
     for (const auto& s : r.samples)
       if (static_cast<int>(s.phase) == ph) {
-        m += s.torque_nm, tot += s.blade.total_n(), fx += s.blade.fx_n, fy += s.blade.fy_n, fz += s.blade.fz_n;
+        m += s.torque_nm, tot += s.blade.total_n(), fx += s.blade.fx_n, fy += s.blade.fy_n,
+            fz += s.blade.fz_n;
         pw += s.power_w, depth += s.depth_m;
         ++k;
       }
@@ -522,10 +569,17 @@ nlohmann::json drill_summary(const Config& cfg, const DrillResult& r) {
     if (k == 0 && pt.steps == 0) continue;
     const double inv = k ? 1.0 / k : 0.0;
     phases[drill_phase_name(static_cast<DrillPhase>(ph))] = {
-        {"samples", k},         {"steps", pt.steps},           {"duration_s", static_cast<double>(pt.steps) * r.time_step_s},
-        {"wall_s", pt.wall_s},  {"mean_torque_nm", m * inv},   {"mean_total_force_n", tot * inv},
-        {"mean_fx_n", fx * inv}, {"mean_fy_n", fy * inv},      {"mean_fz_n", fz * inv},
-        {"mean_power_w", pw * inv}, {"mean_depth_m", depth * inv}};
+        {"samples", k},
+        {"steps", pt.steps},
+        {"duration_s", static_cast<double>(pt.steps) * r.time_step_s},
+        {"wall_s", pt.wall_s},
+        {"mean_torque_nm", m * inv},
+        {"mean_total_force_n", tot * inv},
+        {"mean_fx_n", fx * inv},
+        {"mean_fy_n", fy * inv},
+        {"mean_fz_n", fz * inv},
+        {"mean_power_w", pw * inv},
+        {"mean_depth_m", depth * inv}};
   }
   for (const auto& s : r.samples) {
     max_m = std::max(max_m, s.torque_nm);
@@ -547,42 +601,43 @@ nlohmann::json drill_summary(const Config& cfg, const DrillResult& r) {
   const double inv = n ? 1.0 / n : 0.0;
   const double speed = cfg.number("drill.speed_rpm");
   nlohmann::json out = {{"scenario", "drill"},
-          {"particles", r.particles},
-          {"spheres", r.spheres},
-          {"stones", r.stones},
-          {"layer_spheres", r.layer_spheres},
-          {"steps", r.steps},
-          {"wall_s", r.wall_s + r.bed_wall_s},
-          {"drill_wall_s", r.wall_s},
-          {"bed_wall_s", r.bed_wall_s},
-          {"bed_from_cache", r.bed_from_cache},
-          {"bed_csv", r.bed_csv.string()},
-          {"particle_steps_per_s", r.particle_steps_per_s},
-          {"time_step_s", r.time_step_s},
-          {"surface_z_m", r.surface_z_m},
-          {"speed_rpm", speed},
-          {"feed_m_s", cfg.number("drill.feed_m_s")},
-          {"depth_m", cfg.number("drill.depth_m")},
-          {"samples", r.samples.size()},
-          {"max_torque_nm", max_m},
-          {"max_step_torque_nm", r.max_step_torque_nm},
-          {"mean_torque_nm", sum_m * inv},
-          {"max_total_force_n", max_tot},
-          {"mean_total_force_n", sum_tot * inv},
-          {"max_fx_n", max_fx},
-          {"max_fy_n", max_fy},
-          {"max_fz_n", max_fz},
-          {"mean_fx_n", sum_fx * inv},
-          {"mean_fy_n", sum_fy * inv},
-          {"mean_fz_n", sum_fz * inv},
-          {"power_w", sum_p * inv},
-          {"max_power_w", max_p},
-          {"power_paper_kw", paper_power_kw(max_m, speed)},
-          {"dwell_s", cfg.number("drill.dwell_s")},
-          {"withdraw_m_s", cfg.number("drill.withdraw_m_s")},
-          {"phases", phases},
-          {"first_contact_depth_m", std::isnan(r.first_contact_depth_m) ? nlohmann::json(nullptr)
-                                                                        : nlohmann::json(r.first_contact_depth_m)}};
+                        {"particles", r.particles},
+                        {"spheres", r.spheres},
+                        {"stones", r.stones},
+                        {"layer_spheres", r.layer_spheres},
+                        {"steps", r.steps},
+                        {"wall_s", r.wall_s + r.bed_wall_s},
+                        {"drill_wall_s", r.wall_s},
+                        {"bed_wall_s", r.bed_wall_s},
+                        {"bed_from_cache", r.bed_from_cache},
+                        {"bed_csv", r.bed_csv.string()},
+                        {"particle_steps_per_s", r.particle_steps_per_s},
+                        {"time_step_s", r.time_step_s},
+                        {"surface_z_m", r.surface_z_m},
+                        {"speed_rpm", speed},
+                        {"feed_m_s", cfg.number("drill.feed_m_s")},
+                        {"depth_m", cfg.number("drill.depth_m")},
+                        {"samples", r.samples.size()},
+                        {"max_torque_nm", max_m},
+                        {"max_step_torque_nm", r.max_step_torque_nm},
+                        {"mean_torque_nm", sum_m * inv},
+                        {"max_total_force_n", max_tot},
+                        {"mean_total_force_n", sum_tot * inv},
+                        {"max_fx_n", max_fx},
+                        {"max_fy_n", max_fy},
+                        {"max_fz_n", max_fz},
+                        {"mean_fx_n", sum_fx * inv},
+                        {"mean_fy_n", sum_fy * inv},
+                        {"mean_fz_n", sum_fz * inv},
+                        {"power_w", sum_p * inv},
+                        {"max_power_w", max_p},
+                        {"power_paper_kw", paper_power_kw(max_m, speed)},
+                        {"dwell_s", cfg.number("drill.dwell_s")},
+                        {"withdraw_m_s", cfg.number("drill.withdraw_m_s")},
+                        {"phases", phases},
+                        {"first_contact_depth_m", std::isnan(r.first_contact_depth_m)
+                                                      ? nlohmann::json(nullptr)
+                                                      : nlohmann::json(r.first_contact_depth_m)}};
   for (const auto& [k, v] : r.bonds.items()) out[k] = v;
   return out;
 }

@@ -1,14 +1,14 @@
 #pragma once
 // The soil-bin drilling simulation (`scenario.kind = "drill"`, [drill] and [soil]): the seed
 // paper's §3.2 virtual test. A Ø200 mm cylinder bin (triangle mesh) is filled with the soil of
-// [soil] on the insertion lattice and settles for drill.settle_s (or is made in lifts, [soil.lifts]:
-// each lift filled, settled for drill.settle_s and pressed by a piston; dem/compaction.hpp); bodies
-// above soil.bed_depth_m are removed (levelling) and the bed is saved as CSV in the bed cache, keyed by
-// a hash of every bed-relevant setting, so that a study makes each bed once and drills it many
-// times. A drilling run loads the bed, measures its surface, puts the [auger] tip
-// drill.start_clearance_m above it and turns it clockwise seen from above (−ω e_z, the flight
-// lifts the soil) at drill.speed_rpm while feeding it down at drill.feed_m_s until the tip is
-// drill.depth_m below the surface; then it may turn there for drill.dwell_s and withdraw at
+// [soil] on the insertion lattice and settles for drill.settle_s (or is made in lifts,
+// [soil.lifts]: each lift filled, settled for drill.settle_s and pressed by a piston;
+// dem/compaction.hpp); bodies above soil.bed_depth_m are removed (levelling) and the bed is saved
+// as CSV in the bed cache, keyed by a hash of every bed-relevant setting, so that a study makes
+// each bed once and drills it many times. A drilling run loads the bed, measures its surface, puts
+// the [auger] tip drill.start_clearance_m above it and turns it clockwise seen from above (−ω e_z,
+// the flight lifts the soil) at drill.speed_rpm while feeding it down at drill.feed_m_s until the
+// tip is drill.depth_m below the surface; then it may turn there for drill.dwell_s and withdraw at
 // drill.withdraw_m_s to its start height. Samples never span two phases (DrillPhase).
 //
 // Loads (dem/auger_loads.hpp, PHYSICS.md signs): M is the drive torque on the whole auger (the
@@ -47,13 +47,14 @@ struct PhaseTiming {
 
 struct DrillSample {
   double t_s = 0;
-  double depth_m = 0;          // tip below the surface (negative above it)
-  double torque_nm = 0;        // M of the whole auger (drive torque)
-  AugerLoads blade;            // flight: M (centroid lever arms), Fx, Fy, Fz
-  double auger_fy_n = 0;       // axial resistance of the whole auger (flight + tip + shaft)
-  double power_w = 0;          // M ω + Fy v (blade Fy, v the feed speed of the phase: 0 in dwell, < 0 withdrawing)
+  double depth_m = 0;     // tip below the surface (negative above it)
+  double torque_nm = 0;   // M of the whole auger (drive torque)
+  AugerLoads blade;       // flight: M (centroid lever arms), Fx, Fy, Fz
+  double auger_fy_n = 0;  // axial resistance of the whole auger (flight + tip + shaft)
+  double power_w =
+      0;  // M ω + Fy v (blade Fy, v the feed speed of the phase: 0 in dwell, < 0 withdrawing)
   DrillPhase phase = DrillPhase::kApproach;
-  double power_paper_kw = 0;   // M n / 9550
+  double power_paper_kw = 0;  // M n / 9550
 };
 
 struct DrillResult {
@@ -68,7 +69,8 @@ struct DrillResult {
   std::filesystem::path bed_csv;
   double first_contact_depth_m = 0;  // tip depth at the first sample with a load (NaN if none)
   std::array<PhaseTiming, kDrillPhases> phases{};  // steps and wall time per DrillPhase
-  nlohmann::json bonds;  // [bonds] summary (dem/bonded_bed.hpp): formed, broken by depth, Δt constraint
+  nlohmann::json
+      bonds;  // [bonds] summary (dem/bonded_bed.hpp): formed, broken by depth, Δt constraint
 };
 
 /// Δt of a drilling run (choose_time_step): drill.time_step_s, or dem.time_step_fraction × the

@@ -14,14 +14,12 @@
 #include "core/progress.hpp"
 #include "dem/clump.hpp"
 #include "dem/output.hpp"
+#include "dem/run_scope.hpp"
 #include "dem/time_step.hpp"
 #include "meshes/trimesh.hpp"
 
-#include "dem/run_scope.hpp"
-
 namespace auger::dem {
 namespace {
-
 
 struct ReposeSpec {
   double box_m, plate_height_m, fill_height_m, radius_m, rate_per_s;
@@ -39,15 +37,19 @@ ReposeSpec read_spec(const Config& cfg) {
   s.plate_height_m = cfg.positive("repose.plate_height_m");
   s.fill_height_m = cfg.positive("repose.fill_height_m");
   s.radius_m = cfg.positive("repose.radius_m");
-  if (!(s.radius_m < 0.25 * s.box_m)) cfg.fail("repose.radius_m", fmt::format("a radius under a quarter of repose.box_m = {}", s.box_m));
-  if (!(s.fill_height_m > 4 * s.radius_m)) cfg.fail("repose.fill_height_m", "more than two particle diameters");
+  if (!(s.radius_m < 0.25 * s.box_m))
+    cfg.fail("repose.radius_m",
+             fmt::format("a radius under a quarter of repose.box_m = {}", s.box_m));
+  if (!(s.fill_height_m > 4 * s.radius_m))
+    cfg.fail("repose.fill_height_m", "more than two particle diameters");
   s.rate_per_s = cfg.positive("repose.rate_per_s");
   s.bodies = cfg.integer("repose.bodies", 1, 10'000'000);
   s.clump_weights = cfg.numbers("repose.clump_weights", 0.0, 1e9);
   double wsum = 0;
   for (double w : s.clump_weights) wsum += w;
   if (s.clump_weights.size() != 4 || !(wsum > 0))
-    cfg.fail("repose.clump_weights", "four non-negative weights (1-, 2-, 3-, 4-sphere clumps), not all zero");
+    cfg.fail("repose.clump_weights",
+             "four non-negative weights (1-, 2-, 3-, 4-sphere clumps), not all zero");
   s.settle_s = cfg.number("repose.settle_s", 0.0, 1e3);
   s.lift_speed_m_s = cfg.positive("repose.lift_speed_m_s");
   s.lift_height_m = cfg.positive("repose.lift_height_m");
@@ -73,7 +75,9 @@ PlaneWall plane(const char* name, const Vector3& point, const Vector3& normal, i
 }
 
 /// Time at which the plate starts to rise: every body generated, then the settling time.
-double lift_start_s(const ReposeSpec& s) { return static_cast<double>(s.bodies) / s.rate_per_s + s.settle_s; }
+double lift_start_s(const ReposeSpec& s) {
+  return static_cast<double>(s.bodies) / s.rate_per_s + s.settle_s;
+}
 
 }  // namespace
 
@@ -84,9 +88,11 @@ ReposeRun simulate_repose(const Config& cfg, std::uint64_t seed, int threads, bo
   // EEPA: the Rayleigh step of the unloading stiffness (pair_rayleigh_step_s; Hertz, JKR: T_R).
   const PairConstants pc = make_pair_constants(s.soil, s.soil, s.soil_pair);
   SimulationSettings settings = read_dem_settings(cfg, 0.0);  // Δt set below
-  StepRule rule = step_rule(cfg, pair_rayleigh_step_s(pc, rayleigh_step_s(s.radius_m, s.soil.density_kg_m3,
-                                                                          s.soil.shear_modulus_pa, s.soil.poisson_ratio)),
-                            "");
+  StepRule rule = step_rule(
+      cfg,
+      pair_rayleigh_step_s(pc, rayleigh_step_s(s.radius_m, s.soil.density_kg_m3,
+                                               s.soil.shear_modulus_pa, s.soil.poisson_ratio)),
+      "");
   {
     // The fastest impact: a body generated at the top of the factory region falling to the floor.
     const double v = std::max(0.1, std::sqrt(2.0 * settings.gravity_m_s2.norm() * s.fill_height_m));
@@ -116,9 +122,10 @@ ReposeRun simulate_repose(const Config& cfg, std::uint64_t seed, int threads, bo
   // The plate: the +x side of the cube, normal −x (into the box), lifted along +z.
   MeshWall plate;
   plate.name = "plate";
-  constexpr double kPlateMaxEdgeFraction = 0.25;  // triangles of a quarter side: short candidate lists
-  plate.mesh = meshes::make_rectangle(Vector3(L, 0, 0), Vector3(0, 0, s.plate_height_m), Vector3(0, L, 0),
-                                      kPlateMaxEdgeFraction * L);
+  constexpr double kPlateMaxEdgeFraction =
+      0.25;  // triangles of a quarter side: short candidate lists
+  plate.mesh = meshes::make_rectangle(Vector3(L, 0, 0), Vector3(0, 0, s.plate_height_m),
+                                      Vector3(0, L, 0), kPlateMaxEdgeFraction * L);
   plate.material = m_steel;
   plate.motion.velocity_m_s = Vector3(0, 0, s.lift_speed_m_s);
   plate.motion.translation_start_s = lift_start_s(s);
@@ -127,7 +134,8 @@ ReposeRun simulate_repose(const Config& cfg, std::uint64_t seed, int threads, bo
   // yet: the factory brings them); grow it to this scenario's sphere radius plus the JKR range.
   {
     const PairConstants pc = make_pair_constants(s.soil, s.steel, s.wall_pair);
-    const double wall_range = pc.jkr ? 0.05 * s.radius_m : 0.0;  // soil–steel is Hertz–Mindlin by default
+    const double wall_range =
+        pc.jkr ? 0.05 * s.radius_m : 0.0;  // soil–steel is Hertz–Mindlin by default
     sim.meshes().back().prepare(2.0 * s.radius_m + wall_range + settings.skin_m, 2.0 * s.radius_m);
   }
   FactorySettings f;
@@ -164,9 +172,11 @@ ReposeRun simulate_repose(const Config& cfg, std::uint64_t seed, int threads, bo
     if (out) out->after_step(sim);
     if (res.fill_height_m == 0 && sim.time_s() >= t_lift) {
       for (std::size_t i = 0; i < sim.spheres().size(); ++i)
-        res.fill_height_m = std::max(res.fill_height_m, sim.spheres().x[i].z() + sim.spheres().radius[i]);
+        res.fill_height_m =
+            std::max(res.fill_height_m, sim.spheres().x[i].z() + sim.spheres().radius[i]);
     }
-    if (k % 200 == 0) progress.update(static_cast<double>(k + 1), sim.time_s() < t_lift ? "filling" : "lifting");
+    if (k % 200 == 0)
+      progress.update(static_cast<double>(k + 1), sim.time_s() < t_lift ? "filling" : "lifting");
   }
   progress.finish();
   res.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -177,11 +187,17 @@ ReposeRun simulate_repose(const Config& cfg, std::uint64_t seed, int threads, bo
   res.bodies_requested = static_cast<std::size_t>(s.bodies);
   res.overfilled = res.fill_height_m > s.plate_height_m;
   if (!quiet && res.bodies < res.bodies_requested)
-    spdlog::warn("repose seed {}: only {} of repose.bodies = {} bodies found room in the factory region (up to "
-                 "repose.fill_height_m = {} m)", seed, res.bodies, res.bodies_requested, s.fill_height_m);
+    spdlog::warn(
+        "repose seed {}: only {} of repose.bodies = {} bodies found room in the factory region (up "
+        "to "
+        "repose.fill_height_m = {} m)",
+        seed, res.bodies, res.bodies_requested, s.fill_height_m);
   if (!quiet && res.overfilled)
-    spdlog::warn("repose seed {}: the soil stands {:.0f} mm high, above the {:.0f} mm plate (the paper filled the "
-                 "cube to its top): fewer repose.bodies fill it", seed, 1e3 * res.fill_height_m, 1e3 * s.plate_height_m);
+    spdlog::warn(
+        "repose seed {}: the soil stands {:.0f} mm high, above the {:.0f} mm plate (the paper "
+        "filled the "
+        "cube to its top): fewer repose.bodies fill it",
+        seed, 1e3 * res.fill_height_m, 1e3 * s.plate_height_m);
 
   // Bodies beyond the box: free spheres by centre, clumps by centre of mass.
   std::size_t outside = 0;
@@ -189,7 +205,8 @@ ReposeRun simulate_repose(const Config& cfg, std::uint64_t seed, int threads, bo
     if (sim.spheres().clump[i] < 0 && sim.spheres().x[i].x() > L) ++outside;
   for (std::size_t c = 0; c < sim.clumps().size(); ++c)
     if (sim.clumps().x[c].x() > L) ++outside;
-  res.outflow_fraction = res.bodies ? static_cast<double>(outside) / static_cast<double>(res.bodies) : 0.0;
+  res.outflow_fraction =
+      res.bodies ? static_cast<double>(outside) / static_cast<double>(res.bodies) : 0.0;
 
   ReposeOptions m;
   m.flow_axis = 0;
@@ -217,7 +234,8 @@ nlohmann::json run_repose(const Config& cfg, const ScenarioOptions& opt) {
   std::string constraint;
   for (int k = 0; k < n_seeds; ++k) {
     const std::uint64_t seed = opt.seed + static_cast<std::uint64_t>(k);
-    const auto dir = opt.out_dir.empty() ? std::filesystem::path{} : opt.out_dir / fmt::format("seed_{}", seed);
+    const auto dir =
+        opt.out_dir.empty() ? std::filesystem::path{} : opt.out_dir / fmt::format("seed_{}", seed);
     const ReposeRun r = simulate_repose(cfg, seed, opt.threads, opt.quiet, dir);
     angles.push_back(r.angle.angle_deg);
     any_standing = any_standing || r.standing_face;
@@ -251,8 +269,9 @@ nlohmann::json run_repose(const Config& cfg, const ScenarioOptions& opt) {
       write_repose_profile_svg(opt.out_dir / fmt::format("profile_seed_{}.svg", seed), r.angle,
                                fmt::format("repose seed {}", seed));
     if (!opt.quiet)
-      spdlog::info("repose seed {}: {:.2f}° (R² {:.3f}, {:.0f} % flowed out{}), {:.1f} s", seed, r.angle.angle_deg,
-                   r.angle.r2, 100 * r.outflow_fraction, r.standing_face ? ", STANDING FACE" : "", r.wall_s);
+      spdlog::info("repose seed {}: {:.2f}° (R² {:.3f}, {:.0f} % flowed out{}), {:.1f} s", seed,
+                   r.angle.angle_deg, r.angle.r2, 100 * r.outflow_fraction,
+                   r.standing_face ? ", STANDING FACE" : "", r.wall_s);
   }
   const auto [mean, sd] = mean_and_spread(angles);
   return {{"scenario", "repose"},

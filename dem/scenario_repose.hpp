@@ -18,9 +18,10 @@
 // how far the flow ran, which the paper does not give. The paper poured soil "until the cube was
 // completely filled"; with this clump mix (1.9 sphere volumes per body on average) 2000 bodies
 // fill the 100 mm cube to about 190 mm and only ~1700 find room in the factory region, so the run
-// reports `bodies_requested` against `bodies`, and `overfilled` when the fill is above the plate. The flow is one-sided, so only one side
-// exists. A run is flagged `standing_face` when fewer than `standing_outflow_fraction` of the
-// particles left the box (the soil did not flow) or when the angle measurement found no slope.
+// reports `bodies_requested` against `bodies`, and `overfilled` when the fill is above the plate.
+// The flow is one-sided, so only one side exists. A run is flagged `standing_face` when fewer than
+// `standing_outflow_fraction` of the particles left the box (the soil did not flow) or when the
+// angle measurement found no slope.
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>

@@ -3,9 +3,9 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
-#include <array>
 #include <map>
 #include <numbers>
 #include <random>
@@ -16,10 +16,10 @@
 #include "core/progress.hpp"
 #include "dem/clump.hpp"
 #include "dem/output.hpp"
-#include "dem/soil.hpp"
 #include "dem/scenario_cone.hpp"
 #include "dem/scenario_drill.hpp"
 #include "dem/scenario_repose.hpp"
+#include "dem/soil.hpp"
 #include "dem/time_step.hpp"
 #include "io/csv.hpp"
 
@@ -27,7 +27,9 @@ namespace auger::dem {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 Vector3 read_vector3(const Config& cfg, const std::string& key, double lo, double hi) {
   const auto v = cfg.numbers(key, lo, hi);
@@ -69,29 +71,31 @@ SimulationSettings read_dem_settings(const Config& cfg, double dt_s) {
   return s;
 }
 
-namespace {
-}  // namespace
+namespace {}  // namespace
 
 /// A bed file's spheres must lie inside the simulation domain and must not overlap by more than
 /// half the smaller radius unless they belong to one clump (a settled bed overlaps by well under
 /// 1 %; a deeper overlap, such as a repeated row, would blow the run up at its first step).
-void check_bed_rows(const Simulation& sim, const std::filesystem::path& path, const std::vector<double>& x,
-                    const std::vector<double>& y, const std::vector<double>& z, const std::vector<double>& r,
+void check_bed_rows(const Simulation& sim, const std::filesystem::path& path,
+                    const std::vector<double>& x, const std::vector<double>& y,
+                    const std::vector<double>& z, const std::vector<double>& r,
                     const std::vector<double>& clump) {
   const Vector3 lo = sim.settings().domain_lo_m, hi = sim.settings().domain_hi_m;
   double r_max = 0.0;
   for (std::size_t k = 0; k < x.size(); ++k) {
     const Vector3 p(x[k], y[k], z[k]);
     if (!(r[k] > 0) || !std::isfinite(r[k]))
-      throw InputError(fmt::format("{}: row {}: radius = {}: expected > 0", path.string(), k + 1, r[k]));
+      throw InputError(
+          fmt::format("{}: row {}: radius = {}: expected > 0", path.string(), k + 1, r[k]));
     if (!p.allFinite())
-      throw InputError(fmt::format("{}: row {}: position ({}, {}, {}): expected finite numbers", path.string(), k + 1,
-                                   p.x(), p.y(), p.z()));
+      throw InputError(fmt::format("{}: row {}: position ({}, {}, {}): expected finite numbers",
+                                   path.string(), k + 1, p.x(), p.y(), p.z()));
     if ((p.array() - r[k] < lo.array()).any() || (p.array() + r[k] > hi.array()).any())
-      throw InputError(fmt::format("{}: row {}: sphere at ({}, {}, {}) m, radius {} m: expected inside the domain "
-                                   "[({}, {}, {}), ({}, {}, {})] m",
-                                   path.string(), k + 1, p.x(), p.y(), p.z(), r[k], lo.x(), lo.y(), lo.z(), hi.x(),
-                                   hi.y(), hi.z()));
+      throw InputError(fmt::format(
+          "{}: row {}: sphere at ({}, {}, {}) m, radius {} m: expected inside the domain "
+          "[({}, {}, {}), ({}, {}, {})] m",
+          path.string(), k + 1, p.x(), p.y(), p.z(), r[k], lo.x(), lo.y(), lo.z(), hi.x(), hi.y(),
+          hi.z()));
     r_max = std::max(r_max, r[k]);
   }
   // Neighbours by a hash grid of cells 2 r_max wide (each pair is within one cell of another).
@@ -111,12 +115,14 @@ void check_bed_rows(const Simulation& sim, const std::filesystem::path& path, co
           const auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
           if (it == grid.end()) continue;
           for (std::size_t j : it->second) {
-            if (j <= k || (clump[k] >= 0 && std::llround(clump[k]) == std::llround(clump[j]))) continue;
+            if (j <= k || (clump[k] >= 0 && std::llround(clump[k]) == std::llround(clump[j])))
+              continue;
             const double d = Vector3(x[k] - x[j], y[k] - y[j], z[k] - z[j]).norm();
             if (d < r[k] + r[j] - 0.5 * std::min(r[k], r[j]))
-              throw InputError(fmt::format("{}: rows {} and {}: spheres {} m apart with radii {} and {} m: expected "
-                                           "an overlap below half the smaller radius",
-                                           path.string(), k + 1, j + 1, d, r[k], r[j]));
+              throw InputError(fmt::format(
+                  "{}: rows {} and {}: spheres {} m apart with radii {} and {} m: expected "
+                  "an overlap below half the smaller radius",
+                  path.string(), k + 1, j + 1, d, r[k], r[j]));
           }
         }
   }
@@ -162,7 +168,8 @@ std::size_t load_bed_csv(Simulation& sim, const std::filesystem::path& path, int
   return bodies;
 }
 
-void write_soil_bed(const Simulation& sim, const SoilMaterials& m, double level_z, const std::filesystem::path& path) {
+void write_soil_bed(const Simulation& sim, const SoilMaterials& m, double level_z,
+                    const std::filesystem::path& path) {
   const SphereArrays& s = sim.spheres();
   const ClumpArrays& c = sim.clumps();
   std::string text = "x,y,z,radius,clump,material,kind,com_x,com_y,com_z,qw,qx,qy,qz\n";
@@ -170,16 +177,24 @@ void write_soil_bed(const Simulation& sim, const SoilMaterials& m, double level_
     const int ci = s.clump[i];
     const Vector3 com = ci < 0 ? s.x[i] : c.x[static_cast<std::size_t>(ci)];
     if (com.z() > level_z) continue;  // levelling
-    const Eigen::Quaterniond q = ci < 0 ? Eigen::Quaterniond::Identity() : c.q[static_cast<std::size_t>(ci)];
-    const std::size_t kind = ci < 0 ? 1 : sim.templates()[static_cast<std::size_t>(c.template_id[static_cast<std::size_t>(ci)])].radii.size();
-    text += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
-                        s.x[i].x(), s.x[i].y(), s.x[i].z(), s.radius[i], ci, s.material[i] == m.stone ? 1 : 0, kind,
-                        com.x(), com.y(), com.z(), q.w(), q.x(), q.y(), q.z());
+    const Eigen::Quaterniond q =
+        ci < 0 ? Eigen::Quaterniond::Identity() : c.q[static_cast<std::size_t>(ci)];
+    const std::size_t kind =
+        ci < 0
+            ? 1
+            : sim.templates()[static_cast<std::size_t>(c.template_id[static_cast<std::size_t>(ci)])]
+                  .radii.size();
+    text += fmt::format(
+        "{:.17g},{:.17g},{:.17g},{:.17g},{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{"
+        ":.17g}\n",
+        s.x[i].x(), s.x[i].y(), s.x[i].z(), s.radius[i], ci, s.material[i] == m.stone ? 1 : 0, kind,
+        com.x(), com.y(), com.z(), q.w(), q.x(), q.y(), q.z());
   }
   write_file_atomic(path, text);
 }
 
-std::size_t load_soil_bed(Simulation& sim, const SoilSpec& spec, const SoilMaterials& m, const std::filesystem::path& path) {
+std::size_t load_soil_bed(Simulation& sim, const SoilSpec& spec, const SoilMaterials& m,
+                          const std::filesystem::path& path) {
   const io::CsvTable t = io::read_csv(path);
   if (!t.has_column("qw")) return load_bed_csv(sim, path, m.soil);
   const auto x = t.numbers("x"), y = t.numbers("y"), z = t.numbers("z"), r = t.numbers("radius");
@@ -190,12 +205,13 @@ std::size_t load_soil_bed(Simulation& sim, const SoilSpec& spec, const SoilMater
   for (std::size_t k = 0; k < x.size(); ++k) {
     const Eigen::Vector4d q(qw[k], qx[k], qy[k], qz[k]);
     if (!q.allFinite() || !(q.norm() > 1e-6) || !Vector3(cx[k], cy[k], cz[k]).allFinite())
-      throw InputError(fmt::format("{}: row {}: clump frame (com {}, {}, {}; q {}, {}, {}, {}): expected a finite "
-                                   "centre and a non-zero quaternion", path.string(), k + 1, cx[k], cy[k], cz[k],
-                                   qw[k], qx[k], qy[k], qz[k]));
+      throw InputError(fmt::format(
+          "{}: row {}: clump frame (com {}, {}, {}; q {}, {}, {}, {}): expected a finite "
+          "centre and a non-zero quaternion",
+          path.string(), k + 1, cx[k], cy[k], cz[k], qw[k], qx[k], qy[k], qz[k]));
     if (mat[k] != 0 && mat[k] != 1)
-      throw InputError(fmt::format("{}: row {}: material = {}: expected 0 (soil) or 1 (stone)", path.string(), k + 1,
-                                   mat[k]));
+      throw InputError(fmt::format("{}: row {}: material = {}: expected 0 (soil) or 1 (stone)",
+                                   path.string(), k + 1, mat[k]));
   }
   const auto templates = seed_paper_templates(spec.radius_m);
   std::map<int, int> tpl_of_kind;
@@ -212,8 +228,10 @@ std::size_t load_soil_bed(Simulation& sim, const SoilSpec& spec, const SoilMater
     done[ci] = true;
     const int n = static_cast<int>(std::llround(kind[k]));
     if (n < 2 || n > static_cast<int>(templates.size()))
-      throw InputError(fmt::format("{}: row {}: kind = {}: expected 2-4 spheres in a clump", path.string(), k + 1, n));
-    if (!tpl_of_kind.count(n)) tpl_of_kind[n] = sim.add_clump_template(templates[static_cast<std::size_t>(n - 1)]);
+      throw InputError(fmt::format("{}: row {}: kind = {}: expected 2-4 spheres in a clump",
+                                   path.string(), k + 1, n));
+    if (!tpl_of_kind.count(n))
+      tpl_of_kind[n] = sim.add_clump_template(templates[static_cast<std::size_t>(n - 1)]);
     const Eigen::Quaterniond q(qw[k], qx[k], qy[k], qz[k]);
     sim.add_clump(tpl_of_kind[n], {cx[k], cy[k], cz[k]}, q.normalized(), m.soil);
     ++bodies;
@@ -229,14 +247,19 @@ std::unique_ptr<Simulation> make_bed(const Config& cfg, std::uint64_t seed) {
   const Material wall = read_material(cfg, cfg.string("bed.wall_material"));
   // EEPA: the Rayleigh step of the unloading stiffness (pair_rayleigh_step_s; Hertz, JKR: T_R).
   const PairConstants pc = make_pair_constants(soil, soil, soil_pair);
-  StepRule rule = step_rule(cfg, pair_rayleigh_step_s(pc, rayleigh_step_s(r, soil.density_kg_m3, soil.shear_modulus_pa, soil.poisson_ratio)),
-                            "bed.time_step_s");
+  StepRule rule = step_rule(
+      cfg,
+      pair_rayleigh_step_s(
+          pc, rayleigh_step_s(r, soil.density_kg_m3, soil.shear_modulus_pa, soil.poisson_ratio)),
+      "bed.time_step_s");
   // Pairs of the bed: a sphere of the fill falling from the top of the fill region is the
   // fastest impact there.
   const Vector3 fill_lo = read_vector3(cfg, "bed.fill_lo_m", 0.0, 1e3);
   const Vector3 fill_hi = read_vector3(cfg, "bed.fill_hi_m", 0.0, 1e3);
   {
-    const double v = std::max(0.1, free_fall_speed_m_s(read_vector3(cfg, "dem.gravity_m_s2", -1e3, 1e3).norm(), fill_hi.z()));
+    const double v = std::max(
+        0.1,
+        free_fall_speed_m_s(read_vector3(cfg, "dem.gravity_m_s2", -1e3, 1e3).norm(), fill_hi.z()));
     rule.contacts.push_back({pc, 0.5 * sphere_mass_kg(r, soil.density_kg_m3), 0.5 * r, v});
   }
   const ChosenStep step = choose_time_step(rule);
@@ -251,8 +274,10 @@ std::unique_ptr<Simulation> make_bed(const Config& cfg, std::uint64_t seed) {
   sim->set_pair(m_soil, m_soil, soil_pair);
   sim->set_pair(m_soil, m_wall, bed_wall_pair(cfg));
   // Five planar walls, no lid (LAMMPS xplane 0 0.1, yplane 0 0.1, zplane 0 NULL).
-  const std::pair<const char*, Vector3> normals[] = {{"x_lo", Vector3::UnitX()}, {"x_hi", -Vector3::UnitX()},
-                                                     {"y_lo", Vector3::UnitY()}, {"y_hi", -Vector3::UnitY()},
+  const std::pair<const char*, Vector3> normals[] = {{"x_lo", Vector3::UnitX()},
+                                                     {"x_hi", -Vector3::UnitX()},
+                                                     {"y_lo", Vector3::UnitY()},
+                                                     {"y_hi", -Vector3::UnitY()},
                                                      {"floor", Vector3::UnitZ()}};
   for (const auto& [name, n] : normals) {
     PlaneWall w;
@@ -292,7 +317,8 @@ std::unique_ptr<Simulation> make_bed(const Config& cfg, std::uint64_t seed) {
   return sim;
 }
 
-BedResult run_bed(const Config& cfg, const ScenarioOptions& opt, std::int64_t settle, std::int64_t timed) {
+BedResult run_bed(const Config& cfg, const ScenarioOptions& opt, std::int64_t settle,
+                  std::int64_t timed) {
   if (settle < 0) settle = cfg.integer("bed.settle_steps", 0, std::int64_t{1} << 40);
   if (timed < 0) timed = cfg.integer("bed.timed_steps", 1, std::int64_t{1} << 40);
   auto sim = make_bed(cfg, opt.seed);
@@ -302,7 +328,8 @@ BedResult run_bed(const Config& cfg, const ScenarioOptions& opt, std::int64_t se
   res.particles = sim->spheres().size();
   res.settle_steps = settle;
   res.timed_steps = timed;
-  Progress progress(fmt::format("bed ({} spheres)", res.particles), static_cast<double>(settle + timed), opt.quiet);
+  Progress progress(fmt::format("bed ({} spheres)", res.particles),
+                    static_cast<double>(settle + timed), opt.quiet);
   const auto t0 = Clock::now();
   for (std::int64_t k = 0; k < settle; ++k) {
     sim->step();
@@ -318,13 +345,15 @@ BedResult run_bed(const Config& cfg, const ScenarioOptions& opt, std::int64_t se
   }
   res.timed_wall_s = seconds_since(t1);
   progress.finish();
-  res.particle_steps_per_s = static_cast<double>(res.particles) * static_cast<double>(timed) / res.timed_wall_s;
+  res.particle_steps_per_s =
+      static_cast<double>(res.particles) * static_cast<double>(timed) / res.timed_wall_s;
   res.bytes_per_particle = sim->bytes_per_sphere();
   res.mean_contacts = sim->mean_contacts();
   res.kinetic_energy_j = sim->energy().kinetic_j();
   res.rebuilds = sim->rebuilds();
   for (std::size_t i = 0; i < sim->spheres().size(); ++i)
-    res.bed_height_m = std::max(res.bed_height_m, sim->spheres().x[i].z() + sim->spheres().radius[i]);
+    res.bed_height_m =
+        std::max(res.bed_height_m, sim->spheres().x[i].z() + sim->spheres().radius[i]);
   if (out) {
     if (cfg.boolean("bed.save_csv")) sim->write_bed_csv(opt.out_dir / "bed.csv");
     out->finish(*sim);
@@ -346,7 +375,8 @@ ImpactSpec read_impact(const Config& cfg) {
 
 ImpactResult simulate_impact(const ImpactSpec& spec) {
   const double r = spec.radius_m;
-  const double t_r = rayleigh_step_s(r, spec.sphere.density_kg_m3, spec.sphere.shear_modulus_pa, spec.sphere.poisson_ratio);
+  const double t_r = rayleigh_step_s(r, spec.sphere.density_kg_m3, spec.sphere.shear_modulus_pa,
+                                     spec.sphere.poisson_ratio);
   ImpactResult res;
   res.dt_s = spec.time_step_fraction * t_r;
   SimulationSettings settings;
@@ -361,7 +391,8 @@ ImpactResult simulate_impact(const ImpactSpec& spec) {
   const double v = spec.speed_m_s;
   const double gap = 2.0 * v * res.dt_s;  // touch after about two steps
   const double m = spec.sphere.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
-  const PairConstants pc = make_pair_constants(spec.sphere, spec.on_wall ? spec.wall : spec.sphere, spec.pair);
+  const PairConstants pc =
+      make_pair_constants(spec.sphere, spec.on_wall ? spec.wall : spec.sphere, spec.pair);
   if (spec.on_wall) {
     PlaneWall w;
     w.name = "target";
@@ -384,7 +415,8 @@ ImpactResult simulate_impact(const ImpactSpec& spec) {
   };
   double prev = overlap();
   double t_start = -1, t_end = -1;
-  const auto max_steps = static_cast<std::int64_t>(20.0 * res.hertz_contact_time_s / res.dt_s) + 100;
+  const auto max_steps =
+      static_cast<std::int64_t>(20.0 * res.hertz_contact_time_s / res.dt_s) + 100;
   while (sim.step_count() < max_steps) {
     const double t_prev = sim.time_s();
     sim.step();
@@ -396,13 +428,15 @@ ImpactResult simulate_impact(const ImpactSpec& spec) {
       const Vector3 n = spec.on_wall ? Vector3::UnitZ() : Vector3((s.x[0] - s.x[1]).normalized());
       res.max_force_n = std::max(res.max_force_n, std::abs(s.f[0].dot(n)));
     }
-    if (t_start >= 0 && t_end < 0 && prev >= 0 && ov < 0) t_end = t_prev + res.dt_s * prev / (prev - ov);
+    if (t_start >= 0 && t_end < 0 && prev >= 0 && ov < 0)
+      t_end = t_prev + res.dt_s * prev / (prev - ov);
     // Finished when apart and no contact force acts any more (JKR necks release later).
     if (t_end >= 0 && sim.spheres().f[0].squaredNorm() == 0.0) break;
     prev = ov;
   }
   if (t_start < 0 || t_end < 0 || sim.spheres().f[0].squaredNorm() != 0.0)
-    throw RunError(fmt::format("impact: the contact did not end within {} steps (sticking contact?)", max_steps));
+    throw RunError(fmt::format(
+        "impact: the contact did not end within {} steps (sticking contact?)", max_steps));
   res.contact_time_s = t_end - t_start;
   res.restitution = normal_speed() / v;
   res.steps = sim.step_count();

@@ -41,16 +41,19 @@ std::size_t load_bed_csv(Simulation& sim, const std::filesystem::path& path, int
 /// and fast: `material` (0 soil, 1 stone), `kind` (spheres in the clump template, 1 for a free
 /// sphere), the clump's COM and body → world quaternion. Bodies whose COM is above `level_z` are
 /// left out (levelling). Written atomically.
-void write_soil_bed(const Simulation& sim, const SoilMaterials& m, double level_z, const std::filesystem::path& path);
+void write_soil_bed(const Simulation& sim, const SoilMaterials& m, double level_z,
+                    const std::filesystem::path& path);
 /// Loads a bed: the exact path for files written by write_soil_bed (clumps of the seed paper's
 /// templates at `spec.radius_m`, stones), load_bed_csv (soil material) for any other CSV of
 /// positions and radii. Returns the bodies added; InputError naming the file and row on bad rows.
-std::size_t load_soil_bed(Simulation& sim, const SoilSpec& spec, const SoilMaterials& m, const std::filesystem::path& path);
+std::size_t load_soil_bed(Simulation& sim, const SoilSpec& spec, const SoilMaterials& m,
+                          const std::filesystem::path& path);
 /// The checks every bed file passes before its spheres are added (InputError naming the file and
 /// row): finite positions and radii > 0, inside the simulation domain, no two spheres of
 /// different bodies overlapping by more than half the smaller radius (clump = −1: a free sphere).
-void check_bed_rows(const Simulation& sim, const std::filesystem::path& path, const std::vector<double>& x,
-                    const std::vector<double>& y, const std::vector<double>& z, const std::vector<double>& r,
+void check_bed_rows(const Simulation& sim, const std::filesystem::path& path,
+                    const std::vector<double>& x, const std::vector<double>& y,
+                    const std::vector<double>& z, const std::vector<double>& r,
                     const std::vector<double>& clump);
 
 /// The peer soil bed (bench/peers/README.md): lattice with random offsets (or [bed] from_csv),
@@ -81,9 +84,9 @@ struct ImpactSpec {
   double time_step_fraction = 0.01;  // of T_R
 };
 struct ImpactResult {
-  double contact_time_s = 0;      // from the overlap's zero crossings (interpolated)
-  double restitution = 0;         // separation / approach normal speed
-  double max_force_n = 0;         // largest normal contact force
+  double contact_time_s = 0;        // from the overlap's zero crossings (interpolated)
+  double restitution = 0;           // separation / approach normal speed
+  double max_force_n = 0;           // largest normal contact force
   double hertz_contact_time_s = 0;  // closed form (elastic) for comparison
   double dt_s = 0;
   std::int64_t steps = 0;

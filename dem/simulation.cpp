@@ -12,8 +12,8 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "core/hash.hpp"
 #include "core/files.hpp"
+#include "core/hash.hpp"
 #include "dem/clump.hpp"
 #if __has_include("dem/mesh_contact.hpp")
 #include "dem/mesh_contact.hpp"
@@ -123,11 +123,14 @@ int Simulation::add_clump_template(const ClumpTemplate& t) {
 
 int Simulation::add_sphere(const Vector3& x, double radius_m, int material, const Vector3& v,
                            const Vector3& omega) {
-  if (material < 0 || material >= n_materials()) throw InputError("dem: add_sphere: unknown material");
-  if (!(radius_m > 0)) throw InputError(fmt::format("dem: sphere radius {} m: expected > 0", radius_m));
+  if (material < 0 || material >= n_materials())
+    throw InputError("dem: add_sphere: unknown material");
+  if (!(radius_m > 0))
+    throw InputError(fmt::format("dem: sphere radius {} m: expected > 0", radius_m));
   const std::size_t i = s_.size();
   s_.resize(i + 1);
-  const double m = materials_[material].density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * radius_m * radius_m * radius_m;
+  const double m = materials_[material].density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * radius_m *
+                   radius_m * radius_m;
   s_.x[i] = x;
   s_.v[i] = v;
   s_.omega[i] = omega;
@@ -150,7 +153,8 @@ int Simulation::add_sphere(const Vector3& x, double radius_m, int material, cons
 
 int Simulation::add_clump(int t, const Vector3& x, const Eigen::Quaterniond& q, int material,
                           const Vector3& v, const Vector3& omega) {
-  if (t < 0 || t >= static_cast<int>(templates_.size())) throw InputError("dem: add_clump: unknown template");
+  if (t < 0 || t >= static_cast<int>(templates_.size()))
+    throw InputError("dem: add_clump: unknown template");
   const ClumpMassProperties& p = template_props_[t];
   const double rho = materials_.at(material).density_kg_m3;
   const int c = static_cast<int>(c_.size());
@@ -209,8 +213,10 @@ int Simulation::add_plane(const PlaneWall& w) {
 
 int Simulation::add_cylinder(const CylinderWall& w) {
   if (!(w.radius_m > 0) || !(w.z_hi_m > w.z_lo_m))
-    throw InputError(fmt::format("dem: cylinder wall '{}': radius {} m and z range [{}, {}] m: expected a radius > 0 "
-                                 "and z_hi > z_lo", w.name, w.radius_m, w.z_lo_m, w.z_hi_m));
+    throw InputError(fmt::format(
+        "dem: cylinder wall '{}': radius {} m and z range [{}, {}] m: expected a radius > 0 "
+        "and z_hi > z_lo",
+        w.name, w.radius_m, w.z_lo_m, w.z_hi_m));
   const std::size_t nc = cylinders_.size();
   cylinders_.push_back(w);
   return static_cast<int>(nc);
@@ -280,7 +286,9 @@ void Simulation::ensure_clump_index() {
   clump_members_.resize(static_cast<std::size_t>(clump_member_start_[nc]));
   std::vector<int> fill(clump_member_start_.begin(), clump_member_start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i)
-    if (s_.clump[i] >= 0) clump_members_[static_cast<std::size_t>(fill[static_cast<std::size_t>(s_.clump[i])]++)] = static_cast<int>(i);
+    if (s_.clump[i] >= 0)
+      clump_members_[static_cast<std::size_t>(fill[static_cast<std::size_t>(s_.clump[i])]++)] =
+          static_cast<int>(i);
   clump_index_valid_ = true;
 }
 
@@ -291,7 +299,8 @@ void Simulation::for_each_clump(F&& f) {
   const int nc = static_cast<int>(c_.size());
   const int* start = clump_member_start_.data();
   const int* members = clump_members_.data();
-#pragma omp parallel for schedule(static) if (s_.size() >= static_cast<std::size_t>(kMinParallelSpheres))
+#pragma omp parallel for schedule(static) if (s_.size() >= \
+                                              static_cast <std::size_t>(kMinParallelSpheres))
   for (int c = 0; c < nc; ++c) f(c, members + start[c], members + start[c + 1]);
 }
 
@@ -312,9 +321,10 @@ void Simulation::rebuild(bool resort) {
     s_.permute(order);
     for (int k = 0; k < n; ++k) new_index[order[k]] = k;
     for (auto& e : wall_contacts_) e.sphere = new_index[e.sphere];
-    std::sort(wall_contacts_.begin(), wall_contacts_.end(), [](const WallContact& a, const WallContact& b) {
-      return a.sphere != b.sphere ? a.sphere < b.sphere : a.wall < b.wall;
-    });
+    std::sort(wall_contacts_.begin(), wall_contacts_.end(),
+              [](const WallContact& a, const WallContact& b) {
+                return a.sphere != b.sphere ? a.sphere < b.sphere : a.wall < b.wall;
+              });
     permute_vector(mesh_history_, order);
     clump_index_valid_ = false;
     bond_index_valid_ = false;  // the bonds keep their ids; their slots moved
@@ -349,16 +359,19 @@ void Simulation::ensure_neighbors() {
 namespace {
 struct PairKernel {
   template <class Model>
-  static ContactResult run(const PairConstants& pc, const ContactGeometry& g, ContactHistory& h, double dt) {
+  static ContactResult run(const PairConstants& pc, const ContactGeometry& g, ContactHistory& h,
+                           double dt) {
     return evaluate(Model{}, pc, g, h, dt);
   }
 };
 
-inline ContactResult evaluate_pair(const PairConstants& pc, const ContactGeometry& g, ContactHistory& h,
-                                   double dt) {
+inline ContactResult evaluate_pair(const PairConstants& pc, const ContactGeometry& g,
+                                   ContactHistory& h, double dt) {
   // Static dispatch on the pair's model: predictable branches, no virtual call.
-  if (pc.eepa) [[unlikely]] return PairKernel::run<HertzMindlinEEPA>(pc, g, h, dt);
-  return pc.jkr ? PairKernel::run<HertzMindlinJKR>(pc, g, h, dt) : PairKernel::run<HertzMindlin>(pc, g, h, dt);
+  if (pc.eepa) [[unlikely]]
+    return PairKernel::run<HertzMindlinEEPA>(pc, g, h, dt);
+  return pc.jkr ? PairKernel::run<HertzMindlinJKR>(pc, g, h, dt)
+                : PairKernel::run<HertzMindlin>(pc, g, h, dt);
 }
 }  // namespace
 
@@ -395,7 +408,10 @@ bool Simulation::pair_forces(bool fused) {
     int lo = 0, hi = n;
     while (lo < hi) {
       const int mid = (lo + hi) / 2;
-      if (static_cast<double>(off[mid]) + mid < target) lo = mid + 1; else hi = mid;
+      if (static_cast<double>(off[mid]) + mid < target)
+        lo = mid + 1;
+      else
+        hi = mid;
     }
     bounds[t] = std::max(lo, bounds[t - 1]);
   }
@@ -543,7 +559,8 @@ bool Simulation::pair_forces(bool fused) {
         ww[i] += (half_dt * inv_i[i]) * gt[i];
         const double v2 = vv[i].squaredNorm();
         const bool ok = std::isfinite(v2) && v2 <= vmax2 && ww[i].allFinite() && x[i].allFinite() &&
-                        (x[i].array() >= lo_box.array()).all() && (x[i].array() <= hi_box.array()).all();
+                        (x[i].array() >= lo_box.array()).all() &&
+                        (x[i].array() <= hi_box.array()).all();
         if (!ok) bad = 1;
       }
     }
@@ -580,7 +597,8 @@ void Simulation::wall_prepare(WallStep& w, int nthreads) {
   w.cylinder_force.assign(nthreads * cylinders_.size(), Vector3::Zero());
   w.cylinder_torque.assign(nthreads * cylinders_.size(), Vector3::Zero());
   w.plane_point.resize(np);
-  for (std::size_t p = 0; p < np; ++p) w.plane_point[p] = planes_[p].point_m + planes_[p].motion.displacement(t);
+  for (std::size_t p = 0; p < np; ++p)
+    w.plane_point[p] = planes_[p].point_m + planes_[p].motion.displacement(t);
   w.frames.resize(nmesh);
   for (std::size_t m = 0; m < nmesh; ++m) {
     const auto& mo = meshes_[m].motion;
@@ -597,7 +615,8 @@ void Simulation::wall_forces() {
 #pragma omp parallel num_threads(nthreads)
   {
     const int th = omp_get_thread_num(), nt = omp_get_num_threads();
-    wall_range(ws, static_cast<int>(static_cast<long>(n) * th / nt), static_cast<int>(static_cast<long>(n) * (th + 1) / nt), th);
+    wall_range(ws, static_cast<int>(static_cast<long>(n) * th / nt),
+               static_cast<int>(static_cast<long>(n) * (th + 1) / nt), th);
   }
   wall_finish(ws);
 }
@@ -615,7 +634,8 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
   // last step's are read from wall_contacts_ (sorted by sphere, then wall), from lo on.
   const WallContact* old = wall_contacts_.data();
   const WallContact* old_end = old + wall_contacts_.size();
-  old = std::lower_bound(old, old_end, lo, [](const WallContact& e, int i) { return e.sphere < i; });
+  old =
+      std::lower_bound(old, old_end, lo, [](const WallContact& e, int i) { return e.sphere < i; });
   std::vector<WallContact>& out = wall_contacts_out_[th];
   {
 #ifdef AUGER_DEM_MESH_CONTACT
@@ -628,8 +648,9 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
       const int mi = s_.material[i];
       const double lever_com = s_.clump[i] < 0 ? -1.0 : 0.0;  // <0: free sphere
       auto contact = [&](const Vector3& normal, double overlap, const Vector3& wall_velocity_at_c,
-                         const Vector3& wall_omega, int wall_material, ContactHistory& h, Vector3& force_out, double& fn_out,
-                         double& vt_out, Vector3& point_out) -> bool {
+                         const Vector3& wall_omega, int wall_material, ContactHistory& h,
+                         Vector3& force_out, double& fn_out, double& vt_out,
+                         Vector3& point_out) -> bool {
         ContactGeometry g;
         g.n = normal;
         g.overlap_m = overlap;
@@ -654,7 +675,8 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
           rc.overlap_m = overlap;
           rc.mass_i_kg = s_.mass[i];
           rc.mass_j_kg = 0;
-          rc.inv_inertia_i = lever_com < 0 ? s_.inv_inertia[i] : 3.0 / c_.inertia[s_.clump[i]].sum();
+          rc.inv_inertia_i =
+              lever_com < 0 ? s_.inv_inertia[i] : 3.0 / c_.inertia[s_.clump[i]].sum();
           rc.inv_inertia_j = 0;
           rc.wall = true;
           s_.torque[i] += rolling_torques(pc, rc, r, h, dt).on_i;
@@ -711,7 +733,8 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
         const Vector3 normal(sign * dx / rho, sign * dy / rho, 0.0);
         Vector3 fo, pt;
         double fn, vt;
-        if (contact(normal, overlap, Vector3::Zero(), Vector3::Zero(), wall.material, h, fo, fn, vt, pt)) {
+        if (contact(normal, overlap, Vector3::Zero(), Vector3::Zero(), wall.material, h, fo, fn, vt,
+                    pt)) {
           ws.cylinder_force[th * ncyl + c] -= fo;
           const Vector3 arm(pt.x() - wall.axis_x_m, pt.y() - wall.axis_y_m, pt.z());
           ws.cylinder_torque[th * ncyl + c] += arm.cross(-fo);
@@ -733,8 +756,8 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
         for (const auto& cp : points) {
           // Carry history: same triangle, else the nearest previous contact on this mesh (a
           // sphere rolling over a shared edge keeps its tangential spring).
-          MeshContact mc{static_cast<int>(m), cp.triangle, cp.point, ContactHistory{}, Vector3::Zero(),
-                         Vector3::Zero(), 0.0, 0.0};
+          MeshContact mc{static_cast<int>(m), cp.triangle,     cp.point, ContactHistory{},
+                         Vector3::Zero(),     Vector3::Zero(), 0.0,      0.0};
           int best = -1;
           double best_d2 = ri * ri;
           for (std::size_t q = 0; q < mine.size(); ++q) {
@@ -751,8 +774,9 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
           const Vector3 normal = fr.r * cp.normal;
           const Vector3 c_world = xi - (ri - 0.5 * cp.overlap_m) * normal;
           const Vector3 vw = mw.motion.velocity_at(c_world, t);
-          if (contact(normal, cp.overlap_m, vw, mw.motion.angular_velocity(t), mw.material, mc.history, mc.force_on_sphere,
-                      mc.normal_force_n, mc.sliding_speed_m_s, mc.point_world))
+          if (contact(normal, cp.overlap_m, vw, mw.motion.angular_velocity(t), mw.material,
+                      mc.history, mc.force_on_sphere, mc.normal_force_n, mc.sliding_speed_m_s,
+                      mc.point_world))
             fresh.push_back(mc);
         }
 #else
@@ -790,7 +814,8 @@ void Simulation::wall_finish(WallStep& ws) {
     // thread order are sorted by sphere, then wall.
     wall_contacts_.clear();
     for (std::size_t u = 0; u < wall_contacts_out_.size(); ++u)
-      wall_contacts_.insert(wall_contacts_.end(), wall_contacts_out_[u].begin(), wall_contacts_out_[u].end());
+      wall_contacts_.insert(wall_contacts_.end(), wall_contacts_out_[u].begin(),
+                            wall_contacts_out_[u].end());
   }
   if (nmesh == 0) return;
   // Serial pass in sphere order: reactions, per-triangle loads and Archard wear.
@@ -813,7 +838,8 @@ void Simulation::wall_finish(WallStep& ws) {
       mw.tangential_impulse_ns[mc.triangle] += ft * dt;
       mw.sliding_distance_m[mc.triangle] += mc.sliding_speed_m_s * dt;
       // Archard: dQ = W F_n |v_t| Δt (PHYSICS.md).
-      mw.wear_volume_m3[mc.triangle] += settings_.wear_coefficient_1_pa * fn * mc.sliding_speed_m_s * dt;
+      mw.wear_volume_m3[mc.triangle] +=
+          settings_.wear_coefficient_1_pa * fn * mc.sliding_speed_m_s * dt;
     }
   }
 }
@@ -846,16 +872,18 @@ void Simulation::set_bond_parameters(const BondParameters& p) {
   if (bad(p.normal_stiffness_pa_m) || bad(p.shear_stiffness_pa_m) || bad(p.radius_multiplier) ||
       bad(p.tensile_strength_pa) || bad(p.shear_strength_pa) || !(p.damping_ratio >= 0) ||
       !std::isfinite(p.damping_ratio))
-    throw InputError(fmt::format("dem: bond parameters k̄n {} Pa/m, k̄s {} Pa/m, λ̄ {}, σ̄c {} Pa, τ̄c {} Pa, ζ {}: "
-                                 "expected positive stiffnesses, multiplier and strengths and ζ ≥ 0",
-                                 p.normal_stiffness_pa_m, p.shear_stiffness_pa_m, p.radius_multiplier,
-                                 p.tensile_strength_pa, p.shear_strength_pa, p.damping_ratio));
+    throw InputError(
+        fmt::format("dem: bond parameters k̄n {} Pa/m, k̄s {} Pa/m, λ̄ {}, σ̄c {} Pa, τ̄c {} Pa, ζ {}: "
+                    "expected positive stiffnesses, multiplier and strengths and ζ ≥ 0",
+                    p.normal_stiffness_pa_m, p.shear_stiffness_pa_m, p.radius_multiplier,
+                    p.tensile_strength_pa, p.shear_strength_pa, p.damping_ratio));
   bond_params_ = p;
   bond_params_set_ = true;
 }
 
 void Simulation::set_time_step(double dt_s) {
-  if (!(dt_s > 0) || !std::isfinite(dt_s)) throw InputError(fmt::format("dem: time step {} s: expected > 0", dt_s));
+  if (!(dt_s > 0) || !std::isfinite(dt_s))
+    throw InputError(fmt::format("dem: time step {} s: expected > 0", dt_s));
   settings_.time_step_s = dt_s;
 }
 
@@ -863,15 +891,19 @@ namespace {
 /// Slot of every sphere id (ids are the insertion indices 0..n-1, permuted by the re-sorts).
 std::vector<int> slots_of_ids(const SphereArrays& s) {
   std::vector<int> slot(s.size(), -1);
-  for (std::size_t k = 0; k < s.size(); ++k) slot[static_cast<std::size_t>(s.id[k])] = static_cast<int>(k);
+  for (std::size_t k = 0; k < s.size(); ++k)
+    slot[static_cast<std::size_t>(s.id[k])] = static_cast<int>(k);
   return slot;
 }
 }  // namespace
 
-std::size_t Simulation::form_bonds(double max_gap_ratio, const std::function<bool(int, int)>& accept) {
-  if (!bond_params_set_) throw InputError("dem: form_bonds needs the bond parameters (set_bond_parameters)");
+std::size_t Simulation::form_bonds(double max_gap_ratio,
+                                   const std::function<bool(int, int)>& accept) {
+  if (!bond_params_set_)
+    throw InputError("dem: form_bonds needs the bond parameters (set_bond_parameters)");
   if (!std::isfinite(max_gap_ratio))
-    throw InputError(fmt::format("dem: bond formation gap ratio {}: expected a finite number", max_gap_ratio));
+    throw InputError(
+        fmt::format("dem: bond formation gap ratio {}: expected a finite number", max_gap_ratio));
   const int n = static_cast<int>(s_.size());
   if (n < 2) return 0;
   double r_max = 0;
@@ -884,7 +916,8 @@ std::size_t Simulation::form_bonds(double max_gap_ratio, const std::function<boo
   near.build(s_, grid, extra);
   std::vector<std::pair<std::int64_t, std::int64_t>> have;
   have.reserve(bonds_.size());
-  for (const Bond& b : bonds_) have.emplace_back(b.id_i, b.id_j);  // bonds_ is sorted by (id_i, id_j)
+  for (const Bond& b : bonds_)
+    have.emplace_back(b.id_i, b.id_j);  // bonds_ is sorted by (id_i, id_j)
   std::vector<Bond> fresh;
   for (int a = 0; a < n; ++a) {
     for (int k = near.offsets[a]; k < near.offsets[a + 1]; ++k) {
@@ -896,7 +929,8 @@ std::size_t Simulation::form_bonds(double max_gap_ratio, const std::function<boo
       if (!bond_forms(gap, s_.radius[i], s_.radius[j], max_gap_ratio)) continue;
       if (accept && !accept(i, j)) continue;
       const std::pair<std::int64_t, std::int64_t> key{s_.id[i], s_.id[j]};
-      if (std::binary_search(have.begin(), have.end(), key)) continue;  // broken bonds never re-form
+      if (std::binary_search(have.begin(), have.end(), key))
+        continue;  // broken bonds never re-form
       Bond b;
       b.id_i = key.first;
       b.id_j = key.second;
@@ -907,8 +941,9 @@ std::size_t Simulation::form_bonds(double max_gap_ratio, const std::function<boo
   }
   const std::size_t added = fresh.size();
   bonds_.insert(bonds_.end(), fresh.begin(), fresh.end());
-  std::sort(bonds_.begin(), bonds_.end(),
-            [](const Bond& p, const Bond& q) { return p.id_i != q.id_i ? p.id_i < q.id_i : p.id_j < q.id_j; });
+  std::sort(bonds_.begin(), bonds_.end(), [](const Bond& p, const Bond& q) {
+    return p.id_i != q.id_i ? p.id_i < q.id_i : p.id_j < q.id_j;
+  });
   bond_index_valid_ = false;
   return added;
 }
@@ -920,7 +955,8 @@ void Simulation::ensure_bond_index() {
   bond_slots_.resize(nb);
   bond_of_slot_start_.assign(n + 1, 0);
   for (std::size_t b = 0; b < nb; ++b) {
-    bond_slots_[b] = {slot[static_cast<std::size_t>(bonds_[b].id_i)], slot[static_cast<std::size_t>(bonds_[b].id_j)]};
+    bond_slots_[b] = {slot[static_cast<std::size_t>(bonds_[b].id_i)],
+                      slot[static_cast<std::size_t>(bonds_[b].id_j)]};
     if (!bonds_[b].state.intact) continue;
     ++bond_of_slot_start_[static_cast<std::size_t>(bond_slots_[b].i) + 1];
     ++bond_of_slot_start_[static_cast<std::size_t>(bond_slots_[b].j) + 1];
@@ -930,8 +966,10 @@ void Simulation::ensure_bond_index() {
   std::vector<int> fill(bond_of_slot_start_.begin(), bond_of_slot_start_.end() - 1);
   for (std::size_t b = 0; b < nb; ++b) {  // in bond order: each sphere adds its loads in that order
     if (!bonds_[b].state.intact) continue;
-    bond_of_slot_[static_cast<std::size_t>(fill[static_cast<std::size_t>(bond_slots_[b].i)]++)] = static_cast<int>(2 * b);
-    bond_of_slot_[static_cast<std::size_t>(fill[static_cast<std::size_t>(bond_slots_[b].j)]++)] = static_cast<int>(2 * b + 1);
+    bond_of_slot_[static_cast<std::size_t>(fill[static_cast<std::size_t>(bond_slots_[b].i)]++)] =
+        static_cast<int>(2 * b);
+    bond_of_slot_[static_cast<std::size_t>(fill[static_cast<std::size_t>(bond_slots_[b].j)]++)] =
+        static_cast<int>(2 * b + 1);
   }
   bond_index_valid_ = true;
 }
@@ -947,7 +985,8 @@ void Simulation::update_bonds(double dt) {
     BondLoadOut& out = bond_load_[static_cast<std::size_t>(b)];
     out = {Vector3::Zero(), Vector3::Zero(), Vector3::Zero()};
     if (!bond.state.intact) continue;
-    const int i = bond_slots_[static_cast<std::size_t>(b)].i, j = bond_slots_[static_cast<std::size_t>(b)].j;
+    const int i = bond_slots_[static_cast<std::size_t>(b)].i,
+              j = bond_slots_[static_cast<std::size_t>(b)].j;
     const Vector3 d = s_.x[i] - s_.x[j];
     const double dist = d.norm();
     const double overlap = s_.radius[i] + s_.radius[j] - dist;
@@ -956,13 +995,15 @@ void Simulation::update_bonds(double dt) {
     // The bond point as the contact point of the pair law: the middle of the overlap (or gap).
     k.lever_i_m = s_.radius[i] - 0.5 * overlap;
     k.lever_j_m = s_.radius[j] - 0.5 * overlap;
-    k.v_rel = (s_.v[i] + s_.omega[i].cross(-k.lever_i_m * k.n)) - (s_.v[j] + s_.omega[j].cross(k.lever_j_m * k.n));
+    k.v_rel = (s_.v[i] + s_.omega[i].cross(-k.lever_i_m * k.n)) -
+              (s_.v[j] + s_.omega[j].cross(k.lever_j_m * k.n));
     k.omega_i = s_.omega[i];
     k.omega_j = s_.omega[j];
     k.mass_star_kg = s_.mass[i] * s_.mass[j] / (s_.mass[i] + s_.mass[j]);
     const BondSection x = BondSection::of(p, s_.radius[i], s_.radius[j]);
     const BondLoad l = update_bond(bond.state, p, x, k, dt);
-    bond.stress_ratio = std::max(l.tensile_stress_pa / p.tensile_strength_pa, l.shear_stress_pa / p.shear_strength_pa);
+    bond.stress_ratio = std::max(l.tensile_stress_pa / p.tensile_strength_pa,
+                                 l.shear_stress_pa / p.shear_strength_pa);
     if (l.broke) {
       bond.broken_step = this_step;
       continue;
@@ -1025,8 +1066,9 @@ double Simulation::bond_energy_j() const {
   double e = 0;
   for (const Bond& b : bonds_)
     if (b.state.intact) {
-      const BondSection x = BondSection::of(bond_params_, s_.radius[static_cast<std::size_t>(slot[static_cast<std::size_t>(b.id_i)])],
-                                            s_.radius[static_cast<std::size_t>(slot[static_cast<std::size_t>(b.id_j)])]);
+      const BondSection x = BondSection::of(
+          bond_params_, s_.radius[static_cast<std::size_t>(slot[static_cast<std::size_t>(b.id_i)])],
+          s_.radius[static_cast<std::size_t>(slot[static_cast<std::size_t>(b.id_j)])]);
       e += bond_strain_energy_j(b.state, bond_params_, x);
     }
   return e;
@@ -1041,7 +1083,8 @@ BondStepLimit Simulation::bond_time_step_limit_s(double steps_per_period) const 
   // most the largest row sum over the bodies' translation and rotation rows, where each bond adds
   // ‖K_ii‖/m_i + ‖K_ij‖/√(m_i m_j) terms. ‖K_c‖ = max(k̄n, k̄s) A; ‖K_c [r×]‖ = k̄s A |r| for a free
   // sphere (r ∥ n), at most max(k̄n, k̄s) A |r| for a clump member; ‖K_r‖ = max(k̄s J, k̄n I). A clump
-  // body uses its mass, its smallest principal moment and its members' levers to its centre of mass.
+  // body uses its mass, its smallest principal moment and its members' levers to its centre of
+  // mass.
   BondStepLimit out;
   out.dt_s = std::numeric_limits<double>::infinity();
   if (bonds_.empty()) return out;
@@ -1053,7 +1096,8 @@ BondStepLimit Simulation::bond_time_step_limit_s(double steps_per_period) const 
   const BondParameters& p = bond_params_;
   for (const Bond& b : bonds_) {
     if (!b.state.intact) continue;
-    const int s[2] = {slot[static_cast<std::size_t>(b.id_i)], slot[static_cast<std::size_t>(b.id_j)]};
+    const int s[2] = {slot[static_cast<std::size_t>(b.id_i)],
+                      slot[static_cast<std::size_t>(b.id_j)]};
     const Vector3 d = s_.x[s[0]] - s_.x[s[1]];
     const double dist = d.norm();
     const double overlap = s_.radius[s[0]] + s_.radius[s[1]] - dist;
@@ -1061,7 +1105,8 @@ BondStepLimit Simulation::bond_time_step_limit_s(double steps_per_period) const 
     const BondSection x = BondSection::of(p, s_.radius[s[0]], s_.radius[s[1]]);
     const double ka = std::max(p.normal_stiffness_pa_m, p.shear_stiffness_pa_m) * x.area_m2;
     const double ks = p.shear_stiffness_pa_m * x.area_m2;
-    const double kr = std::max(p.shear_stiffness_pa_m * x.polar_m4, p.normal_stiffness_pa_m * x.inertia_m4);
+    const double kr =
+        std::max(p.shear_stiffness_pa_m * x.polar_m4, p.normal_stiffness_pa_m * x.inertia_m4);
     double m[2], inertia[2], lever[2], c[2];
     std::size_t body[2];
     for (int k = 0; k < 2; ++k) {
@@ -1089,7 +1134,8 @@ BondStepLimit Simulation::bond_time_step_limit_s(double steps_per_period) const 
                         c[o] * lever[o] / std::sqrt(m[k] * inertia[o]);
       row_r[body[k]] += (c[k] * lever[k] * lever[k] + kr) / inertia[k] +
                         (std::min(c[k], c[o]) * lever[k] * lever[o] + kr) / si +
-                        c[k] * lever[k] / std::sqrt(inertia[k] * m[k]) + c[k] * lever[k] / std::sqrt(inertia[k] * m[o]);
+                        c[k] * lever[k] / std::sqrt(inertia[k] * m[k]) +
+                        c[k] * lever[k] / std::sqrt(inertia[k] * m[o]);
       ++count[body[k]];
       id_of_body[body[k]] = k == 0 ? b.id_i : b.id_j;
     }
@@ -1172,36 +1218,45 @@ void Simulation::guard() const {
     const Vector3& x = s_.x[i];
     const double v2 = s_.v[i].squaredNorm();
     const bool ok = x.allFinite() && std::isfinite(v2) && s_.omega[i].allFinite() &&
-                    (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all() && v2 <= vmax2;
+                    (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all() &&
+                    v2 <= vmax2;
     if (!ok && i < bad) bad = i;
   }
   if (bad == n) return;
   const int i = bad;
   const Vector3& x = s_.x[i];
-  const std::string where = fmt::format("step {} (t = {:.6g} s), sphere {} at ({:.6g}, {:.6g}, {:.6g}) m", step_,
-                                        time_s_, s_.id[i], x.x(), x.y(), x.z());
+  const std::string where =
+      fmt::format("step {} (t = {:.6g} s), sphere {} at ({:.6g}, {:.6g}, {:.6g}) m", step_, time_s_,
+                  s_.id[i], x.x(), x.y(), x.z());
   if (!x.allFinite() || !s_.v[i].allFinite() || !s_.omega[i].allFinite())
     throw RunError(where + ": position or velocity is not finite (NaN/inf); reduce the time step");
   if (!((x.array() >= lo.array()).all() && (x.array() <= hi.array()).all()))
-    throw RunError(where + fmt::format(": left the domain [({:.6g}, {:.6g}, {:.6g}), ({:.6g}, {:.6g}, {:.6g})] m",
-                                       lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()));
+    throw RunError(
+        where +
+        fmt::format(": left the domain [({:.6g}, {:.6g}, {:.6g}), ({:.6g}, {:.6g}, {:.6g})] m",
+                    lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()));
   const double speed = s_.v[i].norm();
-  throw RunError(where + fmt::format(": speed {:.6g} m/s exceeds dem.max_speed_m_s = {:.6g} (kinetic energy "
-                                     "blow-up {:.3g} J; reduce the time step)",
-                                     speed, settings_.max_speed_m_s, 0.5 * s_.mass[i] * speed * speed));
+  throw RunError(
+      where + fmt::format(": speed {:.6g} m/s exceeds dem.max_speed_m_s = {:.6g} (kinetic energy "
+                          "blow-up {:.3g} J; reduce the time step)",
+                          speed, settings_.max_speed_m_s, 0.5 * s_.mass[i] * speed * speed));
 }
 
 // ------------------------------------------------------------------ factory
 void Simulation::insert_from_factory() {
   if (!has_factory_ || inserted_ >= factory_.count || time_s_ < factory_.start_s) return;
   const auto due = std::min<std::int64_t>(
-      factory_.count, static_cast<std::int64_t>(std::floor(factory_.rate_per_s * (time_s_ - factory_.start_s))) + 1);
+      factory_.count,
+      static_cast<std::int64_t>(std::floor(factory_.rate_per_s * (time_s_ - factory_.start_s))) +
+          1);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   while (inserted_ < due) {
-    const double r = factory_.radius_min_m + (factory_.radius_max_m - factory_.radius_min_m) * u01(rng_);
+    const double r =
+        factory_.radius_min_m + (factory_.radius_max_m - factory_.radius_min_m) * u01(rng_);
     int tpl = -1;
     if (!factory_.templates.empty()) {
-      std::discrete_distribution<int> pick(factory_.template_weights.begin(), factory_.template_weights.end());
+      std::discrete_distribution<int> pick(factory_.template_weights.begin(),
+                                           factory_.template_weights.end());
       tpl = factory_.templates[pick(rng_)];
     }
     // The body's spheres relative to its centre (a clump template is scaled so that its first
@@ -1232,18 +1287,21 @@ void Simulation::insert_from_factory() {
     for (int attempt = 0; attempt < factory_.max_attempts_per_body && !placed; ++attempt) {
       Vector3 p;
       double bound = 0;
-      for (std::size_t k = 0; k < offs.size(); ++k) bound = std::max(bound, offs[k].norm() + radii[k]);
+      for (std::size_t k = 0; k < offs.size(); ++k)
+        bound = std::max(bound, offs[k].norm() + radii[k]);
       if (factory_.region == FactorySettings::Region::box) {
         const Vector3 lo = factory_.box_lo_m + Vector3::Constant(bound);
         const Vector3 hi = factory_.box_hi_m - Vector3::Constant(bound);
-        if ((hi.array() < lo.array()).any()) throw InputError("dem: factory box smaller than a particle");
+        if ((hi.array() < lo.array()).any())
+          throw InputError("dem: factory box smaller than a particle");
         p = lo + (hi - lo).cwiseProduct(Vector3(u01(rng_), u01(rng_), u01(rng_)));
       } else {
         const double rr = factory_.cylinder_radius_m - bound;
         const double h = factory_.cylinder_height_m - 2 * bound;
         if (rr <= 0 || h <= 0) throw InputError("dem: factory cylinder smaller than a particle");
         const double rho = rr * std::sqrt(u01(rng_)), phi = 2 * std::numbers::pi * u01(rng_);
-        p = factory_.cylinder_centre_m + Vector3(rho * std::cos(phi), rho * std::sin(phi), bound + h * u01(rng_));
+        p = factory_.cylinder_centre_m +
+            Vector3(rho * std::cos(phi), rho * std::sin(phi), bound + h * u01(rng_));
       }
       bool free = true;
       for (std::size_t i = 0; i < s_.size() && free; ++i) {
@@ -1256,7 +1314,8 @@ void Simulation::insert_from_factory() {
       }
       for (std::size_t w = 0; w < planes_.size() && free; ++w)
         for (std::size_t k = 0; k < offs.size() && free; ++k)
-          if ((p + offs[k] - planes_[w].point_m - planes_[w].motion.displacement(time_s_)).dot(planes_[w].normal) < radii[k])
+          if ((p + offs[k] - planes_[w].point_m - planes_[w].motion.displacement(time_s_))
+                  .dot(planes_[w].normal) < radii[k])
             free = false;
       if (!free) continue;
       if (tpl < 0) {
@@ -1268,7 +1327,8 @@ void Simulation::insert_from_factory() {
         // Scaled copies of a template share one cached entry per distinct scale.
         int id = -1;
         for (std::size_t k = 0; k < templates_.size(); ++k)
-          if (templates_[k].name == scaled.name + fmt::format("@{:.9g}", scale)) id = static_cast<int>(k);
+          if (templates_[k].name == scaled.name + fmt::format("@{:.9g}", scale))
+            id = static_cast<int>(k);
         if (id < 0) {
           scaled.name += fmt::format("@{:.9g}", scale);
           id = add_clump_template(scaled);
@@ -1285,7 +1345,8 @@ void Simulation::insert_from_factory() {
 void Simulation::step() {
   if (step_ == 0 && !list_valid_) {
     ensure_neighbors();
-    first_evaluation_ = true;  // forces of the initial state: bonds give their loads, do not advance
+    first_evaluation_ =
+        true;  // forces of the initial state: bonds give their loads, do not advance
     compute_forces();
     first_evaluation_ = false;
   }
@@ -1362,10 +1423,12 @@ double Simulation::bytes_per_sphere() const {
   double walls = static_cast<double>(wall_contacts_.capacity());
   for (const auto& b : wall_contacts_out_) walls += static_cast<double>(b.capacity());
   walls *= sizeof(WallContact);
-  for (const auto& l : mesh_history_) walls += static_cast<double>(l.capacity() * sizeof(MeshContact));
+  for (const auto& l : mesh_history_)
+    walls += static_cast<double>(l.capacity() * sizeof(MeshContact));
   double spill = 0;  // the pair loop's per-thread spill windows
   for (std::size_t t = 0; t < thread_f_.size(); ++t)
-    spill += static_cast<double>((thread_f_[t].capacity() + thread_t_[t].capacity()) * sizeof(Vector3));
+    spill +=
+        static_cast<double>((thread_f_[t].capacity() + thread_t_[t].capacity()) * sizeof(Vector3));
   return SphereArrays::bytes_per_sphere() + list_.bytes_per_sphere() + sizeof(Vector3) /* x_ref */ +
          sizeof(std::vector<MeshContact>) + (walls + spill) / n;
 }
@@ -1376,12 +1439,14 @@ std::vector<ContactHistory> Simulation::dense_wall_history(bool cylinders) const
   for (const WallContact& e : wall_contacts_) {
     const bool is_cylinder = e.wall >= static_cast<int>(np);
     if (is_cylinder != cylinders) continue;
-    h[static_cast<std::size_t>(e.sphere) * nw + static_cast<std::size_t>(e.wall) - (cylinders ? np : 0)] = e.history;
+    h[static_cast<std::size_t>(e.sphere) * nw + static_cast<std::size_t>(e.wall) -
+      (cylinders ? np : 0)] = e.history;
   }
   return h;
 }
 
-void Simulation::set_wall_history(const std::vector<ContactHistory>& planes, const std::vector<ContactHistory>& cylinders) {
+void Simulation::set_wall_history(const std::vector<ContactHistory>& planes,
+                                  const std::vector<ContactHistory>& cylinders) {
   // Every entry that differs from a fresh history, in sphere, then wall order.
   const std::size_t np = planes_.size(), nc = cylinders_.size(), n = s_.size();
   const ContactHistory fresh{};
@@ -1389,10 +1454,12 @@ void Simulation::set_wall_history(const std::vector<ContactHistory>& planes, con
   wall_contacts_.clear();
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t p = 0; p < np; ++p)
-      if (differs(planes[i * np + p])) wall_contacts_.push_back({static_cast<int>(i), static_cast<int>(p), planes[i * np + p]});
+      if (differs(planes[i * np + p]))
+        wall_contacts_.push_back({static_cast<int>(i), static_cast<int>(p), planes[i * np + p]});
     for (std::size_t c = 0; c < nc; ++c)
       if (differs(cylinders[i * nc + c]))
-        wall_contacts_.push_back({static_cast<int>(i), static_cast<int>(np + c), cylinders[i * nc + c]});
+        wall_contacts_.push_back(
+            {static_cast<int>(i), static_cast<int>(np + c), cylinders[i * nc + c]});
   }
 }
 
@@ -1433,7 +1500,8 @@ struct Reader {
   std::uint64_t remaining = 0;  // bytes left before the stored hash
   std::uint64_t hash = kFnv1a64Basis;
   void raw(char* p, std::uint64_t n) {
-    if (n > remaining) throw InputError(file + ": checkpoint is truncated or corrupt (a size beyond the file)");
+    if (n > remaining)
+      throw InputError(file + ": checkpoint is truncated or corrupt (a size beyond the file)");
     is.read(p, static_cast<std::streamsize>(n));
     if (!is) throw InputError(file + ": checkpoint is truncated or unreadable");
     remaining -= n;
@@ -1523,8 +1591,9 @@ struct BondColumns {
   }
   std::vector<Bond> bonds(const std::string& file) const {
     const std::size_t n = shear.size();
-    if (ids.size() != 2 * n || bend.size() != n || normal.size() != n || fn.size() != n || mt.size() != n ||
-        intact.size() != n || z.size() != n || ratio.size() != n || broken.size() != n)
+    if (ids.size() != 2 * n || bend.size() != n || normal.size() != n || fn.size() != n ||
+        mt.size() != n || intact.size() != n || z.size() != n || ratio.size() != n ||
+        broken.size() != n)
       throw InputError(file + ": checkpoint is corrupt (bond arrays of different lengths)");
     std::vector<Bond> out(n);
     for (std::size_t k = 0; k < n; ++k) {
@@ -1620,12 +1689,14 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   const auto file_bytes = std::filesystem::file_size(path, size_ec);
   char magic[8];
   is.read(magic, sizeof magic);
-  if (!is || size_ec || std::memcmp(magic, kCheckpointMagic, 6) != 0 || file_bytes < sizeof magic + 8)
+  if (!is || size_ec || std::memcmp(magic, kCheckpointMagic, 6) != 0 ||
+      file_bytes < sizeof magic + 8)
     throw InputError(path.string() + ": not an auger DEM checkpoint");
   if (std::memcmp(magic, kCheckpointMagic, sizeof magic) != 0)
-    throw InputError(fmt::format("{}: checkpoint format {}: expected {} (written by another auger version; rerun "
-                                 "from the start)",
-                                 path.string(), std::string(magic + 6, 2), std::string(kCheckpointMagic + 6, 2)));
+    throw InputError(fmt::format(
+        "{}: checkpoint format {}: expected {} (written by another auger version; rerun "
+        "from the start)",
+        path.string(), std::string(magic + 6, 2), std::string(kCheckpointMagic + 6, 2)));
   Reader r{is, path.string(), file_bytes - sizeof magic - 8};
   r.pod(time_s_);
   r.pod(step_);
@@ -1634,8 +1705,9 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   r.pod(nm);
   r.pod(nc);
   if (np != planes_.size() || nm != meshes_.size() || nc != cylinders_.size())
-    throw InputError(fmt::format("{}: checkpoint has {} planes, {} cylinders and {} meshes, the set-up {}, {} and {}",
-                                 path.string(), np, nc, nm, planes_.size(), cylinders_.size(), meshes_.size()));
+    throw InputError(fmt::format(
+        "{}: checkpoint has {} planes, {} cylinders and {} meshes, the set-up {}, {} and {}",
+        path.string(), np, nc, nm, planes_.size(), cylinders_.size(), meshes_.size()));
   serialize_spheres(r, s_);
   r.vec(c_.x);
   r.vec(c_.v);
@@ -1661,7 +1733,8 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   r.vec(list_.partner);
   r.vec(list_.history);
   if (list_.history.size() != list_.partner.size())
-    throw InputError(path.string() + ": checkpoint is corrupt (neighbour history of the wrong size)");
+    throw InputError(path.string() +
+                     ": checkpoint is corrupt (neighbour history of the wrong size)");
   list_.sync_touching();
   r.vec(x_ref_);
   std::uint8_t valid = 0;
@@ -1672,12 +1745,14 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   std::vector<ContactHistory> plane_history, cylinder_history;
   r.vec(plane_history);
   r.vec(cylinder_history);
-  if (plane_history.size() != s_.size() * planes_.size() || cylinder_history.size() != s_.size() * cylinders_.size())
+  if (plane_history.size() != s_.size() * planes_.size() ||
+      cylinder_history.size() != s_.size() * cylinders_.size())
     throw InputError(path.string() + ": checkpoint is corrupt (wall history of the wrong size)");
   set_wall_history(plane_history, cylinder_history);
   std::uint64_t nmh = 0;
   r.pod(nmh);
-  if (nmh > r.remaining / sizeof(std::uint64_t)) throw InputError(path.string() + ": checkpoint is corrupt");
+  if (nmh > r.remaining / sizeof(std::uint64_t))
+    throw InputError(path.string() + ": checkpoint is corrupt");
   mesh_history_.assign(nmh, {});
   for (auto& l : mesh_history_) r.vec(l);
   for (auto& m : meshes_) {
@@ -1705,14 +1780,16 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   std::vector<Bond> bonds = columns.bonds(path.string());
   for (const Bond& b : bonds)
     if (b.id_i < 0 || b.id_j <= b.id_i || b.id_j >= static_cast<std::int64_t>(s_.size()))
-      throw InputError(fmt::format("{}: checkpoint is corrupt (a bond between sphere ids {} and {} of {} spheres)",
-                                   path.string(), b.id_i, b.id_j, s_.size()));
+      throw InputError(fmt::format(
+          "{}: checkpoint is corrupt (a bond between sphere ids {} and {} of {} spheres)",
+          path.string(), b.id_i, b.id_j, s_.size()));
   if (!bonds.empty()) {  // the bonds find their spheres by id: the ids must be 0..n-1, each once
     std::vector<char> seen(s_.size(), 0);
     for (const std::int64_t id : s_.id) {
-      if (id < 0 || id >= static_cast<std::int64_t>(s_.size()) || seen[static_cast<std::size_t>(id)])
-        throw InputError(fmt::format("{}: checkpoint is corrupt (sphere id {} of {} spheres)", path.string(), id,
-                                     s_.size()));
+      if (id < 0 || id >= static_cast<std::int64_t>(s_.size()) ||
+          seen[static_cast<std::size_t>(id)])
+        throw InputError(fmt::format("{}: checkpoint is corrupt (sphere id {} of {} spheres)",
+                                     path.string(), id, s_.size()));
       seen[static_cast<std::size_t>(id)] = 1;
     }
   }
@@ -1726,8 +1803,8 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
 void Simulation::write_bed_csv(const std::filesystem::path& path) const {
   std::string text = "x,y,z,radius,clump\n";
   for (std::size_t i = 0; i < s_.size(); ++i)
-    text += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{}\n", s_.x[i].x(), s_.x[i].y(), s_.x[i].z(), s_.radius[i],
-                        s_.clump[i]);
+    text += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{}\n", s_.x[i].x(), s_.x[i].y(),
+                        s_.x[i].z(), s_.radius[i], s_.clump[i]);
   write_file_atomic(path, text);
 }
 

@@ -22,8 +22,8 @@ namespace auger::dem {
 struct SimulationSettings {
   double time_step_s = 1e-5;
   Vector3 gravity_m_s2 = Vector3(0, 0, -9.81);
-  double skin_m = 0.0008;           // neighbour-list skin; rebuilt when a sphere moved skin/2
-  int sort_interval_steps = 1000;   // re-sort spheres by cell at the first rebuild after this
+  double skin_m = 0.0008;          // neighbour-list skin; rebuilt when a sphere moved skin/2
+  int sort_interval_steps = 1000;  // re-sort spheres by cell at the first rebuild after this
   // Instability guard: a sphere outside this box, a non-finite value or a speed above the limit
   // stops the run with a RunError naming the step, the sphere and the cause.
   Vector3 domain_lo_m = Vector3::Constant(-1e3), domain_hi_m = Vector3::Constant(1e3);
@@ -37,11 +37,12 @@ struct FactorySettings {
   Vector3 box_lo_m = Vector3::Zero(), box_hi_m = Vector3::Zero();
   Vector3 cylinder_centre_m = Vector3::Zero();  // bottom centre
   double cylinder_radius_m = 0, cylinder_height_m = 0;
-  double rate_per_s = 0;             // bodies per second
-  std::int64_t count = 0;            // bodies to insert in total
+  double rate_per_s = 0;   // bodies per second
+  std::int64_t count = 0;  // bodies to insert in total
   double start_s = 0;
   double radius_min_m = 0, radius_max_m = 0;  // sphere radius, uniform in [min, max]
-  std::vector<int> templates;        // clump templates to mix (index into the simulation's), empty: spheres
+  std::vector<int>
+      templates;  // clump templates to mix (index into the simulation's), empty: spheres
   std::vector<double> template_weights;
   int material = 0;
   Vector3 velocity_m_s = Vector3::Zero();
@@ -62,17 +63,17 @@ struct SystemEnergy {
 struct Bond {
   std::int64_t id_i = 0, id_j = 0;
   BondState state;
-  double formed_z_m = 0;       // height of the bond point when the bond formed, m
-  double stress_ratio = 0;     // max(σ_max/σ̄c, τ_max/τ̄c) at the last update (≥ 1 in the step it broke)
+  double formed_z_m = 0;  // height of the bond point when the bond formed, m
+  double stress_ratio = 0;  // max(σ_max/σ̄c, τ_max/τ̄c) at the last update (≥ 1 in the step it broke)
   std::int64_t broken_step = -1;  // step in which it broke (−1: intact)
 };
 
 /// Which constraint gives a bonded step: the bond limit (Simulation::bond_time_step_limit_s).
 struct BondStepLimit {
-  double dt_s = 0;                 // the largest step the bonds allow (infinite without bonds)
-  double omega_bound_rad_s = 0;    // the bound on the fastest bonded frequency
-  std::int64_t sphere_id = -1;     // id of a sphere on the bounding row (−1: no bonds)
-  int bonds_of_body = 0;           // intact bonds of that sphere's body
+  double dt_s = 0;               // the largest step the bonds allow (infinite without bonds)
+  double omega_bound_rad_s = 0;  // the bound on the fastest bonded frequency
+  std::int64_t sphere_id = -1;   // id of a sphere on the bounding row (−1: no bonds)
+  int bonds_of_body = 0;         // intact bonds of that sphere's body
 };
 
 /// Steps per shortest (bounded) bonded period that the bond limit keeps by default
@@ -89,8 +90,8 @@ class Simulation {
   /// Interaction properties of a material pair (symmetric).
   void set_pair(int a, int b, const PairProperties& p);
   int add_clump_template(const ClumpTemplate& t);
-  int add_sphere(const Vector3& x, double radius_m, int material, const Vector3& v = Vector3::Zero(),
-                 const Vector3& omega = Vector3::Zero());
+  int add_sphere(const Vector3& x, double radius_m, int material,
+                 const Vector3& v = Vector3::Zero(), const Vector3& omega = Vector3::Zero());
   /// A clump of template `t`, its COM at `x`, body → world rotation `q`. Returns the clump index.
   int add_clump(int t, const Vector3& x, const Eigen::Quaterniond& q, int material,
                 const Vector3& v = Vector3::Zero(), const Vector3& omega = Vector3::Zero());
@@ -116,7 +117,8 @@ class Simulation {
   std::size_t intact_bonds() const;
   /// Intact bonds per sphere slot.
   std::vector<int> intact_bond_counts() const;
-  /// Largest stress ratio max(σ_max/σ̄c, τ_max/τ̄c) of the intact bonds of each sphere slot (0: none).
+  /// Largest stress ratio max(σ_max/σ̄c, τ_max/τ̄c) of the intact bonds of each sphere slot (0:
+  /// none).
   std::vector<double> bond_stress_ratios() const;
   /// Elastic energy stored in the intact bonds, J (bond_strain_energy_j summed).
   double bond_energy_j() const;
@@ -244,7 +246,8 @@ class Simulation {
   /// The dense per-sphere, per-wall history of the checkpoint format (AUGDEM05: planes
   /// [i * planes + p], cylinders [i * cylinders + c]) from the entries, and back.
   std::vector<ContactHistory> dense_wall_history(bool cylinders) const;
-  void set_wall_history(const std::vector<ContactHistory>& planes, const std::vector<ContactHistory>& cylinders);
+  void set_wall_history(const std::vector<ContactHistory>& planes,
+                        const std::vector<ContactHistory>& cylinders);
   struct MeshContact {
     int mesh, triangle;
     Vector3 point_ref;  // contact point in the mesh's reference frame (matches across triangles)
@@ -267,7 +270,8 @@ class Simulation {
     int i, j;
   };
   std::vector<BondSlots> bond_slots_;
-  std::vector<int> bond_of_slot_start_, bond_of_slot_;  // CSR: entries 2·bond + (0: side i, 1: side j)
+  std::vector<int> bond_of_slot_start_,
+      bond_of_slot_;  // CSR: entries 2·bond + (0: side i, 1: side j)
   struct BondLoadOut {
     Vector3 force_on_i, torque_on_i, torque_on_j;
   };

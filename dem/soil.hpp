@@ -47,17 +47,17 @@ struct LiftsSpec {
 
 struct SoilSpec {
   Material soil, stone;
-  PairProperties soil_pair;        // soil–soil (and soil–stone, stone–stone)
-  std::vector<SoilBand> bands;     // by top depth, shallowest first; empty: no band
+  PairProperties soil_pair;     // soil–soil (and soil–stone, stone–stone)
+  std::vector<SoilBand> bands;  // by top depth, shallowest first; empty: no band
   LiftsSpec lifts;
-  double radius_m = 0.004;         // sphere radius (median with a size distribution)
+  double radius_m = 0.004;            // sphere radius (median with a size distribution)
   std::vector<double> clump_weights;  // 1..4-sphere clumps
   double log_sd = 0, truncate_sd = 2;
   double stone_fraction = 0, stone_radius_m = 0.0075;
   double bed_depth_m = 0.12;
   bool level = true;
   double settled_packing = 0.55, insertion_packing = 0.25;
-  double adhesion_j_m2 = 0;        // soil–steel γ override (0: keep the wall pair's)
+  double adhesion_j_m2 = 0;  // soil–steel γ override (0: keep the wall pair's)
 
   bool has_psd() const { return log_sd > 0; }
   bool has_stones() const { return stone_fraction > 0; }
@@ -83,8 +83,9 @@ double soil_rayleigh_step_s(const SoilSpec& s);
 /// the soil pair and of each band's pair at `soil_speed_m_s`, and a smallest soil sphere against
 /// `wall` with `wall_pair` (soil.adhesion's γ applied, as add_soil_materials does) at
 /// `wall_speed_m_s`.
-std::vector<StepContact> soil_step_contacts(const SoilSpec& s, const Material& wall, PairProperties wall_pair,
-                                           double soil_speed_m_s, double wall_speed_m_s);
+std::vector<StepContact> soil_step_contacts(const SoilSpec& s, const Material& wall,
+                                            PairProperties wall_pair, double soil_speed_m_s,
+                                            double wall_speed_m_s);
 
 /// Material indices of a soil in a simulation (bands: one per SoilSpec::bands).
 struct SoilMaterials {
@@ -94,14 +95,16 @@ struct SoilMaterials {
 /// Adds the soil, stone and band materials, their pairs among themselves (a contact with a band
 /// body uses the deeper band's pair; soil, stone: the soil pair) and with `wall` (wall_pair,
 /// with the adhesion override).
-SoilMaterials add_soil_materials(Simulation& sim, const SoilSpec& s, int wall, PairProperties wall_pair);
+SoilMaterials add_soil_materials(Simulation& sim, const SoilSpec& s, int wall,
+                                 PairProperties wall_pair);
 
 /// Bodies to insert for a bed of `bed_depth_m` in a bin of radius `bin_radius_m`; with lifts the
 /// sums over the lifts, and the column height the sum of theirs (each lift's column stands on
 /// the lifts below, which settled lower than their columns).
 struct BedCounts {
   std::int64_t soil_bodies = 0, stones = 0;
-  double column_height_m = 0;  // insertion column height (lattice layers needed, with the sites stones block)
+  double column_height_m =
+      0;  // insertion column height (lattice layers needed, with the sites stones block)
 };
 BedCounts bed_counts(const SoilSpec& s, double bin_radius_m);
 
@@ -109,8 +112,8 @@ BedCounts bed_counts(const SoilSpec& s, double bin_radius_m);
 /// then the soil bodies on the fcc lattice (sites a stone blocks are skipped). Lifts are not
 /// looked at (dem/compaction.hpp fills them one by one with `s.lift(k)`). Returns the counts placed
 /// and the column's top above base_z_m (an InputError only when the stones find no room).
-BedCounts fill_cylinder(Simulation& sim, const SoilSpec& s, const SoilMaterials& m, double bin_radius_m,
-                        std::uint64_t seed, double base_z_m = 0);
+BedCounts fill_cylinder(Simulation& sim, const SoilSpec& s, const SoilMaterials& m,
+                        double bin_radius_m, std::uint64_t seed, double base_z_m = 0);
 
 /// Surface height of a bed: the mean over square columns of width 2 r_max inside
 /// `inner_radius_m` of the highest sphere top in each column, m.
@@ -124,8 +127,8 @@ int band_at(const SoilSpec& s, double z_m, double surface_z_m);
 /// Assigns the bands after the bed is made: soil bodies (stones keep theirs) whose centre of
 /// mass is deeper than a band's top below `surface_z_m` get its material (a clump as a whole).
 /// Returns the number of spheres in bands; `per_band`, when given, gets the count per band.
-std::size_t assign_soil_materials(Simulation& sim, const SoilSpec& s, const SoilMaterials& m, double surface_z_m,
-                                  std::vector<std::size_t>* per_band = nullptr);
+std::size_t assign_soil_materials(Simulation& sim, const SoilSpec& s, const SoilMaterials& m,
+                                  double surface_z_m, std::vector<std::size_t>* per_band = nullptr);
 
 /// Radii of `n` free spheres: lognormal about radius_m with log_sd, truncated (deterministic in
 /// `seed`). Exposed for tests.

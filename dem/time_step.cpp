@@ -31,14 +31,16 @@ double hertz_contact_time_constant() {
 double hertz_contact_time_s(double m_star_kg, double r_star_m, double e_star_pa,
                             double impact_speed_m_s) {
   return hertz_contact_time_constant() *
-         std::pow(m_star_kg * m_star_kg / (r_star_m * e_star_pa * e_star_pa * impact_speed_m_s), 0.2);
+         std::pow(m_star_kg * m_star_kg / (r_star_m * e_star_pa * e_star_pa * impact_speed_m_s),
+                  0.2);
 }
 
 double step_modulus_pa(const PairConstants& pc) {
   return pc.eepa ? pc.e_star_pa / (1.0 - pc.eepa_lambda_p) : pc.e_star_pa;
 }
 
-double pair_contact_time_s(const PairConstants& pc, double m_star_kg, double r_star_m, double impact_speed_m_s) {
+double pair_contact_time_s(const PairConstants& pc, double m_star_kg, double r_star_m,
+                           double impact_speed_m_s) {
   return hertz_contact_time_s(m_star_kg, r_star_m, step_modulus_pa(pc), impact_speed_m_s);
 }
 
@@ -56,12 +58,15 @@ TimeStepCheck check_time_step(double dt_s, double rayleigh_s, double contact_tim
   c.contact_time_s = contact_time_s;
   c.steps_per_contact = contact_time_s / dt_s;
   if (!(dt_s > 0) || !std::isfinite(dt_s)) {
-    throw InputError(fmt::format("{}: time step {:.4g} s: expected a positive time step", what, dt_s));
+    throw InputError(
+        fmt::format("{}: time step {:.4g} s: expected a positive time step", what, dt_s));
   }
   if (c.fraction > kMaxRayleighFraction) {
-    throw InputError(fmt::format(
-        "{}: time step {:.4g} s is {:.3f} of the Rayleigh step {:.4g} s: expected at most {} T_R = {:.4g} s",
-        what, dt_s, c.fraction, rayleigh_s, kMaxRayleighFraction, kMaxRayleighFraction * rayleigh_s));
+    throw InputError(
+        fmt::format("{}: time step {:.4g} s is {:.3f} of the Rayleigh step {:.4g} s: expected at "
+                    "most {} T_R = {:.4g} s",
+                    what, dt_s, c.fraction, rayleigh_s, kMaxRayleighFraction,
+                    kMaxRayleighFraction * rayleigh_s));
   }
   if (c.steps_per_contact < kMinStepsPerContact) {
     throw InputError(fmt::format(
@@ -84,8 +89,8 @@ double jkr_separation_work_j(const PairConstants& pc, double r_star_m) {
   if (!pc.jkr) return 0.0;
   const double e = pc.e_star_pa, c = pc.jkr_c, r = r_star_m;
   const auto antiderivative = [&](double a) {
-    return 8.0 * e / (15.0 * r * r) * std::pow(a, 5) - 8.0 * c * e / (3.0 * r) * a * a * a * std::sqrt(a) +
-           2.0 * c * c * e * a * a;
+    return 8.0 * e / (15.0 * r * r) * std::pow(a, 5) -
+           8.0 * c * e / (3.0 * r) * a * a * a * std::sqrt(a) + 2.0 * c * c * e * a * a;
   };
   const double a0 = std::cbrt(9.0 * c * c * r * r);
   const double dc = std::cbrt(pc.jkr_break_cube * r);  // δ_c < 0
@@ -94,7 +99,8 @@ double jkr_separation_work_j(const PairConstants& pc, double r_star_m) {
   return antiderivative(a_break) - antiderivative(a0);
 }
 
-double jkr_adhesion_step_s(const PairConstants& pc, double m_star_kg, double r_star_m, double steps) {
+double jkr_adhesion_step_s(const PairConstants& pc, double m_star_kg, double r_star_m,
+                           double steps) {
   if (!pc.jkr || !(steps > 0)) return std::numeric_limits<double>::infinity();
   const double w = jkr_separation_work_j(pc, r_star_m);
   const double v_esc = std::sqrt(2.0 * w / m_star_kg);
@@ -106,7 +112,8 @@ ChosenStep choose_time_step(const StepRule& rule) {
   out.jkr_limit_s = std::numeric_limits<double>::infinity();
   double tc = std::numeric_limits<double>::infinity();
   for (const StepContact& k : rule.contacts) {
-    out.jkr_limit_s = std::min(out.jkr_limit_s, jkr_adhesion_step_s(k.pc, k.m_star_kg, k.r_star_m, rule.jkr_adhesion_steps));
+    out.jkr_limit_s = std::min(out.jkr_limit_s, jkr_adhesion_step_s(k.pc, k.m_star_kg, k.r_star_m,
+                                                                    rule.jkr_adhesion_steps));
     tc = std::min(tc, pair_contact_time_s(k.pc, k.m_star_kg, k.r_star_m, k.impact_speed_m_s));
   }
   if (rule.given_s > 0) {
@@ -123,7 +130,8 @@ ChosenStep choose_time_step(const StepRule& rule) {
   out.check = check_time_step(out.dt_s, rule.rayleigh_s, tc, out.constraint);
   if (rule.given_s > 0 && rule.given_s > out.jkr_limit_s * (1 + 1e-12)) {
     out.warnings.push_back(fmt::format(
-        "{} = {:.4g} s is above the JKR adhesion limit {:.4g} s (dem.jkr_adhesion_steps = {}): a cohesive "
+        "{} = {:.4g} s is above the JKR adhesion limit {:.4g} s (dem.jkr_adhesion_steps = {}): a "
+        "cohesive "
         "contact crosses its adhesive range in {:.1f} steps and the cohesive loads move with Δt",
         rule.given_key, rule.given_s, out.jkr_limit_s, rule.jkr_adhesion_steps,
         rule.jkr_adhesion_steps * out.jkr_limit_s / rule.given_s));

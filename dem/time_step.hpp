@@ -40,7 +40,8 @@ double hertz_contact_time_constant();
 /// The modulus of the pair's stiffest normal spring: E* (Hertz, JKR) or E_load / (1 − λp).
 double step_modulus_pa(const PairConstants& pc);
 /// hertz_contact_time_s with step_modulus_pa(pc).
-double pair_contact_time_s(const PairConstants& pc, double m_star_kg, double r_star_m, double impact_speed_m_s);
+double pair_contact_time_s(const PairConstants& pc, double m_star_kg, double r_star_m,
+                           double impact_speed_m_s);
 /// The Rayleigh step `rayleigh_s` of the material scaled for the pair's stiffest spring:
 /// rayleigh_s · sqrt(E*_materials / step_modulus_pa(pc)) (unchanged for Hertz and JKR).
 double pair_rayleigh_step_s(const PairConstants& pc, double rayleigh_s);
@@ -82,7 +83,8 @@ TimeStepCheck check_time_step(double dt_s, double rayleigh_s, double contact_tim
 /// has the antiderivative (8 E*/(15 R*²)) a⁵ − (8 c E*/(3 R*)) a^(7/2) + 2 c² E* a².
 double jkr_separation_work_j(const PairConstants& pc, double r_star_m);
 /// |δ_c| / (steps · sqrt(2 W / m*)), s; +inf for a pair without JKR or steps ≤ 0.
-double jkr_adhesion_step_s(const PairConstants& pc, double m_star_kg, double r_star_m, double steps);
+double jkr_adhesion_step_s(const PairConstants& pc, double m_star_kg, double r_star_m,
+                           double steps);
 
 // ------------------------------------------------------------------ the one step rule
 /// One kind of contact the step must resolve: the pair, the effective mass and radius of its
@@ -94,11 +96,11 @@ struct StepContact {
 
 /// What a scenario's step is made of (step_rule reads the keys).
 struct StepRule {
-  double rayleigh_s = 0;           // T_R of the smallest sphere (pair_rayleigh_step_s for EEPA)
-  double given_s = 0;              // the scenario's explicit step (> 0), else the rule below
-  std::string given_key;           // its key ("drill.time_step_s"); "" when the scenario has none
-  double fraction = 0.25;          // dem.time_step_fraction of T_R
-  double jkr_adhesion_steps = 0;   // dem.jkr_adhesion_steps (0: no JKR limit)
+  double rayleigh_s = 0;          // T_R of the smallest sphere (pair_rayleigh_step_s for EEPA)
+  double given_s = 0;             // the scenario's explicit step (> 0), else the rule below
+  std::string given_key;          // its key ("drill.time_step_s"); "" when the scenario has none
+  double fraction = 0.25;         // dem.time_step_fraction of T_R
+  double jkr_adhesion_steps = 0;  // dem.jkr_adhesion_steps (0: no JKR limit)
   std::vector<StepContact> contacts;
 };
 
@@ -106,8 +108,8 @@ struct ChosenStep {
   double dt_s = 0;
   /// What set Δt: the explicit key, "dem.time_step_fraction" or "dem.jkr_adhesion_steps".
   std::string constraint;
-  double jkr_limit_s = 0;   // the smallest JKR adhesion limit of the contacts (+inf: none)
-  TimeStepCheck check;      // against the shortest Hertz contact time of the contacts
+  double jkr_limit_s = 0;  // the smallest JKR adhesion limit of the contacts (+inf: none)
+  TimeStepCheck check;     // against the shortest Hertz contact time of the contacts
   /// Non-empty when an explicit step is above the JKR adhesion limit (the cohesive response is
   /// then not converged in Δt), or the check's warning.
   std::vector<std::string> warnings;

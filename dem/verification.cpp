@@ -20,7 +20,7 @@ namespace {
 const Material kSoil{"soil", 1.0e6, 0.35, 1570};
 const Material kSteel{"steel", 7.94e10, 0.30, 7850};
 constexpr double kSoilRadius_m = 0.002;
-constexpr double kImpactTolerance = 0.01;       // PHYSICS.md: within 1 %
+constexpr double kImpactTolerance = 0.01;        // PHYSICS.md: within 1 %
 constexpr double kConservationTolerance = 1e-6;  // PHYSICS.md: 1e-6 over 1e5 steps
 
 void impact_cases(VerifyCases& out) {
@@ -34,11 +34,12 @@ void impact_cases(VerifyCases& out) {
     spec.speed_m_s = 0.5;
     spec.pair = PairProperties{1.0, 0.0, 0.0, 0.0};
     const ImpactResult elastic = simulate_impact(spec);
-    out.push_back({"engine_hertz_contact_time_" + what, elastic.hertz_contact_time_s, elastic.contact_time_s,
-                   kImpactTolerance, "s"});
+    out.push_back({"engine_hertz_contact_time_" + what, elastic.hertz_contact_time_s,
+                   elastic.contact_time_s, kImpactTolerance, "s"});
     spec.pair.restitution = wall ? 0.2 : 0.65;  // Table 10 soil–steel and soil–soil
     const ImpactResult damped = simulate_impact(spec);
-    out.push_back({"engine_restitution_" + what, spec.pair.restitution, damped.restitution, kImpactTolerance, ""});
+    out.push_back({"engine_restitution_" + what, spec.pair.restitution, damped.restitution,
+                   kImpactTolerance, ""});
   }
 }
 
@@ -49,16 +50,18 @@ void clump_cases(VerifyCases& out) {
   Simulation sim(s);
   const int m = sim.add_material(kSoil);
   const int t = sim.add_clump_template(seed_paper_templates(kSoilRadius_m)[3]);
-  sim.add_clump(t, Vector3::Zero(), Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Vector3(1, 2, 3).normalized())), m,
+  sim.add_clump(t, Vector3::Zero(),
+                Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Vector3(1, 2, 3).normalized())), m,
                 Vector3(0.01, 0, 0), Vector3(20, -35, 50));
   const double e0 = sim.energy().kinetic_j();
   const Vector3 l0 = sim.clumps().angular_momentum[0];
   constexpr int kSteps = 100000;
   sim.run(kSteps);
   out.push_back({"engine_clump_angular_momentum_rel_drift_1e5_steps", 0.0,
-                 (sim.clumps().angular_momentum[0] - l0).norm() / l0.norm(), kConservationTolerance, ""});
-  out.push_back({"engine_clump_kinetic_energy_rel_drift_1e5_steps", 0.0, sim.energy().kinetic_j() / e0 - 1.0,
-                 kConservationTolerance, ""});
+                 (sim.clumps().angular_momentum[0] - l0).norm() / l0.norm(), kConservationTolerance,
+                 ""});
+  out.push_back({"engine_clump_kinetic_energy_rel_drift_1e5_steps", 0.0,
+                 sim.energy().kinetic_j() / e0 - 1.0, kConservationTolerance, ""});
 }
 
 /// A sphere sliding without friction over a flat mesh of many small triangles moves exactly as
@@ -75,12 +78,14 @@ void flat_mesh_case(VerifyCases& out) {
     // Start at the static overlap, m g = (4/3) E* sqrt(R) δ^(3/2).
     const PairConstants pc = make_pair_constants(kSoil, kSteel, PairProperties{0.5, 0.0, 0.0, 0.0});
     const double mass = kSoil.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
-    const double delta = std::pow(mass * 9.81 / (4.0 / 3.0 * pc.e_star_pa * std::sqrt(r)), 2.0 / 3.0);
+    const double delta =
+        std::pow(mass * 9.81 / (4.0 / 3.0 * pc.e_star_pa * std::sqrt(r)), 2.0 / 3.0);
     if (mesh) {
       MeshWall mw;
       mw.name = "floor";
       mw.material = w;
-      mw.mesh = meshes::make_rectangle(Vector3(-0.01, -0.01, 0), Vector3(0.04, 0, 0), Vector3(0, 0.02, 0), 0.0015);
+      mw.mesh = meshes::make_rectangle(Vector3(-0.01, -0.01, 0), Vector3(0.04, 0, 0),
+                                       Vector3(0, 0.02, 0), 0.0015);
       sim.add_sphere(Vector3(0, 0.0013, r - delta), r, m, Vector3(0.2, 0.07, 0));
       sim.add_mesh(mw);
     } else {
@@ -108,7 +113,8 @@ void neighbor_case(VerifyCases& out) {
       "", "verify", {"bed.box_m=[0.03, 0.03, 0.2]", "bed.fill_hi_m=[0.0275, 0.0275, 0.03]"});
   auto sim = make_bed(cfg, 1);
   sim->run(2500);
-  const double extra = sim->settings().skin_m + interaction_range_m(sim->pair(0, 0), 0.5 * kSoilRadius_m);
+  const double extra =
+      sim->settings().skin_m + interaction_range_m(sim->pair(0, 0), 0.5 * kSoilRadius_m);
   auto brute = brute_force_pairs(sim->spheres(), extra);
   CellGrid grid;
   grid.build(sim->spheres().x, 2 * kSoilRadius_m + extra);
@@ -116,13 +122,15 @@ void neighbor_case(VerifyCases& out) {
   list.build(sim->spheres(), grid, extra);
   std::vector<std::pair<int, int>> got;
   for (std::size_t i = 0; i + 1 < list.offsets.size(); ++i)
-    for (int k = list.offsets[i]; k < list.offsets[i + 1]; ++k) got.emplace_back(static_cast<int>(i), list.partner[k]);
+    for (int k = list.offsets[i]; k < list.offsets[i + 1]; ++k)
+      got.emplace_back(static_cast<int>(i), list.partner[k]);
   std::sort(got.begin(), got.end());
   std::sort(brute.begin(), brute.end());
   std::vector<std::pair<int, int>> diff;
-  std::set_symmetric_difference(got.begin(), got.end(), brute.begin(), brute.end(), std::back_inserter(diff));
-  out.push_back({"engine_neighbor_list_pairs_differing_from_brute_force", 0.0, static_cast<double>(diff.size()), 0.0,
-                 "pairs"});
+  std::set_symmetric_difference(got.begin(), got.end(), brute.begin(), brute.end(),
+                                std::back_inserter(diff));
+  out.push_back({"engine_neighbor_list_pairs_differing_from_brute_force", 0.0,
+                 static_cast<double>(diff.size()), 0.0, "pairs"});
 }
 
 }  // namespace

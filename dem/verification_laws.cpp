@@ -25,7 +25,9 @@ const PairProperties kSoilSoil{0.65, 0.36, 0.2, 5.85};
 const PairProperties kSoilSteel{0.2, 0.5, 0.05, 0.0};
 constexpr double kPaperRadius_m = 0.004;  // 4 mm soil spheres (PHYSICS.md)
 
-double sphere_mass_kg(const Material& m, double r) { return m.density_kg_m3 * 4.0 / 3.0 * kPi * r * r * r; }
+double sphere_mass_kg(const Material& m, double r) {
+  return m.density_kg_m3 * 4.0 / 3.0 * kPi * r * r * r;
+}
 
 double static_overlap_m(const PairConstants& pc, double load_n, double r_star) {
   return std::pow(load_n / (4.0 / 3.0 * pc.e_star_pa * std::sqrt(r_star)), 2.0 / 3.0);
@@ -35,7 +37,8 @@ double static_overlap_m(const PairConstants& pc, double load_n, double r_star) {
 // the second half of `duration_s` (after the Mindlin spring has loaded).
 double incline_acceleration(const PairConstants& pc, double theta, double duration_s) {
   const double r = kPaperRadius_m, m = sphere_mass_kg(kSoil, r);
-  const double dt = 0.05 * rayleigh_step_s(r, kSoil.density_kg_m3, kSoil.shear_modulus_pa, kSoil.poisson_ratio);
+  const double dt =
+      0.05 * rayleigh_step_s(r, kSoil.density_kg_m3, kSoil.shear_modulus_pa, kSoil.poisson_ratio);
   const Vec3 g(kGravity_m_s2 * std::sin(theta), 0, -kGravity_m_s2 * std::cos(theta));
   Vec3 x(0, 0, r - static_overlap_m(pc, m * kGravity_m_s2 * std::cos(theta), r)), v = Vec3::Zero();
   ContactHistory h;
@@ -59,7 +62,8 @@ double incline_acceleration(const PairConstants& pc, double theta, double durati
 }  // namespace
 
 double sphere_on_plane_step_s() {
-  return 0.1 * rayleigh_step_s(kPaperRadius_m, kSoil.density_kg_m3, kSoil.shear_modulus_pa, kSoil.poisson_ratio);
+  return 0.1 * rayleigh_step_s(kPaperRadius_m, kSoil.density_kg_m3, kSoil.shear_modulus_pa,
+                               kSoil.poisson_ratio);
 }
 
 void simulate_sphere_on_plane(const PairConstants& pc, Vec3 v, Vec3 w, double duration_s,
@@ -76,7 +80,8 @@ void simulate_sphere_on_plane(const PairConstants& pc, Vec3 v, Vec3 w, double du
     const ContactGeometry geo{n, delta, r, m, v + w.cross(lever)};
     const ContactResult res = evaluate(HertzMindlin{}, pc, geo, h, dt);
     f = res.force_on_i + Vec3(0, 0, -m * kGravity_m_s2);
-    const RollingContact rc{n, w, Vec3::Zero(), lever.norm(), 0, r, delta, m, 0, 1.0 / inertia, 0, true};
+    const RollingContact rc{n, w,   Vec3::Zero(), lever.norm(), 0, r, delta, m, 0, 1.0 / inertia,
+                            0, true};
     tq = lever.cross(res.force_on_i) + rolling_torques(pc, rc, res, h, dt).on_i;
   };
   accel();
@@ -163,7 +168,9 @@ NormalImpactResult simulate_normal_impact(const Material& material, const Materi
   ContactHistory h;
   auto force = [&] {
     const ContactGeometry g{Vec3::UnitX(), touch - x, r_star, m_star, Vec3(v, 0, 0)};
-    return (pc.eepa ? evaluate(HertzMindlinEEPA{}, pc, g, h, dt) : evaluate(HertzMindlin{}, pc, g, h, dt)).force_on_i.x();
+    return (pc.eepa ? evaluate(HertzMindlinEEPA{}, pc, g, h, dt)
+                    : evaluate(HertzMindlin{}, pc, g, h, dt))
+        .force_on_i.x();
   };
   double f = force(), t = 0, t_start = -1, t_end = -1;
   const int max_steps = static_cast<int>(100 * steps_per_contact);
@@ -178,7 +185,7 @@ NormalImpactResult simulate_normal_impact(const Material& material, const Materi
     if (t_start >= 0 && d_old >= 0 && d_new < 0) t_end = t + dt * d_old / (d_old - d_new);
     t += dt;
   }
-  if (t_end < 0) return {-1.0, 0.0};  // captured: the contact never separated
+  if (t_end < 0) return {-1.0, 0.0};        // captured: the contact never separated
   return {t_end - t_start, v / speed_m_s};  // −v_after / v_before with v_before = −speed
 }
 
@@ -194,15 +201,24 @@ VerifyCases contact_law_verification() {
   cases.push_back({"steel_youngs_modulus", 2.0644e11, kSteel.youngs_modulus_pa(), 1e-4, "Pa"});
 
   // JKR closed forms (in units of π γ R*)
-  cases.push_back({"jkr_force_minimum_over_pi_gamma_r", -3.0,
-                   jkr_force(std::cbrt(9 * kPi * gamma * r_star * r_star / (4 * es)), gamma, es, r_star) / pgr, 1e-10, ""});
-  cases.push_back({"jkr_force_at_zero_overlap_over_pi_gamma_r", -8.0 / 3.0,
-                   jkr_force(jkr_contact_radius(0.0, gamma, es, r_star, 0.0), gamma, es, r_star) / pgr, 1e-9, ""});
-  cases.push_back({"jkr_force_at_turning_point_over_pi_gamma_r", -5.0 / 3.0,
-                   jkr_force(jkr_turning_contact_radius(gamma, es, r_star), gamma, es, r_star) / pgr, 1e-10, ""});
-  cases.push_back({"jkr_force_at_critical_radius_over_pi_gamma_r", -1.5,
-                   jkr_force(jkr_critical_contact_radius(gamma, es, r_star), gamma, es, r_star) / pgr, 1e-10, ""});
-  cases.push_back({"jkr_critical_overlap_paper_soil", -78.1e-6, jkr_critical_overlap(gamma, es, r_star), 1e-3, "m"});
+  cases.push_back(
+      {"jkr_force_minimum_over_pi_gamma_r", -3.0,
+       jkr_force(std::cbrt(9 * kPi * gamma * r_star * r_star / (4 * es)), gamma, es, r_star) / pgr,
+       1e-10, ""});
+  cases.push_back(
+      {"jkr_force_at_zero_overlap_over_pi_gamma_r", -8.0 / 3.0,
+       jkr_force(jkr_contact_radius(0.0, gamma, es, r_star, 0.0), gamma, es, r_star) / pgr, 1e-9,
+       ""});
+  cases.push_back(
+      {"jkr_force_at_turning_point_over_pi_gamma_r", -5.0 / 3.0,
+       jkr_force(jkr_turning_contact_radius(gamma, es, r_star), gamma, es, r_star) / pgr, 1e-10,
+       ""});
+  cases.push_back(
+      {"jkr_force_at_critical_radius_over_pi_gamma_r", -1.5,
+       jkr_force(jkr_critical_contact_radius(gamma, es, r_star), gamma, es, r_star) / pgr, 1e-10,
+       ""});
+  cases.push_back({"jkr_critical_overlap_paper_soil", -78.1e-6,
+                   jkr_critical_overlap(gamma, es, r_star), 1e-3, "m"});
   {
     // contact-radius inversion on the stable branch: worst relative error in a over [δ_c, 0.1 R*]
     const double dc = jkr_critical_overlap(gamma, es, r_star);
@@ -225,7 +241,8 @@ VerifyCases contact_law_verification() {
     for (double d = 0; d < 0.05 * r_star; d += step)
       evaluate(HertzMindlinJKR{}, ss, {Vec3::UnitZ(), d, r_star, 1e-4, Vec3::Zero()}, h, 1e-6);
     for (double d = 0.05 * r_star;; d -= step) {
-      const ContactResult r = evaluate(HertzMindlinJKR{}, ss, {Vec3::UnitZ(), d, r_star, 1e-4, Vec3::Zero()}, h, 1e-6);
+      const ContactResult r =
+          evaluate(HertzMindlinJKR{}, ss, {Vec3::UnitZ(), d, r_star, 1e-4, Vec3::Zero()}, h, 1e-6);
       if (!r.active) break;
       f_min = std::min(f_min, r.normal_force_n);
       last = d;
@@ -235,7 +252,8 @@ VerifyCases contact_law_verification() {
   }
 
   // Time step
-  const double tr = rayleigh_step_s(kPaperRadius_m, kSoil.density_kg_m3, kSoil.shear_modulus_pa, kSoil.poisson_ratio);
+  const double tr = rayleigh_step_s(kPaperRadius_m, kSoil.density_kg_m3, kSoil.shear_modulus_pa,
+                                    kSoil.poisson_ratio);
   cases.push_back({"rayleigh_step_4mm_soil", 0.533e-3, tr, 1e-3, "s"});
   const double m = sphere_mass_kg(kSoil, kPaperRadius_m);
   cases.push_back({"hertz_contact_time_soil_soil_0.5m_s", 1.29e-3,
@@ -247,12 +265,17 @@ VerifyCases contact_law_verification() {
     const double rs = wall ? kPaperRadius_m : r_star, ms = wall ? m : m / 2;
     const Material& other = wall ? kSteel : kSoil;
     const PairConstants elastic = make_pair_constants(kSoil, other, {1.0, 0.5, 0.0, 0.0});
-    const NormalImpactResult o = simulate_normal_impact(kSoil, kSteel, {1.0, 0.5, 0.0, 0.0}, wall, kPaperRadius_m, 0.5, 500);
-    cases.push_back({"hertz_contact_time_" + what, 2.87 * std::pow(ms * ms / (rs * elastic.e_star_pa * elastic.e_star_pa * 0.5), 0.2),
-                     o.contact_time_s, 0.01, "s"});
+    const NormalImpactResult o =
+        simulate_normal_impact(kSoil, kSteel, {1.0, 0.5, 0.0, 0.0}, wall, kPaperRadius_m, 0.5, 500);
+    cases.push_back(
+        {"hertz_contact_time_" + what,
+         2.87 * std::pow(ms * ms / (rs * elastic.e_star_pa * elastic.e_star_pa * 0.5), 0.2),
+         o.contact_time_s, 0.01, "s"});
     for (double e : {0.2, 0.65}) {
-      const NormalImpactResult d = simulate_normal_impact(kSoil, kSteel, {e, 0.5, 0.0, 0.0}, wall, kPaperRadius_m, 0.5, 500);
-      cases.push_back({"restitution_" + what + "_e" + (e < 0.5 ? "0.2" : "0.65"), e, d.restitution, 0.01, ""});
+      const NormalImpactResult d =
+          simulate_normal_impact(kSoil, kSteel, {e, 0.5, 0.0, 0.0}, wall, kPaperRadius_m, 0.5, 500);
+      cases.push_back(
+          {"restitution_" + what + "_e" + (e < 0.5 ? "0.2" : "0.65"), e, d.restitution, 0.01, ""});
     }
   }
 
@@ -270,7 +293,9 @@ VerifyCases contact_law_verification() {
     const int steps = 20000;
     ContactHistory h;
     auto f_at = [&](double d) {
-      return evaluate(HertzMindlinEEPA{}, pe, {Vec3::UnitZ(), d, r_star, 1e-4, Vec3::Zero()}, h, 1e-6).normal_force_n;
+      return evaluate(HertzMindlinEEPA{}, pe, {Vec3::UnitZ(), d, r_star, 1e-4, Vec3::Zero()}, h,
+                      1e-6)
+          .normal_force_n;
     };
     double w = 0, f_prev = law.f0_n, f_min = 0;
     for (int i = 1; i <= steps; ++i) {
@@ -278,40 +303,50 @@ VerifyCases contact_law_verification() {
       w += 0.5 * (f + f_prev) * dmax / steps;
       f_prev = f;
     }
-    cases.push_back({"eepa_loading_force_at_0.02_r_star", law.f0_n + law.k1 * std::pow(dmax, 1.5), f_prev, 1e-12, "N"});
+    cases.push_back({"eepa_loading_force_at_0.02_r_star", law.f0_n + law.k1 * std::pow(dmax, 1.5),
+                     f_prev, 1e-12, "N"});
     for (int i = steps - 1; i >= 0; --i) {
       const double f = i > 0 ? f_at(dmax * i / steps) : law.f0_n;
       w -= 0.5 * (f + f_prev) * dmax / steps;
       f_min = std::min(f_min, f);
       f_prev = f;
     }
-    cases.push_back({"eepa_cycle_dissipated_work", eepa_loading_work_j(law, dmax) - eepa_unloading_work_j(law, dmax), w, 1e-5, "J"});
-    cases.push_back({"eepa_pull_off_f0_minus_1.5_pi_gamma_a", eepa_min_force_n(law, dmax), f_min, 2e-4, "N"});  // sampled every δmax/20000
+    cases.push_back({"eepa_cycle_dissipated_work",
+                     eepa_loading_work_j(law, dmax) - eepa_unloading_work_j(law, dmax), w, 1e-5,
+                     "J"});
+    cases.push_back({"eepa_pull_off_f0_minus_1.5_pi_gamma_a", eepa_min_force_n(law, dmax), f_min,
+                     2e-4, "N"});  // sampled every δmax/20000
     // f0 = Δγ = 0: e² = [1 − λp^(5/3) − (5/2) λp (1 − λp^(2/3))] / (1 − λp) = 0.4449 at λp = 0.5
     p.eepa.pulloff_force_n = 0;
     p.eepa.surface_energy_j_m2 = 0;
     const double lp = 0.5;
-    const double e = std::sqrt((1 - std::pow(lp, 5.0 / 3.0) - 2.5 * lp * (1 - std::pow(lp, 2.0 / 3.0))) / (1 - lp));
-    cases.push_back({"eepa_plastic_restitution_lambda_0.5", e,
-                     simulate_normal_impact(kSoil, kSoil, p, false, kPaperRadius_m, 0.5, 500).restitution, 0.01, ""});
+    const double e = std::sqrt(
+        (1 - std::pow(lp, 5.0 / 3.0) - 2.5 * lp * (1 - std::pow(lp, 2.0 / 3.0))) / (1 - lp));
+    cases.push_back(
+        {"eepa_plastic_restitution_lambda_0.5", e,
+         simulate_normal_impact(kSoil, kSoil, p, false, kPaperRadius_m, 0.5, 500).restitution, 0.01,
+         ""});
   }
 
   // Sliding on an incline: acceleration g (sin θ − μs cos θ) above tan θ = μs, none below
   {
     const double theta = std::atan(st.mu_s) + 0.05;
-    cases.push_back({"incline_sliding_acceleration", kGravity_m_s2 * (std::sin(theta) - st.mu_s * std::cos(theta)),
+    cases.push_back({"incline_sliding_acceleration",
+                     kGravity_m_s2 * (std::sin(theta) - st.mu_s * std::cos(theta)),
                      incline_acceleration(st, theta, 0.2), 0.01, "m/s2"});
     cases.push_back({"incline_sticks_below_tan_theta_mu", 0.0,
                      incline_acceleration(st, std::atan(st.mu_s) - 0.05, 0.2), 1e-6, "m/s2"});
   }
   // Every rolling law stops a sphere rolling on a plane at t = 1.4 v0 / (μr g): the constant
   // forms from the start, sds once its spring reached the plastic limit (after ~1e-2 rad).
-  for (const auto& [model, label] : {std::pair{RollingModel::edem, "edem"}, std::pair{RollingModel::cdt, "cdt"},
-                                     std::pair{RollingModel::cdt_limited, "cdt_limited"}, std::pair{RollingModel::sds, "sds"}}) {
+  for (const auto& [model, label] :
+       {std::pair{RollingModel::edem, "edem"}, std::pair{RollingModel::cdt, "cdt"},
+        std::pair{RollingModel::cdt_limited, "cdt_limited"}, std::pair{RollingModel::sds, "sds"}}) {
     PairConstants pc = st;
     pc.rolling = model;
-    cases.push_back({std::string("rolling_stop_time_") + label, 1.4 * 0.1 / (pc.mu_r * kGravity_m_s2),
-                     rolling_stop_time_s(pc, 0.1), 0.01, "s"});
+    cases.push_back({std::string("rolling_stop_time_") + label,
+                     1.4 * 0.1 / (pc.mu_r * kGravity_m_s2), rolling_stop_time_s(pc, 0.1), 0.01,
+                     "s"});
   }
 
   // A sphere swept across a flat mesh of many triangles: one contact, normal +z, constant overlap

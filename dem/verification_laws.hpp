@@ -10,8 +10,8 @@ namespace auger::dem {
 
 /// JKR forces at their closed-form points, δ_c of the paper's soil, E*, the Rayleigh step,
 /// the Hertz contact time, simulated normal impacts (duration and restitution), the incline
-/// sliding threshold, the rolling stop of every rolling law, flat-mesh smoothness, and the EEPA loading
-/// curve, cycle work, pull-off and plastic restitution. Takes about 0.1 s.
+/// sliding threshold, the rolling stop of every rolling law, flat-mesh smoothness, and the EEPA
+/// loading curve, cycle work, pull-off and plastic restitution. Takes about 0.1 s.
 VerifyCases contact_law_verification();
 
 /// A sphere of the paper's soil (4 mm) rolling without slipping at `v0_m_s` on a fixed plane

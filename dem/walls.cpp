@@ -43,7 +43,8 @@ void MeshWall::prepare(double margin, double cell_m) {
   grid_cell_m = 0.5 * cell_m;
   const Vector3 ext = hi - lo;
   while ((std::floor(ext.x() / grid_cell_m) + 1) * (std::floor(ext.y() / grid_cell_m) + 1) *
-             (std::floor(ext.z() / grid_cell_m) + 1) > kMaxMeshGridCells)
+             (std::floor(ext.z() / grid_cell_m) + 1) >
+         kMaxMeshGridCells)
     grid_cell_m *= 1.25;
   grid_origin = lo;
   gx = static_cast<int>(ext.x() / grid_cell_m) + 1;
@@ -76,12 +77,15 @@ void MeshWall::prepare(double margin, double cell_m) {
       for (int y = a.y(); y <= b.y(); ++y)
         for (int x = a.x(); x <= b.x(); ++x) {
           const Vector3 centre = grid_origin + grid_cell_m * Vector3(x + 0.5, y + 0.5, z + 0.5);
-          if ((closest_point_on_triangle(centre, va, vb, vc).point - centre).squaredNorm() > reach * reach) continue;
+          if ((closest_point_on_triangle(centre, va, vb, vc).point - centre).squaredNorm() >
+              reach * reach)
+            continue;
           lists[(static_cast<std::size_t>(z) * gy + y) * gx + x].push_back(static_cast<int>(t));
         }
   }
   cell_start.assign(ncell + 1, 0);
-  for (std::size_t c = 0; c < ncell; ++c) cell_start[c + 1] = cell_start[c] + static_cast<int>(lists[c].size());
+  for (std::size_t c = 0; c < ncell; ++c)
+    cell_start[c + 1] = cell_start[c] + static_cast<int>(lists[c].size());
   cell_triangles.clear();
   cell_triangles.reserve(cell_start[ncell]);
   for (auto& l : lists) cell_triangles.insert(cell_triangles.end(), l.begin(), l.end());

@@ -1,7 +1,8 @@
 #pragma once
-// Walls: infinite planes, static vertical cylinders and rigid triangle meshes with a prescribed motion (PHYSICS.md
-// "Triangle-mesh geometry"). A mesh is stored in its reference frame with a static broad-phase
-// grid; a sphere's centre is mapped into that frame, so a moving mesh never rebuilds its grid.
+// Walls: infinite planes, static vertical cylinders and rigid triangle meshes with a prescribed
+// motion (PHYSICS.md "Triangle-mesh geometry"). A mesh is stored in its reference frame with a
+// static broad-phase grid; a sphere's centre is mapped into that frame, so a moving mesh never
+// rebuilds its grid.
 #include <string>
 #include <vector>
 

@@ -1,6 +1,8 @@
 // Linear elasticity of the helical blade with deal.II (step-8 physics, step-40 parallel layout):
 // p4est distributed hexahedral mesh of the helicoid, FE_Q(k)^3, PETSc CG + algebraic multigrid.
 // All deal.II/PETSc/p4est headers stay in this file (fem's public headers are plain C++).
+#include "fem/elasticity.hpp"
+
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/index_set.h>
 #include <deal.II/base/mpi.h>
@@ -24,6 +26,7 @@
 #include <deal.II/lac/sparsity_tools.h>
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/vector_tools.h>
+#include <fmt/format.h>
 #include <p4est.h>
 #include <petscksp.h>
 #include <sc.h>
@@ -34,13 +37,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
-#include <fmt/format.h>
 #include <numbers>
 #include <sstream>
 
 #include "core/error.hpp"
 #include "core/files.hpp"
-#include "fem/elasticity.hpp"
 
 namespace auger::fem {
 namespace {
@@ -96,7 +97,8 @@ void ensure_runtime() {
 }
 
 void petsc_check(PetscErrorCode code, const char* what) {
-  if (code != 0) throw RunError(fmt::format("fem: PETSc call {} failed with error {}", what, int(code)));
+  if (code != 0)
+    throw RunError(fmt::format("fem: PETSc call {} failed with error {}", what, int(code)));
 }
 
 // ------------------------------------------------------------------ geometry charts
@@ -112,9 +114,7 @@ class BladeChart : public dl::ChartManifold<kDim, kDim, kDim> {
 
  public:
   BladeChart(double c_m, bool periodic)
-      : dl::ChartManifold<kDim, kDim, kDim>(period(periodic)),
-        c_(c_m),
-        periodic_(periodic) {}
+      : dl::ChartManifold<kDim, kDim, kDim>(period(periodic)), c_(c_m), periodic_(periodic) {}
 
   std::unique_ptr<dl::Manifold<kDim, kDim>> clone() const override {
     return std::make_unique<BladeChart>(c_, periodic_);
@@ -180,11 +180,11 @@ struct ChartInfo {
 };
 
 enum BoundaryId : dl::types::boundary_id {
-  kClamp = 0,   // r = r_inner (weld) / x = 0
-  kOuter = 1,   // r = r_outer / x = L (tip)
-  kUpper = 2,   // s = +t/2
-  kLower = 3,   // s = −t/2
-  kEnds = 4,    // θ = 0 and θ = Θ / y = ±b/2
+  kClamp = 0,  // r = r_inner (weld) / x = 0
+  kOuter = 1,  // r = r_outer / x = L (tip)
+  kUpper = 2,  // s = +t/2
+  kLower = 3,  // s = −t/2
+  kEnds = 4,   // θ = 0 and θ = Θ / y = ±b/2
 };
 
 double von_mises(const dl::SymmetricTensor<2, kDim>& stress) {
@@ -285,7 +285,8 @@ void BladeModel::Impl::make_grid() {
   for (int k = 0; k <= n[2]; ++k)
     for (int j = 0; j < n1_vertices; ++j)
       for (int i = 0; i <= n[0]; ++i) {
-        const Point3 q(q_lo[0] + (q_hi[0] - q_lo[0]) * i / n[0], q_lo[1] + (q_hi[1] - q_lo[1]) * j / n[1],
+        const Point3 q(q_lo[0] + (q_hi[0] - q_lo[0]) * i / n[0],
+                       q_lo[1] + (q_hi[1] - q_lo[1]) * j / n[1],
                        q_lo[2] + (q_hi[2] - q_lo[2]) * k / n[2]);
         vertices[std::size_t(vertex_index(i, j, k))] = strip ? q : helicoid.push_forward(q);
       }
@@ -297,12 +298,14 @@ void BladeModel::Impl::make_grid() {
         dl::CellData<kDim> cell;
         // deal.II's lexicographic hex vertex order: ξ0 fastest, then ξ1, then ξ2.
         for (int v = 0; v < 8; ++v)
-          cell.vertices[std::size_t(v)] = unsigned(vertex_index(i + (v & 1), j + ((v >> 1) & 1), k + ((v >> 2) & 1)));
+          cell.vertices[std::size_t(v)] =
+              unsigned(vertex_index(i + (v & 1), j + ((v >> 1) & 1), k + ((v >> 2) & 1)));
         cells.push_back(cell);
       }
   tria.create_triangulation(vertices, cells, dl::SubCellData());
   // Faces 0/1 ⟂ ξ0 (width), 2/3 ⟂ ξ1 (along), 4/5 ⟂ ξ2 (thickness).
-  constexpr dl::types::boundary_id kFaceBoundary[6] = {kClamp, kOuter, kEnds, kEnds, kLower, kUpper};
+  constexpr dl::types::boundary_id kFaceBoundary[6] = {kClamp, kOuter, kEnds,
+                                                       kEnds,  kLower, kUpper};
   for (const auto& cell : tria.active_cell_iterators())
     for (unsigned f = 0; f < 6; ++f)
       if (cell->face(f)->at_boundary()) cell->face(f)->set_boundary_id(kFaceBoundary[f]);
@@ -327,15 +330,17 @@ void BladeModel::Impl::setup_system() {
         cell->get_dof_indices(idx);
         for (unsigned i = 0; i < idx.size(); ++i)
           if (idx[i] % kDim != fe.system_to_component_index(i).first)
-            throw RunError("fem: DoFs are not numbered node-wise (x, y, z per node); cannot build rigid-body modes");
+            throw RunError(
+                "fem: DoFs are not numbered node-wise (x, y, z per node); cannot build rigid-body "
+                "modes");
       }
   }
   dl::DoFTools::extract_locally_relevant_dofs(dof_handler, locally_relevant);
   constraints.clear();
   constraints.reinit(locally_relevant);
   dl::DoFTools::make_hanging_node_constraints(dof_handler, constraints);
-  dl::VectorTools::interpolate_boundary_values(mapping, dof_handler, kClamp,
-                                               dl::Functions::ZeroFunction<kDim>(kDim), constraints);
+  dl::VectorTools::interpolate_boundary_values(
+      mapping, dof_handler, kClamp, dl::Functions::ZeroFunction<kDim>(kDim), constraints);
   constraints.close();
   dl::DynamicSparsityPattern dsp(locally_relevant);
   dl::DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
@@ -393,7 +398,8 @@ void BladeModel::Impl::assemble_system() {
       // a(v, w) = ∫ 2μ ε(v):ε(w) + λ div v div w   (isotropic Hooke's law)
       for (unsigned i = 0; i < dofs_per_cell; ++i)
         for (unsigned j = 0; j <= i; ++j)
-          cell_matrix(i, j) += (2.0 * mu_pa * (eps[i] * eps[j]) + lambda_pa * div[i] * div[j]) * jxw;
+          cell_matrix(i, j) +=
+              (2.0 * mu_pa * (eps[i] * eps[j]) + lambda_pa * div[i] * div[j]) * jxw;
     }
     for (unsigned i = 0; i < dofs_per_cell; ++i)
       for (unsigned j = i + 1; j < dofs_per_cell; ++j) cell_matrix(i, j) = cell_matrix(j, i);
@@ -416,14 +422,17 @@ void BladeModel::Impl::assemble_system() {
       }
     }
     cell->get_dof_indices(dof_indices);
-    constraints.distribute_local_to_global(cell_matrix, cell_rhs, dof_indices, system_matrix, system_rhs);
+    constraints.distribute_local_to_global(cell_matrix, cell_rhs, dof_indices, system_matrix,
+                                           system_rhs);
   }
-  // Nodal forces from the coupling: one per surface vertex, added at the vertex DoFs this rank owns.
+  // Nodal forces from the coupling: one per surface vertex, added at the vertex DoFs this rank
+  // owns.
   if (!nodal_forces.empty()) {
     std::map<std::array<long long, 3>, std::size_t> index_of;
     const double scale = 1e-9;  // vertices match to 1 nm
     auto key = [&](const Point3& p) {
-      return std::array<long long, 3>{std::llround(p[0] / scale), std::llround(p[1] / scale), std::llround(p[2] / scale)};
+      return std::array<long long, 3>{std::llround(p[0] / scale), std::llround(p[1] / scale),
+                                      std::llround(p[2] / scale)};
     };
     for (std::size_t i = 0; i < surface_nodes.size(); ++i) {
       const auto& x = surface_nodes[i];
@@ -455,7 +464,9 @@ void BladeModel::Impl::solve() {
   // Near-null space of elasticity: the six rigid-body modes from the node coordinates
   // (support-point-wise numbering puts the three components of a node in one block of 3).
   Vec coordinates;
-  petsc_check(VecCreateMPI(comm, PetscInt(locally_owned.n_elements()), PETSC_DETERMINE, &coordinates), "VecCreateMPI");
+  petsc_check(
+      VecCreateMPI(comm, PetscInt(locally_owned.n_elements()), PETSC_DETERMINE, &coordinates),
+      "VecCreateMPI");
   petsc_check(VecSetBlockSize(coordinates, kDim), "VecSetBlockSize");
   {
     std::map<dl::types::global_dof_index, Point3> support;
@@ -475,7 +486,8 @@ void BladeModel::Impl::solve() {
   petsc_check(KSPSetOperators(ksp, A, A), "KSPSetOperators");
   petsc_check(KSPSetType(ksp, KSPCG), "KSPSetType");
   petsc_check(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED), "KSPSetNormType");
-  petsc_check(KSPSetTolerances(ksp, prm.solver_relative_tolerance, 0.0, PETSC_DEFAULT, prm.solver_max_iterations),
+  petsc_check(KSPSetTolerances(ksp, prm.solver_relative_tolerance, 0.0, PETSC_DEFAULT,
+                               prm.solver_max_iterations),
               "KSPSetTolerances");
   PC pc;
   petsc_check(KSPGetPC(ksp, &pc), "KSPGetPC");
@@ -527,9 +539,10 @@ void BladeModel::Impl::solve() {
   const double bnorm = system_rhs.l2_norm();
   residual = bnorm > 0 ? double(rnorm) / bnorm : double(rnorm);
   if (reason < 0)
-    throw RunError(fmt::format("fem: CG with {} did not converge (PETSc reason {}, {} iterations, "
-                               "relative residual {:.3g}); raise fem.max_iterations or refine less",
-                               prm.preconditioner, int(reason), iterations, residual));
+    throw RunError(
+        fmt::format("fem: CG with {} did not converge (PETSc reason {}, {} iterations, "
+                    "relative residual {:.3g}); raise fem.max_iterations or refine less",
+                    prm.preconditioner, int(reason), iterations, residual));
   constraints.distribute(x);
   solution = x;
 }
@@ -540,12 +553,14 @@ void BladeModel::Impl::postprocess(ElasticityResult& result) {
   // Peak stress is at the plate surfaces: sample von Mises on Gauss–Lobatto points, which lie on
   // the cell faces (interior Gauss points of one cell through t read ~25 % low in bending).
   const dl::QGaussLobatto<kDim> stress_points(prm.element_degree + 1);
-  dl::FEValues<kDim> fv(mapping, fe, stress_points, dl::update_gradients | dl::update_quadrature_points);
+  dl::FEValues<kDim> fv(mapping, fe, stress_points,
+                        dl::update_gradients | dl::update_quadrature_points);
   std::vector<dl::Tensor<2, kDim>> grads(stress_points.size());
   const dl::FEValuesExtractors::Vector u(0);
   auto stress_of = [&](const dl::Tensor<2, kDim>& g) {
     const auto e = dl::symmetrize(g);
-    return dl::SymmetricTensor<2, kDim>(lambda_pa * dl::trace(e) * dl::unit_symmetric_tensor<kDim>() + 2.0 * mu_pa * e);
+    return dl::SymmetricTensor<2, kDim>(
+        lambda_pa * dl::trace(e) * dl::unit_symmetric_tensor<kDim>() + 2.0 * mu_pa * e);
   };
   double vm_max = 0;
   Point3 vm_at;
@@ -578,16 +593,20 @@ void BladeModel::Impl::postprocess(ElasticityResult& result) {
     // A closed annulus (pitch 0) pulls θ back into [0, 2π): the cell at the seam spans the jump.
     const double span = *std::max_element(along, along + 8) - *std::min_element(along, along + 8);
     for (double& a : along)
-      if (!chart.strip && chart.c_m == 0 && span > std::numbers::pi && a < std::numbers::pi) a += 2 * std::numbers::pi;
+      if (!chart.strip && chart.c_m == 0 && span > std::numbers::pi && a < std::numbers::pi)
+        a += 2 * std::numbers::pi;
     lo[1] = *std::min_element(along, along + 8), hi[1] = *std::max_element(along, along + 8);
-    cells_local.insert(cells_local.end(), {lo[0], hi[0], lo[1], hi[1], cell_vm, cell_at[0], cell_at[1], cell_at[2]});
+    cells_local.insert(cells_local.end(),
+                       {lo[0], hi[0], lo[1], hi[1], cell_vm, cell_at[0], cell_at[1], cell_at[2]});
     cells_local.insert(cells_local.end(), in_plane.begin(), in_plane.end());
   }
   for (const auto& part : dl::Utilities::MPI::all_gather(comm, cells_local))
     for (std::size_t i = 0; i + cell_numbers <= part.size(); i += cell_numbers) {
-      CellStress c{part[i], part[i + 1], part[i + 2], part[i + 3], part[i + 4],
-                   Eigen::Vector3d(part[i + 5], part[i + 6], part[i + 7]), n_1d, {}};
-      c.sample_max_pa.assign(part.begin() + std::ptrdiff_t(i + 8), part.begin() + std::ptrdiff_t(i + cell_numbers));
+      CellStress c{part[i],     part[i + 1], part[i + 2],
+                   part[i + 3], part[i + 4], Eigen::Vector3d(part[i + 5], part[i + 6], part[i + 7]),
+                   n_1d,        {}};
+      c.sample_max_pa.assign(part.begin() + std::ptrdiff_t(i + 8),
+                             part.begin() + std::ptrdiff_t(i + cell_numbers));
       result.cell_stress.push_back(std::move(c));
     }
   const dl::QGaussLobatto<1> points_1d(static_cast<unsigned>(n_1d));
@@ -618,8 +637,9 @@ void BladeModel::Impl::postprocess(ElasticityResult& result) {
   {
     const dl::QGauss<kDim - 1> face_quadrature(quadrature_points_1d(prm.element_degree));
     dl::FEValues<kDim> cfv(mapping, fe, quadrature, dl::update_gradients | dl::update_JxW_values);
-    dl::FEFaceValues<kDim> ffv(mapping, fe, face_quadrature,
-                               dl::update_values | dl::update_normal_vectors | dl::update_JxW_values);
+    dl::FEFaceValues<kDim> ffv(
+        mapping, fe, face_quadrature,
+        dl::update_values | dl::update_normal_vectors | dl::update_JxW_values);
     const unsigned n = fe.n_dofs_per_cell();
     std::vector<dl::types::global_dof_index> dof_indices(n);
     std::vector<dl::Tensor<2, kDim>> g(quadrature.size());
@@ -640,7 +660,8 @@ void BladeModel::Impl::postprocess(ElasticityResult& result) {
       dl::Vector<double> r(n);
       for (unsigned q = 0; q < g.size(); ++q) {
         const auto sigma = stress_of(g[q]);
-        for (unsigned i = 0; i < n; ++i) r(i) += dl::scalar_product(sigma, cfv[u].symmetric_gradient(i, q)) * cfv.JxW(q);
+        for (unsigned i = 0; i < n; ++i)
+          r(i) += dl::scalar_product(sigma, cfv[u].symmetric_gradient(i, q)) * cfv.JxW(q);
       }
       for (const auto f : cell->face_indices()) {
         if (!cell->face(f)->at_boundary()) continue;
@@ -650,8 +671,9 @@ void BladeModel::Impl::postprocess(ElasticityResult& result) {
         if (!pressured && !edge) continue;
         ffv.reinit(cell, f);
         for (unsigned q = 0; q < ffv.n_quadrature_points; ++q) {
-          const dl::Tensor<1, kDim> t = (pressured ? -prm.pressure_pa * ffv.normal_vector(q) : dl::Tensor<1, kDim>()) +
-                                        (edge ? edge_traction : dl::Tensor<1, kDim>());
+          const dl::Tensor<1, kDim> t =
+              (pressured ? -prm.pressure_pa * ffv.normal_vector(q) : dl::Tensor<1, kDim>()) +
+              (edge ? edge_traction : dl::Tensor<1, kDim>());
           for (unsigned i = 0; i < n; ++i)
             r(i) -= t[fe.system_to_component_index(i).first] * ffv.shape_value(i, q) * ffv.JxW(q);
         }
@@ -721,7 +743,8 @@ void BladeModel::Impl::output_results(ElasticityResult& result) {
   dl::FEValues<kDim> fv(mapping, fe, stress_points, dl::update_gradients);
   std::vector<dl::Tensor<2, kDim>> grads(stress_points.size());
   const dl::FEValuesExtractors::Vector u(0);
-  dl::Vector<float> vm_cell(tria.n_active_cells()), sf_cell(tria.n_active_cells()), rank_cell(tria.n_active_cells());
+  dl::Vector<float> vm_cell(tria.n_active_cells()), sf_cell(tria.n_active_cells()),
+      rank_cell(tria.n_active_cells());
   const int rank = int(dl::Utilities::MPI::this_mpi_process(comm));
   for (const auto& cell : dof_handler.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
@@ -730,7 +753,8 @@ void BladeModel::Impl::output_results(ElasticityResult& result) {
     double vm = 0;
     for (const auto& g : grads) {
       const auto e = dl::symmetrize(g);
-      vm = std::max(vm, von_mises(lambda_pa * dl::trace(e) * dl::unit_symmetric_tensor<kDim>() + 2.0 * mu_pa * e));
+      vm = std::max(vm, von_mises(lambda_pa * dl::trace(e) * dl::unit_symmetric_tensor<kDim>() +
+                                  2.0 * mu_pa * e));
     }
     const auto idx = cell->active_cell_index();
     vm_cell[idx] = float(vm);
@@ -746,7 +770,8 @@ void BladeModel::Impl::output_results(ElasticityResult& result) {
   data_out.add_data_vector(vm_cell, "von_mises_pa", dl::DataOut<kDim>::type_cell_data);
   data_out.add_data_vector(sf_cell, "safety_factor", dl::DataOut<kDim>::type_cell_data);
   data_out.add_data_vector(rank_cell, "rank", dl::DataOut<kDim>::type_cell_data);
-  data_out.build_patches(mapping, unsigned(prm.element_degree), dl::DataOut<kDim>::curved_inner_cells);
+  data_out.build_patches(mapping, unsigned(prm.element_degree),
+                         dl::DataOut<kDim>::curved_inner_cells);
 
   // Written under a hidden temporary folder and renamed into place once complete, so a killed
   // run never leaves half a result.
@@ -762,7 +787,8 @@ void BladeModel::Impl::output_results(ElasticityResult& result) {
   MPI_Barrier(comm);
   if (rank == 0) {
     std::vector<fs::path> written;
-    for (const auto& entry : fs::directory_iterator(tmp)) written.push_back(entry.path().filename());
+    for (const auto& entry : fs::directory_iterator(tmp))
+      written.push_back(entry.path().filename());
     for (const auto& name : written) {
       fs::rename(tmp / name, dir / name);
       result.files.push_back(dir / name);
@@ -772,12 +798,13 @@ void BladeModel::Impl::output_results(ElasticityResult& result) {
     // The FE blade is part 0; the caller's files (DEM loads, wear) follow as parts 1, 2, ….
     write_atomically(pvd, [&](const fs::path& t) {
       std::ofstream out(t);
-      out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" "
+             "byte_order=\"LittleEndian\">\n"
              "  <Collection>\n";
       out << "    <DataSet timestep=\"0\" group=\"\" part=\"0\" file=\"" << pvtu << "\"/>\n";
       for (std::size_t i = 0; i < prm.extra_pvd_files.size(); ++i)
-        out << "    <DataSet timestep=\"0\" group=\"\" part=\"" << i + 1 << "\" file=\"" << prm.extra_pvd_files[i]
-            << "\"/>\n";
+        out << "    <DataSet timestep=\"0\" group=\"\" part=\"" << i + 1 << "\" file=\""
+            << prm.extra_pvd_files[i] << "\"/>\n";
       out << "  </Collection>\n</VTKFile>\n";
       if (!out) throw RunError(fmt::format("fem: cannot write {}", t.string()));
     });
@@ -788,7 +815,8 @@ void BladeModel::Impl::output_results(ElasticityResult& result) {
   for (const auto& f : result.files) list += f.string() + "\n";
   list = broadcast_from_root(list);
   result.files.clear();
-  for (std::size_t start = 0, end; (end = list.find('\n', start)) != std::string::npos; start = end + 1)
+  for (std::size_t start = 0, end; (end = list.find('\n', start)) != std::string::npos;
+       start = end + 1)
     result.files.emplace_back(list.substr(start, end - start));
 }
 
@@ -833,7 +861,8 @@ FeSurface BladeModel::Impl::loaded_surface() const {
       std::array<int, 4> quad;
       for (int v = 0; v < 4; ++v) {
         const double* x = &part[q + 3 * std::size_t(v)];
-        const std::array<long long, 3> key{std::llround(x[0] / scale), std::llround(x[1] / scale), std::llround(x[2] / scale)};
+        const std::array<long long, 3> key{std::llround(x[0] / scale), std::llround(x[1] / scale),
+                                           std::llround(x[2] / scale)};
         auto [it, inserted] = index_of.emplace(key, int(surface.nodes.size()));
         if (inserted) surface.nodes.emplace_back(x[0], x[1], x[2]);
         quad[std::size_t(v)] = it->second;
@@ -846,16 +875,20 @@ FeSurface BladeModel::Impl::loaded_surface() const {
 void BladeModel::Impl::set_nodal_forces(std::vector<Eigen::Vector3d> forces) {
   surface_nodes = loaded_surface().nodes;
   if (forces.size() != surface_nodes.size())
-    throw InputError(fmt::format("fem nodal forces: {} forces given: expected one per surface node ({})",
-                                 forces.size(), surface_nodes.size()));
+    throw InputError(
+        fmt::format("fem nodal forces: {} forces given: expected one per surface node ({})",
+                    forces.size(), surface_nodes.size()));
   nodal_forces = std::move(forces);
 }
 
 // ------------------------------------------------------------------ public wrappers
-BladeModel::BladeModel(ElasticityParameters parameters) : impl_(std::make_unique<Impl>(std::move(parameters))) {}
+BladeModel::BladeModel(ElasticityParameters parameters)
+    : impl_(std::make_unique<Impl>(std::move(parameters))) {}
 BladeModel::~BladeModel() = default;
 FeSurface BladeModel::loaded_surface() const { return impl_->loaded_surface(); }
-void BladeModel::set_nodal_forces(std::vector<Eigen::Vector3d> forces_n) { impl_->set_nodal_forces(std::move(forces_n)); }
+void BladeModel::set_nodal_forces(std::vector<Eigen::Vector3d> forces_n) {
+  impl_->set_nodal_forces(std::move(forces_n));
+}
 ElasticityResult BladeModel::run() { return impl_->run(); }
 
 ElasticityResult solve_elasticity(const ElasticityParameters& parameters) {

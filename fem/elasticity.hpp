@@ -83,8 +83,8 @@ struct ElasticityParameters {
   std::variant<BladeGeometry, StripGeometry> shape = BladeGeometry{};
   Steel steel;
   MeshResolution mesh;
-  int element_degree = 2;          // Q2: a quadratic through the thickness bends without locking
-  double pressure_pa = 0;          // uniform pressure on `pressure_face` (the test load)
+  int element_degree = 2;  // Q2: a quadratic through the thickness bends without locking
+  double pressure_pa = 0;  // uniform pressure on `pressure_face` (the test load)
   Face pressure_face = Face::upper;
   /// Total force spread as a uniform traction over the outer edge (blade rim; strip tip).
   Eigen::Vector3d edge_force_n = Eigen::Vector3d::Zero();
@@ -134,10 +134,10 @@ struct ElasticityResult {
   long long dofs = 0;
   long long cells = 0;
   int ranks = 1;
-  double max_von_mises_pa = 0;          // over the Gauss–Lobatto points (cell faces included)
+  double max_von_mises_pa = 0;  // over the Gauss–Lobatto points (cell faces included)
   Eigen::Vector3d max_von_mises_at = Eigen::Vector3d::Zero();
-  double max_displacement_m = 0;        // largest nodal |u|
-  double safety_factor = 0;             // yield strength / max von Mises
+  double max_displacement_m = 0;  // largest nodal |u|
+  double safety_factor = 0;       // yield strength / max von Mises
   double required_safety_factor = 0;
   /// Reactions at the weld (consistent nodal reactions K u − f on the clamped DoFs).
   Eigen::Vector3d clamp_force_n = Eigen::Vector3d::Zero();
@@ -145,13 +145,13 @@ struct ElasticityResult {
   /// across the width (radial / along the strip) and s the offset from the mid-surface.
   /// For the annular plate it is 2π r_inner M_r(r_inner); for the strip the root moment.
   double clamp_bending_moment_nm = 0;
-  double applied_force_n = 0;           // |Σ applied forces|
+  double applied_force_n = 0;  // |Σ applied forces|
   int solver_iterations = 0;
   double solver_residual = 0;
   std::map<std::string, double> timings_s;  // TimerOutput sections (wall, max over ranks)
   std::vector<ProbeResult> probes;
-  std::vector<CellStress> cell_stress;       // every active cell, the same on every rank
-  std::vector<double> cell_sample_points_1d; // reference coordinates (0 … 1) of CellStress samples
+  std::vector<CellStress> cell_stress;        // every active cell, the same on every rank
+  std::vector<double> cell_sample_points_1d;  // reference coordinates (0 … 1) of CellStress samples
   std::vector<std::filesystem::path> files;  // written output
 };
 

@@ -36,13 +36,15 @@ AnnularPlate::Constants AnnularPlate::constants() const {
 double AnnularPlate::deflection_m(double r) const {
   const auto c = constants();
   const double D = flexural_rigidity(), lr = std::log(r / r_outer_m);
-  return pressure_pa * r * r * r * r / (64.0 * D) + c.c1 + c.c2 * lr + c.c3 * r * r + c.c4 * r * r * lr;
+  return pressure_pa * r * r * r * r / (64.0 * D) + c.c1 + c.c2 * lr + c.c3 * r * r +
+         c.c4 * r * r * lr;
 }
 
 double AnnularPlate::slope(double r) const {
   const auto c = constants();
   const double D = flexural_rigidity(), lr = std::log(r / r_outer_m);
-  return pressure_pa * r * r * r / (16.0 * D) + c.c2 / r + 2.0 * c.c3 * r + c.c4 * (2.0 * r * lr + r);
+  return pressure_pa * r * r * r / (16.0 * D) + c.c2 / r + 2.0 * c.c3 * r +
+         c.c4 * (2.0 * r * lr + r);
 }
 
 double AnnularPlate::radial_moment_n(double r) const {
@@ -62,13 +64,15 @@ double Cantilever::second_moment_m4() const {
 }
 
 double Cantilever::bending_deflection_m() const {
-  return tip_force_n * length_m * length_m * length_m / (3.0 * youngs_modulus_pa * second_moment_m4());
+  return tip_force_n * length_m * length_m * length_m /
+         (3.0 * youngs_modulus_pa * second_moment_m4());
 }
 
 double Cantilever::shear_deflection_m() const {
   constexpr double kShearCorrectionRectangle = 5.0 / 6.0;  // Timoshenko κ of a rectangle
   const double shear_modulus_pa = youngs_modulus_pa / (2.0 * (1.0 + poisson_ratio));
-  return tip_force_n * length_m / (kShearCorrectionRectangle * shear_modulus_pa * width_m * thickness_m);
+  return tip_force_n * length_m /
+         (kShearCorrectionRectangle * shear_modulus_pa * width_m * thickness_m);
 }
 
 double Cantilever::surface_stress_pa(double x) const {

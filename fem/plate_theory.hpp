@@ -44,8 +44,8 @@ struct Cantilever {
   double length_m, width_m, thickness_m, youngs_modulus_pa, poisson_ratio, tip_force_n;
 
   double second_moment_m4() const;
-  double bending_deflection_m() const;   // P L³ / (3 E I)
-  double shear_deflection_m() const;     // P L / (κ G A)
+  double bending_deflection_m() const;  // P L³ / (3 E I)
+  double shear_deflection_m() const;    // P L / (κ G A)
   double tip_deflection_m() const { return bending_deflection_m() + shear_deflection_m(); }
   double surface_stress_pa(double x_m) const;
 };

@@ -17,13 +17,15 @@ constexpr double kVerifyTolerance = 0.02;  // PHYSICS.md: within 2 % at converge
 
 Steel steel() { return Steel{}; }
 
-double relative_error(double got, double expected) { return std::abs(got - expected) / std::abs(expected); }
+double relative_error(double got, double expected) {
+  return std::abs(got - expected) / std::abs(expected);
+}
 }  // namespace
 
 AnnularPlate reference_annular_plate() {
   const Steel s = steel();
-  return {kPlateInnerRadius_m, kPlateOuterRadius_m, kPlateThickness_m, s.youngs_modulus_pa, s.poisson_ratio,
-          kPlatePressure_pa};
+  return {kPlateInnerRadius_m, kPlateOuterRadius_m, kPlateThickness_m,
+          s.youngs_modulus_pa, s.poisson_ratio,     kPlatePressure_pa};
 }
 
 ElasticityParameters annular_plate_parameters(int cells_radial, int element_degree) {
@@ -41,7 +43,8 @@ ElasticityParameters annular_plate_parameters(int cells_radial, int element_degr
 
 Cantilever reference_cantilever() {
   const Steel s = steel();
-  return {kStripLength_m, kStripWidth_m, kStripThickness_m, s.youngs_modulus_pa, s.poisson_ratio, kStripTipForce_n};
+  return {kStripLength_m,      kStripWidth_m,   kStripThickness_m,
+          s.youngs_modulus_pa, s.poisson_ratio, kStripTipForce_n};
 }
 
 ElasticityParameters cantilever_parameters(int cells_along, int element_degree) {
@@ -58,7 +61,8 @@ ElasticityParameters cantilever_parameters(int cells_along, int element_degree) 
   return p;
 }
 
-std::vector<ConvergenceRow> annular_plate_convergence(int cells_radial0, int levels, int element_degree) {
+std::vector<ConvergenceRow> annular_plate_convergence(int cells_radial0, int levels,
+                                                      int element_degree) {
   const AnnularPlate plate = reference_annular_plate();
   std::vector<ConvergenceRow> rows;
   for (int k = 0; k < levels; ++k) {
@@ -72,9 +76,11 @@ std::vector<ConvergenceRow> annular_plate_convergence(int cells_radial0, int lev
     row.deflection_m = -r.probes.at(0).displacement_m.z();
     row.deflection_rel_error = relative_error(row.deflection_m, plate.max_deflection_m());
     // Root moment of the reactions over the clamped circumference 2π b gives M_r(b).
-    row.radial_stress_pa = 6.0 * std::abs(r.clamp_bending_moment_nm) /
-                           (2.0 * std::numbers::pi * plate.r_inner_m * plate.thickness_m * plate.thickness_m);
-    row.radial_stress_rel_error = relative_error(row.radial_stress_pa, plate.max_radial_stress_pa());
+    row.radial_stress_pa =
+        6.0 * std::abs(r.clamp_bending_moment_nm) /
+        (2.0 * std::numbers::pi * plate.r_inner_m * plate.thickness_m * plate.thickness_m);
+    row.radial_stress_rel_error =
+        relative_error(row.radial_stress_pa, plate.max_radial_stress_pa());
     row.max_von_mises_pa = r.max_von_mises_pa;
     row.iterations = r.solver_iterations;
     row.solve_s = r.timings_s.count("solve") ? r.timings_s.at("solve") : 0.0;
@@ -87,14 +93,16 @@ std::string format_convergence(const std::vector<ConvergenceRow>& rows) {
   const AnnularPlate plate = reference_annular_plate();
   std::string s = fmt::format(
       "annular plate a={} mm b={} mm t={} mm, Kirchhoff: w(a) = {:.6e} m, sigma_r(b) = {:.6e} Pa\n",
-      plate.r_outer_m * 1e3, plate.r_inner_m * 1e3, plate.thickness_m * 1e3, plate.max_deflection_m(),
-      plate.max_radial_stress_pa());
-  s += fmt::format("{:>6} {:>7} {:>9} {:>13} {:>9} {:>13} {:>9} {:>13} {:>6} {:>8}\n", "n_r", "n_theta", "dofs",
-                   "w_max_m", "err_w", "sigma_r_pa", "err_s", "max_vm_pa", "cg_it", "solve_s");
+      plate.r_outer_m * 1e3, plate.r_inner_m * 1e3, plate.thickness_m * 1e3,
+      plate.max_deflection_m(), plate.max_radial_stress_pa());
+  s += fmt::format("{:>6} {:>7} {:>9} {:>13} {:>9} {:>13} {:>9} {:>13} {:>6} {:>8}\n", "n_r",
+                   "n_theta", "dofs", "w_max_m", "err_w", "sigma_r_pa", "err_s", "max_vm_pa",
+                   "cg_it", "solve_s");
   for (const auto& r : rows)
-    s += fmt::format("{:>6} {:>7} {:>9} {:>13.6e} {:>9.2e} {:>13.6e} {:>9.2e} {:>13.6e} {:>6} {:>8.2f}\n",
-                     r.cells_radial, r.cells_around, r.dofs, r.deflection_m, r.deflection_rel_error,
-                     r.radial_stress_pa, r.radial_stress_rel_error, r.max_von_mises_pa, r.iterations, r.solve_s);
+    s += fmt::format(
+        "{:>6} {:>7} {:>9} {:>13.6e} {:>9.2e} {:>13.6e} {:>9.2e} {:>13.6e} {:>6} {:>8.2f}\n",
+        r.cells_radial, r.cells_around, r.dofs, r.deflection_m, r.deflection_rel_error,
+        r.radial_stress_pa, r.radial_stress_rel_error, r.max_von_mises_pa, r.iterations, r.solve_s);
   return s;
 }
 
@@ -105,19 +113,21 @@ VerifyCases verification_cases() {
     const auto row = annular_plate_convergence(12, 1).at(0);
     cases.push_back({"fem_annular_plate_max_deflection", plate.max_deflection_m(), row.deflection_m,
                      kVerifyTolerance, "m"});
-    cases.push_back({"fem_annular_plate_max_radial_stress", plate.max_radial_stress_pa(), row.radial_stress_pa,
-                     kVerifyTolerance, "Pa"});
+    cases.push_back({"fem_annular_plate_max_radial_stress", plate.max_radial_stress_pa(),
+                     row.radial_stress_pa, kVerifyTolerance, "Pa"});
   }
   {
     const Cantilever beam = reference_cantilever();
     const auto r = solve_elasticity(cantilever_parameters(20));
-    cases.push_back({"fem_cantilever_tip_deflection", beam.tip_deflection_m(), -r.probes.at(0).displacement_m.z(),
-                     kVerifyTolerance, "m"});
-    cases.push_back({"fem_cantilever_midspan_surface_stress", beam.surface_stress_pa(0.5 * beam.length_m),
-                     r.probes.at(1).stress_pa(0, 0), kVerifyTolerance, "Pa"});
+    cases.push_back({"fem_cantilever_tip_deflection", beam.tip_deflection_m(),
+                     -r.probes.at(0).displacement_m.z(), kVerifyTolerance, "m"});
+    cases.push_back({"fem_cantilever_midspan_surface_stress",
+                     beam.surface_stress_pa(0.5 * beam.length_m), r.probes.at(1).stress_pa(0, 0),
+                     kVerifyTolerance, "Pa"});
     // Root stress from the reaction moment at the weld: M = P L by statics, σ = 6 M / (b t²).
     cases.push_back({"fem_cantilever_root_stress", beam.surface_stress_pa(0.0),
-                     6.0 * std::abs(r.clamp_bending_moment_nm) / (beam.width_m * beam.thickness_m * beam.thickness_m),
+                     6.0 * std::abs(r.clamp_bending_moment_nm) /
+                         (beam.width_m * beam.thickness_m * beam.thickness_m),
                      kVerifyTolerance, "Pa"});
   }
   return cases;

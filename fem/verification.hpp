@@ -31,7 +31,8 @@ struct ConvergenceRow {
   double solve_s = 0;
 };
 /// Annular plate at cells_radial = 2^k · cells_radial0, k = 0..levels−1.
-std::vector<ConvergenceRow> annular_plate_convergence(int cells_radial0, int levels, int element_degree = 2);
+std::vector<ConvergenceRow> annular_plate_convergence(int cells_radial0, int levels,
+                                                      int element_degree = 2);
 std::string format_convergence(const std::vector<ConvergenceRow>& rows);
 
 /// Annular plate (12 × 48 cells, Q2) and cantilever (20 cells, Q2), each against its closed form.

@@ -1,10 +1,11 @@
 // DEM drilling runs as the gap diagnosis's simulator, with a run cache (see dem_simulator.hpp).
 #include "gap/dem_simulator.hpp"
 
-#include <chrono>
-#include <sstream>
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "core/files.hpp"
@@ -22,16 +23,20 @@ constexpr const char* kFrictionScaleKey = "model.friction_scale";
 std::string signals_csv(const Signals& s) {
   std::string out = "t_s,depth_m,torque_nm,fx_n,fy_n,fz_n\n";
   for (std::size_t i = 0; i < s.t_s.size(); ++i)
-    out += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", s.t_s[i], s.depth_m[i], s.torque_nm[i],
-                       s.fx_n[i], s.fy_n[i], s.fz_n[i]);
+    out += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", s.t_s[i], s.depth_m[i],
+                       s.torque_nm[i], s.fx_n[i], s.fy_n[i], s.fz_n[i]);
   return out;
 }
 
 }  // namespace
 
-DemCaseSimulator::DemCaseSimulator(Config base, std::filesystem::path cache_dir, int threads, std::uint64_t seed,
-                                   bool quiet)
-    : base_(std::move(base)), cache_dir_(std::move(cache_dir)), threads_(threads), seed_(seed), quiet_(quiet) {
+DemCaseSimulator::DemCaseSimulator(Config base, std::filesystem::path cache_dir, int threads,
+                                   std::uint64_t seed, bool quiet)
+    : base_(std::move(base)),
+      cache_dir_(std::move(cache_dir)),
+      threads_(threads),
+      seed_(seed),
+      quiet_(quiet) {
   // The run cache's key: the config without [gap] (fit bounds, self-test and surrogate settings
   // do not change a DEM run), so a rediagnosis with other bounds reuses the runs.
   toml::table t = base_.table();
@@ -42,7 +47,8 @@ DemCaseSimulator::DemCaseSimulator(Config base, std::filesystem::path cache_dir,
   base_text_ = os.str();
 }
 
-Config DemCaseSimulator::case_config(const CaseConditions& c, const EffectSettings& settings) const {
+Config DemCaseSimulator::case_config(const CaseConditions& c,
+                                     const EffectSettings& settings) const {
   Config cfg = base_;
   cfg.set_number("drill.speed_rpm", c.speed_rpm, "gap case " + c.name);
   cfg.set_number("drill.feed_m_s", c.feed_m_s, "gap case " + c.name);
@@ -65,23 +71,27 @@ Config DemCaseSimulator::case_config(const CaseConditions& c, const EffectSettin
     const double bed = cfg.positive("soil.bed_depth_m");
     const double top = cfg.number("soil.layer.top_depth_m");
     if (!(top > 0.0 && top < bed))
-      throw InputError(fmt::format("gap DEM simulator: soil.layer.top_depth_m = {} with a compacted layer: expected a "
-                                   "depth within the bed (0, soil.bed_depth_m = {})",
-                                   top, bed));
+      throw InputError(fmt::format(
+          "gap DEM simulator: soil.layer.top_depth_m = {} with a compacted layer: expected a "
+          "depth within the bed (0, soil.bed_depth_m = {})",
+          top, bed));
     cfg.set(fmt::format("soil.lifts.count=0"), "gap compacted layer");
-    cfg.set(fmt::format("soil.lifts.thickness_m=[{:.17g}, {:.17g}]", bed - top, top), "gap compacted layer");
-    cfg.set(fmt::format("soil.lifts.pressure_pa=[{:.17g}, 0.0]", settings.value(kCompactionKey, 0.0)),
+    cfg.set(fmt::format("soil.lifts.thickness_m=[{:.17g}, {:.17g}]", bed - top, top),
             "gap compacted layer");
+    cfg.set(
+        fmt::format("soil.lifts.pressure_pa=[{:.17g}, 0.0]", settings.value(kCompactionKey, 0.0)),
+        "gap compacted layer");
   }
   return cfg;
 }
 
-std::filesystem::path DemCaseSimulator::cache_file(const CaseConditions& c, const EffectSettings& settings) const {
+std::filesystem::path DemCaseSimulator::cache_file(const CaseConditions& c,
+                                                   const EffectSettings& settings) const {
   // The key holds everything the run depends on; the case name does not (equal operating points
   // share one run).
   std::string key = base_text_;
-  key += fmt::format("\nspeed {:.17g} feed {:.17g} seed {} realisation {} threads {}\n", c.speed_rpm, c.feed_m_s, seed_,
-                     settings.realisation, threads_);
+  key += fmt::format("\nspeed {:.17g} feed {:.17g} seed {} realisation {} threads {}\n",
+                     c.speed_rpm, c.feed_m_s, seed_, settings.realisation, threads_);
   for (const auto& [k, v] : settings.values) key += fmt::format("{} {:.17g}\n", k, v);
   return cache_dir_ / fmt::format("dem_{:016x}.csv", fnv1a64(key));
 }
@@ -102,7 +112,8 @@ Signals DemCaseSimulator::simulate(const CaseConditions& c, const EffectSettings
   opt.seed = seed_ + 7919ull * settings.realisation;
   opt.quiet = true;
   const auto t0 = std::chrono::steady_clock::now();
-  if (settings.has(kAdhesionKey) && cfg.string("drill.bed_csv").empty() && !cfg.string("drill.bed_cache_dir").empty()) {
+  if (settings.has(kAdhesionKey) && cfg.string("drill.bed_csv").empty() &&
+      !cfg.string("drill.bed_cache_dir").empty()) {
     // Soil-steel adhesion acts on the auger only, but the drill scenario's bed key hashes all of
     // [soil]: take the bed made without it (the same settled soil) so every adhesion value of a
     // fit drills one bed instead of settling a new one.
@@ -119,7 +130,9 @@ Signals DemCaseSimulator::simulate(const CaseConditions& c, const EffectSettings
   ++runs_;
   if (!quiet_)
     spdlog::info("gap DEM: {} ({} rpm, {} m/s){} in {:.1f} s", c.name, c.speed_rpm, c.feed_m_s,
-                 settings.values.empty() ? std::string() : fmt::format(", {} soil settings", settings.values.size()),
+                 settings.values.empty()
+                     ? std::string()
+                     : fmt::format(", {} soil settings", settings.values.size()),
                  wall);
   Signals s;
   for (const auto& smp : r.samples) {

@@ -13,9 +13,9 @@
 // (which no run reads) and [output], the operating point, the seed, the realisation and the
 // settings, so that a rerun, a resumed diagnosis or a second data set does not redo it. Files are
 // written atomically (a temporary file per process, then a rename), so two diagnoses may share
-// the folder: the worst case is that both make the same run and one rename wins. The drill scenario's own
-// bed cache (drill.bed_cache_dir) means each bed (per soil-effect setting and realisation) is made
-// once and drilled at every speed and feed.
+// the folder: the worst case is that both make the same run and one rename wins. The drill
+// scenario's own bed cache (drill.bed_cache_dir) means each bed (per soil-effect setting and
+// realisation) is made once and drilled at every speed and feed.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -28,18 +28,20 @@ namespace auger::gap {
 class DemCaseSimulator final : public CaseSimulator {
  public:
   /// `base`: the full config (with [drill], [soil], [auger]); `cache_dir`: "" = no run cache.
-  DemCaseSimulator(Config base, std::filesystem::path cache_dir, int threads, std::uint64_t seed, bool quiet);
+  DemCaseSimulator(Config base, std::filesystem::path cache_dir, int threads, std::uint64_t seed,
+                   bool quiet);
 
   Signals simulate(const CaseConditions& conditions, const EffectSettings& settings) override;
 
   /// The config one run uses (base + case + settings); exposed for tests and the report.
   Config case_config(const CaseConditions& conditions, const EffectSettings& settings) const;
   /// Cache file of one run.
-  std::filesystem::path cache_file(const CaseConditions& conditions, const EffectSettings& settings) const;
+  std::filesystem::path cache_file(const CaseConditions& conditions,
+                                   const EffectSettings& settings) const;
 
-  std::size_t runs() const { return runs_; }          // DEM runs done by this object
-  std::size_t cache_hits() const { return hits_; }    // runs taken from the cache
-  double dem_wall_s() const { return wall_s_; }       // wall time in DEM runs
+  std::size_t runs() const { return runs_; }        // DEM runs done by this object
+  std::size_t cache_hits() const { return hits_; }  // runs taken from the cache
+  double dem_wall_s() const { return wall_s_; }     // wall time in DEM runs
 
  private:
   Config base_;
@@ -51,6 +53,5 @@ class DemCaseSimulator final : public CaseSimulator {
   std::size_t runs_ = 0, hits_ = 0;
   double wall_s_ = 0.0;
 };
-
 
 }  // namespace auger::gap

@@ -1,18 +1,18 @@
 #include "gap/diagnosis.hpp"
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <functional>
-#include <optional>
-#include <numeric>
-#include <random>
-#include <set>
-
-#include <boost/math/distributions/students_t.hpp>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <boost/math/distributions/students_t.hpp>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <numeric>
+#include <optional>
+#include <random>
+#include <set>
 
 #include "core/config.hpp"
 #include "core/error.hpp"
@@ -25,7 +25,8 @@ namespace auger::gap {
 
 GapOptions GapOptions::defaults() {
   GapOptions o;
-  for (auto& e : standard_effects()) o.effects.push_back(std::shared_ptr<const Effect>(std::move(e)));
+  for (auto& e : standard_effects())
+    o.effects.push_back(std::shared_ptr<const Effect>(std::move(e)));
   o.discrepancy = std::make_shared<ModelDiscrepancy>();
   return o;
 }
@@ -68,8 +69,9 @@ GapOptions GapOptions::from_config(const Config& cfg) {
   o.selftest_controls = static_cast<int>(cfg.integer("gap.selftest.controls", 0, 1000));
   o.selftest_missets = static_cast<int>(cfg.integer("gap.selftest.missets", 0, 1000));
   if (o.selftest_controls + o.selftest_missets > o.selftest_trials)
-    cfg.fail("gap.selftest.trials", fmt::format("at least gap.selftest.controls + gap.selftest.missets = {} trials",
-                                                o.selftest_controls + o.selftest_missets));
+    cfg.fail("gap.selftest.trials",
+             fmt::format("at least gap.selftest.controls + gap.selftest.missets = {} trials",
+                         o.selftest_controls + o.selftest_missets));
   o.selftest_misset_friction = cfg.number("gap.selftest.misset_friction", 0.0, 0.9);
   o.selftest_noise_fraction = cfg.number("gap.selftest.noise_fraction", 0.0, 0.5);
   o.selftest_min_strength = cfg.number("gap.selftest.min_strength", 0.0, 0.95);
@@ -80,7 +82,8 @@ GapOptions GapOptions::from_config(const Config& cfg) {
     for (EffectParameter& p : effect->parameters()) {
       const std::string key = section + "." + p.name;
       const std::vector<double> b = cfg.numbers(key, -1e12, 1e12);
-      if (b.size() != 2 || !(b[0] < b[1])) cfg.fail(key, "two bounds [lower, upper] with lower < upper");
+      if (b.size() != 2 || !(b[0] < b[1]))
+        cfg.fail(key, "two bounds [lower, upper] with lower < upper");
       p.lower = b[0];
       p.upper = b[1];
     }
@@ -89,13 +92,15 @@ GapOptions GapOptions::from_config(const Config& cfg) {
   if (cfg.boolean("gap.model.consider")) {
     auto read_bounds = [&](const std::string& key) {
       const std::vector<double> b = cfg.numbers(key, -1e12, 1e12);
-      if (b.size() != 2 || !(b[0] < b[1])) cfg.fail(key, "two bounds [lower, upper] with lower < upper");
+      if (b.size() != 2 || !(b[0] < b[1]))
+        cfg.fail(key, "two bounds [lower, upper] with lower < upper");
       return b;
     };
     const auto scale = read_bounds("gap.model.scale");
     const auto trend = read_bounds("gap.model.depth_trend");
     if (!(scale[0] > 0.0 && scale[0] <= 1.0 && scale[1] >= 1.0))
-      cfg.fail("gap.model.scale", "bounds [lower, upper] with 0 < lower <= 1 <= upper (1 = the model as it is)");
+      cfg.fail("gap.model.scale",
+               "bounds [lower, upper] with 0 < lower <= 1 <= upper (1 = the model as it is)");
     if (!(trend[0] <= 0.0 && trend[1] >= 0.0 && trend[1] < 1.0 && trend[0] > -1.0))
       cfg.fail("gap.model.depth_trend", "bounds [lower, upper] with -1 < lower <= 0 <= upper < 1");
     auto d = std::make_shared<ModelDiscrepancy>();
@@ -139,7 +144,8 @@ double aicc(double sse, std::size_t n, std::size_t k) {
   // Hurvich & Tsai (1989): AIC + 2k(k+1)/(n-k-1), AIC = n ln(SSE/n) + 2k for Gaussian errors.
   const double nn = static_cast<double>(n), kk = static_cast<double>(k);
   if (n <= k + 1) return INFINITY;
-  return nn * std::log(std::max(sse, 1e-300) / nn) + 2.0 * kk + 2.0 * kk * (kk + 1.0) / (nn - kk - 1.0);
+  return nn * std::log(std::max(sse, 1e-300) / nn) + 2.0 * kk +
+         2.0 * kk * (kk + 1.0) / (nn - kk - 1.0);
 }
 
 // ---------------------------------------------------------------- regimes in words
@@ -156,23 +162,26 @@ std::string Regime::sentence() const {
       // gap = -lag / scale: a positive lag (the measurement late) is a negative gap.
       const double unit = std::isfinite(value_scale) ? value_scale : 1.0;
       const double lag_ms = -gap_pct / 100.0 * unit * 1000.0;
-      const std::string ci = std::isfinite(ci_pct) ? fmt::format(" ± {:.1f}", ci_pct / 100.0 * unit * 1000.0) : "";
-      return fmt::format("measured {} {} the model by {:.1f}{} ms{}", sig, lag_ms >= 0.0 ? "lags" : "leads",
-                         std::abs(lag_ms), ci, cond);
+      const std::string ci =
+          std::isfinite(ci_pct) ? fmt::format(" ± {:.1f}", ci_pct / 100.0 * unit * 1000.0) : "";
+      return fmt::format("measured {} {} the model by {:.1f}{} ms{}", sig,
+                         lag_ms >= 0.0 ? "lags" : "leads", std::abs(lag_ms), ci, cond);
     }
     case Statistic::profile:
-      return fmt::format("{}{}{} at {:g}-{:g} mm depth, by {}", sig, high_low, cond, feature.depth_lo_um / 1000.0,
-                         feature.depth_hi_um / 1000.0, interval);
+      return fmt::format("{}{}{} at {:g}-{:g} mm depth, by {}", sig, high_low, cond,
+                         feature.depth_lo_um / 1000.0, feature.depth_hi_um / 1000.0, interval);
     case Statistic::slope:
-      return fmt::format("rise of {} over {:g}-{:g} mm depth{}{}, by {}", sig, feature.depth_lo_um / 1000.0,
-                         feature.depth_hi_um / 1000.0, high_low, cond, interval);
+      return fmt::format("rise of {} over {:g}-{:g} mm depth{}{}, by {}", sig,
+                         feature.depth_lo_um / 1000.0, feature.depth_hi_um / 1000.0, high_low, cond,
+                         interval);
     case Statistic::spike_rate:
-      return fmt::format("spikes of {} {} in the model{}, by {}", sig, gap_pct < 0.0 ? "too rare" : "too frequent", cond,
-                         interval);
+      return fmt::format("spikes of {} {} in the model{}, by {}", sig,
+                         gap_pct < 0.0 ? "too rare" : "too frequent", cond, interval);
     case Statistic::spike_height:
-      return fmt::format("spikes of {}{} in the model{}, by {}", sig, gap_pct < 0.0 ? " too small" : " too high", cond,
-                         interval);
-    default: break;
+      return fmt::format("spikes of {}{} in the model{}, by {}", sig,
+                         gap_pct < 0.0 ? " too small" : " too high", cond, interval);
+    default:
+      break;
   }
   const std::string stat = feature.statistic == Statistic::mean   ? "mean "
                            : feature.statistic == Statistic::peak ? "peak "
@@ -192,7 +201,8 @@ Signals crop_to_depth(const Signals& s, double min_depth_m, double max_depth_m) 
     out.t_s.push_back(s.t_s[i]);
     out.depth_m.push_back(s.depth_m[i]);
     for (Signal sig : kAllSignals)
-      if (!signal_values(s, sig).empty()) signal_values(out, sig).push_back(signal_values(s, sig)[i]);
+      if (!signal_values(s, sig).empty())
+        signal_values(out, sig).push_back(signal_values(s, sig)[i]);
   }
   return out;
 }
@@ -200,10 +210,14 @@ Signals crop_to_depth(const Signals& s, double min_depth_m, double max_depth_m) 
 /// Before contact the model has no load source but the rig: only the mean (the level) is
 /// compared there. The peak and the fluctuation of a record in air measure sensor noise and rig
 /// vibration, which no candidate effect models and which would otherwise dominate the gap.
-bool compared(const FeatureKey& k) { return k.phase != Phase::before_contact || k.statistic == Statistic::mean; }
+bool compared(const FeatureKey& k) {
+  return k.phase != Phase::before_contact || k.statistic == Statistic::mean;
+}
 
 /// Quantities measured in other units than the signal: no part of its typical magnitude.
-bool own_units(const FeatureKey& k) { return k.statistic != Statistic::lag && k.statistic != Statistic::spike_rate; }
+bool own_units(const FeatureKey& k) {
+  return k.statistic != Statistic::lag && k.statistic != Statistic::spike_rate;
+}
 
 std::string settings_key(const EffectSettings& s) {
   std::string key = fmt::format("r{}", s.realisation);
@@ -223,8 +237,8 @@ class GapEvaluator {
       const MeasuredCase& mc = data.cases[c];
       if (scalar_mode_) {
         if (mc.scalars.empty())
-          throw InputError(fmt::format("{}: case '{}' has neither a time series nor scalars", data.source.string(),
-                                       mc.conditions.name));
+          throw InputError(fmt::format("{}: case '{}' has neither a time series nor scalars",
+                                       data.source.string(), mc.conditions.name));
         measured_[c] = mc.scalars;
       } else {
         // The spike threshold of each signal is fixed by the measured record and used for the
@@ -237,7 +251,8 @@ class GapEvaluator {
         measured_[c] = record_features(*mc.signals, profile_options(c), thresholds_[c]);
         if (o.max_lag_s > 0.0)
           for (Signal sig : kAllSignals)
-            if (!signal_values(*mc.signals, sig).empty()) measured_[c][{sig, Phase::all, Statistic::lag}] = 0.0;
+            if (!signal_values(*mc.signals, sig).empty())
+              measured_[c][{sig, Phase::all, Statistic::lag}] = 0.0;
       }
     }
     // Typical magnitude of each signal: RMS over cases of its largest |feature| in its own units.
@@ -262,9 +277,10 @@ class GapEvaluator {
       for (const auto& [k, v] : measured_[c])
         if (f.count(k) && compared(k)) keys_[c].push_back(k);
       if (keys_[c].empty())
-        throw RunError(fmt::format("case '{}': the simulation and the measurement share no compared quantity "
-                                   "(signals, phases)",
-                                   data.cases[c].conditions.name));
+        throw RunError(
+            fmt::format("case '{}': the simulation and the measurement share no compared quantity "
+                        "(signals, phases)",
+                        data.cases[c].conditions.name));
     }
     if (o.max_realisation_scatter > 0.0) drop_irreproducible();
     make_weights();
@@ -286,7 +302,8 @@ class GapEvaluator {
 
   double scale(std::size_t c, const FeatureKey& k) const {
     if (k.statistic == Statistic::lag) return o_.lag_scale_s;
-    if (k.statistic == Statistic::spike_rate) return std::max(std::abs(measured_[c].at(k)), o_.spike_rate_floor_per_m);
+    if (k.statistic == Statistic::spike_rate)
+      return std::max(std::abs(measured_[c].at(k)), o_.spike_rate_floor_per_m);
     const auto it = reference_.find(k.signal);
     // A band's rise and a spike's height are measured against a fifth of the signal's typical
     // magnitude at least: a flat band or a record without spikes would make any rise infinite.
@@ -306,7 +323,8 @@ class GapEvaluator {
     if (o_.max_lag_s > 0.0)
       for (Signal sig : kAllSignals) {
         const double lag = record_lag_s(s, *data_.cases[c].signals, sig, o_.max_lag_s);
-        if (std::isfinite(lag)) f[{sig, Phase::all, Statistic::lag}] = -lag;  // the model leads by `lag`
+        if (std::isfinite(lag))
+          f[{sig, Phase::all, Statistic::lag}] = -lag;  // the model leads by `lag`
       }
     return f;
   }
@@ -326,7 +344,8 @@ class GapEvaluator {
   /// Scaled residuals (sim - meas) / scale of case c, one per compared key; `weighted`: each
   /// multiplied by 1 / sqrt(number of keys of its kind in the case), so that every kind of
   /// feature (level, phase statistics, profile, slope, spikes, lag) weighs the same.
-  std::vector<double> case_residuals(std::size_t c, const Effect* e, std::span<const double> p, bool weighted = true) {
+  std::vector<double> case_residuals(std::size_t c, const Effect* e, std::span<const double> p,
+                                     bool weighted = true) {
     const auto f = features_of(c, signals(c, e, p));
     std::vector<double> r;
     r.reserve(keys_[c].size());
@@ -339,7 +358,8 @@ class GapEvaluator {
     return r;
   }
 
-  std::vector<double> residuals(const std::vector<std::size_t>& cs, const Effect* e, std::span<const double> p) {
+  std::vector<double> residuals(const std::vector<std::size_t>& cs, const Effect* e,
+                                std::span<const double> p) {
     std::vector<double> all;
     for (std::size_t c : cs) {
       const auto r = case_residuals(c, e, p);
@@ -414,9 +434,10 @@ class GapEvaluator {
         return it != scatter_.end() && !it->second.second;
       });
       if (keys_[c].empty())
-        throw RunError(fmt::format("case '{}': every compared quantity scatters between soil realisations by more "
-                                   "than gap.max_realisation_scatter = {}",
-                                   data_.cases[c].conditions.name, o_.max_realisation_scatter));
+        throw RunError(fmt::format(
+            "case '{}': every compared quantity scatters between soil realisations by more "
+            "than gap.max_realisation_scatter = {}",
+            data_.cases[c].conditions.name, o_.max_realisation_scatter));
     }
   }
 
@@ -427,7 +448,8 @@ class GapEvaluator {
   Signals prepare(std::size_t c, Signals s) const {
     const MeasuredCase& mc = data_.cases[c];
     if (!mc.signals) return s;
-    const auto [lo, hi] = std::minmax_element(mc.signals->depth_m.begin(), mc.signals->depth_m.end());
+    const auto [lo, hi] =
+        std::minmax_element(mc.signals->depth_m.begin(), mc.signals->depth_m.end());
     return crop_to_depth(s, *lo, *hi);
   }
 
@@ -465,12 +487,13 @@ std::string format_value(double v) { return fmt::format("{:g}", v); }
 
 /// Groups of cases by one operating variable: each distinct level (up to four levels), or
 /// low / medium / high thirds of the cases when there are more.
-std::vector<CaseGroup> level_groups(const MeasuredData& data, const std::string& var, const std::string& noun,
-                                    const std::string& unit) {
+std::vector<CaseGroup> level_groups(const MeasuredData& data, const std::string& var,
+                                    const std::string& noun, const std::string& unit) {
   const std::size_t n = data.cases.size();
   std::vector<double> x(n);
   for (std::size_t c = 0; c < n; ++c)
-    x[c] = var == "speed_rpm" ? data.cases[c].conditions.speed_rpm : data.cases[c].conditions.feed_m_s;
+    x[c] =
+        var == "speed_rpm" ? data.cases[c].conditions.speed_rpm : data.cases[c].conditions.feed_m_s;
   std::vector<double> levels = x;
   std::sort(levels.begin(), levels.end());
   levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
@@ -483,7 +506,8 @@ std::vector<CaseGroup> level_groups(const MeasuredData& data, const std::string&
     for (std::size_t i = 0; i < levels.size(); ++i) {
       CaseGroup g;
       g.condition = var + "=" + format_value(levels[i]);
-      g.words = fmt::format("at {} {} ({} {})", rank_word(i, levels.size()), noun, format_value(levels[i]), unit);
+      g.words = fmt::format("at {} {} ({} {})", rank_word(i, levels.size()), noun,
+                            format_value(levels[i]), unit);
       for (std::size_t c = 0; c < n; ++c)
         if (x[c] == levels[i]) g.members.push_back(c);
       groups.push_back(std::move(g));
@@ -500,7 +524,8 @@ std::vector<CaseGroup> level_groups(const MeasuredData& data, const std::string&
     if (g.members.empty()) continue;
     const double a = x[g.members.front()], b = x[g.members.back()];
     g.condition = fmt::format("{}={}..{}", var, format_value(a), format_value(b));
-    g.words = fmt::format("at {} {} ({}-{} {})", rank_word(third, 3), noun, format_value(a), format_value(b), unit);
+    g.words = fmt::format("at {} {} ({}-{} {})", rank_word(third, 3), noun, format_value(a),
+                          format_value(b), unit);
     groups.push_back(std::move(g));
   }
   return groups;
@@ -549,14 +574,14 @@ nlohmann::json marginal(const std::vector<std::vector<double>>& r, GapEvaluator&
     if (m > 0) per_case.push_back(s / static_cast<double>(m));
   }
   if (per_case.empty()) return nullptr;
-  const double mean = std::accumulate(per_case.begin(), per_case.end(), 0.0) / static_cast<double>(per_case.size());
+  const double mean =
+      std::accumulate(per_case.begin(), per_case.end(), 0.0) / static_cast<double>(per_case.size());
   const double ci = t_interval_half_width(per_case, confidence);
   return {{"gap_pct", 100.0 * mean},
           {"ci_pct", std::isfinite(ci) ? nlohmann::json(100.0 * ci) : nlohmann::json(nullptr)},
           {"rms_pct", 100.0 * std::sqrt(ss / static_cast<double>(count))},
           {"cases", per_case.size()}};
 }
-
 
 /// A statement of the "where" in words, over the signal features.
 struct Finding {
@@ -575,10 +600,11 @@ std::string depth_mm(int um) { return fmt::format("{:g} mm", um / 1000.0); }
 /// (the two-segment least-squares fit of the mean profile gap over cases) when that explains
 /// most of the profile's variation and the two parts differ by 10 points or more; otherwise
 /// the level over the whole depth.
-std::optional<Finding> profile_finding(Signal sig, const std::vector<std::vector<double>>& r, GapEvaluator& ev,
-                                       double confidence) {
+std::optional<Finding> profile_finding(Signal sig, const std::vector<std::vector<double>>& r,
+                                       GapEvaluator& ev, double confidence) {
   // Per depth bin: the residual of each case that has it.
-  std::map<int, std::pair<int, std::vector<std::pair<std::size_t, double>>>> bins;  // lo -> (hi, (case, r))
+  std::map<int, std::pair<int, std::vector<std::pair<std::size_t, double>>>>
+      bins;  // lo -> (hi, (case, r))
   for (std::size_t c = 0; c < r.size(); ++c)
     for (std::size_t j = 0; j < r[c].size(); ++j) {
       const FeatureKey& k = ev.keys(c)[j];
@@ -637,34 +663,39 @@ std::optional<Finding> profile_finding(Signal sig, const std::vector<std::vector
   f.kind = "profile";
   const std::string words = signal_words(sig);
   auto high_low = [](double v) { return v < 0.0 ? "too low" : "too high"; };
-  const bool split = best_k > 0 && best_sse < 0.5 * sse0 && std::abs(mean_below - mean_above) >= 0.1;
+  const bool split =
+      best_k > 0 && best_sse < 0.5 * sse0 && std::abs(mean_below - mean_above) >= 0.1;
   if (split) {
     const bool below_leads = std::abs(mean_below) >= std::abs(mean_above);
-    const double lead = below_leads ? mean_below : mean_above, other = below_leads ? mean_above : mean_below;
+    const double lead = below_leads ? mean_below : mean_above,
+                 other = below_leads ? mean_above : mean_below;
     const double ci = below_leads ? interval(best_k, nb) : interval(0, best_k);
     const double ci_v = std::isfinite(ci) ? ci : 0.0;
     if (std::abs(lead) <= ci_v) return std::nullopt;
-    const std::string rest = std::abs(other) < 0.1 ? fmt::format("within {:.0f} %", std::max(1.0, 100.0 * std::abs(other)))
-                                                   : fmt::format("{} by {:.0f} %", high_low(other), 100.0 * std::abs(other));
-    f.sentence = fmt::format("{} {} {} {} by {:.0f} ± {:.0f} %, {} it {}", words, high_low(lead),
-                             below_leads ? "below" : "above", depth_mm(lo[best_k]), 100.0 * std::abs(lead), 100.0 * ci_v,
-                             below_leads ? "above" : "below", rest);
+    const std::string rest =
+        std::abs(other) < 0.1
+            ? fmt::format("within {:.0f} %", std::max(1.0, 100.0 * std::abs(other)))
+            : fmt::format("{} by {:.0f} %", high_low(other), 100.0 * std::abs(other));
+    f.sentence =
+        fmt::format("{} {} {} {} by {:.0f} ± {:.0f} %, {} it {}", words, high_low(lead),
+                    below_leads ? "below" : "above", depth_mm(lo[best_k]), 100.0 * std::abs(lead),
+                    100.0 * ci_v, below_leads ? "above" : "below", rest);
     f.strength = std::abs(lead) - ci_v;
     return f;
   }
   const double ci = interval(0, nb);
   const double ci_v = std::isfinite(ci) ? ci : 0.0;
   if (std::abs(all_mean) < 0.05 || std::abs(all_mean) <= ci_v) return std::nullopt;
-  f.sentence = fmt::format("{} {} over the whole depth by {:.0f} ± {:.0f} %", words, high_low(all_mean),
-                           100.0 * std::abs(all_mean), 100.0 * ci_v);
+  f.sentence = fmt::format("{} {} over the whole depth by {:.0f} ± {:.0f} %", words,
+                           high_low(all_mean), 100.0 * std::abs(all_mean), 100.0 * ci_v);
   f.strength = std::abs(all_mean) - ci_v;
   return f;
 }
 
 /// Spikes in words: how much more (or less) frequent and high the measured spikes are than the
 /// model's, when the rate gap is significant.
-std::optional<Finding> spike_finding(Signal sig, const std::vector<std::vector<double>>& r, GapEvaluator& ev,
-                                     double confidence) {
+std::optional<Finding> spike_finding(Signal sig, const std::vector<std::vector<double>>& r,
+                                     GapEvaluator& ev, double confidence) {
   std::vector<double> meas_rate, sim_rate, meas_h, sim_h, scaled;
   for (std::size_t c = 0; c < r.size(); ++c)
     for (std::size_t j = 0; j < r[c].size(); ++j) {
@@ -688,21 +719,24 @@ std::optional<Finding> spike_finding(Signal sig, const std::vector<std::vector<d
   f.kind = "spikes";
   f.strength = std::abs(g) - ci;
   const std::string ratio = rs > 0.0 ? fmt::format("{:.1f}×", rm / rs) : std::string("infinitely");
-  f.sentence = fmt::format("{} spikes {} as frequent in the measurement as in the model ({:.0f} vs {:.0f} per metre drilled)",
-                           signal_words(sig), ratio, rm, rs);
+  f.sentence = fmt::format(
+      "{} spikes {} as frequent in the measurement as in the model ({:.0f} vs {:.0f} per metre "
+      "drilled)",
+      signal_words(sig), ratio, rm, rs);
   const double hm = mean_of(meas_h), hs = mean_of(sim_h);
   if (hs > 0.0 && hm > 0.0) f.sentence += fmt::format(", {:.1f}× as high", hm / hs);
   return f;
 }
 
 /// The level before contact in the signal's units: the rig alone (drivetrain losses).
-std::optional<Finding> level_finding(Signal sig, const std::vector<std::vector<double>>& r, GapEvaluator& ev,
-                                     double confidence) {
+std::optional<Finding> level_finding(Signal sig, const std::vector<std::vector<double>>& r,
+                                     GapEvaluator& ev, double confidence) {
   std::vector<double> diff, scaled;
   for (std::size_t c = 0; c < r.size(); ++c)
     for (std::size_t j = 0; j < r[c].size(); ++j) {
       const FeatureKey& k = ev.keys(c)[j];
-      if (k.signal != sig || k.statistic != Statistic::mean || k.phase != Phase::before_contact) continue;
+      if (k.signal != sig || k.statistic != Statistic::mean || k.phase != Phase::before_contact)
+        continue;
       diff.push_back(r[c][j] * ev.scale(c, k));
       scaled.push_back(r[c][j]);
     }
@@ -713,8 +747,9 @@ std::optional<Finding> level_finding(Signal sig, const std::vector<std::vector<d
   Finding f;
   f.kind = "level";
   f.strength = std::abs(g) - ci;
-  f.sentence = fmt::format("{} before contact (the rig alone) {} by {:.3g} ± {:.2g} {}", signal_words(sig),
-                           d < 0.0 ? "too low" : "too high", std::abs(d), dci, sig == Signal::torque ? "N m" : "N");
+  f.sentence = fmt::format("{} before contact (the rig alone) {} by {:.3g} ± {:.2g} {}",
+                           signal_words(sig), d < 0.0 ? "too low" : "too high", std::abs(d), dci,
+                           sig == Signal::torque ? "N m" : "N");
   return f;
 }
 
@@ -741,7 +776,8 @@ nlohmann::json where_analysis(GapEvaluator& ev, const MeasuredData& data, const 
       reg.feature = k;
       if (k.statistic == Statistic::lag) reg.value_scale = o.lag_scale_s;
       reg.cases = x.size();
-      reg.gap_pct = 100.0 * std::accumulate(x.begin(), x.end(), 0.0) / static_cast<double>(x.size());
+      reg.gap_pct =
+          100.0 * std::accumulate(x.begin(), x.end(), 0.0) / static_cast<double>(x.size());
       reg.ci_pct = 100.0 * t_interval_half_width(x, o.confidence);
       regimes.push_back(reg);
     }
@@ -749,7 +785,9 @@ nlohmann::json where_analysis(GapEvaluator& ev, const MeasuredData& data, const 
   // Most telling first: significant regimes by the lower end of their interval, |gap| - ci,
   // so that among the many regimes compared (multiple comparisons: about 5 % come out
   // "significant" by chance) a large but poorly determined gap does not lead; then the rest.
-  auto lower_end = [](const Regime& r) { return std::abs(r.gap_pct) - (std::isfinite(r.ci_pct) ? r.ci_pct : 0.0); };
+  auto lower_end = [](const Regime& r) {
+    return std::abs(r.gap_pct) - (std::isfinite(r.ci_pct) ? r.ci_pct : 0.0);
+  };
   std::stable_sort(regimes.begin(), regimes.end(), [&](const Regime& a, const Regime& b) {
     if (a.significant() != b.significant()) return a.significant();
     if (a.significant()) return lower_end(a) > lower_end(b);
@@ -758,8 +796,10 @@ nlohmann::json where_analysis(GapEvaluator& ev, const MeasuredData& data, const 
 
   nlohmann::json out;
   nlohmann::json list = nlohmann::json::array();
-  constexpr std::size_t kWhereListed = 20;  // the summary lists the leading regimes; where.csv has all
-  for (std::size_t i = 0; i < regimes.size() && i < kWhereListed; ++i) list.push_back(regime_json(regimes[i]));
+  constexpr std::size_t kWhereListed =
+      20;  // the summary lists the leading regimes; where.csv has all
+  for (std::size_t i = 0; i < regimes.size() && i < kWhereListed; ++i)
+    list.push_back(regime_json(regimes[i]));
   out["where"] = list;
   // In words over the signal features: the depth profile, the lag, the spikes, the level in air,
   // and the leading regime; the strongest first (lower end of the interval of the scaled gap).
@@ -770,36 +810,45 @@ nlohmann::json where_analysis(GapEvaluator& ev, const MeasuredData& data, const 
                      level_finding(s, r, ev, o.confidence)})
         if (f) findings.push_back(*f);
       for (const Regime& g : regimes)
-        if (g.condition == "all" && g.feature.signal == s && g.feature.statistic == Statistic::lag && g.significant())
+        if (g.condition == "all" && g.feature.signal == s &&
+            g.feature.statistic == Statistic::lag && g.significant())
           findings.push_back({std::abs(g.gap_pct) / 100.0 - g.ci_pct / 100.0, "lag", g.sentence()});
     }
   if (!regimes.empty() && regimes.front().significant()) {
     const Regime& g = regimes.front();
-    findings.push_back({(std::abs(g.gap_pct) - (std::isfinite(g.ci_pct) ? g.ci_pct : 0.0)) / 100.0, "regime", g.sentence()});
+    findings.push_back({(std::abs(g.gap_pct) - (std::isfinite(g.ci_pct) ? g.ci_pct : 0.0)) / 100.0,
+                        "regime", g.sentence()});
   }
   std::stable_sort(findings.begin(), findings.end(),
                    [](const Finding& a, const Finding& b) { return a.strength > b.strength; });
   nlohmann::json words = nlohmann::json::array();
   std::string sentence;
   for (std::size_t i = 0; i < findings.size(); ++i) {
-    words.push_back({{"kind", findings[i].kind}, {"sentence", findings[i].sentence}, {"strength", findings[i].strength}});
+    words.push_back({{"kind", findings[i].kind},
+                     {"sentence", findings[i].sentence},
+                     {"strength", findings[i].strength}});
     if (i < 3) sentence += (i == 0 ? "" : "; ") + findings[i].sentence;
   }
   out["where_words"] = words;
-  out["where_sentence"] = regimes.empty()     ? std::string("nothing to compare")
-                          : !sentence.empty() ? sentence
-                                              : "no regime differs significantly from the measurement";
+  out["where_sentence"] = regimes.empty() ? std::string("nothing to compare")
+                          : !sentence.empty()
+                              ? sentence
+                              : "no regime differs significantly from the measurement";
   nlohmann::json by_signal, by_phase, by_statistic, by_condition = nlohmann::json::array();
   for (Signal s : kAllSignals) {
-    auto m = marginal(r, ev, [&](const FeatureKey& k) { return k.signal == s; }, o.confidence);
+    auto m = marginal(
+        r, ev, [&](const FeatureKey& k) { return k.signal == s; }, o.confidence);
     if (!m.is_null()) by_signal[signal_name(s)] = m;
   }
-  for (Phase p : {Phase::before_contact, Phase::tip_entry, Phase::flight_engagement, Phase::steady_cutting, Phase::all}) {
-    auto m = marginal(r, ev, [&](const FeatureKey& k) { return k.phase == p; }, o.confidence);
+  for (Phase p : {Phase::before_contact, Phase::tip_entry, Phase::flight_engagement,
+                  Phase::steady_cutting, Phase::all}) {
+    auto m = marginal(
+        r, ev, [&](const FeatureKey& k) { return k.phase == p; }, o.confidence);
     if (!m.is_null()) by_phase[phase_name(p)] = m;
   }
   for (Statistic s : kEveryStatistic) {
-    auto m = marginal(r, ev, [&](const FeatureKey& k) { return k.statistic == s; }, o.confidence);
+    auto m = marginal(
+        r, ev, [&](const FeatureKey& k) { return k.statistic == s; }, o.confidence);
     if (!m.is_null()) by_statistic[statistic_name(s)] = m;
   }
   for (const CaseGroup& g : condition_groups(data)) {
@@ -814,11 +863,12 @@ nlohmann::json where_analysis(GapEvaluator& ev, const MeasuredData& data, const 
       per_case.push_back(s / static_cast<double>(r[c].size()));
     }
     const double ci = t_interval_half_width(per_case, o.confidence);
-    by_condition.push_back({{"condition", g.condition},
-                            {"gap_pct", 100.0 * sum / static_cast<double>(count)},
-                            {"ci_pct", std::isfinite(ci) ? nlohmann::json(100.0 * ci) : nlohmann::json(nullptr)},
-                            {"rms_pct", 100.0 * std::sqrt(ss / static_cast<double>(count))},
-                            {"cases", g.members.size()}});
+    by_condition.push_back(
+        {{"condition", g.condition},
+         {"gap_pct", 100.0 * sum / static_cast<double>(count)},
+         {"ci_pct", std::isfinite(ci) ? nlohmann::json(100.0 * ci) : nlohmann::json(nullptr)},
+         {"rms_pct", 100.0 * std::sqrt(ss / static_cast<double>(count))},
+         {"cases", g.members.size()}});
   }
   out["by_signal"] = by_signal;
   out["by_phase"] = by_phase;
@@ -839,7 +889,7 @@ struct CandidateResult {
   std::vector<double> held_w;
   double p_value = 1.0;
   double aicc_value = 0.0;
-  double shrink = 0.0;                   // of the reference's held-out gap
+  double shrink = 0.0;  // of the reference's held-out gap
   bool significant = false;
   std::size_t k() const { return effect ? effect->parameters().size() : 0; }
   double train_gap_pct() const { return 100.0 * std::sqrt(train_sse / train_w); }
@@ -863,7 +913,8 @@ struct CandidateResult {
 };
 
 std::vector<std::vector<std::size_t>> make_folds(std::size_t n, int folds) {
-  const std::size_t k = (folds <= 0 || static_cast<std::size_t>(folds) >= n) ? n : static_cast<std::size_t>(folds);
+  const std::size_t k =
+      (folds <= 0 || static_cast<std::size_t>(folds) >= n) ? n : static_cast<std::size_t>(folds);
   std::vector<std::vector<std::size_t>> f(k);
   for (std::size_t c = 0; c < n; ++c) f[c % k].push_back(c);
   return f;
@@ -883,8 +934,8 @@ std::vector<double> upper_bounds(const Effect& e) {
 BoundedFit fit_effect(GapEvaluator& ev, const Effect& e, const std::vector<std::size_t>& train,
                       const std::vector<double>& start, const LeastSquaresOptions& lso) {
   return bounded_least_squares(
-      [&](const std::vector<double>& x) { return ev.residuals(train, &e, x); }, lower_bounds(e), upper_bounds(e),
-      start, lso);
+      [&](const std::vector<double>& x) { return ev.residuals(train, &e, x); }, lower_bounds(e),
+      upper_bounds(e), start, lso);
 }
 
 /// A fold's fit starts at the full fit, a few steps away from its own optimum.
@@ -894,8 +945,9 @@ constexpr int kFoldIterations = 8;
 /// (optional): where the full fit starts besides its grid; `grid_dims`: the leading parameters
 /// the grid spans (a joint fit grids its effect and starts the discrepancy at the model fit).
 CandidateResult evaluate_candidate(GapEvaluator& ev, std::shared_ptr<const Effect> effect,
-                                   const std::vector<std::vector<std::size_t>>& folds, const GapOptions& o,
-                                   const std::vector<double>& start = {}, int grid_dims = -1) {
+                                   const std::vector<std::vector<std::size_t>>& folds,
+                                   const GapOptions& o, const std::vector<double>& start = {},
+                                   int grid_dims = -1) {
   CandidateResult res;
   res.effect = effect;
   const std::size_t n = ev.cases();
@@ -944,7 +996,8 @@ nlohmann::json parameters_json(const CandidateResult& c) {
   nlohmann::json p = nlohmann::json::object();
   const Effect* e = c.own_effect();
   if (e == nullptr) return p;
-  for (std::size_t i = 0; i < e->parameters().size() && i < c.params.size(); ++i) p[e->parameters()[i].name] = c.params[i];
+  for (std::size_t i = 0; i < e->parameters().size() && i < c.params.size(); ++i)
+    p[e->parameters()[i].name] = c.params[i];
   return p;
 }
 
@@ -954,7 +1007,8 @@ nlohmann::json model_json(const CandidateResult& c) {
   if (!c.effect) return p;
   const std::size_t own = dynamic_cast<const ModelDiscrepancy*>(c.effect.get()) ? 0 : c.own_k();
   if (own == c.params.size()) return p;
-  for (std::size_t i = own; i < c.params.size(); ++i) p[c.effect->parameters()[i].name] = c.params[i];
+  for (std::size_t i = own; i < c.params.size(); ++i)
+    p[c.effect->parameters()[i].name] = c.params[i];
   return p;
 }
 
@@ -981,16 +1035,18 @@ void judge(CandidateResult& c, const CandidateResult& reference, const GapOption
   c.aicc_value = aicc(c.train_sse, c.train_count, c.k());
   const double before = reference.held_out_gap_pct(), after = c.held_out_gap_pct();
   c.shrink = before > 0.0 ? (before - after) / before : 0.0;
-  c.significant = c.p_value < o.significance && after < before && c.shrink >= o.min_explained_shrink;
+  c.significant =
+      c.p_value < o.significance && after < before && c.shrink >= o.min_explained_shrink;
 }
 
 /// "the model is off by +23 % (measured / model = 1.23), rising to +31 % at the bottom"
 std::string model_words(const nlohmann::json& m) {
   const double s = m.value("scale", 1.0), g = m.value("depth_trend", 0.0);
-  std::string w = fmt::format("the model is off by {:+.0f} % (measured / model soil loads = {:.2f}", 100.0 * (s - 1.0), s);
+  std::string w = fmt::format("the model is off by {:+.0f} % (measured / model soil loads = {:.2f}",
+                              100.0 * (s - 1.0), s);
   if (std::abs(g) >= 0.02)
-    w += fmt::format(", {:+.0f} % at the surface and {:+.0f} % at the bottom", 100.0 * (s * (1.0 - g) - 1.0),
-                     100.0 * (s * (1.0 + g) - 1.0));
+    w += fmt::format(", {:+.0f} % at the surface and {:+.0f} % at the bottom",
+                     100.0 * (s * (1.0 - g) - 1.0), 100.0 * (s * (1.0 + g) - 1.0));
   return w + ")";
 }
 
@@ -1000,9 +1056,10 @@ std::string model_words(const nlohmann::json& m) {
 
 nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapOptions& o) {
   if (data.cases.size() < 3)
-    throw InputError(fmt::format("{}: {} cases: expected at least 3 (the effects are fitted and scored on held-out "
-                                 "cases)",
-                                 data.source.string(), data.cases.size()));
+    throw InputError(fmt::format(
+        "{}: {} cases: expected at least 3 (the effects are fitted and scored on held-out "
+        "cases)",
+        data.source.string(), data.cases.size()));
   const auto t_start = std::chrono::steady_clock::now();
   GapEvaluator ev(data, sim, o);
   nlohmann::json out;
@@ -1020,7 +1077,9 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
     nlohmann::json sc = nlohmann::json::array();
     std::size_t dropped = 0;
     for (const auto& [k, v] : ev.scatter()) {
-      sc.push_back({{"quantity", feature_name(k)}, {"scatter_pct", 100.0 * v.first}, {"compared", v.second}});
+      sc.push_back({{"quantity", feature_name(k)},
+                    {"scatter_pct", 100.0 * v.first},
+                    {"compared", v.second}});
       dropped += v.second ? 0 : 1;
     }
     out["realisation_scatter"] = sc;
@@ -1033,14 +1092,15 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
   if (!o.report_dir.empty()) {
     ensure_directory(o.report_dir);
     io::CsvTable table;
-    table.columns = {"condition", "signal", "phase", "statistic", "depth_lo_m", "depth_hi_m",
-                     "gap_pct",   "ci_pct", "cases", "significant"};
+    table.columns = {"condition",  "signal",  "phase",  "statistic", "depth_lo_m",
+                     "depth_hi_m", "gap_pct", "ci_pct", "cases",     "significant"};
     for (const Regime& g : regimes)
-      table.rows.push_back({g.condition, signal_name(g.feature.signal), phase_name(g.feature.phase),
-                            statistic_name(g.feature.statistic), fmt::format("{:g}", g.feature.depth_lo_um * 1e-6),
-                            fmt::format("{:g}", g.feature.depth_hi_um * 1e-6), fmt::format("{:.6g}", g.gap_pct),
-                            std::isfinite(g.ci_pct) ? fmt::format("{:.6g}", g.ci_pct) : "", std::to_string(g.cases),
-                            g.significant() ? "1" : "0"});
+      table.rows.push_back(
+          {g.condition, signal_name(g.feature.signal), phase_name(g.feature.phase),
+           statistic_name(g.feature.statistic), fmt::format("{:g}", g.feature.depth_lo_um * 1e-6),
+           fmt::format("{:g}", g.feature.depth_hi_um * 1e-6), fmt::format("{:.6g}", g.gap_pct),
+           std::isfinite(g.ci_pct) ? fmt::format("{:.6g}", g.ci_pct) : "", std::to_string(g.cases),
+           g.significant() ? "1" : "0"});
     io::write_csv(o.report_dir / "where.csv", table);
   }
 
@@ -1058,8 +1118,8 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
   const CandidateResult& reference = model ? *model : baseline;
   std::vector<CandidateResult> cands;
   for (const auto& e : o.effects) {
-    spdlog::info("gap: fitting effect '{}' ({} parameters{}, {} folds)", e->name(), e->parameters().size(),
-                 model ? " + the model discrepancy" : "", folds.size());
+    spdlog::info("gap: fitting effect '{}' ({} parameters{}, {} folds)", e->name(),
+                 e->parameters().size(), model ? " + the model discrepancy" : "", folds.size());
     if (model) {
       auto joint = std::make_shared<const WithDiscrepancy>(e, o.discrepancy);
       std::vector<double> start;
@@ -1072,8 +1132,9 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
     }
     judge(cands.back(), reference, o);
   }
-  std::sort(cands.begin(), cands.end(),
-            [](const CandidateResult& a, const CandidateResult& b) { return a.held_out_gap_pct() < b.held_out_gap_pct(); });
+  std::sort(cands.begin(), cands.end(), [](const CandidateResult& a, const CandidateResult& b) {
+    return a.held_out_gap_pct() < b.held_out_gap_pct();
+  });
 
   // Choice: the best significant candidate by held-out gap, replaced by one with fewer
   // parameters whose held-out error is within one standard error of it (the one-SE rule of
@@ -1094,10 +1155,12 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
       const std::vector<double> mc = c.held_mse();
       std::vector<double> diff(mc.size());
       for (std::size_t i = 0; i < diff.size(); ++i) diff[i] = mc[i] - mb[i];
-      const double mean = std::accumulate(diff.begin(), diff.end(), 0.0) / static_cast<double>(diff.size());
+      const double mean =
+          std::accumulate(diff.begin(), diff.end(), 0.0) / static_cast<double>(diff.size());
       double ss = 0.0;
       for (double v : diff) ss += (v - mean) * (v - mean);
-      const double se = std::sqrt(ss / static_cast<double>(diff.size() - 1) / static_cast<double>(diff.size()));
+      const double se =
+          std::sqrt(ss / static_cast<double>(diff.size() - 1) / static_cast<double>(diff.size()));
       if (mean <= se) chosen = &c;
     }
   }
@@ -1132,10 +1195,13 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
                      {"aicc", base_aicc}};
   out["folds"] = folds.size();
   out["selection"] = fmt::format(
-      "held-out cross-validation ({}), one-sided paired t-test over cases at p < {:g}, at least {:g} % of the "
-      "reference's held-out gap closed, one-SE rule for fewer parameters; the reference of the effects is {}",
-      o.folds <= 0 ? std::string("leave one case out") : fmt::format("{} folds", folds.size()), o.significance,
-      100.0 * o.min_explained_shrink, model ? "the model discrepancy alone" : "the model as it is");
+      "held-out cross-validation ({}), one-sided paired t-test over cases at p < {:g}, at least "
+      "{:g} % of the "
+      "reference's held-out gap closed, one-SE rule for fewer parameters; the reference of the "
+      "effects is {}",
+      o.folds <= 0 ? std::string("leave one case out") : fmt::format("{} folds", folds.size()),
+      o.significance, 100.0 * o.min_explained_shrink,
+      model ? "the model discrepancy alone" : "the model as it is");
   if (model) {
     nlohmann::json m = candidate_json(*model);
     m["parameters"] = model_json(*model);
@@ -1163,16 +1229,19 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
     out["gap_after_pct"] = chosen->train_gap_pct();
     out["held_out_gap_after_pct"] = after;
     const std::string at_bounds =
-        bounds.empty() ? std::string()
-                       : fmt::format("; fitted at the bound of {} (the data want more of it than its range allows)",
-                                     fmt::join(bounds, ", "));
-    std::string ref = model ? fmt::format(" (the model discrepancy alone: {:.1f} %; with it {})",
-                                          reference.held_out_gap_pct(), model_words(model_json(*chosen)))
-                            : std::string();
+        bounds.empty()
+            ? std::string()
+            : fmt::format(
+                  "; fitted at the bound of {} (the data want more of it than its range allows)",
+                  fmt::join(bounds, ", "));
+    std::string ref =
+        model ? fmt::format(" (the model discrepancy alone: {:.1f} %; with it {})",
+                            reference.held_out_gap_pct(), model_words(model_json(*chosen)))
+              : std::string();
     out["conclusion"] = fmt::format(
-        "{} explains the gap{}: held-out gap {:.1f} % -> {:.1f} %{} (p = {:.2g}, {} parameter{}){}", chosen->name(),
-        model ? " beyond the model's own error" : std::string(" best"), before, after, ref, chosen->p_value,
-        chosen->own_k(), chosen->own_k() == 1 ? "" : "s", at_bounds);
+        "{} explains the gap{}: held-out gap {:.1f} % -> {:.1f} %{} (p = {:.2g}, {} parameter{}){}",
+        chosen->name(), model ? " beyond the model's own error" : std::string(" best"), before,
+        after, ref, chosen->p_value, chosen->own_k(), chosen->own_k() == 1 ? "" : "s", at_bounds);
   } else {
     out["effect"] = "none";
     out["explained"] = false;
@@ -1180,10 +1249,11 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
     out["fitted_at_bounds"] = nlohmann::json::array();
     std::string best_words;
     if (best_any != nullptr)
-      best_words = fmt::format(" (best candidate {}: held-out gap {:.1f} % -> {:.1f} %, p = {:.2g}, {:.1f} % of the gap "
-                               "closed; gap.min_explained_shrink = {:g} %)",
-                               best_any->name(), reference.held_out_gap_pct(), best_any->held_out_gap_pct(),
-                               best_any->p_value, 100.0 * best_any->shrink, 100.0 * o.min_explained_shrink);
+      best_words = fmt::format(
+          " (best candidate {}: held-out gap {:.1f} % -> {:.1f} %, p = {:.2g}, {:.1f} % of the gap "
+          "closed; gap.min_explained_shrink = {:g} %)",
+          best_any->name(), reference.held_out_gap_pct(), best_any->held_out_gap_pct(),
+          best_any->p_value, 100.0 * best_any->shrink, 100.0 * o.min_explained_shrink);
     if (model_off) {
       const double after = model->held_out_gap_pct();
       out["verdict"] = "model_error";
@@ -1191,9 +1261,10 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
       out["fitted_model"] = model_json(*model);
       out["gap_after_pct"] = model->train_gap_pct();
       out["held_out_gap_after_pct"] = after;
-      out["conclusion"] = fmt::format("{}; no unmodelled effect is indicated: held-out gap {:.1f} % -> {:.1f} % with "
-                                      "the model's own error (p = {:.2g}){}",
-                                      model_words(model_json(*model)), before, after, model->p_value, best_words);
+      out["conclusion"] = fmt::format(
+          "{}; no unmodelled effect is indicated: held-out gap {:.1f} % -> {:.1f} % with "
+          "the model's own error (p = {:.2g}){}",
+          model_words(model_json(*model)), before, after, model->p_value, best_words);
     } else {
       out["verdict"] = "none";
       out["held_out_shrink_pct"] = 0.0;
@@ -1205,8 +1276,10 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
                           " significantly on held-out cases" + best_words;
     }
   }
-  out["cost"] = {{"simulations", ev.simulations()},
-                 {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()}};
+  out["cost"] = {
+      {"simulations", ev.simulations()},
+      {"wall_s",
+       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()}};
   if (!o.report_dir.empty()) write_report(o.report_dir, out, data, sim, o);
   return out;
 }
@@ -1231,15 +1304,21 @@ std::vector<CaseConditions> selftest_conditions(int n_cases, std::uint64_t seed)
   return out;
 }
 
-nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, const GapOptions& options) {
-  if (n_cases < 3) throw InputError(fmt::format("gap selftest: --cases = {}: expected at least 3", n_cases));
-  const int effect_trials = options.selftest_trials - options.selftest_controls - options.selftest_missets;
+nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed,
+                        const GapOptions& options) {
+  if (n_cases < 3)
+    throw InputError(fmt::format("gap selftest: --cases = {}: expected at least 3", n_cases));
+  const int effect_trials =
+      options.selftest_trials - options.selftest_controls - options.selftest_missets;
   if (effect_trials > 0 && options.effects.empty())
-    throw InputError("gap selftest: no candidate effect: expected gap.<effect>.consider = true for at least one");
+    throw InputError(
+        "gap selftest: no candidate effect: expected gap.<effect>.consider = true for at least "
+        "one");
   if (effect_trials < 0)
-    throw InputError(fmt::format("gap selftest: gap.selftest.trials = {}: expected at least gap.selftest.controls + "
-                                 "gap.selftest.missets = {}",
-                                 options.selftest_trials, options.selftest_controls + options.selftest_missets));
+    throw InputError(fmt::format(
+        "gap selftest: gap.selftest.trials = {}: expected at least gap.selftest.controls + "
+        "gap.selftest.missets = {}",
+        options.selftest_trials, options.selftest_controls + options.selftest_missets));
   const auto t_start = std::chrono::steady_clock::now();
   std::mt19937_64 rng(seed);
   std::vector<std::size_t> order(options.effects.size());
@@ -1262,7 +1341,9 @@ nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, con
   std::normal_distribution<double> gauss(0.0, 1.0);
   for (std::size_t t = 0; t < plan.size(); ++t) {
     const int kind = plan[t];
-    const Effect* hidden = kind >= 0 ? options.effects[order[static_cast<std::size_t>(kind) % order.size()]].get() : nullptr;
+    const Effect* hidden =
+        kind >= 0 ? options.effects[order[static_cast<std::size_t>(kind) % order.size()]].get()
+                  : nullptr;
     std::vector<double> params;
     nlohmann::json pj = nlohmann::json::object();
     if (hidden != nullptr)
@@ -1275,7 +1356,8 @@ nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, con
       }
     double friction_scale = 1.0;
     if (kind == -2) {
-      friction_scale = 1.0 + (missets_seen % 2 == 0 ? 1.0 : -1.0) * options.selftest_misset_friction;
+      friction_scale =
+          1.0 + (missets_seen % 2 == 0 ? 1.0 : -1.0) * options.selftest_misset_friction;
       ++missets_seen;
       pj["model.friction_scale"] = friction_scale;
     }
@@ -1309,7 +1391,8 @@ nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, con
     const double before = d["held_out_gap_before_pct"], after = d["held_out_gap_after_pct"];
     const double shrink = before > 0.0 ? 100.0 * (before - after) / before : 0.0;
     const double train_before = d["gap_before_pct"], train_after = d["gap_after_pct"];
-    const double train_shrink = train_before > 0.0 ? 100.0 * (train_before - train_after) / train_before : 0.0;
+    const double train_shrink =
+        train_before > 0.0 ? 100.0 * (train_before - train_after) / train_before : 0.0;
     const std::string label = kind == -1 ? "control" : kind == -2 ? "mis-set soil" : "effect";
     if (hidden != nullptr) {
       effects_identified += ok ? 1 : 0;
@@ -1322,8 +1405,9 @@ nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, con
                                   {"effect", d["effect"]},
                                   {"conclusion", d["conclusion"]}});
     }
-    spdlog::info("gap selftest trial {} ({}): hidden {} found {} (held-out gap {:.1f} % -> {:.1f} %)", t + 1, label,
-                 truth, d["effect"].get<std::string>(), before, after);
+    spdlog::info(
+        "gap selftest trial {} ({}): hidden {} found {} (held-out gap {:.1f} % -> {:.1f} %)", t + 1,
+        label, truth, d["effect"].get<std::string>(), before, after);
     trials.push_back({{"kind", label},
                       {"hidden", truth},
                       {"parameters", pj},
@@ -1347,7 +1431,8 @@ nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, con
   out["cases"] = n_cases;
   out["trials"] = static_cast<int>(plan.size());
   out["identified"] = identified;
-  out["identification_rate"] = plan.empty() ? 0.0 : static_cast<double>(identified) / static_cast<double>(plan.size());
+  out["identification_rate"] =
+      plan.empty() ? 0.0 : static_cast<double>(identified) / static_cast<double>(plan.size());
   out["effect_trials"] = effect_trials;
   out["effects_identified"] = effects_identified;
   out["control_trials"] = options.selftest_controls + options.selftest_missets;
@@ -1356,7 +1441,9 @@ nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, con
   out["mean_shrink_pct"] = effect_trials > 0 ? shrink_sum / effect_trials : 0.0;
   out["mean_train_shrink_pct"] = effect_trials > 0 ? train_shrink_sum / effect_trials : 0.0;
   out["seed"] = seed;
-  out["cost"] = {{"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()}};
+  out["cost"] = {
+      {"wall_s",
+       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()}};
   out["trial_results"] = trials;
   return out;
 }

@@ -9,9 +9,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
-#include <vector>
-
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "gap/effects.hpp"
 #include "gap/features.hpp"
@@ -26,12 +25,12 @@ class Config;
 namespace auger::gap {
 
 struct GapOptions {
-  PhaseGeometry geometry;             // auger.tip_length_m, auger.pitch_m, gap.steady_after_turns
-  std::size_t min_phase_samples = 20; // gap.min_phase_samples
-  double relative_floor = 0.05;       // gap.relative_floor
-  int folds = 0;                      // gap.folds (0 = leave one case out)
-  double significance = 0.05;         // gap.significance
-  double confidence = 0.95;           // gap.confidence
+  PhaseGeometry geometry;              // auger.tip_length_m, auger.pitch_m, gap.steady_after_turns
+  std::size_t min_phase_samples = 20;  // gap.min_phase_samples
+  double relative_floor = 0.05;        // gap.relative_floor
+  int folds = 0;                       // gap.folds (0 = leave one case out)
+  double significance = 0.05;          // gap.significance
+  double confidence = 0.95;            // gap.confidence
   /// gap.max_realisation_scatter: quantities whose baseline scatters between two soil
   /// realisations by more than this (scaled, one realisation's sd) are not compared; 0 = no check
   /// (one extra baseline run per case otherwise).
@@ -58,9 +57,10 @@ struct GapOptions {
   LeastSquaresOptions fit;
   // Self-test (gap.selftest.*)
   int selftest_trials = 10;
-  int selftest_controls = 2;              // trials with no hidden effect
-  int selftest_missets = 2;               // trials with no effect and a mis-set model soil
-  double selftest_misset_friction = 0.2;  // soil friction of the "measured" soil off by this fraction (+, -, ...)
+  int selftest_controls = 2;  // trials with no hidden effect
+  int selftest_missets = 2;   // trials with no effect and a mis-set model soil
+  double selftest_misset_friction =
+      0.2;  // soil friction of the "measured" soil off by this fraction (+, -, ...)
   double selftest_noise_fraction = 0.01;
   double selftest_min_strength = 0.3;
 
@@ -76,15 +76,16 @@ struct GapOptions {
 
 /// One regime of the `where` breakdown: a statistic of a signal over a phase, in a group of cases.
 struct Regime {
-  std::string condition = "all";     // "all", "speed_rpm=400", "feed_m_s=0.03", ...
-  std::string condition_words;       // "", "at high speed (400 rpm)", ...
+  std::string condition = "all";  // "all", "speed_rpm=400", "feed_m_s=0.03", ...
+  std::string condition_words;    // "", "at high speed (400 rpm)", ...
   FeatureKey feature{};
-  double value_scale = NAN;          // the lag: seconds per unit of the scaled gap (gap.lag_scale_s)
-  double gap_pct = 0.0;              // mean of 100 (sim - meas) / scale over the cases
-  double ci_pct = NAN;               // half width of the t-interval (NaN for one case)
+  double value_scale = NAN;  // the lag: seconds per unit of the scaled gap (gap.lag_scale_s)
+  double gap_pct = 0.0;      // mean of 100 (sim - meas) / scale over the cases
+  double ci_pct = NAN;       // half width of the t-interval (NaN for one case)
   std::size_t cases = 0;
   bool significant() const { return cases >= 2 && std::abs(gap_pct) > ci_pct; }
-  std::string sentence() const;      // "mean torque too low at high speed, in steady cutting, by 6 ± 1 %"
+  std::string sentence()
+      const;  // "mean torque too low at high speed, in steady cutting, by 6 ± 1 %"
 };
 
 /// Half width of the two-sided t-interval of the mean of `x` at `confidence` (NaN below 2 values).
@@ -109,14 +110,15 @@ nlohmann::json diagnose(const MeasuredData& data, CaseSimulator& sim, const GapO
 /// Returns `cases`, `trials`, `identified`, `identification_rate`, `effect_trials`,
 /// `effects_identified`, `control_verdicts`, `mean_shrink_pct` (held-out gap reduction over the
 /// effect trials), `mean_train_shrink_pct`, `cost` and the trials in detail.
-nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed, const GapOptions& options);
+nlohmann::json selftest(CaseSimulator& sim, int n_cases, std::uint64_t seed,
+                        const GapOptions& options);
 
 /// Operating points of the seed paper's Table 11 grid (100-400 rpm x 0.03-0.07 m/s) in a
 /// random order, cycled (with new names) when more are wanted.
 std::vector<CaseConditions> selftest_conditions(int n_cases, std::uint64_t seed);
 
 /// Write report.md, where.csv and the SVG plots for a diagnosis result (used by diagnose).
-void write_report(const std::filesystem::path& dir, const nlohmann::json& result, const MeasuredData& data,
-                  CaseSimulator& sim, const GapOptions& options);
+void write_report(const std::filesystem::path& dir, const nlohmann::json& result,
+                  const MeasuredData& data, CaseSimulator& sim, const GapOptions& options);
 
 }  // namespace auger::gap

@@ -44,10 +44,12 @@ class CaseSimulator {
 /// One fitted parameter of an effect.
 struct EffectParameter {
   std::string name;        // "c0_nm"
-  std::string config_key;  // where the simulator reads it ("soil.stones.volume_fraction"); "" for post-processing
+  std::string config_key;  // where the simulator reads it ("soil.stones.volume_fraction"); "" for
+                           // post-processing
   double lower = 0.0, upper = 1.0;  // bounds of the fit (gap.<effect>.<name> in the config)
-  std::string meaning;     // physical meaning, with unit
-  bool larger_is_stronger = true;  // false where a smaller value makes the effect larger (a shallower layer)
+  std::string meaning;              // physical meaning, with unit
+  bool larger_is_stronger =
+      true;  // false where a smaller value makes the effect larger (a shallower layer)
 };
 
 class Effect {
@@ -63,7 +65,8 @@ class Effect {
   /// Soil effects: put the parameter values into the simulator settings.
   virtual void configure(std::span<const double> params, EffectSettings& settings) const;
   /// Post-processing effects: change the signals of one case in place.
-  virtual void apply(const CaseConditions& conditions, std::span<const double> params, Signals& s) const;
+  virtual void apply(const CaseConditions& conditions, std::span<const double> params,
+                     Signals& s) const;
 
  protected:
   std::vector<EffectParameter> parameters_;
@@ -96,12 +99,14 @@ class SensorDynamics final : public Effect {
 
 /// Exact first-order low-pass for a piecewise-linear input (first-order-hold exponential
 /// integrator, exact for any time step): y(t0) = x(t0).
-std::vector<double> first_order_lowpass(const std::vector<double>& t_s, const std::vector<double>& x, double tau_s);
+std::vector<double> first_order_lowpass(const std::vector<double>& t_s,
+                                        const std::vector<double>& x, double tau_s);
 /// x(t) of a record sampled at t_from, at the times t_to (linear; the end values hold outside).
 std::vector<double> resample(const std::vector<double>& t_from, const std::vector<double>& x,
                              const std::vector<double>& t_to);
 /// x(t - delay) by linear interpolation; before the first sample the first value holds.
-std::vector<double> delayed(const std::vector<double>& t_s, const std::vector<double>& x, double delay_s);
+std::vector<double> delayed(const std::vector<double>& t_s, const std::vector<double>& x,
+                            double delay_s);
 
 /// Model-form error: the model itself is off, not missing an effect. Real soil parameters are
 /// never exactly right (our torque is ~1.3x another DEM code's on an identical case), so the
@@ -127,7 +132,8 @@ class ModelDiscrepancy final : public Effect {
 /// simulated soil loads before the effect's post-processing (drivetrain, sensor) acts.
 class WithDiscrepancy final : public Effect {
  public:
-  WithDiscrepancy(std::shared_ptr<const Effect> effect, std::shared_ptr<const ModelDiscrepancy> discrepancy);
+  WithDiscrepancy(std::shared_ptr<const Effect> effect,
+                  std::shared_ptr<const ModelDiscrepancy> discrepancy);
   std::string name() const override { return effect_->name(); }
   std::string meaning() const override { return effect_->meaning(); }
   bool post_processing() const override { return effect_->post_processing(); }
@@ -157,8 +163,9 @@ class SoilEffect final : public Effect {
 /// soil.stones.shear_modulus_pa (Pa; a Hertzian impact's peak force grows as E*^(2/5), its
 /// duration shrinks so). Signature: isolated spikes above the local trend (rate ~ fraction /
 /// diameter^3 per metre drilled, height ~ diameter^2 and stiffness^(2/5)) and a small mean rise.
-std::unique_ptr<Effect> make_stones(double fraction_max = 0.15, double d_min_m = 0.010, double d_max_m = 0.030,
-                                    double g_min_pa = 2.0e7, double g_max_pa = 1.0e8);
+std::unique_ptr<Effect> make_stones(double fraction_max = 0.15, double d_min_m = 0.010,
+                                    double d_max_m = 0.030, double g_min_pa = 2.0e7,
+                                    double g_max_pa = 1.0e8);
 /// A compacted layer (plough pan; the seed paper's Table 1 cone index rises with depth): the
 /// soil below soil.layer.top_depth_m (m) is denser, made so by compaction under
 /// soil.layer.compaction_pressure_pa (Pa, a piston on the lower lift of the bed: the DEM
@@ -166,7 +173,8 @@ std::unique_ptr<Effect> make_stones(double fraction_max = 0.15, double d_min_m =
 /// (-, JKR surface energy of its contacts / the soil's). Signature: a change of slope of the
 /// torque and axial-force profiles at the layer top, nothing above it.
 std::unique_ptr<Effect> make_compaction_layer(double top_min_m = 0.02, double top_max_m = 0.15,
-                                              double pressure_max_pa = 5.0e4, double energy_ratio_max = 3.0);
+                                              double pressure_max_pa = 5.0e4,
+                                              double energy_ratio_max = 3.0);
 /// Particle size distribution: soil.psd.log_sd (-), the standard deviation of ln(radius) of a
 /// log-normal distribution around the calibrated radius (0 = the seed paper's single size).
 std::unique_ptr<Effect> make_size_distribution(double log_sd_max = 0.5);

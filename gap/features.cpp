@@ -55,7 +55,8 @@ double contact_time(const Signals& s) {
   const auto& d = s.depth_m;
   const auto& t = s.t_s;
   for (std::size_t i = 1; i < d.size(); ++i)
-    if (d[i] >= 0.0 && d[i - 1] < 0.0) return t[i - 1] + (0.0 - d[i - 1]) / (d[i] - d[i - 1]) * (t[i] - t[i - 1]);
+    if (d[i] >= 0.0 && d[i - 1] < 0.0)
+      return t[i - 1] + (0.0 - d[i - 1]) / (d[i] - d[i - 1]) * (t[i] - t[i - 1]);
   if (d.size() >= 2 && d[1] != d[0]) return t[0] - d[0] * (t[1] - t[0]) / (d[1] - d[0]);
   return t.empty() ? 0.0 : t[0];
 }
@@ -79,8 +80,8 @@ double pearson(const double* a, const double* b, std::size_t n) {
 
 }  // namespace
 
-std::vector<double> moving_median(const std::vector<double>& t_s, const std::vector<double>& x, double window_s,
-                                  bool symmetric) {
+std::vector<double> moving_median(const std::vector<double>& t_s, const std::vector<double>& x,
+                                  double window_s, bool symmetric) {
   std::vector<double> out(x.size());
   std::vector<double> buf;
   std::size_t lo = 0, hi = 0;  // window [lo, hi)
@@ -95,7 +96,8 @@ std::vector<double> moving_median(const std::vector<double>& t_s, const std::vec
     if (hi < i + 1) hi = i + 1;
     while (hi < x.size() && t_s[hi] <= t_s[i] + h + 1e-12) ++hi;
     while (hi > i + 1 && t_s[hi - 1] > t_s[i] + h + 1e-12) --hi;
-    buf.assign(x.begin() + static_cast<std::ptrdiff_t>(lo), x.begin() + static_cast<std::ptrdiff_t>(hi));
+    buf.assign(x.begin() + static_cast<std::ptrdiff_t>(lo),
+               x.begin() + static_cast<std::ptrdiff_t>(hi));
     const auto mid = buf.begin() + static_cast<std::ptrdiff_t>(buf.size() / 2);
     std::nth_element(buf.begin(), mid, buf.end());
     out[i] = *mid;
@@ -119,7 +121,8 @@ SpikeScale spike_scale(const Signals& s, Signal which, double window_s, double r
   // Sorted by depth (a measured depth may jitter), the threshold as a function of depth.
   std::vector<std::size_t> order(d.depth.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) { return d.depth[i] < d.depth[j]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t i, std::size_t j) { return d.depth[i] < d.depth[j]; });
   for (std::size_t k : order) {
     if (!sc.depth_m.empty() && d.depth[k] <= sc.depth_m.back()) continue;
     sc.depth_m.push_back(d.depth[k]);
@@ -164,9 +167,11 @@ Spikes find_spikes(const Signals& s, Signal which, double window_s, const SpikeS
   out.count = heights.size();
   out.rate_per_m = static_cast<double>(out.count) / out.drilled_m;
   if (!heights.empty()) {
-    out.mean_height = std::accumulate(heights.begin(), heights.end(), 0.0) / static_cast<double>(heights.size());
+    out.mean_height =
+        std::accumulate(heights.begin(), heights.end(), 0.0) / static_cast<double>(heights.size());
     std::sort(heights.begin(), heights.end());
-    out.p90_height = heights[std::min(heights.size() - 1, static_cast<std::size_t>(0.9 * static_cast<double>(heights.size())))];
+    out.p90_height = heights[std::min(
+        heights.size() - 1, static_cast<std::size_t>(0.9 * static_cast<double>(heights.size())))];
   }
   return out;
 }
@@ -193,10 +198,11 @@ double record_lag_s(const Signals& early, const Signals& late, Signal which, dou
     // corr(a[k], b[k + m]) over the overlap.
     const std::size_t shift = static_cast<std::size_t>(std::abs(m));
     const std::size_t len = n - shift;
-    c[static_cast<std::size_t>(m + m_max)] =
-        m >= 0 ? pearson(a.data(), b.data() + shift, len) : pearson(a.data() + shift, b.data(), len);
+    c[static_cast<std::size_t>(m + m_max)] = m >= 0 ? pearson(a.data(), b.data() + shift, len)
+                                                    : pearson(a.data() + shift, b.data(), len);
   }
-  const std::size_t best = static_cast<std::size_t>(std::max_element(c.begin(), c.end()) - c.begin());
+  const std::size_t best =
+      static_cast<std::size_t>(std::max_element(c.begin(), c.end()) - c.begin());
   double frac = 0.0;
   if (best > 0 && best + 1 < c.size()) {
     const double cm = c[best - 1], c0 = c[best], cp = c[best + 1];
@@ -258,7 +264,8 @@ std::map<FeatureKey, double> record_features(const Signals& s, const FeatureOpti
         f.dmax = std::max(f.dmax, d);
       }
     }
-    if (air_n >= 3) out[{sig, Phase::before_contact, Statistic::mean}] = air_sum / static_cast<double>(air_n);
+    if (air_n >= 3)
+      out[{sig, Phase::before_contact, Statistic::mean}] = air_sum / static_cast<double>(air_n);
     for (std::size_t i = 0; i < n_bins; ++i) {
       const auto& b = bins[i];
       if (b.second < o.min_bin_samples) continue;
@@ -268,12 +275,15 @@ std::map<FeatureKey, double> record_features(const Signals& s, const FeatureOpti
     }
     for (const auto& [i, f] : bands) {
       // A band is fitted when it has enough samples spread over at least half its width.
-      if (f.n < static_cast<double>(std::max<std::size_t>(o.min_bin_samples, 4)) || f.dmax - f.dmin < 0.5 * band) continue;
+      if (f.n < static_cast<double>(std::max<std::size_t>(o.min_bin_samples, 4)) ||
+          f.dmax - f.dmin < 0.5 * band)
+        continue;
       const double den = f.n * f.sxx - f.sx * f.sx;
       if (!(den > 0.0)) continue;
       const double slope = (f.n * f.sxy - f.sx * f.sy) / den;
       const double lo = static_cast<double>(i) * band, hi = lo + band;
-      out[{sig, phase_at(0.5 * (lo + hi), o.geometry), Statistic::slope, to_um(lo), to_um(hi)}] = slope * band;
+      out[{sig, phase_at(0.5 * (lo + hi), o.geometry), Statistic::slope, to_um(lo), to_um(hi)}] =
+          slope * band;
     }
     const auto thr = spike_scales.find(sig);
     if (thr != spike_scales.end() && !thr->second.empty()) {
@@ -290,12 +300,17 @@ const char* feature_kind(const FeatureKey& k) {
     case Statistic::mean:
       return k.phase == Phase::before_contact ? "level" : "phase";
     case Statistic::peak:
-    case Statistic::fluctuation: return "phase";
-    case Statistic::profile: return "profile";
-    case Statistic::slope: return "slope";
+    case Statistic::fluctuation:
+      return "phase";
+    case Statistic::profile:
+      return "profile";
+    case Statistic::slope:
+      return "slope";
     case Statistic::spike_rate:
-    case Statistic::spike_height: return "spikes";
-    case Statistic::lag: return "lag";
+    case Statistic::spike_height:
+      return "spikes";
+    case Statistic::lag:
+      return "lag";
   }
   return "phase";
 }

@@ -34,12 +34,12 @@ struct FeatureOptions {
   /// Depth over which each profile point is averaged, centred on its bin (<= the bin: the bin);
   /// the diagnosis sets one revolution's feed, at most 4 bins, so the flight cycle averages out.
   double profile_window_m = 0.0;
-  std::size_t min_bin_samples = 2;     // a depth bin or band needs this many samples
-  double slope_band_m = 0.02;          // gap.slope_band_m
-  double spike_window_s = 0.2;         // gap.spike_window_s
-  double spike_threshold = 4.0;        // gap.spike_threshold (robust standard deviations)
-  double max_lag_s = 0.15;             // gap.max_lag_s
-  bool phase_statistics = true;        // mean / peak / fluctuation per phase
+  std::size_t min_bin_samples = 2;  // a depth bin or band needs this many samples
+  double slope_band_m = 0.02;       // gap.slope_band_m
+  double spike_window_s = 0.2;      // gap.spike_window_s
+  double spike_threshold = 4.0;     // gap.spike_threshold (robust standard deviations)
+  double max_lag_s = 0.15;          // gap.max_lag_s
+  bool phase_statistics = true;     // mean / peak / fluctuation per phase
 };
 
 /// Spikes of one load: excursions of x - trend above the threshold at their depth, each ended
@@ -47,10 +47,10 @@ struct FeatureOptions {
 /// height of a spike is the largest x - trend in it.
 struct Spikes {
   std::size_t count = 0;
-  double drilled_m = 0.0;      // depth range of the contact samples
-  double rate_per_m = 0.0;     // count / drilled_m
-  double mean_height = 0.0;    // mean height above the trend (0 without spikes)
-  double p90_height = 0.0;     // 90th percentile of the heights
+  double drilled_m = 0.0;    // depth range of the contact samples
+  double rate_per_m = 0.0;   // count / drilled_m
+  double mean_height = 0.0;  // mean height above the trend (0 without spikes)
+  double p90_height = 0.0;   // 90th percentile of the heights
 };
 
 /// The spike threshold of one signal as a function of depth, fixed by a (measured) record.
@@ -68,8 +68,8 @@ inline constexpr double kSpikeFloor = 0.01;
 /// Centred moving median of x over a window of `window_s` (by time), the local trend; near the
 /// ends the window shrinks so that it stays symmetric (a ramp's trend is the ramp), or with
 /// symmetric = false is truncated there.
-std::vector<double> moving_median(const std::vector<double>& t_s, const std::vector<double>& x, double window_s,
-                                  bool symmetric = true);
+std::vector<double> moving_median(const std::vector<double>& t_s, const std::vector<double>& x,
+                                  double window_s, bool symmetric = true);
 /// robust_sds x 1.4826 x the local median absolute deviation of x - trend over the contact
 /// samples (depth >= 0), by depth. Empty without the signal or with robust_sds = 0.
 SpikeScale spike_scale(const Signals& s, Signal which, double window_s, double robust_sds);

@@ -1,10 +1,9 @@
 #include "gap/least_squares.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-
-#include <Eigen/Dense>
 
 namespace auger::gap {
 
@@ -23,7 +22,8 @@ struct Scaled {
   int evaluations = 0;
   std::vector<double> to_x(const Eigen::VectorXd& u) const {
     std::vector<double> x(lo.size());
-    for (std::size_t i = 0; i < x.size(); ++i) x[i] = lo[i] + std::clamp(u[Eigen::Index(i)], 0.0, 1.0) * (hi[i] - lo[i]);
+    for (std::size_t i = 0; i < x.size(); ++i)
+      x[i] = lo[i] + std::clamp(u[Eigen::Index(i)], 0.0, 1.0) * (hi[i] - lo[i]);
     return x;
   }
   std::vector<double> eval(const Eigen::VectorXd& u) {
@@ -107,7 +107,8 @@ BoundedFit bounded_least_squares(const ResidualFunction& r, const std::vector<do
   if (has_start)
     for (Eigen::Index j = 0; j < p; ++j) {
       const double w = upper[std::size_t(j)] - lower[std::size_t(j)];
-      u_start[j] = w > 0.0 ? std::clamp((start[std::size_t(j)] - lower[std::size_t(j)]) / w, 0.0, 1.0) : 0.0;
+      u_start[j] =
+          w > 0.0 ? std::clamp((start[std::size_t(j)] - lower[std::size_t(j)]) / w, 0.0, 1.0) : 0.0;
     }
   const Eigen::Index gridded =
       options.grid_dims < 0 || !has_start ? p : std::min<Eigen::Index>(options.grid_dims, p);
@@ -123,10 +124,12 @@ BoundedFit bounded_least_squares(const ResidualFunction& r, const std::vector<do
     candidates.emplace_back(half_sum_sq(f.eval(u)), u);
   }
   if (has_start) candidates.emplace_back(half_sum_sq(f.eval(u_start)), u_start);
-  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::sort(candidates.begin(), candidates.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
   BoundedFit best;
   best.cost = INFINITY;
-  const std::size_t n_starts = std::min<std::size_t>(candidates.size(), static_cast<std::size_t>(std::max(options.starts, 1)));
+  const std::size_t n_starts = std::min<std::size_t>(
+      candidates.size(), static_cast<std::size_t>(std::max(options.starts, 1)));
   int iterations = 0;
   for (std::size_t s = 0; s < n_starts; ++s) {
     BoundedFit fit = levenberg_marquardt(f, candidates[s].second, options);

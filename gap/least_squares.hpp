@@ -30,7 +30,8 @@ using ResidualFunction = std::function<std::vector<double>(const std::vector<dou
 /// Minimise 0.5 |r(x)|^2 over lower <= x <= upper. `start` (optional, may be empty) is tried
 /// in addition to the grid.
 BoundedFit bounded_least_squares(const ResidualFunction& r, const std::vector<double>& lower,
-                                 const std::vector<double>& upper, const std::vector<double>& start = {},
+                                 const std::vector<double>& upper,
+                                 const std::vector<double>& start = {},
                                  const LeastSquaresOptions& options = {});
 
 }  // namespace auger::gap

@@ -1,9 +1,9 @@
 #include "gap/signals.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "core/error.hpp"
 
@@ -11,40 +11,56 @@ namespace auger::gap {
 
 const char* signal_name(Signal s) {
   switch (s) {
-    case Signal::torque: return "torque";
-    case Signal::fx: return "fx";
-    case Signal::fy: return "fy";
-    case Signal::fz: return "fz";
+    case Signal::torque:
+      return "torque";
+    case Signal::fx:
+      return "fx";
+    case Signal::fy:
+      return "fy";
+    case Signal::fz:
+      return "fz";
   }
   return "?";
 }
 
 const char* signal_words(Signal s) {
   switch (s) {
-    case Signal::torque: return "torque";
-    case Signal::fx: return "horizontal resistance Fx";
-    case Signal::fy: return "vertical resistance Fy";
-    case Signal::fz: return "lateral resistance Fz";
+    case Signal::torque:
+      return "torque";
+    case Signal::fx:
+      return "horizontal resistance Fx";
+    case Signal::fy:
+      return "vertical resistance Fy";
+    case Signal::fz:
+      return "lateral resistance Fz";
   }
   return "?";
 }
 
 const char* signal_column(Signal s) {
   switch (s) {
-    case Signal::torque: return "torque_nm";
-    case Signal::fx: return "fx_n";
-    case Signal::fy: return "fy_n";
-    case Signal::fz: return "fz_n";
+    case Signal::torque:
+      return "torque_nm";
+    case Signal::fx:
+      return "fx_n";
+    case Signal::fy:
+      return "fy_n";
+    case Signal::fz:
+      return "fz_n";
   }
   return "?";
 }
 
 std::vector<double>& signal_values(Signals& s, Signal which) {
   switch (which) {
-    case Signal::torque: return s.torque_nm;
-    case Signal::fx: return s.fx_n;
-    case Signal::fy: return s.fy_n;
-    case Signal::fz: return s.fz_n;
+    case Signal::torque:
+      return s.torque_nm;
+    case Signal::fx:
+      return s.fx_n;
+    case Signal::fy:
+      return s.fy_n;
+    case Signal::fz:
+      return s.fz_n;
   }
   return s.torque_nm;
 }
@@ -55,47 +71,67 @@ const std::vector<double>& signal_values(const Signals& s, Signal which) {
 
 const char* phase_name(Phase p) {
   switch (p) {
-    case Phase::before_contact: return "before_contact";
-    case Phase::tip_entry: return "tip_entry";
-    case Phase::flight_engagement: return "flight_engagement";
-    case Phase::steady_cutting: return "steady_cutting";
-    case Phase::all: return "all";
+    case Phase::before_contact:
+      return "before_contact";
+    case Phase::tip_entry:
+      return "tip_entry";
+    case Phase::flight_engagement:
+      return "flight_engagement";
+    case Phase::steady_cutting:
+      return "steady_cutting";
+    case Phase::all:
+      return "all";
   }
   return "?";
 }
 
 const char* phase_words(Phase p) {
   switch (p) {
-    case Phase::before_contact: return "before contact";
-    case Phase::tip_entry: return "in tip entry";
-    case Phase::flight_engagement: return "in flight engagement";
-    case Phase::steady_cutting: return "in steady cutting";
-    case Phase::all: return "over the whole run";
+    case Phase::before_contact:
+      return "before contact";
+    case Phase::tip_entry:
+      return "in tip entry";
+    case Phase::flight_engagement:
+      return "in flight engagement";
+    case Phase::steady_cutting:
+      return "in steady cutting";
+    case Phase::all:
+      return "over the whole run";
   }
   return "?";
 }
 
 const char* statistic_name(Statistic s) {
   switch (s) {
-    case Statistic::mean: return "mean";
-    case Statistic::peak: return "peak";
-    case Statistic::fluctuation: return "fluctuation";
-    case Statistic::profile: return "profile";
-    case Statistic::slope: return "slope";
-    case Statistic::spike_rate: return "spike_rate";
-    case Statistic::spike_height: return "spike_height";
-    case Statistic::lag: return "lag";
+    case Statistic::mean:
+      return "mean";
+    case Statistic::peak:
+      return "peak";
+    case Statistic::fluctuation:
+      return "fluctuation";
+    case Statistic::profile:
+      return "profile";
+    case Statistic::slope:
+      return "slope";
+    case Statistic::spike_rate:
+      return "spike_rate";
+    case Statistic::spike_height:
+      return "spike_height";
+    case Statistic::lag:
+      return "lag";
   }
   return "?";
 }
 
 std::string feature_name(const FeatureKey& k) {
   if (k.statistic == Statistic::profile || k.statistic == Statistic::slope)
-    return fmt::format("{}.{}.{:g}-{:g}mm", signal_name(k.signal), statistic_name(k.statistic), k.depth_lo_um / 1000.0,
-                       k.depth_hi_um / 1000.0);
-  if (k.statistic == Statistic::spike_rate || k.statistic == Statistic::spike_height || k.statistic == Statistic::lag)
+    return fmt::format("{}.{}.{:g}-{:g}mm", signal_name(k.signal), statistic_name(k.statistic),
+                       k.depth_lo_um / 1000.0, k.depth_hi_um / 1000.0);
+  if (k.statistic == Statistic::spike_rate || k.statistic == Statistic::spike_height ||
+      k.statistic == Statistic::lag)
     return fmt::format("{}.{}", signal_name(k.signal), statistic_name(k.statistic));
-  return fmt::format("{}.{}.{}", signal_name(k.signal), phase_name(k.phase), statistic_name(k.statistic));
+  return fmt::format("{}.{}.{}", signal_name(k.signal), phase_name(k.phase),
+                     statistic_name(k.statistic));
 }
 
 Phase phase_at(double depth_m, const PhaseGeometry& g) {
@@ -188,36 +224,42 @@ std::optional<FeatureKey> feature_of_scalar_column(const std::string& column) {
 }
 
 std::string scalar_column_of(const FeatureKey& k) {
-  const char* prefix = k.statistic == Statistic::peak ? "max_" : k.statistic == Statistic::mean ? "mean_" : "std_";
+  const char* prefix = k.statistic == Statistic::peak   ? "max_"
+                       : k.statistic == Statistic::mean ? "mean_"
+                                                        : "std_";
   return std::string(prefix) + signal_column(k.signal);
 }
 
 void validate_signals(const Signals& s, const std::string& origin) {
   if (s.t_s.size() < 2)
-    throw InputError(fmt::format("{}: column 't_s' has {} rows: expected a time series of at least 2 samples",
-                                 origin, s.t_s.size()));
+    throw InputError(
+        fmt::format("{}: column 't_s' has {} rows: expected a time series of at least 2 samples",
+                    origin, s.t_s.size()));
   if (s.depth_m.size() != s.t_s.size())
-    throw InputError(fmt::format("{}: column 'depth_m' has {} rows: expected one per time sample ({})", origin,
-                                 s.depth_m.size(), s.t_s.size()));
+    throw InputError(
+        fmt::format("{}: column 'depth_m' has {} rows: expected one per time sample ({})", origin,
+                    s.depth_m.size(), s.t_s.size()));
   for (std::size_t i = 1; i < s.t_s.size(); ++i)
     if (!(s.t_s[i] > s.t_s[i - 1]))
-      throw InputError(fmt::format("{}: column 't_s' = {} after {} (row {}): expected increasing time", origin,
-                                   s.t_s[i], s.t_s[i - 1], i + 1));
+      throw InputError(
+          fmt::format("{}: column 't_s' = {} after {} (row {}): expected increasing time", origin,
+                      s.t_s[i], s.t_s[i - 1], i + 1));
   bool any = false;
   for (Signal sig : kAllSignals) {
     const auto& v = signal_values(s, sig);
     if (v.empty()) continue;
     any = true;
     if (v.size() != s.t_s.size())
-      throw InputError(fmt::format("{}: column '{}' has {} rows: expected {}", origin, signal_column(sig), v.size(),
-                                   s.t_s.size()));
+      throw InputError(fmt::format("{}: column '{}' has {} rows: expected {}", origin,
+                                   signal_column(sig), v.size(), s.t_s.size()));
     for (std::size_t i = 0; i < v.size(); ++i)
       if (!std::isfinite(v[i]))
-        throw InputError(fmt::format("{}: column '{}' = {} (row {}): expected a finite number", origin,
-                                     signal_column(sig), v[i], i + 1));
+        throw InputError(fmt::format("{}: column '{}' = {} (row {}): expected a finite number",
+                                     origin, signal_column(sig), v[i], i + 1));
   }
   if (!any)
-    throw InputError(fmt::format("{}: no signal column: expected at least one of torque_nm, fx_n, fy_n, fz_n", origin));
+    throw InputError(fmt::format(
+        "{}: no signal column: expected at least one of torque_nm, fx_n, fy_n, fz_n", origin));
 }
 
 }  // namespace auger::gap

@@ -29,7 +29,8 @@ struct Signals {
 
 /// The four measured loads, in the order of CLI.md.
 enum class Signal { torque, fx, fy, fz };
-inline constexpr std::array<Signal, 4> kAllSignals = {Signal::torque, Signal::fx, Signal::fy, Signal::fz};
+inline constexpr std::array<Signal, 4> kAllSignals = {Signal::torque, Signal::fx, Signal::fy,
+                                                      Signal::fz};
 /// "torque", "fx", "fy", "fz"
 const char* signal_name(Signal s);
 /// Words for reports: "torque", "horizontal resistance Fx", ...
@@ -50,15 +51,15 @@ const std::vector<double>& signal_values(const Signals& s, Signal which);
 ///                     conveys it, loads grow only slowly with depth.
 /// `all` is the whole record (the seed paper's peak torque is taken over it).
 enum class Phase { before_contact, tip_entry, flight_engagement, steady_cutting, all };
-inline constexpr std::array<Phase, 4> kDrillingPhases = {Phase::before_contact, Phase::tip_entry,
-                                                         Phase::flight_engagement, Phase::steady_cutting};
+inline constexpr std::array<Phase, 4> kDrillingPhases = {
+    Phase::before_contact, Phase::tip_entry, Phase::flight_engagement, Phase::steady_cutting};
 const char* phase_name(Phase p);   // "before_contact", ...
 const char* phase_words(Phase p);  // "before contact", "in tip entry", ...
 
 struct PhaseGeometry {
-  double tip_length_m = 0.030;     // auger.tip_length_m
-  double pitch_m = 0.060;          // auger.pitch_m
-  double steady_after_turns = 1.0; // gap.steady_after_turns
+  double tip_length_m = 0.030;      // auger.tip_length_m
+  double pitch_m = 0.060;           // auger.pitch_m
+  double steady_after_turns = 1.0;  // gap.steady_after_turns
   /// Depth at which steady cutting starts: L_t + k p.
   double steady_depth_m() const { return tip_length_m + steady_after_turns * pitch_m; }
 };
@@ -83,8 +84,8 @@ enum class Statistic { mean, peak, fluctuation, profile, slope, spike_rate, spik
 inline constexpr std::array<Statistic, 3> kAllStatistics = {Statistic::mean, Statistic::peak,
                                                             Statistic::fluctuation};
 inline constexpr std::array<Statistic, 8> kEveryStatistic = {
-    Statistic::mean,       Statistic::peak,         Statistic::fluctuation, Statistic::profile,
-    Statistic::slope,      Statistic::spike_rate,   Statistic::spike_height, Statistic::lag};
+    Statistic::mean,  Statistic::peak,       Statistic::fluctuation,  Statistic::profile,
+    Statistic::slope, Statistic::spike_rate, Statistic::spike_height, Statistic::lag};
 const char* statistic_name(Statistic s);  // "mean", "peak", "fluctuation", "profile", ...
 
 /// One compared quantity: a statistic of a signal over a phase, or over a depth range

@@ -1,18 +1,22 @@
 // Multilinear interpolation of soil-effect runs over a parameter grid (see surrogate.hpp).
 #include "gap/surrogate.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 
 #include "core/error.hpp"
 
 namespace auger::gap {
 
-SurrogateSimulator::SurrogateSimulator(CaseSimulator& inner, const std::vector<std::shared_ptr<const Effect>>& effects,
+SurrogateSimulator::SurrogateSimulator(CaseSimulator& inner,
+                                       const std::vector<std::shared_ptr<const Effect>>& effects,
                                        int levels)
     : inner_(inner), levels_(levels) {
-  if (levels < 2) throw InputError(fmt::format("gap.surrogate.levels = {}: expected 0 (off) or at least 2", levels));
+  if (levels < 2)
+    throw InputError(
+        fmt::format("gap.surrogate.levels = {}: expected 0 (off) or at least 2", levels));
   for (const auto& e : effects) {
     if (e->post_processing()) continue;
     Grid g;
@@ -25,7 +29,8 @@ SurrogateSimulator::SurrogateSimulator(CaseSimulator& inner, const std::vector<s
   }
 }
 
-const Signals& SurrogateSimulator::node(const CaseConditions& c, const Grid& g, const std::vector<int>& index) {
+const Signals& SurrogateSimulator::node(const CaseConditions& c, const Grid& g,
+                                        const std::vector<int>& index) {
   EffectSettings s;
   std::string key = fmt::format("{:.17g} {:.17g}", c.speed_rpm, c.feed_m_s);
   for (std::size_t d = 0; d < g.keys.size(); ++d) {
@@ -46,7 +51,9 @@ Signals SurrogateSimulator::simulate(const CaseConditions& c, const EffectSettin
   if (!settings.values.empty() && settings.realisation == 0) {
     for (const Grid& g : grids_) {
       if (g.keys.size() != settings.values.size()) continue;
-      if (std::all_of(g.keys.begin(), g.keys.end(), [&](const std::string& k) { return settings.has(k); })) grid = &g;
+      if (std::all_of(g.keys.begin(), g.keys.end(),
+                      [&](const std::string& k) { return settings.has(k); }))
+        grid = &g;
     }
   }
   if (grid == nullptr) {
@@ -60,7 +67,9 @@ Signals SurrogateSimulator::simulate(const CaseConditions& c, const EffectSettin
   std::vector<double> frac(dims);
   for (std::size_t d = 0; d < dims; ++d) {
     const double span = grid->upper[d] - grid->lower[d];
-    double u = span > 0.0 ? (settings.values.at(grid->keys[d]) - grid->lower[d]) / span * (levels_ - 1) : 0.0;
+    double u = span > 0.0
+                   ? (settings.values.at(grid->keys[d]) - grid->lower[d]) / span * (levels_ - 1)
+                   : 0.0;
     u = std::clamp(u, 0.0, static_cast<double>(levels_ - 1));
     cell[d] = std::min(static_cast<int>(std::floor(u)), levels_ - 2);
     frac[d] = u - cell[d];
@@ -80,7 +89,8 @@ Signals SurrogateSimulator::simulate(const CaseConditions& c, const EffectSettin
     if (first) {
       out.t_s = n.t_s;
       out.depth_m = n.depth_m;
-      for (Signal sig : kAllSignals) signal_values(out, sig).assign(signal_values(n, sig).size(), 0.0);
+      for (Signal sig : kAllSignals)
+        signal_values(out, sig).assign(signal_values(n, sig).size(), 0.0);
       first = false;
     }
     for (Signal sig : kAllSignals) {
@@ -88,7 +98,8 @@ Signals SurrogateSimulator::simulate(const CaseConditions& c, const EffectSettin
       if (dst.empty()) continue;
       const auto src = resample(n.t_s, signal_values(n, sig), out.t_s);
       if (src.size() != dst.size())
-        throw RunError(fmt::format("gap surrogate: a node record lacks the {} signal", signal_name(sig)));
+        throw RunError(
+            fmt::format("gap surrogate: a node record lacks the {} signal", signal_name(sig)));
       for (std::size_t i = 0; i < dst.size(); ++i) dst[i] += w * src[i];
     }
   }

@@ -27,12 +27,13 @@ class SurrogateSimulator final : public CaseSimulator {
  public:
   /// `inner`: the exact simulator (not owned, must outlive this); `effects`: the candidates
   /// whose soil effects get a grid (post-processing ones are ignored); `levels` >= 2.
-  SurrogateSimulator(CaseSimulator& inner, const std::vector<std::shared_ptr<const Effect>>& effects, int levels);
+  SurrogateSimulator(CaseSimulator& inner,
+                     const std::vector<std::shared_ptr<const Effect>>& effects, int levels);
 
   Signals simulate(const CaseConditions& conditions, const EffectSettings& settings) override;
 
-  std::size_t node_runs() const { return node_runs_; }      // distinct node records fetched from inner
-  std::size_t exact_runs() const { return exact_runs_; }    // calls passed through to inner
+  std::size_t node_runs() const { return node_runs_; }  // distinct node records fetched from inner
+  std::size_t exact_runs() const { return exact_runs_; }  // calls passed through to inner
   std::size_t interpolations() const { return interpolations_; }
   int levels() const { return levels_; }
 

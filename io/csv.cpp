@@ -3,9 +3,10 @@
 // lines. Numbers are parsed locale-independently (std::from_chars).
 #include "io/csv.hpp"
 
+#include <fmt/format.h>
+
 #include <charconv>
 #include <cmath>
-#include <fmt/format.h>
 #include <set>
 #include <string_view>
 
@@ -38,7 +39,8 @@ std::string where(const CsvTable& table, std::size_t row) {
 }
 
 /// Split one line into trimmed cells; quoted cells keep their inner spaces.
-std::vector<std::string> split_cells(std::string_view line, const fs::path& file, std::size_t line_no) {
+std::vector<std::string> split_cells(std::string_view line, const fs::path& file,
+                                     std::size_t line_no) {
   std::vector<std::string> cells;
   std::size_t pos = 0;
   while (true) {
@@ -63,13 +65,16 @@ std::vector<std::string> split_cells(std::string_view line, const fs::path& file
         }
       }
       if (!closed) {
-        throw InputError(fmt::format("{}:{}: unterminated quoted cell: expected a closing '\"' on the same line",
-                                     file.string(), line_no));
+        throw InputError(
+            fmt::format("{}:{}: unterminated quoted cell: expected a closing '\"' on the same line",
+                        file.string(), line_no));
       }
-      while (pos < line.size() && (line[pos] == ' ' || line[pos] == '\t' || line[pos] == '\r')) ++pos;
+      while (pos < line.size() && (line[pos] == ' ' || line[pos] == '\t' || line[pos] == '\r'))
+        ++pos;
       if (pos < line.size() && line[pos] != ',') {
-        throw InputError(fmt::format("{}:{}: text after a closing quote: expected ',' or the end of the line",
-                                     file.string(), line_no));
+        throw InputError(
+            fmt::format("{}:{}: text after a closing quote: expected ',' or the end of the line",
+                        file.string(), line_no));
       }
     } else {
       const auto comma = line.find(',', pos);
@@ -137,7 +142,8 @@ std::size_t CsvTable::column(const std::string& name) const {
   for (std::size_t i = 0; i < columns.size(); ++i) {
     if (columns[i] == name) return i;
   }
-  throw InputError(fmt::format("{}: no column '{}' (columns: {})", name_of(*this), name, joined(columns)));
+  throw InputError(
+      fmt::format("{}: no column '{}' (columns: {})", name_of(*this), name, joined(columns)));
 }
 
 bool CsvTable::has_column(const std::string& name) const {
@@ -155,10 +161,12 @@ std::vector<double> CsvTable::numbers(const std::string& name) const {
     const std::string& cell = rows[r].at(c);
     double v = 0.0;
     if (!parse_number(cell, v)) {
-      throw InputError(fmt::format("{}: column '{}' = '{}': expected a number", where(*this, r), name, cell));
+      throw InputError(
+          fmt::format("{}: column '{}' = '{}': expected a number", where(*this, r), name, cell));
     }
     if (!std::isfinite(v)) {
-      throw InputError(fmt::format("{}: column '{}' = '{}': expected a finite number", where(*this, r), name, cell));
+      throw InputError(fmt::format("{}: column '{}' = '{}': expected a finite number",
+                                   where(*this, r), name, cell));
     }
     values.push_back(v);
   }
@@ -199,8 +207,9 @@ CsvTable read_csv(const fs::path& path) {
                                        path.string(), line_no, i + 1));
         }
         if (!seen.insert(cells[i]).second) {
-          throw InputError(fmt::format("{}:{}: column '{}' appears twice in the header: expected unique names",
-                                       path.string(), line_no, cells[i]));
+          throw InputError(
+              fmt::format("{}:{}: column '{}' appears twice in the header: expected unique names",
+                          path.string(), line_no, cells[i]));
         }
       }
       table.columns = std::move(cells);
@@ -208,18 +217,20 @@ CsvTable read_csv(const fs::path& path) {
       continue;
     }
     if (cells.size() != table.columns.size()) {
-      throw InputError(fmt::format("{}:{}: {} cells: expected {} like the header ({})", path.string(), line_no,
-                                   cells.size(), table.columns.size(), joined(table.columns)));
+      throw InputError(fmt::format("{}:{}: {} cells: expected {} like the header ({})",
+                                   path.string(), line_no, cells.size(), table.columns.size(),
+                                   joined(table.columns)));
     }
     table.rows.push_back(std::move(cells));
     table.lines.push_back(line_no);
   }
   if (!have_header) {
-    throw InputError(fmt::format("{}: empty table: expected a header row and data rows", path.string()));
+    throw InputError(
+        fmt::format("{}: empty table: expected a header row and data rows", path.string()));
   }
   if (table.rows.empty()) {
-    throw InputError(fmt::format("{}: empty table: expected data rows after the header ({})", path.string(),
-                                 joined(table.columns)));
+    throw InputError(fmt::format("{}: empty table: expected data rows after the header ({})",
+                                 path.string(), joined(table.columns)));
   }
   return table;
 }
@@ -247,7 +258,8 @@ void write_csv(const fs::path& path, const CsvTable& table) {
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
     if (table.rows[r].size() != table.columns.size()) {
       throw RunError(fmt::format("{}: row {} has {} cells, expected {} ({})", path.string(), r + 1,
-                                 table.rows[r].size(), table.columns.size(), joined(table.columns)));
+                                 table.rows[r].size(), table.columns.size(),
+                                 joined(table.columns)));
     }
     text += csv_line(path, table.rows[r]);
   }

@@ -9,9 +9,9 @@ namespace auger::io {
 struct CsvTable {
   std::filesystem::path source;
   std::vector<std::string> columns;
-  std::vector<std::vector<std::string>> rows;   // raw cells
-  std::vector<std::size_t> lines;               // file line of each row (1-based), for messages;
-                                                // empty for tables built in code
+  std::vector<std::vector<std::string>> rows;  // raw cells
+  std::vector<std::size_t> lines;              // file line of each row (1-based), for messages;
+                                               // empty for tables built in code
 
   /// Index of `name`; InputError "<file>: no column 'name' (columns: ...)" if missing.
   std::size_t column(const std::string& name) const;

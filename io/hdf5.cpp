@@ -8,11 +8,11 @@
 #include "io/hdf5.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <hdf5.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <fmt/format.h>
 #include <map>
 #include <set>
 #include <string_view>
@@ -26,9 +26,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr hsize_t kSeriesChunkRows = 1024;        // 8 KiB per column chunk; rows are buffered to this
-constexpr hsize_t kArrayChunkValues = 1 << 17;    // 1 MiB of doubles per chunk of a large array
-constexpr unsigned kDeflateLevel = 1;             // level 4: 3 % smaller, 50 % more CPU (bench_io)
+constexpr hsize_t kSeriesChunkRows = 1024;      // 8 KiB per column chunk; rows are buffered to this
+constexpr hsize_t kArrayChunkValues = 1 << 17;  // 1 MiB of doubles per chunk of a large array
+constexpr unsigned kDeflateLevel = 1;           // level 4: 3 % smaller, 50 % more CPU (bench_io)
 constexpr std::string_view kColumnsAttribute = "columns";
 constexpr std::string_view kSnapshotsGroup = "snapshots";
 
@@ -89,11 +89,13 @@ Handle checked(hid_t id, Handle::Closer closer, const fs::path& file, std::strin
 }
 
 void check(herr_t status, const fs::path& file, std::string_view what) {
-  if (status < 0) throw RunError(fmt::format("{}: cannot {}: {}", file.string(), what, hdf5_error()));
+  if (status < 0)
+    throw RunError(fmt::format("{}: cannot {}: {}", file.string(), what, hdf5_error()));
 }
 
 /// "a/b/c" → {"a","b","c"}; refuses empty names and empty or "." components.
-std::vector<std::string> name_parts(const fs::path& file, const std::string& name, std::string_view what) {
+std::vector<std::string> name_parts(const fs::path& file, const std::string& name,
+                                    std::string_view what) {
   std::vector<std::string> parts;
   std::size_t start = 0;
   while (start <= name.size()) {
@@ -105,7 +107,8 @@ std::vector<std::string> name_parts(const fs::path& file, const std::string& nam
   }
   for (const auto& p : parts) {
     if (p.empty() || p == "." || p == "..") {
-      throw RunError(fmt::format("{}: {} name '{}': expected names like 'a' or 'a/b'", file.string(), what, name));
+      throw RunError(fmt::format("{}: {} name '{}': expected names like 'a' or 'a/b'",
+                                 file.string(), what, name));
     }
   }
   return parts;
@@ -133,7 +136,8 @@ Handle ordered_group_plist(const fs::path& file) {
 }
 
 /// Open the group at `parts` below `loc`, creating missing levels.
-Handle open_or_create_group(hid_t loc, const std::vector<std::string>& parts, const fs::path& file) {
+Handle open_or_create_group(hid_t loc, const std::vector<std::string>& parts,
+                            const fs::path& file) {
   Handle current = checked(H5Gopen2(loc, "/", H5P_DEFAULT), H5Gclose, file, "open the root group");
   for (const auto& p : parts) {
     const htri_t exists = H5Lexists(current.get(), p.c_str(), H5P_DEFAULT);
@@ -143,8 +147,8 @@ Handle open_or_create_group(hid_t loc, const std::vector<std::string>& parts, co
                      fmt::format("open group '{}' (is it a dataset?)", p));
     } else {
       Handle gcpl = ordered_group_plist(file);
-      next = checked(H5Gcreate2(current.get(), p.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose,
-                     file, fmt::format("create group '{}'", p));
+      next = checked(H5Gcreate2(current.get(), p.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
+                     H5Gclose, file, fmt::format("create group '{}'", p));
     }
     current = std::move(next);
   }
@@ -152,8 +156,8 @@ Handle open_or_create_group(hid_t loc, const std::vector<std::string>& parts, co
 }
 
 /// The group holding `name`'s last component, and that component.
-std::pair<Handle, std::string> parent_of(hid_t file_id, const std::string& name, const fs::path& file,
-                                         std::string_view what) {
+std::pair<Handle, std::string> parent_of(hid_t file_id, const std::string& name,
+                                         const fs::path& file, std::string_view what) {
   std::vector<std::string> parts = name_parts(file, name, what);
   std::string leaf = parts.back();
   parts.pop_back();
@@ -168,26 +172,28 @@ void remove_if_present(hid_t loc, const std::string& leaf, const fs::path& file)
 
 /// A float64 dataset of shape `dims` holding `data` (row-major); chunked and compressed when
 /// it is not empty.
-void write_dataset(hid_t loc, const std::string& leaf, const double* data, const std::vector<hsize_t>& dims,
-                   const fs::path& file) {
+void write_dataset(hid_t loc, const std::string& leaf, const double* data,
+                   const std::vector<hsize_t>& dims, const fs::path& file) {
   hsize_t total = 1;
   for (hsize_t d : dims) total *= d;
-  Handle space = checked(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose,
-                         file, "create a dataspace");
+  Handle space = checked(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                         H5Sclose, file, "create a dataspace");
   Handle dcpl = checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, file, "create a property list");
   if (total > 0) {
     const hsize_t row_values = total / dims[0];
     std::vector<hsize_t> chunk = dims;
-    chunk[0] = std::clamp<hsize_t>(kArrayChunkValues / std::max<hsize_t>(row_values, 1), 1, dims[0]);
-    check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), file, "set the chunk size");
+    chunk[0] =
+        std::clamp<hsize_t>(kArrayChunkValues / std::max<hsize_t>(row_values, 1), 1, dims[0]);
+    check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), file,
+          "set the chunk size");
     if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
       // Byte shuffle first: it groups the exponents of neighbouring doubles so zlib finds them.
       check(H5Pset_shuffle(dcpl.get()), file, "set the shuffle filter");
       check(H5Pset_deflate(dcpl.get(), kDeflateLevel), file, "set compression");
     }
   }
-  Handle ds = checked(H5Dcreate2(loc, leaf.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, dcpl.get(),
-                                 H5P_DEFAULT),
+  Handle ds = checked(H5Dcreate2(loc, leaf.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                                 dcpl.get(), H5P_DEFAULT),
                       H5Dclose, file, fmt::format("create dataset '{}'", leaf));
   if (total > 0) {
     check(H5Dwrite(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), file,
@@ -195,25 +201,31 @@ void write_dataset(hid_t loc, const std::string& leaf, const double* data, const
   }
 }
 
-void write_string_attribute(hid_t loc, const std::string& name, const std::string& value, const fs::path& file) {
-  if (H5Aexists(loc, name.c_str()) > 0) check(H5Adelete(loc, name.c_str()), file, "replace an attribute");
+void write_string_attribute(hid_t loc, const std::string& name, const std::string& value,
+                            const fs::path& file) {
+  if (H5Aexists(loc, name.c_str()) > 0)
+    check(H5Adelete(loc, name.c_str()), file, "replace an attribute");
   Handle type = checked(H5Tcopy(H5T_C_S1), H5Tclose, file, "create a string type");
   check(H5Tset_size(type.get(), value.size() + 1), file, "size a string type");
   check(H5Tset_strpad(type.get(), H5T_STR_NULLTERM), file, "set string padding");
   check(H5Tset_cset(type.get(), H5T_CSET_UTF8), file, "set the character set");
   Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, file, "create a dataspace");
-  Handle attr = checked(H5Acreate2(loc, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                        H5Aclose, file, fmt::format("create attribute '{}'", name));
-  check(H5Awrite(attr.get(), type.get(), value.c_str()), file, fmt::format("write attribute '{}'", name));
+  Handle attr =
+      checked(H5Acreate2(loc, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+              H5Aclose, file, fmt::format("create attribute '{}'", name));
+  check(H5Awrite(attr.get(), type.get(), value.c_str()), file,
+        fmt::format("write attribute '{}'", name));
 }
 
 template <typename T>
-void write_scalar_attribute(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type, T value,
-                            const fs::path& file) {
-  if (H5Aexists(loc, name.c_str()) > 0) check(H5Adelete(loc, name.c_str()), file, "replace an attribute");
+void write_scalar_attribute(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
+                            T value, const fs::path& file) {
+  if (H5Aexists(loc, name.c_str()) > 0)
+    check(H5Adelete(loc, name.c_str()), file, "replace an attribute");
   Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, file, "create a dataspace");
-  Handle attr = checked(H5Acreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                        H5Aclose, file, fmt::format("create attribute '{}'", name));
+  Handle attr =
+      checked(H5Acreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+              H5Aclose, file, fmt::format("create attribute '{}'", name));
   check(H5Awrite(attr.get(), mem_type, &value), file, fmt::format("write attribute '{}'", name));
 }
 
@@ -227,7 +239,8 @@ std::string joined(const std::vector<std::string>& names, std::string_view sep) 
 /// without them instead of failing (HDF5 >= 1.10.7).
 Handle file_access_plist(const fs::path& file) {
   Handle fapl = checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, file, "create a property list");
-  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST), file, "set the file format");
+  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST), file,
+        "set the file format");
 #if H5_VERSION_GE(1, 10, 7)
   check(H5Pset_file_locking(fapl.get(), true, true), file, "set file locking");
 #endif
@@ -243,8 +256,10 @@ Handle file_access_plist(const fs::path& file) {
 
 Handle open_for_reading(const fs::path& file) {
   silence_hdf5();
-  if (!fs::is_regular_file(file)) input_error(file, "cannot read the file: expected an HDF5 results file");
-  if (H5Fis_hdf5(file.c_str()) <= 0) input_error(file, "not an HDF5 file: expected an HDF5 results file");
+  if (!fs::is_regular_file(file))
+    input_error(file, "cannot read the file: expected an HDF5 results file");
+  if (H5Fis_hdf5(file.c_str()) <= 0)
+    input_error(file, "not an HDF5 file: expected an HDF5 results file");
   const hid_t id = H5Fopen(file.c_str(), H5F_ACC_RDONLY, file_access_plist(file).get());
   if (id < 0) input_error(file, fmt::format("cannot open as HDF5: {}", hdf5_error()));
   return Handle(id, H5Fclose);
@@ -257,10 +272,12 @@ std::vector<double> read_dataset(hid_t file_id, const fs::path& file, const std:
   const hid_t object_id = H5Oopen(file_id, name.c_str(), H5P_DEFAULT);
   if (object_id < 0) input_error(file, fmt::format("cannot open '{}': {}", name, hdf5_error()));
   Handle ds(object_id, H5Oclose);
-  if (H5Iget_type(object_id) != H5I_DATASET) input_error(file, fmt::format("'{}' is not a dataset", name));
+  if (H5Iget_type(object_id) != H5I_DATASET)
+    input_error(file, fmt::format("'{}' is not a dataset", name));
   Handle type(H5Dget_type(ds.get()), H5Tclose);
   const H5T_class_t cls = H5Tget_class(type.get());
-  if (cls != H5T_FLOAT && cls != H5T_INTEGER) input_error(file, fmt::format("dataset '{}' is not numeric", name));
+  if (cls != H5T_FLOAT && cls != H5T_INTEGER)
+    input_error(file, fmt::format("dataset '{}' is not numeric", name));
   Handle space(H5Dget_space(ds.get()), H5Sclose);
   const int rank = H5Sget_simple_extent_ndims(space.get());
   std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
@@ -275,7 +292,8 @@ std::vector<double> read_dataset(hid_t file_id, const fs::path& file, const std:
   return values;
 }
 
-Handle open_attribute(hid_t file_id, const fs::path& file, const std::string& name, const std::string& object = "/") {
+Handle open_attribute(hid_t file_id, const fs::path& file, const std::string& name,
+                      const std::string& object = "/") {
   if (H5Aexists_by_name(file_id, object.c_str(), name.c_str(), H5P_DEFAULT) <= 0) {
     input_error(file, object == "/" ? fmt::format("no attribute '{}'", name)
                                     : fmt::format("no attribute '{}' on '{}'", name, object));
@@ -289,9 +307,11 @@ std::string read_string_attribute_at(hid_t file_id, const fs::path& file, const 
                                      const std::string& object = "/") {
   Handle attr = open_attribute(file_id, file, name, object);
   Handle type(H5Aget_type(attr.get()), H5Tclose);
-  if (H5Tget_class(type.get()) != H5T_STRING) input_error(file, fmt::format("attribute '{}' is not a string", name));
+  if (H5Tget_class(type.get()) != H5T_STRING)
+    input_error(file, fmt::format("attribute '{}' is not a string", name));
   Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_cset(mem.get(), H5Tget_cset(type.get()));  // HDF5 converts no character sets: match the file's
+  H5Tset_cset(mem.get(),
+              H5Tget_cset(type.get()));  // HDF5 converts no character sets: match the file's
   if (H5Tis_variable_str(type.get()) > 0) {
     // Variable-length strings (h5py's default): HDF5 allocates, we free.
     H5Tset_size(mem.get(), H5T_VARIABLE);
@@ -318,12 +338,13 @@ std::string read_string_attribute_at(hid_t file_id, const fs::path& file, const 
 }
 
 template <typename T>
-T read_scalar_attribute(hid_t file_id, const fs::path& file, const std::string& name, hid_t mem_type,
-                        const std::string& object = "/") {
+T read_scalar_attribute(hid_t file_id, const fs::path& file, const std::string& name,
+                        hid_t mem_type, const std::string& object = "/") {
   Handle attr = open_attribute(file_id, file, name, object);
   Handle type(H5Aget_type(attr.get()), H5Tclose);
   const H5T_class_t cls = H5Tget_class(type.get());
-  if (cls != H5T_FLOAT && cls != H5T_INTEGER) input_error(file, fmt::format("attribute '{}' is not numeric", name));
+  if (cls != H5T_FLOAT && cls != H5T_INTEGER)
+    input_error(file, fmt::format("attribute '{}' is not numeric", name));
   Handle space(H5Aget_space(attr.get()), H5Sclose);
   if (H5Sget_simple_extent_npoints(space.get()) != 1) {
     input_error(file, fmt::format("attribute '{}' is not a single value", name));
@@ -338,14 +359,16 @@ T read_scalar_attribute(hid_t file_id, const fs::path& file, const std::string& 
 /// Names of the links in `group`, by creation order when tracked, else by name.
 std::vector<std::string> link_names(hid_t group, const fs::path& file) {
   H5G_info_t info;
-  if (H5Gget_info(group, &info) < 0) input_error(file, fmt::format("cannot list a group: {}", hdf5_error()));
+  if (H5Gget_info(group, &info) < 0)
+    input_error(file, fmt::format("cannot list a group: {}", hdf5_error()));
   Handle gcpl(H5Gget_create_plist(group), H5Pclose);
   unsigned order_flags = 0;
   H5Pget_link_creation_order(gcpl.get(), &order_flags);
   const H5_index_t by = (order_flags & H5P_CRT_ORDER_INDEXED) ? H5_INDEX_CRT_ORDER : H5_INDEX_NAME;
   std::vector<std::string> names;
   for (hsize_t i = 0; i < info.nlinks; ++i) {
-    const ssize_t size = H5Lget_name_by_idx(group, ".", by, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    const ssize_t size =
+        H5Lget_name_by_idx(group, ".", by, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
     if (size < 0) input_error(file, fmt::format("cannot list a group: {}", hdf5_error()));
     std::string name(static_cast<std::size_t>(size) + 1, '\0');
     H5Lget_name_by_idx(group, ".", by, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT);
@@ -370,8 +393,8 @@ void sync_to_disk(const fs::path& p) {
 struct H5Results::Impl {
   struct Series {
     std::vector<std::string> columns;
-    std::vector<Handle> datasets;   // one per column
-    std::vector<double> pending;    // buffered rows, row-major
+    std::vector<Handle> datasets;  // one per column
+    std::vector<double> pending;   // buffered rows, row-major
     hsize_t rows_written = 0;
   };
 
@@ -398,11 +421,12 @@ struct H5Results::Impl {
       check(H5Dset_extent(ds, &new_size), final_path, "extend a series");
       Handle space = checked(H5Dget_space(ds), H5Sclose, final_path, "get a dataspace");
       const hsize_t start = s.rows_written;
-      check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, &start, nullptr, &rows, nullptr), final_path,
-            "select series rows");
-      Handle memory = checked(H5Screate_simple(1, &rows, nullptr), H5Sclose, final_path, "create a dataspace");
-      check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, memory.get(), space.get(), H5P_DEFAULT, column.data()), final_path,
-            fmt::format("append to series column '{}'", s.columns[c]));
+      check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, &start, nullptr, &rows, nullptr),
+            final_path, "select series rows");
+      Handle memory =
+          checked(H5Screate_simple(1, &rows, nullptr), H5Sclose, final_path, "create a dataspace");
+      check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, memory.get(), space.get(), H5P_DEFAULT, column.data()),
+            final_path, fmt::format("append to series column '{}'", s.columns[c]));
     }
     s.rows_written += rows;
     s.pending.clear();
@@ -431,8 +455,9 @@ H5Results::H5Results(fs::path path, const std::string& config_toml, std::uint64_
   Handle fcpl = checked(H5Pcreate(H5P_FILE_CREATE), H5Pclose, p, "create a property list");
   check(H5Pset_link_creation_order(fcpl.get(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED), p,
         "set the link order");
-  impl_->file = checked(H5Fcreate(impl_->part_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose, p,
-                        fmt::format("create the results file '{}'", impl_->part_path.string()));
+  impl_->file =
+      checked(H5Fcreate(impl_->part_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose,
+              p, fmt::format("create the results file '{}'", impl_->part_path.string()));
   set_attribute("config_toml", config_toml);
   set_attribute("version", std::string(auger::version()));
   write_scalar_attribute(impl_->file.get(), "seed", H5T_STD_U64LE, H5T_NATIVE_UINT64, seed, p);
@@ -456,12 +481,14 @@ void H5Results::define_series(const std::string& group, const std::vector<std::s
   if (impl_->series.count(group)) {
     throw RunError(fmt::format("{}: series '{}' is defined twice", p.string(), group));
   }
-  if (columns.empty()) throw RunError(fmt::format("{}: series '{}' has no columns", p.string(), group));
+  if (columns.empty())
+    throw RunError(fmt::format("{}: series '{}' has no columns", p.string(), group));
   std::set<std::string> seen;
   for (const auto& c : columns) {
     if (c.empty() || c.find_first_of("/,") != std::string::npos || !seen.insert(c).second) {
-      throw RunError(fmt::format("{}: series '{}' column '{}': expected unique names without '/' or ','",
-                                 p.string(), group, c));
+      throw RunError(
+          fmt::format("{}: series '{}' column '{}': expected unique names without '/' or ','",
+                      p.string(), group, c));
     }
   }
   Handle g = open_or_create_group(file, name_parts(p, group, "series"), p);
@@ -470,12 +497,14 @@ void H5Results::define_series(const std::string& group, const std::vector<std::s
   s.columns = columns;
   const hsize_t initial = 0, unlimited = H5S_UNLIMITED;
   for (const auto& c : columns) {
-    Handle space = checked(H5Screate_simple(1, &initial, &unlimited), H5Sclose, p, "create a dataspace");
+    Handle space =
+        checked(H5Screate_simple(1, &initial, &unlimited), H5Sclose, p, "create a dataspace");
     Handle dcpl = checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, p, "create a property list");
     check(H5Pset_chunk(dcpl.get(), 1, &kSeriesChunkRows), p, "set the chunk size");
-    s.datasets.push_back(checked(
-        H5Dcreate2(g.get(), c.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
-        H5Dclose, p, fmt::format("create series column '{}/{}'", group, c)));
+    s.datasets.push_back(checked(H5Dcreate2(g.get(), c.c_str(), H5T_IEEE_F64LE, space.get(),
+                                            H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                                 H5Dclose, p,
+                                 fmt::format("create series column '{}/{}'", group, c)));
   }
   s.pending.reserve(kSeriesChunkRows * columns.size());
   impl_->series.emplace(group, std::move(s));
@@ -485,12 +514,14 @@ void H5Results::append_row(const std::string& group, const std::vector<double>& 
   impl_->id();
   auto it = impl_->series.find(group);
   if (it == impl_->series.end()) {
-    throw RunError(fmt::format("{}: series '{}' was not defined", impl_->final_path.string(), group));
+    throw RunError(
+        fmt::format("{}: series '{}' was not defined", impl_->final_path.string(), group));
   }
   Impl::Series& s = it->second;
   if (row.size() != s.columns.size()) {
-    throw RunError(fmt::format("{}: series '{}' row has {} values, expected {} ({})", impl_->final_path.string(),
-                               group, row.size(), s.columns.size(), joined(s.columns, ", ")));
+    throw RunError(fmt::format("{}: series '{}' row has {} values, expected {} ({})",
+                               impl_->final_path.string(), group, row.size(), s.columns.size(),
+                               joined(s.columns, ", ")));
   }
   s.pending.insert(s.pending.end(), row.begin(), row.end());
   // Rows go to the file a chunk at a time: one extend per chunk, not per step.
@@ -500,29 +531,33 @@ void H5Results::append_row(const std::string& group, const std::vector<double>& 
 void H5Results::write_snapshot(int index, double time_s, const PointCloud& points) {
   const hid_t file = impl_->id();
   const fs::path& p = impl_->final_path;
-  if (index < 0) throw RunError(fmt::format("{}: snapshot index {}: expected 0 or more", p.string(), index));
+  if (index < 0)
+    throw RunError(fmt::format("{}: snapshot index {}: expected 0 or more", p.string(), index));
   if (points.xyz.size() % 3 != 0) {
-    throw RunError(fmt::format("{}: snapshot {}: {} coordinates is not a multiple of 3", p.string(), index,
-                               points.xyz.size()));
+    throw RunError(fmt::format("{}: snapshot {}: {} coordinates is not a multiple of 3", p.string(),
+                               index, points.xyz.size()));
   }
   const hsize_t n = points.xyz.size() / 3;
   std::set<std::string> seen{"xyz"};
   for (const Field& f : points.fields) {
     if (f.name.empty() || f.name.find('/') != std::string::npos || !seen.insert(f.name).second) {
-      throw RunError(fmt::format("{}: snapshot {} field '{}': expected a unique name without '/', not 'xyz'",
-                                 p.string(), index, f.name));
+      throw RunError(
+          fmt::format("{}: snapshot {} field '{}': expected a unique name without '/', not 'xyz'",
+                      p.string(), index, f.name));
     }
     if (f.components < 1 || f.values.size() != n * static_cast<hsize_t>(f.components)) {
-      throw RunError(fmt::format("{}: snapshot {} field '{}' has {} values, expected {} components x {} points",
-                                 p.string(), index, f.name, f.values.size(), f.components, n));
+      throw RunError(fmt::format(
+          "{}: snapshot {} field '{}' has {} values, expected {} components x {} points",
+          p.string(), index, f.name, f.values.size(), f.components, n));
     }
   }
   Handle snapshots = open_or_create_group(file, {std::string(kSnapshotsGroup)}, p);
   const std::string leaf = std::to_string(index);
   remove_if_present(snapshots.get(), leaf, p);
   Handle gcpl = ordered_group_plist(p);
-  Handle g = checked(H5Gcreate2(snapshots.get(), leaf.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose, p,
-                     fmt::format("create snapshot {}", index));
+  Handle g =
+      checked(H5Gcreate2(snapshots.get(), leaf.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
+              H5Gclose, p, fmt::format("create snapshot {}", index));
   write_scalar_attribute(g.get(), "time_s", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, time_s, p);
   write_dataset(g.get(), "xyz", points.xyz.data(), {n, 3}, p);
   for (const Field& f : points.fields) {
@@ -532,12 +567,13 @@ void H5Results::write_snapshot(int index, double time_s, const PointCloud& point
   }
 }
 
-void H5Results::write_array(const std::string& name, const std::vector<double>& values, int components) {
+void H5Results::write_array(const std::string& name, const std::vector<double>& values,
+                            int components) {
   const hid_t file = impl_->id();
   const fs::path& p = impl_->final_path;
   if (components < 1 || values.size() % static_cast<std::size_t>(components) != 0) {
-    throw RunError(fmt::format("{}: array '{}' has {} values: expected a multiple of {} components", p.string(),
-                               name, values.size(), components));
+    throw RunError(fmt::format("{}: array '{}' has {} values: expected a multiple of {} components",
+                               p.string(), name, values.size(), components));
   }
   if (impl_->series.count(name)) {
     throw RunError(fmt::format("{}: array '{}' would replace a series", p.string(), name));
@@ -550,13 +586,16 @@ void H5Results::write_array(const std::string& name, const std::vector<double>& 
 }
 
 void H5Results::set_attribute(const std::string& name, const std::string& value) {
-  if (name.empty()) throw RunError(fmt::format("{}: an attribute has no name", impl_->final_path.string()));
+  if (name.empty())
+    throw RunError(fmt::format("{}: an attribute has no name", impl_->final_path.string()));
   write_string_attribute(impl_->id(), name, value, impl_->final_path);
 }
 
 void H5Results::set_attribute(const std::string& name, double value) {
-  if (name.empty()) throw RunError(fmt::format("{}: an attribute has no name", impl_->final_path.string()));
-  write_scalar_attribute(impl_->id(), name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, value, impl_->final_path);
+  if (name.empty())
+    throw RunError(fmt::format("{}: an attribute has no name", impl_->final_path.string()));
+  write_scalar_attribute(impl_->id(), name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, value,
+                         impl_->final_path);
 }
 
 void H5Results::flush() {
@@ -570,27 +609,30 @@ void H5Results::close() {
   impl_->write_all_pending();
   impl_->closed = true;
   if (!impl_->close_handles()) {
-    throw RunError(fmt::format("{}: cannot finish the results file: {}", impl_->final_path.string(), hdf5_error()));
+    throw RunError(fmt::format("{}: cannot finish the results file: {}", impl_->final_path.string(),
+                               hdf5_error()));
   }
   sync_to_disk(impl_->part_path);
   std::error_code ec;
   fs::rename(impl_->part_path, impl_->final_path, ec);
   if (ec) {
-    throw RunError(fmt::format("{}: cannot move the results file into place: {}", impl_->final_path.string(),
-                               ec.message()));
+    throw RunError(fmt::format("{}: cannot move the results file into place: {}",
+                               impl_->final_path.string(), ec.message()));
   }
 }
 
 // ------------------------------------------------------------------ readers
 
-std::vector<double> read_series_column(const fs::path& path, const std::string& group, const std::string& column) {
+std::vector<double> read_series_column(const fs::path& path, const std::string& group,
+                                       const std::string& column) {
   Handle file = open_for_reading(path);
   const std::string name = group + "/" + column;
   if (!link_exists(file.get(), name)) {
     if (link_exists(file.get(), group) &&
         H5Aexists_by_name(file.get(), group.c_str(), kColumnsAttribute.data(), H5P_DEFAULT) > 0) {
       input_error(path, fmt::format("no series column '{}' (columns: {})", name,
-                                    read_string_attribute_at(file.get(), path, std::string(kColumnsAttribute), group)));
+                                    read_string_attribute_at(
+                                        file.get(), path, std::string(kColumnsAttribute), group)));
     }
     input_error(path, fmt::format("no series column '{}'", name));
   }
@@ -600,7 +642,8 @@ std::vector<double> read_series_column(const fs::path& path, const std::string& 
 std::vector<std::string> read_series_columns(const fs::path& path, const std::string& group) {
   Handle file = open_for_reading(path);
   if (!link_exists(file.get(), group)) input_error(path, fmt::format("no series '{}'", group));
-  const std::string text = read_string_attribute_at(file.get(), path, std::string(kColumnsAttribute), group);
+  const std::string text =
+      read_string_attribute_at(file.get(), path, std::string(kColumnsAttribute), group);
   std::vector<std::string> columns;
   std::size_t start = 0;
   while (true) {
@@ -644,7 +687,8 @@ std::vector<int> read_snapshot_indices(const fs::path& path) {
   Handle g(H5Gopen2(file.get(), kSnapshotsGroup.data(), H5P_DEFAULT), H5Gclose);
   if (!g.valid()) input_error(path, "'snapshots' is not a group");
   for (const auto& n : link_names(g.get(), path)) {
-    if (!n.empty() && n.find_first_not_of("0123456789") == std::string::npos) indices.push_back(std::stoi(n));
+    if (!n.empty() && n.find_first_not_of("0123456789") == std::string::npos)
+      indices.push_back(std::stoi(n));
   }
   std::sort(indices.begin(), indices.end());
   return indices;
@@ -670,8 +714,8 @@ Snapshot read_snapshot(const fs::path& path, int index) {
     f.values = read_dataset(file.get(), path, group + "/" + name, &dims);
     f.components = dims.size() > 1 ? static_cast<int>(dims[1]) : 1;
     if (dims.empty() || dims[0] != n) {
-      input_error(path, fmt::format("snapshot field '{}/{}' has {} rows, expected {} points", group, name,
-                                    dims.empty() ? 0 : dims[0], n));
+      input_error(path, fmt::format("snapshot field '{}/{}' has {} rows, expected {} points", group,
+                                    name, dims.empty() ? 0 : dims[0], n));
     }
     snap.points.fields.push_back(std::move(f));
   }

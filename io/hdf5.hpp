@@ -58,7 +58,8 @@ std::vector<double> read_array(const std::filesystem::path& path, const std::str
 /// Whether `name` ("a/b") exists in the file: for datasets that older files lack.
 bool has_dataset(const std::filesystem::path& path, const std::string& name);
 /// Column names of a series group in the order define_series gave them.
-std::vector<std::string> read_series_columns(const std::filesystem::path& path, const std::string& group);
+std::vector<std::string> read_series_columns(const std::filesystem::path& path,
+                                             const std::string& group);
 /// Numeric attribute of the root (integers such as "seed" are converted).
 double read_double_attribute(const std::filesystem::path& path, const std::string& name);
 std::uint64_t read_seed(const std::filesystem::path& path);
@@ -66,7 +67,7 @@ std::uint64_t read_seed(const std::filesystem::path& path);
 struct Snapshot {
   int index = 0;
   double time_s = 0.0;
-  PointCloud points;   // fields in the order they were written
+  PointCloud points;  // fields in the order they were written
 };
 /// Indices of the stored snapshots, ascending.
 std::vector<int> read_snapshot_indices(const std::filesystem::path& path);

@@ -9,7 +9,7 @@ namespace auger::io {
 struct PlotSeries {
   std::string label;
   std::vector<double> x, y;
-  bool markers = false;   // points instead of a line
+  bool markers = false;  // points instead of a line
 };
 
 struct Plot {

@@ -2,8 +2,7 @@
 // written under a temporary name and renamed into place (core/files.hpp).
 #include "io/vtk.hpp"
 
-#include "io/xml.hpp"
-
+#include <fmt/format.h>
 #include <vtkCellArray.h>
 #include <vtkCellArrayIterator.h>
 #include <vtkCellData.h>
@@ -21,11 +20,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <set>
 
 #include "core/error.hpp"
 #include "core/files.hpp"
+#include "io/xml.hpp"
 
 namespace auger::io {
 namespace fs = std::filesystem;
@@ -75,7 +74,8 @@ void add_fields(const fs::path& path, const std::vector<Field>& fields, std::siz
                 const char* what, vtkDataSetAttributes* target) {
   std::set<std::string> seen;
   for (const Field& f : fields) {
-    if (f.name.empty()) throw RunError(fmt::format("{}: a {} field has no name", path.string(), what));
+    if (f.name.empty())
+      throw RunError(fmt::format("{}: a {} field has no name", path.string(), what));
     if (!seen.insert(f.name).second) {
       throw RunError(fmt::format("{}: {} field '{}' is given twice", path.string(), what, f.name));
     }
@@ -85,9 +85,9 @@ void add_fields(const fs::path& path, const std::vector<Field>& fields, std::siz
     }
     const std::size_t expected = n * static_cast<std::size_t>(f.components);
     if (f.values.size() != expected) {
-      throw RunError(fmt::format("{}: {} field '{}' has {} values, expected {} components x {} {}s = {}",
-                                 path.string(), what, f.name, f.values.size(), f.components, n,
-                                 what, expected));
+      throw RunError(fmt::format(
+          "{}: {} field '{}' has {} values, expected {} components x {} {}s = {}", path.string(),
+          what, f.name, f.values.size(), f.components, n, what, expected));
     }
     vtkNew<vtkDoubleArray> array;
     array->SetName(f.name.c_str());
@@ -121,12 +121,13 @@ void write_polydata(const fs::path& path, vtkPolyData* data) {
     writer->SetFileName(tmp.c_str());
     writer->SetInputData(data);
     writer->SetDataModeToAppended();
-    writer->EncodeAppendedDataOff();       // raw binary: a third smaller than base64
+    writer->EncodeAppendedDataOff();  // raw binary: a third smaller than base64
     writer->SetCompressorTypeToZLib();
     writer->SetCompressionLevel(kZlibLevel);
-    writer->SetHeaderTypeToUInt64();       // block sizes over 4 GiB for large snapshots
+    writer->SetHeaderTypeToUInt64();  // block sizes over 4 GiB for large snapshots
     if (writer->Write() != 1 || !trap->errors.empty()) {
-      throw RunError(fmt::format("{}: cannot write the VTK file: {}", path.string(), trap->first_error()));
+      throw RunError(
+          fmt::format("{}: cannot write the VTK file: {}", path.string(), trap->first_error()));
     }
   });
 }
@@ -153,20 +154,22 @@ std::vector<Field> fields_of(vtkDataSetAttributes* attributes) {
 
 vtkSmartPointer<vtkPolyData> read_polydata(const fs::path& path) {
   if (!fs::is_regular_file(path)) {
-    throw InputError(fmt::format("{}: cannot read the file: expected a VTK XML PolyData (.vtp) file",
-                                 path.string()));
+    throw InputError(fmt::format(
+        "{}: cannot read the file: expected a VTK XML PolyData (.vtp) file", path.string()));
   }
   vtkNew<vtkXMLPolyDataReader> reader;
   vtkNew<VtkMessageTrap> trap;
   watch(reader, trap);
   if (!reader->CanReadFile(path.c_str())) {
-    throw InputError(fmt::format("{}: not a VTK XML PolyData file: expected a .vtp file", path.string()));
+    throw InputError(
+        fmt::format("{}: not a VTK XML PolyData file: expected a .vtp file", path.string()));
   }
   reader->SetFileName(path.c_str());
   reader->Update();
   vtkPolyData* out = reader->GetOutput();
   if (!trap->errors.empty() || !out) {
-    throw InputError(fmt::format("{}: unreadable VTK XML PolyData: {}", path.string(), trap->first_error()));
+    throw InputError(
+        fmt::format("{}: unreadable VTK XML PolyData: {}", path.string(), trap->first_error()));
   }
   vtkSmartPointer<vtkPolyData> data = out;
   return data;
@@ -179,7 +182,6 @@ std::vector<double> coordinates_of(vtkPolyData* data) {
   }
   return xyz;
 }
-
 
 }  // namespace
 
@@ -206,8 +208,8 @@ void write_vtp_mesh(const fs::path& path, const SurfaceMesh& mesh) {
   for (std::size_t k = 0; k < conn.size(); ++k) {
     const int v = mesh.triangles[k];
     if (v < 0 || static_cast<std::size_t>(v) >= nv) {
-      throw RunError(fmt::format("{}: triangle {} refers to vertex {}, expected 0 to {}", path.string(),
-                                 k / 3, v, nv == 0 ? 0 : nv - 1));
+      throw RunError(fmt::format("{}: triangle {} refers to vertex {}, expected 0 to {}",
+                                 path.string(), k / 3, v, nv == 0 ? 0 : nv - 1));
     }
     conn[k] = v;
   }
@@ -253,8 +255,9 @@ PvdSeries::PvdSeries(fs::path pvd_path) : path_(std::move(pvd_path)) { rewrite()
 
 void PvdSeries::add(double time_s, const std::string& file, int part) {
   if (file.empty() || !std::isfinite(time_s) || part < 0) {
-    throw RunError(fmt::format("{}: entry '{}' at time {} part {}: expected a file name, a finite time and part >= 0",
-                               path_.string(), file, time_s, part));
+    throw RunError(fmt::format(
+        "{}: entry '{}' at time {} part {}: expected a file name, a finite time and part >= 0",
+        path_.string(), file, time_s, part));
   }
   auto same = std::find_if(entries_.begin(), entries_.end(), [&](const auto& e) {
     return std::get<0>(e) == time_s && std::get<1>(e) == part;

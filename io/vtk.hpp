@@ -18,16 +18,16 @@ struct Field {
 
 /// Particles as VTK points (vertices), with point data (radius, velocity, clump id, ...).
 struct PointCloud {
-  std::vector<double> xyz;     // 3 n, m
-  std::vector<Field> fields;   // per point
+  std::vector<double> xyz;    // 3 n, m
+  std::vector<Field> fields;  // per point
 };
 void write_vtp_points(const std::filesystem::path& path, const PointCloud& points);
 
 /// A triangle surface with per-cell data (pressure, wear, force per triangle).
 struct SurfaceMesh {
-  std::vector<double> xyz;            // 3 v, m
-  std::vector<int> triangles;         // 3 t, indices into the vertices
-  std::vector<Field> cell_fields;     // per triangle
+  std::vector<double> xyz;         // 3 v, m
+  std::vector<int> triangles;      // 3 t, indices into the vertices
+  std::vector<Field> cell_fields;  // per triangle
 };
 void write_vtp_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh);
 

@@ -49,7 +49,8 @@ double sqrt_r2_c2_integral(double r, double c) {
 struct Soup {
   TriMesh mesh;
   std::vector<int> part;
-  void tri(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, AugerPart p) {
+  void tri(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+           AugerPart p) {
     const int n = static_cast<int>(mesh.vertices.size());
     mesh.vertices.push_back(a);
     mesh.vertices.push_back(b);
@@ -117,7 +118,9 @@ class AugerBuilder {
     // finer counts for which a_end is on a column or a tenth of a step clear of them.
     auto snap_if_close = [&](double target_rad) {
       const double a = std::fmod(theta_end_, kTwoPi), d = std::abs(a - target_rad);
-      if (d < kSameAngle_rad || d >= kSliverFraction * kTwoPi / n0 || d * r_o_ > g_.chord_tolerance_m) return false;
+      if (d < kSameAngle_rad || d >= kSliverFraction * kTwoPi / n0 ||
+          d * r_o_ > g_.chord_tolerance_m)
+        return false;
       theta_end_ += target_rad - a;
       return true;
     };
@@ -131,7 +134,8 @@ class AugerBuilder {
       };
       constexpr int kCountsTried = 8;
       for (int m = n0; m <= n0 + kCountsTried; ++m)
-        if (const double gap = gap_of(m); gap < kSameAngle_rad || gap >= kSliverFraction * kTwoPi / m) {
+        if (const double gap = gap_of(m);
+            gap < kSameAngle_rad || gap >= kSliverFraction * kTwoPi / m) {
           n = m;
           break;
         }
@@ -155,8 +159,11 @@ class AugerBuilder {
     int n = at_least_one((r_o_ - r_s_) / h);
     const double c = std::max(h_.dz_dtheta(0), h_.dz_dtheta(theta_end_));
     const double r = r_s_, q = std::sqrt(1 + c * c / (r * r));
-    const double w2 = 0.5 * g_.blade_thickness_m * (3 * c * c / (r * r * r * r * q) - std::pow(c, 4) / (std::pow(r, 6) * q * q * q));
-    if (w2 > 0) n = std::max(n, at_least_one((r_o_ - r_s_) / std::sqrt(8 * g_.chord_tolerance_m / w2)));
+    const double w2 =
+        0.5 * g_.blade_thickness_m *
+        (3 * c * c / (r * r * r * r * q) - std::pow(c, 4) / (std::pow(r, 6) * q * q * q));
+    if (w2 > 0)
+      n = std::max(n, at_least_one((r_o_ - r_s_) / std::sqrt(8 * g_.chord_tolerance_m / w2)));
     for (int i = 0; i <= n; ++i) radii_.push_back(r_s_ + (r_o_ - r_s_) * i / n);
     radii_.back() = r_o_;
   }
@@ -185,7 +192,9 @@ class AugerBuilder {
     const double c = h_.dz_dtheta(theta);
     return 0.5 * g_.blade_thickness_m * std::sqrt(1 + c * c / (r * r));
   }
-  double shaft_top_z() const { return h_.z_mid(theta_end_) + w(r_s_, theta_end_) + g_.shaft_extension_m; }
+  double shaft_top_z() const {
+    return h_.z_mid(theta_end_) + w(r_s_, theta_end_) + g_.shaft_extension_m;
+  }
   Eigen::Vector3d flight_point(const Sample& s, double r, int side) const {
     return at(s.column, r, h_.z_mid(s.theta) + side * w(r, s.theta));
   }
@@ -240,7 +249,8 @@ class AugerBuilder {
     std::vector<std::vector<double>> zs(nc);
     std::vector<std::vector<std::pair<double, double>>> bands_at(nc);
     for (const Sample& s : samples_) {
-      bands_at[s.column].push_back({h_.z_mid(s.theta) - w(r_s_, s.theta), h_.z_mid(s.theta) + w(r_s_, s.theta)});
+      bands_at[s.column].push_back(
+          {h_.z_mid(s.theta) - w(r_s_, s.theta), h_.z_mid(s.theta) + w(r_s_, s.theta)});
     }
     for (int k = 0; k < nc; ++k) {
       auto& b = bands_at[k];
@@ -256,7 +266,8 @@ class AugerBuilder {
         zs[k].push_back(breaks[i]);
         if (i % 2 == 0) {  // a shaft gap: subdivide
           const int n = at_least_one((breaks[i + 1] - breaks[i]) / dz);
-          for (int q = 1; q < n; ++q) zs[k].push_back(breaks[i] + (breaks[i + 1] - breaks[i]) * q / n);
+          for (int q = 1; q < n; ++q)
+            zs[k].push_back(breaks[i] + (breaks[i + 1] - breaks[i]) * q / n);
         }
       }
       zs[k].push_back(z_top);
@@ -265,8 +276,9 @@ class AugerBuilder {
     std::vector<std::vector<std::array<double, 4>>> crossing(nc);  // zL−, zL+, zR−, zR+
     for (std::size_t i = 0; i + 1 < samples_.size(); ++i) {
       const Sample &a = samples_[i], &b = samples_[i + 1];
-      crossing[a.column].push_back({h_.z_mid(a.theta) - w(r_s_, a.theta), h_.z_mid(a.theta) + w(r_s_, a.theta),
-                                    h_.z_mid(b.theta) - w(r_s_, b.theta), h_.z_mid(b.theta) + w(r_s_, b.theta)});
+      crossing[a.column].push_back(
+          {h_.z_mid(a.theta) - w(r_s_, a.theta), h_.z_mid(a.theta) + w(r_s_, a.theta),
+           h_.z_mid(b.theta) - w(r_s_, b.theta), h_.z_mid(b.theta) + w(r_s_, b.theta)});
     }
     for (int k = 0; k < nc; ++k) {
       const int kr = next_column(k);
@@ -321,8 +333,10 @@ class AugerBuilder {
         const int kn = next_column(k);
         // Counter-clockwise seen from +z: inner k → outer k → outer k+1 → inner k+1.
         if (q == 0) {
-          if (up) soup_.tri(centre, at(k, ro, z), at(kn, ro, z), p);
-          else soup_.tri(centre, at(kn, ro, z), at(k, ro, z), p);
+          if (up)
+            soup_.tri(centre, at(k, ro, z), at(kn, ro, z), p);
+          else
+            soup_.tri(centre, at(kn, ro, z), at(k, ro, z), p);
         } else if (up) {
           soup_.quad(at(k, ri, z), at(k, ro, z), at(kn, ro, z), at(kn, ri, z), p);
         } else {
@@ -358,13 +372,14 @@ class AugerBuilder {
         const int nc = static_cast<int>(columns_.size());
         const Eigen::Vector3d apex(0, 0, 0);
         for (int k = 0; k < nc; ++k)
-          soup_.tri(apex, at(next_column(k), r_s_ / rows, L / rows), at(k, r_s_ / rows, L / rows), kTip);
+          soup_.tri(apex, at(next_column(k), r_s_ / rows, L / rows), at(k, r_s_ / rows, L / rows),
+                    kTip);
         for (int q = 1; q < rows; ++q) {
           const double s0 = double(q) / rows, s1 = double(q + 1) / rows;
           for (int k = 0; k < nc; ++k) {
             const int kn = next_column(k);
-            soup_.quad(at(k, r_s_ * s0, L * s0), at(kn, r_s_ * s0, L * s0), at(kn, r_s_ * s1, L * s1),
-                       at(k, r_s_ * s1, L * s1), kTip);
+            soup_.quad(at(k, r_s_ * s0, L * s0), at(kn, r_s_ * s0, L * s0),
+                       at(kn, r_s_ * s1, L * s1), at(k, r_s_ * s1, L * s1), kTip);
           }
         }
         break;
@@ -407,9 +422,12 @@ class AugerBuilder {
 
 const char* to_string(TipShape tip) {
   switch (tip) {
-    case TipShape::kCone: return "cone";
-    case TipShape::kFishtail: return "fishtail";
-    case TipShape::kFlat: return "flat";
+    case TipShape::kCone:
+      return "cone";
+    case TipShape::kFishtail:
+      return "fishtail";
+    case TipShape::kFlat:
+      return "flat";
   }
   return "?";
 }
@@ -424,7 +442,8 @@ HelicoidParam AugerGeometry::helicoid() const {
   h.turns = turns;
   // The flight's lowest point (its root at θ = 0) one blade thickness above the tip.
   const double c0 = pitch_m / kTwoPi;
-  const double w0 = 0.5 * blade_thickness_m * std::sqrt(1 + c0 * c0 / (shaft_radius_m() * shaft_radius_m()));
+  const double w0 =
+      0.5 * blade_thickness_m * std::sqrt(1 + c0 * c0 / (shaft_radius_m() * shaft_radius_m()));
   h.z_start_m = tip_length_m + blade_thickness_m + w0;
   return h;
 }
@@ -459,8 +478,12 @@ double AugerGeometry::exact_volume_m3() const {
   const double shaft = kPi * r * r * (shaft_top_z_m() - L);
   double tip_volume = 0;
   switch (tip) {
-    case TipShape::kCone: tip_volume = kPi * r * r * L / 3; break;
-    case TipShape::kFlat: tip_volume = kPi * r * r * L; break;
+    case TipShape::kCone:
+      tip_volume = kPi * r * r * L / 3;
+      break;
+    case TipShape::kFlat:
+      tip_volume = kPi * r * r * L;
+      break;
     case TipShape::kFishtail: {
       // ∫ sqrt(r² − x²) (L − zb(x)) dx over [−r, r] with zb = D (1 − |x|/r):
       // = L π r²/2 − D (π r²/2 − 2 r²/3).
@@ -496,10 +519,13 @@ AugerGeometry read_auger(const Config& cfg) {
   g.blade_thickness_m = cfg.number("auger.blade_thickness_m", 1e-5, kMaxSize_m);
   if (!(g.blade_thickness_m < g.outer_radius_m() - g.shaft_radius_m()))
     fail_with(cfg, "auger.blade_thickness_m",
-              fmt::format("a thickness below the blade width {} m", g.outer_radius_m() - g.shaft_radius_m()));
+              fmt::format("a thickness below the blade width {} m",
+                          g.outer_radius_m() - g.shaft_radius_m()));
   g.turns = cfg.number("auger.turns", 0.1, 100.0);
   const std::string tip = cfg.choice("auger.tip", {"cone", "fishtail", "flat"});
-  g.tip = tip == "cone" ? TipShape::kCone : tip == "fishtail" ? TipShape::kFishtail : TipShape::kFlat;
+  g.tip = tip == "cone"       ? TipShape::kCone
+          : tip == "fishtail" ? TipShape::kFishtail
+                              : TipShape::kFlat;
   g.tip_length_m = cfg.number("auger.tip_length_m", 1e-4, kMaxSize_m);
   g.chord_tolerance_m = cfg.number("auger.chord_tolerance_m", 1e-6, 0.1 * g.outer_diameter_m);
   g.max_edge_m = cfg.number("auger.max_edge_m", 1e-4, kMaxSize_m);
@@ -515,10 +541,11 @@ AugerGeometry read_auger(const Config& cfg) {
     const double root = g.half_axial_thickness_m(g.shaft_radius_m(), theta) +
                         g.half_axial_thickness_m(g.shaft_radius_m(), theta + kTwoPi);
     if (!(root < rise))
-      fail_with(cfg, "auger.blade_thickness_m",
-                fmt::format("a blade thin enough for the pitch: at the root the flight is {:.4g} m thick "
-                            "along the axis, but a turn rises only {:.4g} m",
-                            root, rise));
+      fail_with(
+          cfg, "auger.blade_thickness_m",
+          fmt::format("a blade thin enough for the pitch: at the root the flight is {:.4g} m thick "
+                      "along the axis, but a turn rises only {:.4g} m",
+                      root, rise));
   }
   return g;
 }

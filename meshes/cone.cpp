@@ -14,14 +14,17 @@ double ConeGeometry::height_m() const {
   return 0.5 * base_diameter_m / std::tan(0.5 * included_angle_deg * std::numbers::pi / 180.0);
 }
 
-double ConeGeometry::base_area_m2() const { return 0.25 * std::numbers::pi * base_diameter_m * base_diameter_m; }
+double ConeGeometry::base_area_m2() const {
+  return 0.25 * std::numbers::pi * base_diameter_m * base_diameter_m;
+}
 
 namespace {
 
 /// Appends the surface of revolution between rings (r0, z0) and (r1, z1) with `n` segments and
 /// `rows` rows. The triangle normals are θ̂ × (profile direction ring 0 → ring 1): a profile
 /// going up gives normals pointing away from the axis.
-void add_band(TriMesh& m, std::vector<int>& part, int tag, double r0, double z0, double r1, double z1, int n, int rows) {
+void add_band(TriMesh& m, std::vector<int>& part, int tag, double r0, double z0, double r1,
+              double z1, int n, int rows) {
   const int base = static_cast<int>(m.vertices.size());
   for (int i = 0; i <= rows; ++i) {
     const double s = static_cast<double>(i) / rows;
@@ -45,13 +48,15 @@ void add_band(TriMesh& m, std::vector<int>& part, int tag, double r0, double z0,
 
 ConeMesh make_cone_penetrometer(const ConeGeometry& g) {
   if (!(g.base_diameter_m > 0) || !(g.shaft_length_m > 0) || !(g.max_edge_m > 0))
-    throw InputError(fmt::format("cone: base diameter {} m, shaft length {} m, max edge {} m: expected > 0",
-                                 g.base_diameter_m, g.shaft_length_m, g.max_edge_m));
+    throw InputError(
+        fmt::format("cone: base diameter {} m, shaft length {} m, max edge {} m: expected > 0",
+                    g.base_diameter_m, g.shaft_length_m, g.max_edge_m));
   if (!(g.included_angle_deg > 0 && g.included_angle_deg < 180))
-    throw InputError(fmt::format("cone: included angle {}°: expected in (0, 180)", g.included_angle_deg));
+    throw InputError(
+        fmt::format("cone: included angle {}°: expected in (0, 180)", g.included_angle_deg));
   if (!(g.shaft_diameter_m > 0 && g.shaft_diameter_m < g.base_diameter_m))
-    throw InputError(fmt::format("cone: shaft diameter {} m: expected in (0, base diameter {} m)", g.shaft_diameter_m,
-                                 g.base_diameter_m));
+    throw InputError(fmt::format("cone: shaft diameter {} m: expected in (0, base diameter {} m)",
+                                 g.shaft_diameter_m, g.base_diameter_m));
   const double R = 0.5 * g.base_diameter_m, r = 0.5 * g.shaft_diameter_m, h = g.height_m();
   const double top = h + g.shaft_length_m;
   const int n = std::max(12, static_cast<int>(std::ceil(2 * std::numbers::pi * R / g.max_edge_m)));

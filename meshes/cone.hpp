@@ -21,8 +21,8 @@ struct ConeGeometry {
   double shaft_length_m = 0.2;       // L
   double max_edge_m = 0.003;         // triangles no longer than this (DEM broad phase)
 
-  double height_m() const;        // h = (D/2) / tan(α/2)
-  double base_area_m2() const;    // π D² / 4: the cone index divides by it
+  double height_m() const;      // h = (D/2) / tan(α/2)
+  double base_area_m2() const;  // π D² / 4: the cone index divides by it
 };
 
 struct ConeMesh {

@@ -10,8 +10,9 @@
 // Unit normal (∂X/∂r × ∂X/∂θ normalised, pointing to +z):
 //   n = (r e_z − Z'(θ) e_θ) / sqrt(r² + Z'²),  e_θ = (−sin θ, cos θ, 0).
 // point(r, θ, s) = X(r, θ) + s (t/2) n,  s ∈ [−1, 1] through the thickness (s = +1 the upper,
-// soil-lifting face). A plate of normal thickness t has volume t·A + (t³/12)∫K dA, K < 0 (the helicoid is a
-// minimal surface, so the first-order term of the offset volume vanishes; see meshes/README.md).
+// soil-lifting face). A plate of normal thickness t has volume t·A + (t³/12)∫K dA, K < 0 (the
+// helicoid is a minimal surface, so the first-order term of the offset volume vanishes; see
+// meshes/README.md).
 //
 // HelixChart below is the same surface for one pitch, in the coordinates of the FE blade and of
 // the blade maps: the flight starts at z = 0, and s is the offset along the normal in metres.
@@ -78,8 +79,8 @@ struct HelixChart {
 
   Eigen::Vector3d point(double r, double th, double s) const {
     const double rho = std::hypot(r, c_m);
-    return {r * std::cos(th) + s * c_m * std::sin(th) / rho, r * std::sin(th) - s * c_m * std::cos(th) / rho,
-            c_m * th + s * r / rho};
+    return {r * std::cos(th) + s * c_m * std::sin(th) / rho,
+            r * std::sin(th) - s * c_m * std::cos(th) / rho, c_m * th + s * r / rho};
   }
   /// ∂X/∂(r, θ, s) as columns. ∂n/∂r = (c sin θ, −c cos θ, r)(−r/ρ³) + (0, 0, 1)/ρ,
   /// ∂n/∂θ = (c cos θ, c sin θ, 0)/ρ.
@@ -106,7 +107,9 @@ struct HelixChart {
   Frame frame(double r, double th) const {
     const double rho = std::hypot(r, c_m);
     const double ct = std::cos(th), st = std::sin(th);
-    return {{c_m * st / rho, -c_m * ct / rho, r / rho}, {ct, st, 0}, {-r * st / rho, r * ct / rho, c_m / rho}};
+    return {{c_m * st / rho, -c_m * ct / rho, r / rho},
+            {ct, st, 0},
+            {-r * st / rho, r * ct / rho, c_m / rho}};
   }
   /// (r, θ, s) of a point x within half a pitch of the mid-surface: Newton on X(q) = x from the
   /// turn nearest z / c (θ unwrapped); c = 0: θ in [0, 2π), r the distance from the axis, s = z.

@@ -28,8 +28,8 @@ double weld_tolerance(const TriMesh& m) {
 }
 }  // namespace
 
-TriMesh make_rectangle(const Eigen::Vector3d& origin, const Eigen::Vector3d& u, const Eigen::Vector3d& v,
-                       double max_edge_m) {
+TriMesh make_rectangle(const Eigen::Vector3d& origin, const Eigen::Vector3d& u,
+                       const Eigen::Vector3d& v, double max_edge_m) {
   TriMesh m;
   m.name = "rectangle";
   const int nu = cells_along(u.norm(), max_edge_m), nv = cells_along(v.norm(), max_edge_m);
@@ -64,17 +64,18 @@ TriMesh make_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, bool open
     Eigen::Vector3d o, u, v;
   };
   std::vector<Face> faces{
-      {lo, ey, ex},            // z = lo (bottom), normal −z
-      {lo, ex, ez},            // y = lo, normal −y
-      {lo, ez, ey},            // x = lo, normal −x
-      {lo + ex, ey, ez},       // x = hi, normal +x
-      {lo + ey, ez, ex},       // y = hi, normal +y
+      {lo, ey, ex},       // z = lo (bottom), normal −z
+      {lo, ex, ez},       // y = lo, normal −y
+      {lo, ez, ey},       // x = lo, normal −x
+      {lo + ex, ey, ez},  // x = hi, normal +x
+      {lo + ey, ez, ex},  // y = hi, normal +y
   };
   if (!open_top) faces.push_back({lo + ez, ex, ey});  // z = hi (top), normal +z
   TriMesh box;
   box.name = open_top ? "bin" : "box";
   for (const auto& f : faces)
-    box.append(inward ? make_rectangle(f.o, f.v, f.u, max_edge_m) : make_rectangle(f.o, f.u, f.v, max_edge_m));
+    box.append(inward ? make_rectangle(f.o, f.v, f.u, max_edge_m)
+                      : make_rectangle(f.o, f.u, f.v, max_edge_m));
   box.weld(weld_tolerance(box));
   return box;
 }
@@ -90,7 +91,8 @@ TriMesh make_cylinder_bin(double radius_m, double z0_m, double z1_m, int segment
   // Rows so that the cell diagonal sqrt(chord² + dz²) stays within max_edge where possible.
   int rows = 1;
   if (max_edge_m > 0 && std::isfinite(max_edge_m) && max_edge_m > chord) {
-    rows = std::max(1, static_cast<int>(std::ceil(height / std::sqrt(max_edge_m * max_edge_m - chord * chord))));
+    rows = std::max(1, static_cast<int>(
+                           std::ceil(height / std::sqrt(max_edge_m * max_edge_m - chord * chord))));
   } else if (max_edge_m > 0 && std::isfinite(max_edge_m)) {
     rows = cells_along(height, max_edge_m);
   }
@@ -99,7 +101,8 @@ TriMesh make_cylinder_bin(double radius_m, double z0_m, double z1_m, int segment
     return Eigen::Vector3d(r * std::cos(a), r * std::sin(a), z);
   };
   for (int i = 0; i <= rows; ++i)
-    for (int j = 0; j < segments; ++j) m.vertices.push_back(ring_point(j, radius_m, z0_m + height * i / rows));
+    for (int j = 0; j < segments; ++j)
+      m.vertices.push_back(ring_point(j, radius_m, z0_m + height * i / rows));
   auto side = [&](int i, int j) { return i * segments + (j % segments); };
   // Inward normals: seen from the axis the corners run counter-clockwise, i.e. clockwise from
   // outside: (j, i) → (j, i+1) → (j+1, i+1).
@@ -110,7 +113,8 @@ TriMesh make_cylinder_bin(double radius_m, double z0_m, double z1_m, int segment
       m.triangles.push_back({a, c, b});
     }
   if (bottom) {
-    // Concentric rings with the side's segment count, a fan at the centre; normal +z (into the bin).
+    // Concentric rings with the side's segment count, a fan at the centre; normal +z (into the
+    // bin).
     const int rings = std::max(1, cells_along(radius_m, max_edge_m));
     const int centre = static_cast<int>(m.vertices.size());
     m.vertices.emplace_back(0, 0, z0_m);

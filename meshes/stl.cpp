@@ -3,9 +3,9 @@
 // then "facet normal / outer loop / vertex ×3 / endloop / endfacet" blocks, "endsolid".
 // The facet normals of a file are not used: orientation comes from the corner order (the STL
 // rule: counter-clockwise seen from outside), since many exporters write zero normals.
-#include <Eigen/Dense>
 #include <fmt/format.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <bit>
 #include <cctype>
@@ -35,7 +35,8 @@ constexpr double kWeldRelativeTolerance = 1e-9;
 }
 
 void finish(TriMesh& mesh, const std::filesystem::path& path) {
-  if (mesh.triangles.empty()) malformed(path, "it holds no triangles (expected at least one facet)");
+  if (mesh.triangles.empty())
+    malformed(path, "it holds no triangles (expected at least one facet)");
   Eigen::Vector3d lo = mesh.vertices.front(), hi = lo;
   for (const auto& v : mesh.vertices) {
     if (!v.allFinite()) malformed(path, "a vertex coordinate is not a finite number");
@@ -53,7 +54,8 @@ TriMesh parse_binary(const std::string& bytes, double scale) {
   mesh.vertices.reserve(3ULL * count);
   mesh.triangles.reserve(count);
   for (std::uint32_t f = 0; f < count; ++f) {
-    const char* p = bytes.data() + kHeaderBytes + 4 + static_cast<std::size_t>(f) * kFacetBytes + 12;
+    const char* p =
+        bytes.data() + kHeaderBytes + 4 + static_cast<std::size_t>(f) * kFacetBytes + 12;
     for (int k = 0; k < 3; ++k) {
       float xyz[3];
       std::memcpy(xyz, p + 12 * k, sizeof xyz);
@@ -72,12 +74,15 @@ TriMesh parse_ascii(const std::string& text, const std::filesystem::path& path, 
   TriMesh mesh;
   int corners = 0;  // corners read in the current facet
   enum class State { kStart, kSolid, kFacet, kLoop, kEndLoop, kEnd } state = State::kStart;
-  auto fail = [&](const std::string& what) { malformed(path, fmt::format("line {}: {}", line_no, what)); };
+  auto fail = [&](const std::string& what) {
+    malformed(path, fmt::format("line {}: {}", line_no, what));
+  };
   while (std::getline(in, line)) {
     ++line_no;
     std::istringstream ls(line);
     if (!(ls >> word)) continue;
-    std::transform(word.begin(), word.end(), word.begin(), [](unsigned char c) { return std::tolower(c); });
+    std::transform(word.begin(), word.end(), word.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
     switch (state) {
       case State::kStart:
         if (word != "solid") fail("expected 'solid'");
@@ -133,7 +138,8 @@ TriMesh parse_ascii(const std::string& text, const std::filesystem::path& path, 
 
 TriMesh read_stl(const std::filesystem::path& path, double scale) {
   if (!(scale > 0) || !std::isfinite(scale))
-    throw InputError(fmt::format("{}: STL scale = {}: expected a positive number", path.string(), scale));
+    throw InputError(
+        fmt::format("{}: STL scale = {}: expected a positive number", path.string(), scale));
   const std::string bytes = read_file(path);
   // Binary when the size matches the count in the header: binary files may also begin with
   // "solid", so the keyword alone does not decide.
@@ -150,8 +156,10 @@ TriMesh read_stl(const std::filesystem::path& path, double scale) {
     if (bytes.size() >= kHeaderBytes + 4) {
       std::uint32_t count = 0;
       std::memcpy(&count, bytes.data() + kHeaderBytes, sizeof count);
-      malformed(path, fmt::format("binary header says {} triangles ({} bytes) but the file has {} bytes",
-                                  count, kHeaderBytes + 4 + std::size_t{count} * kFacetBytes, bytes.size()));
+      malformed(
+          path,
+          fmt::format("binary header says {} triangles ({} bytes) but the file has {} bytes", count,
+                      kHeaderBytes + 4 + std::size_t{count} * kFacetBytes, bytes.size()));
     }
     malformed(path, fmt::format("{} bytes, too short for binary STL and not starting with 'solid'",
                                 bytes.size()));
@@ -175,7 +183,8 @@ void write_stl(const std::filesystem::path& path, const TriMesh& mesh) {
     const Eigen::Vector3d n = mesh.normal(t);
     for (int i = 0; i < 3; ++i) f[i] = static_cast<float>(n[i]);
     for (int k = 0; k < 3; ++k)
-      for (int i = 0; i < 3; ++i) f[3 + 3 * k + i] = static_cast<float>(mesh.vertices[mesh.triangles[t][k]][i]);
+      for (int i = 0; i < 3; ++i)
+        f[3 + 3 * k + i] = static_cast<float>(mesh.vertices[mesh.triangles[t][k]][i]);
     std::memcpy(p, f, sizeof f);  // the uint16 attribute stays 0
   }
   write_file_atomic(path, out);

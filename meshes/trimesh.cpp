@@ -33,7 +33,8 @@ Eigen::Vector3d TriMesh::normal(std::size_t t) const {
 
 double TriMesh::area(std::size_t t) const {
   const auto& tri = triangles[t];
-  return 0.5 * (vertices[tri[1]] - vertices[tri[0]]).cross(vertices[tri[2]] - vertices[tri[0]]).norm();
+  return 0.5 *
+         (vertices[tri[1]] - vertices[tri[0]]).cross(vertices[tri[2]] - vertices[tri[0]]).norm();
 }
 
 Eigen::Vector3d TriMesh::centroid(std::size_t t) const {
@@ -50,7 +51,8 @@ std::vector<std::size_t> weld_tracked(TriMesh& mesh, double tol_m) {
                                        static_cast<std::int64_t>(std::floor(p.z() / cell))};
   };
   auto hash = [](const std::array<std::int64_t, 3>& c) {
-    return static_cast<std::uint64_t>(c[0]) * 73856093ULL ^ static_cast<std::uint64_t>(c[1]) * 19349663ULL ^
+    return static_cast<std::uint64_t>(c[0]) * 73856093ULL ^
+           static_cast<std::uint64_t>(c[1]) * 19349663ULL ^
            static_cast<std::uint64_t>(c[2]) * 83492791ULL;
   };
   std::unordered_multimap<std::uint64_t, int> grid;
@@ -101,7 +103,8 @@ void TriMesh::append(const TriMesh& other) {
   const int shift = static_cast<int>(vertices.size());
   vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
   triangles.reserve(triangles.size() + other.triangles.size());
-  for (const auto& t : other.triangles) triangles.push_back({t[0] + shift, t[1] + shift, t[2] + shift});
+  for (const auto& t : other.triangles)
+    triangles.push_back({t[0] + shift, t[1] + shift, t[2] + shift});
 }
 
 void TriMesh::transform(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& translation) {
@@ -135,7 +138,9 @@ std::vector<std::size_t> refine_tracked(TriMesh& mesh, double max_edge_m) {
     }
   };
   for (int t = 0; t < static_cast<int>(mesh.triangles.size()); ++t) add_edges(t);
-  auto edge_length2 = [&](int a, int b) { return (mesh.vertices[a] - mesh.vertices[b]).squaredNorm(); };
+  auto edge_length2 = [&](int a, int b) {
+    return (mesh.vertices[a] - mesh.vertices[b]).squaredNorm();
+  };
   // Longest edge of triangle t as (local corner k, squared length): edge (tri[k], tri[k+1]).
   auto longest_of = [&](int t) {
     const auto& tri = mesh.triangles[t];
@@ -157,7 +162,8 @@ std::vector<std::size_t> refine_tracked(TriMesh& mesh, double max_edge_m) {
     for (int u : sharing) {
       const auto old = mesh.triangles[u];
       int k = 0;
-      while (!((old[k] == a && old[(k + 1) % 3] == b) || (old[k] == b && old[(k + 1) % 3] == a))) ++k;
+      while (!((old[k] == a && old[(k + 1) % 3] == b) || (old[k] == b && old[(k + 1) % 3] == a)))
+        ++k;
       const int p = old[k], q = old[(k + 1) % 3], r = old[(k + 2) % 3];
       remove_edges(u);
       // (p, q, r) → (p, m, r) + (m, q, r): both keep the orientation of the original.

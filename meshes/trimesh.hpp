@@ -9,13 +9,14 @@
 namespace auger::meshes {
 
 struct TriMesh {
-  std::vector<Eigen::Vector3d> vertices;       // m
-  std::vector<std::array<int, 3>> triangles;   // indices into vertices, counter-clockwise seen from outside
+  std::vector<Eigen::Vector3d> vertices;  // m
+  std::vector<std::array<int, 3>>
+      triangles;  // indices into vertices, counter-clockwise seen from outside
   std::string name;
 
   std::size_t size() const { return triangles.size(); }
-  Eigen::Vector3d normal(std::size_t t) const;    // unit, right-hand rule
-  double area(std::size_t t) const;               // m²
+  Eigen::Vector3d normal(std::size_t t) const;  // unit, right-hand rule
+  double area(std::size_t t) const;             // m²
   Eigen::Vector3d centroid(std::size_t t) const;
   /// Merge vertices closer than `tol_m`, so shared edges/vertices are shared indices.
   void weld(double tol_m = 1e-9);

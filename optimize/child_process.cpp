@@ -22,7 +22,7 @@ namespace {
 constexpr int kChildSetupFailed = 127;  // the shell's "command not found" status
 
 bool is_launcher_variable(const std::string& entry) {
-  static const std::array<const char*, 7> prefixes = {"OMPI_", "PMIX_", "PMI_", "OPAL_",
+  static const std::array<const char*, 7> prefixes = {"OMPI_",  "PMIX_", "PMI_",     "OPAL_",
                                                       "HYDRA_", "MPIR_", "MPI_LOCAL"};
   for (const char* p : prefixes)
     if (entry.rfind(p, 0) == 0) return true;
@@ -42,7 +42,9 @@ std::vector<std::string> environment_without_mpi_launcher() {
 std::filesystem::path executable_directory() {
   std::error_code ec;
   const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("cannot locate the running executable (/proc/self/exe): " + ec.message());
+  if (ec)
+    throw std::runtime_error("cannot locate the running executable (/proc/self/exe): " +
+                             ec.message());
   return self.parent_path();
 }
 
@@ -74,8 +76,9 @@ ChildResult run_child(const std::vector<std::string>& argv, const std::filesyste
 
   // O_CLOEXEC: a child that another thread starts meanwhile does not inherit these.
   const int log_fd = ::open(log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (log_fd < 0) throw std::runtime_error("cannot start " + argv[0] + ": cannot write " + log_file.string() + ": " +
-                                           std::strerror(errno));
+  if (log_fd < 0)
+    throw std::runtime_error("cannot start " + argv[0] + ": cannot write " + log_file.string() +
+                             ": " + std::strerror(errno));
   const int null_fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
   int exec_pipe[2] = {-1, -1};  // the child writes execve's errno here; closed by a successful exec
   if (null_fd < 0 || ::pipe2(exec_pipe, O_CLOEXEC) != 0) {
@@ -94,8 +97,10 @@ ChildResult run_child(const std::vector<std::string>& argv, const std::filesyste
     if (::getppid() != parent) ::_exit(kChildSetupFailed);  // the parent died before prctl
     sigset_t none;
     sigemptyset(&none);
-    ::pthread_sigmask(SIG_SETMASK, &none, nullptr);  // a mask blocked in the parent's thread is not the child's
-    if (::dup2(null_fd, STDIN_FILENO) < 0 || ::dup2(log_fd, STDOUT_FILENO) < 0 || ::dup2(log_fd, STDERR_FILENO) < 0)
+    ::pthread_sigmask(SIG_SETMASK, &none,
+                      nullptr);  // a mask blocked in the parent's thread is not the child's
+    if (::dup2(null_fd, STDIN_FILENO) < 0 || ::dup2(log_fd, STDOUT_FILENO) < 0 ||
+        ::dup2(log_fd, STDERR_FILENO) < 0)
       ::_exit(kChildSetupFailed);
     ::execve(args[0], args.data(), envp.data());
     const int e = errno;
@@ -119,7 +124,8 @@ ChildResult run_child(const std::vector<std::string>& argv, const std::filesyste
 
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) throw std::runtime_error("waiting for " + argv[0] + ": " + std::strerror(errno));
+    if (errno != EINTR)
+      throw std::runtime_error("waiting for " + argv[0] + ": " + std::strerror(errno));
   }
   if (got == static_cast<ssize_t>(sizeof exec_errno))
     throw std::runtime_error("cannot start " + argv[0] + ": " + std::strerror(exec_errno));

@@ -19,7 +19,8 @@ namespace {
 
 std::vector<std::string> string_array(const Config& cfg, std::string_view key) {
   const toml::node* node = cfg.table().at_path(key).node();
-  if (node == nullptr || !node->is_array()) cfg.fail(key, "an array of strings \"section.key=value\"");
+  if (node == nullptr || !node->is_array())
+    cfg.fail(key, "an array of strings \"section.key=value\"");
   std::vector<std::string> out;
   for (const auto& e : *node->as_array()) {
     const auto* s = e.as_string();
@@ -36,13 +37,15 @@ nlohmann::json read_summary(const std::filesystem::path& dir, const std::filesys
   try {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(fmt::format("{}: summary.json is not JSON ({})", named.string(), e.what()));
+    throw std::runtime_error(
+        fmt::format("{}: summary.json is not JSON ({})", named.string(), e.what()));
   }
 }
 
 double number_at(const nlohmann::json& j, const char* key, const std::filesystem::path& where) {
   if (!j.contains(key) || !j[key].is_number())
-    throw std::runtime_error(fmt::format("{}: summary.json has no number '{}'", where.string(), key));
+    throw std::runtime_error(
+        fmt::format("{}: summary.json has no number '{}'", where.string(), key));
   return j[key].get<double>();
 }
 
@@ -62,30 +65,34 @@ DrillChainSettings drill_chain_settings_from_config(const Config& cfg) {
   s.time_limit_s = cfg.positive("optimize.max_time_per_hole_s");
   // A hole also takes the dwell at depth and the way back up (from the depth to the start height).
   const double withdraw = cfg.number("drill.withdraw_m_s", 0.0, 100.0);
-  s.extra_time_per_hole_s = cfg.number("drill.dwell_s", 0.0, 1e3) +
-                            (withdraw > 0 ? (s.hole_depth_m + cfg.number("drill.start_clearance_m", 0.0, 10.0)) / withdraw
-                                          : 0.0);
+  s.extra_time_per_hole_s =
+      cfg.number("drill.dwell_s", 0.0, 1e3) +
+      (withdraw > 0 ? (s.hole_depth_m + cfg.number("drill.start_clearance_m", 0.0, 10.0)) / withdraw
+                    : 0.0);
   const double hole_d = cfg.positive("optimize.hole_diameter_m");
   if (cfg.number("optimize.outer_diameter_m.lower") < hole_d)
     cfg.fail("optimize.outer_diameter_m.lower",
-             fmt::format("at least optimize.hole_diameter_m = {} m (the auger must cut the hole)", hole_d));
+             fmt::format("at least optimize.hole_diameter_m = {} m (the auger must cut the hole)",
+                         hole_d));
   s.evaluation_sets = string_array(cfg, "optimize.evaluation.set");
   // The overrides must make a valid config (each is checked like a --set; exit 2 otherwise).
   Config reduced = Config::from_string(cfg.to_toml(), "optimize.evaluation.set", s.evaluation_sets);
   // The design variables are set per point: an override of one would silently be lost.
   for (const auto& a : s.evaluation_sets) {
-    for (const char* k : {"drill.speed_rpm", "drill.feed_m_s", "auger.pitch_m", "auger.blade_thickness_m",
-                          "auger.outer_diameter_m"})
+    for (const char* k : {"drill.speed_rpm", "drill.feed_m_s", "auger.pitch_m",
+                          "auger.blade_thickness_m", "auger.outer_diameter_m"})
       if (a.rfind(k, 0) == 0 && a.size() > std::string(k).size() &&
           (a[std::string(k).size()] == '=' || a[std::string(k).size()] == ' '))
-        cfg.fail("optimize.evaluation.set", fmt::format("no override of the design variable {} (set its bounds "
-                                                        "in [optimize.*] or fix it there)", k));
+        cfg.fail("optimize.evaluation.set",
+                 fmt::format("no override of the design variable {} (set its bounds "
+                             "in [optimize.*] or fix it there)",
+                             k));
   }
   s.evaluation_depth_m = reduced.positive("drill.depth_m");
   if (s.evaluation_depth_m > s.hole_depth_m * (1 + 1e-12))
     cfg.fail("optimize.evaluation.set",
-             fmt::format("an evaluation depth (drill.depth_m = {}) not beyond the hole depth {}", s.evaluation_depth_m,
-                         s.hole_depth_m));
+             fmt::format("an evaluation depth (drill.depth_m = {}) not beyond the hole depth {}",
+                         s.evaluation_depth_m, s.hole_depth_m));
   return s;
 }
 
@@ -100,7 +107,8 @@ std::vector<ConstraintSpec> DrillChainEvaluator::constraints() const {
 std::vector<std::string> DrillChainEvaluator::design_sets(const Eigen::VectorXd& x) {
   if (x.size() != 5) throw std::invalid_argument("drill chain: a design vector has 5 entries");
   return {fmt::format("drill.speed_rpm={:.17g}", x(0)), fmt::format("drill.feed_m_s={:.17g}", x(1)),
-          fmt::format("auger.pitch_m={:.17g}", x(2)), fmt::format("auger.blade_thickness_m={:.17g}", x(3)),
+          fmt::format("auger.pitch_m={:.17g}", x(2)),
+          fmt::format("auger.blade_thickness_m={:.17g}", x(3)),
           fmt::format("auger.outer_diameter_m={:.17g}", x(4))};
 }
 
@@ -108,8 +116,9 @@ std::filesystem::path DrillChainEvaluator::point_dir(const Eigen::VectorXd& x) c
   std::string all;
   for (const auto& a : design_sets(x)) all += a + ";";
   for (const auto& a : settings_.evaluation_sets) all += a + ";";
-  return settings_.work_dir / fmt::format("n{:.0f}_v{:.4f}_p{:.1f}_t{:.2f}_d{:.1f}_{:06x}", x(0), x(1), x(2) * 1e3,
-                                          x(3) * 1e3, x(4) * 1e3, fnv1a64(all) & 0xffffff);
+  return settings_.work_dir / fmt::format("n{:.0f}_v{:.4f}_p{:.1f}_t{:.2f}_d{:.1f}_{:06x}", x(0),
+                                          x(1), x(2) * 1e3, x(3) * 1e3, x(4) * 1e3,
+                                          fnv1a64(all) & 0xffffff);
 }
 
 Evaluation DrillChainEvaluator::evaluate(const Eigen::VectorXd& x) {
@@ -142,30 +151,42 @@ Evaluation DrillChainEvaluator::evaluate(const Eigen::VectorXd& x) {
   for (const auto& a : s.evaluation_sets) dem_args.insert(dem_args.end(), {"--set", a});
   for (const auto& a : s.extra_dem_sets) dem_args.insert(dem_args.end(), {"--set", a});
   for (const auto& a : design_sets(x)) dem_args.insert(dem_args.end(), {"--set", a});
-  dem_args.insert(dem_args.end(), {"--set", "scenario.kind=drill", "--set", "drill.load_series=true", "--out",
-                                   dem_dir.string(), "--threads", threads, "--quiet"});
+  dem_args.insert(dem_args.end(),
+                  {"--set", "scenario.kind=drill", "--set", "drill.load_series=true", "--out",
+                   dem_dir.string(), "--threads", threads, "--quiet"});
   ChildResult dem;
   {
     std::unique_lock<std::mutex> lock(bed_mutex_, std::defer_lock);
-    if (!bed_ready_.load(std::memory_order_acquire)) lock.lock();  // the first run makes (and caches) the settled bed alone
+    if (!bed_ready_.load(std::memory_order_acquire))
+      lock.lock();  // the first run makes (and caches) the settled bed alone
     dem = run_child(dem_args, work / "dem.log");
     if (lock.owns_lock() && dem.exit_code == 0) bed_ready_.store(true, std::memory_order_release);
   }
   if (dem.exit_code != 0)
-    throw std::runtime_error(fmt::format("DEM run failed (exit {}; {}): {}", dem.exit_code, (dir / "dem.log").string(),
-                                         dem.log_tail));
+    throw std::runtime_error(fmt::format("DEM run failed (exit {}; {}): {}", dem.exit_code,
+                                         (dir / "dem.log").string(), dem.log_tail));
   const nlohmann::json ds = read_summary(dem_dir, dem_named);
 
   // Blade stress and wear under its loads.
   const double holes_per_run = s.evaluation_depth_m / s.hole_depth_m;
-  std::vector<std::string> fem_args{exe,     "fem",   config, "--loads", dem_dir.string(), "--out", fem_dir.string(),
-                                    "--set", fmt::format("coupling.holes_per_run={:.17g}", holes_per_run),
-                                    "--set", s.write_vtu ? "fem.write_vtu=true" : "fem.write_vtu=false", "--threads",
-                                    threads, "--quiet"};
+  std::vector<std::string> fem_args{exe,
+                                    "fem",
+                                    config,
+                                    "--loads",
+                                    dem_dir.string(),
+                                    "--out",
+                                    fem_dir.string(),
+                                    "--set",
+                                    fmt::format("coupling.holes_per_run={:.17g}", holes_per_run),
+                                    "--set",
+                                    s.write_vtu ? "fem.write_vtu=true" : "fem.write_vtu=false",
+                                    "--threads",
+                                    threads,
+                                    "--quiet"};
   const ChildResult fem = run_child(fem_args, work / "fem.log");
   if (fem.exit_code != 0)
-    throw std::runtime_error(fmt::format("FEM run failed (exit {}; {}): {}", fem.exit_code, (dir / "fem.log").string(),
-                                         fem.log_tail));
+    throw std::runtime_error(fmt::format("FEM run failed (exit {}; {}): {}", fem.exit_code,
+                                         (dir / "fem.log").string(), fem.log_tail));
   const nlohmann::json fs = read_summary(fem_dir, fem_named);
   if (!fs.contains("coupling") || !fs["coupling"].is_object())
     throw std::runtime_error(fem_named.string() + ": summary.json has no coupling block");
@@ -188,19 +209,21 @@ Evaluation DrillChainEvaluator::evaluate(const Eigen::VectorXd& x) {
   if (!std::isfinite(e.objective) || !e.constraints.allFinite())
     throw std::runtime_error(dir.string() + ": a non-finite objective or constraint");
   e.ok = true;
-  e.extra = {{"dir", dir.string()},
-             {"mean_power_w", mean_power},
-             {"max_torque_nm", ds.value("max_torque_nm", std::nan(""))},
-             {"mean_torque_nm", ds.value("mean_torque_nm", std::nan(""))},
-             {"power_paper_kw", ds.value("power_paper_kw", std::nan(""))},
-             {"max_total_force_n", ds.value("max_total_force_n", std::nan(""))},
-             {"spheres", ds.value("spheres", 0)},
-             {"dem_wall_s", ds.value("wall_s", std::nan(""))},
-             {"safety_factor", fs.value("safety_factor", std::nan(""))},
-             {"holes_to_wear_allowance", cs.contains("holes_to_wear_allowance") ? cs["holes_to_wear_allowance"]
-                                                                                : nlohmann::json(nullptr)},
-             {"fem_wall_s", fs.value("wall_s", std::nan(""))},
-             {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
+  e.extra = {
+      {"dir", dir.string()},
+      {"mean_power_w", mean_power},
+      {"max_torque_nm", ds.value("max_torque_nm", std::nan(""))},
+      {"mean_torque_nm", ds.value("mean_torque_nm", std::nan(""))},
+      {"power_paper_kw", ds.value("power_paper_kw", std::nan(""))},
+      {"max_total_force_n", ds.value("max_total_force_n", std::nan(""))},
+      {"spheres", ds.value("spheres", 0)},
+      {"dem_wall_s", ds.value("wall_s", std::nan(""))},
+      {"safety_factor", fs.value("safety_factor", std::nan(""))},
+      {"holes_to_wear_allowance", cs.contains("holes_to_wear_allowance")
+                                      ? cs["holes_to_wear_allowance"]
+                                      : nlohmann::json(nullptr)},
+      {"fem_wall_s", fs.value("wall_s", std::nan(""))},
+      {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
   return e;
 }
 
@@ -212,7 +235,8 @@ nlohmann::json verify_point(DrillChainEvaluator& evaluator, const Eigen::VectorX
     std::ifstream in(cache_file);
     try {
       e = evaluation_from_json(nlohmann::json::parse(in));
-      cached = e.x.size() == x.size() && (e.x - x).cwiseAbs().maxCoeff() <= 1e-12 * (1 + x.cwiseAbs().maxCoeff());
+      cached = e.x.size() == x.size() &&
+               (e.x - x).cwiseAbs().maxCoeff() <= 1e-12 * (1 + x.cwiseAbs().maxCoeff());
     } catch (const std::exception&) {
       cached = false;
     }

@@ -30,20 +30,21 @@ class Config;
 namespace auger::optimize {
 
 struct DrillChainSettings {
-  std::filesystem::path auger_exe;     // the `auger` executable the children run
-  std::filesystem::path config_file;   // the study's effective config (TOML), read by every child
-  std::filesystem::path work_dir;      // one sub-folder per evaluation
+  std::filesystem::path auger_exe;    // the `auger` executable the children run
+  std::filesystem::path config_file;  // the study's effective config (TOML), read by every child
+  std::filesystem::path work_dir;     // one sub-folder per evaluation
   std::vector<std::string> evaluation_sets;  // optimize.evaluation.set (reduced fidelity)
   std::vector<std::string> extra_dem_sets;   // e.g. output.paraview=false for study points
   std::string objective = "mean_power";
-  double hole_depth_m = 0.08;          // drill.depth_m of the study config
-  double evaluation_depth_m = 0.08;    // drill.depth_m after optimize.evaluation.set
-  double stress_limit_pa = 0.0;        // yield / required safety factor
-  double wear_limit_m = 0.0;           // allowance / required holes, per hole
+  double hole_depth_m = 0.08;        // drill.depth_m of the study config
+  double evaluation_depth_m = 0.08;  // drill.depth_m after optimize.evaluation.set
+  double stress_limit_pa = 0.0;      // yield / required safety factor
+  double wear_limit_m = 0.0;         // allowance / required holes, per hole
   double time_limit_s = 0.0;
-  double extra_time_per_hole_s = 0.0;  // drill.dwell_s + the withdraw (drill.withdraw_m_s) of one hole
-  int dem_threads = 1;                 // --threads of each child
-  bool write_vtu = false;              // the blade's ParaView files (fem.write_vtu) of each point
+  double extra_time_per_hole_s =
+      0.0;                 // drill.dwell_s + the withdraw (drill.withdraw_m_s) of one hole
+  int dem_threads = 1;     // --threads of each child
+  bool write_vtu = false;  // the blade's ParaView files (fem.write_vtu) of each point
 };
 
 /// Read and check the study settings (InputError naming the key on bad input). The evaluation
@@ -67,7 +68,7 @@ class DrillChainEvaluator final : public Evaluator {
 
  private:
   DrillChainSettings settings_;
-  std::mutex bed_mutex_;   // the first DEM run makes the shared settled bed; the others wait
+  std::mutex bed_mutex_;  // the first DEM run makes the shared settled bed; the others wait
   std::atomic<bool> bed_ready_{false};  // read without the lock by every evaluating thread
 };
 

@@ -1,8 +1,8 @@
 #include "optimize/study.hpp"
 
-#include <cmath>
-
 #include <spdlog/spdlog.h>
+
+#include <cmath>
 
 #include "core/config.hpp"
 #include "optimize/batch.hpp"
@@ -30,10 +30,11 @@ nlohmann::json study_summary(const DesignSpace& space, const std::vector<Constra
     // that subproblem (objective / its scale per constraint / its scale): how much the scaled
     // objective would fall per unit of relaxed scaled constraint.
     const bool have_lambda = r.last_ipopt.lambda.size() == static_cast<Eigen::Index>(specs.size());
-    cons[specs[j].name] = {{"value", have ? nlohmann::json(value) : nlohmann::json()},
-                           {"limit", specs[j].limit},
-                           {"active", active},
-                           {"multiplier", have_lambda ? nlohmann::json(r.last_ipopt.lambda(jj)) : nlohmann::json()}};
+    cons[specs[j].name] = {
+        {"value", have ? nlohmann::json(value) : nlohmann::json()},
+        {"limit", specs[j].limit},
+        {"active", active},
+        {"multiplier", have_lambda ? nlohmann::json(r.last_ipopt.lambda(jj)) : nlohmann::json()}};
   }
   s["constraints"] = cons;
   // Free variables whose optimum lies on a bound of the design space (within 1e-6 of the range).
@@ -43,8 +44,10 @@ nlohmann::json study_summary(const DesignSpace& space, const std::vector<Constra
       const auto ii = static_cast<Eigen::Index>(i);
       if (space.fixed[i]) continue;
       const double range = space.upper(ii) - space.lower(ii);
-      if (r.optimum.x(ii) - space.lower(ii) <= 1e-6 * range) bounds.push_back(space.names[i] + " lower");
-      if (space.upper(ii) - r.optimum.x(ii) <= 1e-6 * range) bounds.push_back(space.names[i] + " upper");
+      if (r.optimum.x(ii) - space.lower(ii) <= 1e-6 * range)
+        bounds.push_back(space.names[i] + " lower");
+      if (space.upper(ii) - r.optimum.x(ii) <= 1e-6 * range)
+        bounds.push_back(space.names[i] + " upper");
     }
   }
   s["active_bounds"] = bounds;

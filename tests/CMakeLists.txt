@@ -37,6 +37,10 @@ foreach(dir ${module_dirs})
   endforeach()
 endforeach()
 
+# Every C++ source follows the checked-in .clang-format (scripts/check-format; clang-format 14).
+add_test(NAME format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format)
+set_tests_properties(format PROPERTIES LABELS style)
+
 # End-to-end checks of the executable: exit codes and summary keys (tests/cli/*.sh).
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(script ${cli_tests})

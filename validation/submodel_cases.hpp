@@ -42,7 +42,9 @@ struct Series {
 
 /// The rolling law of both pairs; `none` sets μr = 0.
 enum class Rolling { none, cdt, sds };
-inline dem::RollingModel model_of(Rolling r) { return r == Rolling::sds ? dem::RollingModel::sds : dem::RollingModel::cdt; }
+inline dem::RollingModel model_of(Rolling r) {
+  return r == Rolling::sds ? dem::RollingModel::sds : dem::RollingModel::cdt;
+}
 
 /// Soil (material 0) and steel (material 1) of the identical drilling case (E = 2.7 MPa and
 /// 206 GPa as LIGGGHTS's youngsModulus), with its two pairs.
@@ -68,7 +70,9 @@ inline dem::SimulationSettings case_settings(bool gravity) {
 /// Hertz overlap of a soil sphere of radius R resting on steel under its weight, m.
 inline double resting_overlap_m(const dem::Simulation& sim, double radius_m) {
   const double mass = 1570 * 4.0 / 3.0 * M_PI * radius_m * radius_m * radius_m;
-  return std::pow(mass * kGravity_m_s2 / (4.0 / 3.0 * sim.pair(0, 1).e_star_pa * std::sqrt(radius_m)), 2.0 / 3.0);
+  return std::pow(
+      mass * kGravity_m_s2 / (4.0 / 3.0 * sim.pair(0, 1).e_star_pa * std::sqrt(radius_m)),
+      2.0 / 3.0);
 }
 
 /// Adds sphere 0 and keeps it at `x`, at rest (LIGGGHTS `fix freeze`). It starts 50 mm above `x`,
@@ -91,8 +95,8 @@ inline void add_frozen_sphere(dem::Simulation& sim, const Vector3& x) {
 inline meshes::TriMesh fan_square(double half_m) {
   meshes::TriMesh m;
   m.name = "fan_square";
-  m.vertices = {Vector3(-half_m, -half_m, 0), Vector3(half_m, -half_m, 0), Vector3(half_m, half_m, 0),
-                Vector3(-half_m, half_m, 0), Vector3(0, 0, 0)};
+  m.vertices = {Vector3(-half_m, -half_m, 0), Vector3(half_m, -half_m, 0),
+                Vector3(half_m, half_m, 0), Vector3(-half_m, half_m, 0), Vector3(0, 0, 0)};
   m.triangles = {{0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}};
   return m;
 }
@@ -102,9 +106,11 @@ inline meshes::TriMesh fan_square(double half_m) {
 /// y in [-0.02, 0.02]. x_floor_from < 0 lets the floor run on behind the wall, as the auger STL's
 /// flight starts 0.5 mm inside its shaft.
 inline meshes::TriMesh corner(double x_floor_from_m) {
-  meshes::TriMesh floor = meshes::make_rectangle(Vector3(x_floor_from_m, -0.02, 0), Vector3(0.03 - x_floor_from_m, 0, 0),
-                                                 Vector3(0, 0.04, 0), 0.04);
-  const meshes::TriMesh wall = meshes::make_rectangle(Vector3(0, -0.02, 0), Vector3(0, 0.04, 0), Vector3(0, 0, 0.03), 0.04);
+  meshes::TriMesh floor =
+      meshes::make_rectangle(Vector3(x_floor_from_m, -0.02, 0),
+                             Vector3(0.03 - x_floor_from_m, 0, 0), Vector3(0, 0.04, 0), 0.04);
+  const meshes::TriMesh wall =
+      meshes::make_rectangle(Vector3(0, -0.02, 0), Vector3(0, 0.04, 0), Vector3(0, 0, 0.03), 0.04);
   floor.append(wall);
   floor.weld();
   floor.name = "corner";
@@ -114,7 +120,8 @@ inline meshes::TriMesh corner(double x_floor_from_m) {
 /// A square plate [-h, h]² at z = 0 in triangles of at most `edge_m` (the turntable and the rolling
 /// plane).
 inline meshes::TriMesh plate(double half_m, double edge_m) {
-  meshes::TriMesh m = meshes::make_rectangle(Vector3(-half_m, -half_m, 0), Vector3(2 * half_m, 0, 0), Vector3(0, 2 * half_m, 0), edge_m);
+  meshes::TriMesh m = meshes::make_rectangle(
+      Vector3(-half_m, -half_m, 0), Vector3(2 * half_m, 0, 0), Vector3(0, 2 * half_m, 0), edge_m);
   m.name = "plate";
   return m;
 }
@@ -138,11 +145,13 @@ inline void write_ascii_stl(const std::string& path, const meshes::TriMesh& m) {
 }
 
 // ------------------------------------------------------------------ (a) the turntable
-/// A 4 mm soil sphere put at rest (resting overlap) at (21.3, 1.7) mm, off the axis of a steel plate that turns
-/// at `omega_rad_s` about +z from t = 0. It slides (|F_t| = μ m g) until its contact point moves
-/// with the plate, then rolls. Columns: t, the sphere's x y z, v, ω, and the force and torque of
-/// the sphere on the plate (about the axis point, the origin). Every `every` steps.
-inline Series turntable(Rolling rolling, double omega_rad_s = 10.0, double t_end_s = 0.5, int every = 10) {
+/// A 4 mm soil sphere put at rest (resting overlap) at (21.3, 1.7) mm, off the axis of a steel
+/// plate that turns at `omega_rad_s` about +z from t = 0. It slides (|F_t| = μ m g) until its
+/// contact point moves with the plate, then rolls. Columns: t, the sphere's x y z, v, ω, and the
+/// force and torque of the sphere on the plate (about the axis point, the origin). Every `every`
+/// steps.
+inline Series turntable(Rolling rolling, double omega_rad_s = 10.0, double t_end_s = 0.5,
+                        int every = 10) {
   dem::Simulation sim(case_settings(true));
   add_case_materials(sim, rolling);
   const double r = kSoilRadius_m;
@@ -155,8 +164,8 @@ inline Series turntable(Rolling rolling, double omega_rad_s = 10.0, double t_end
   w.motion.axis = Vector3::UnitZ();
   w.motion.angular_speed_rad_s = omega_rad_s;
   sim.add_mesh(w);
-  Series s{{"t_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "wx_rad_s", "wy_rad_s", "wz_rad_s", "fx_n", "fy_n",
-            "fz_n", "mz_nm"},
+  Series s{{"t_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "wx_rad_s", "wy_rad_s",
+            "wz_rad_s", "fx_n", "fy_n", "fz_n", "mz_nm"},
            {}};
   const auto n = static_cast<std::int64_t>(std::llround(t_end_s / kStep_s));
   for (std::int64_t k = 1; k <= n; ++k) {
@@ -164,8 +173,9 @@ inline Series turntable(Rolling rolling, double omega_rad_s = 10.0, double t_end
     if (k % every) continue;
     const auto& sp = sim.spheres();
     const auto& m = sim.meshes()[0];
-    s.rows.push_back({sim.time_s(), sp.x[0].x(), sp.x[0].y(), sp.x[0].z(), sp.v[0].x(), sp.v[0].y(), sp.v[0].z(), sp.omega[0].x(),
-                      sp.omega[0].y(), sp.omega[0].z(), m.force_n.x(), m.force_n.y(), m.force_n.z(), m.torque_nm.z()});
+    s.rows.push_back({sim.time_s(), sp.x[0].x(), sp.x[0].y(), sp.x[0].z(), sp.v[0].x(), sp.v[0].y(),
+                      sp.v[0].z(), sp.omega[0].x(), sp.omega[0].y(), sp.omega[0].z(), m.force_n.x(),
+                      m.force_n.y(), m.force_n.z(), m.torque_nm.z()});
   }
   return s;
 }
@@ -179,7 +189,8 @@ inline Series turntable(Rolling rolling, double omega_rad_s = 10.0, double t_end
 /// is still loading when the contact moves to the next triangle, so a history restarted there
 /// would show as a drop of F_t. Columns: t, the sphere's x in the plate's frame, the force of the
 /// sphere on the plate. Every step.
-inline Series crossing(double y_m, double start_x_m, double travel_m, double speed_m_s, double overlap_m = 2.0e-5) {
+inline Series crossing(double y_m, double start_x_m, double travel_m, double speed_m_s,
+                       double overlap_m = 2.0e-5) {
   dem::Simulation sim(case_settings(false));
   add_case_materials(sim, Rolling::cdt);
   const double r = kSoilRadius_m;
@@ -189,7 +200,8 @@ inline Series crossing(double y_m, double start_x_m, double travel_m, double spe
   w.name = "fan";
   w.material = 1;
   w.mesh = fan_square(0.02);
-  w.mesh.transform(Eigen::Matrix3d::Identity(), Vector3(-start_x_m, 0, 0));  // the sphere starts at plate x = start_x
+  w.mesh.transform(Eigen::Matrix3d::Identity(),
+                   Vector3(-start_x_m, 0, 0));  // the sphere starts at plate x = start_x
   w.motion.velocity_m_s = Vector3(-speed_m_s, 0, 0);
   sim.add_mesh(w);
   Series s{{"t_s", "x_rel_m", "fx_n", "fy_n", "fz_n"}, {}};
@@ -197,7 +209,8 @@ inline Series crossing(double y_m, double start_x_m, double travel_m, double spe
   for (std::int64_t k = 1; k <= n; ++k) {
     sim.step();
     const auto& m = sim.meshes()[0];
-    s.rows.push_back({sim.time_s(), start_x_m + speed_m_s * sim.time_s(), m.force_n.x(), m.force_n.y(), m.force_n.z()});
+    s.rows.push_back({sim.time_s(), start_x_m + speed_m_s * sim.time_s(), m.force_n.x(),
+                      m.force_n.y(), m.force_n.z()});
   }
   return s;
 }
@@ -208,10 +221,11 @@ struct CrossingPath {
   double y_m, start_x_m, travel_m, speed_m_s;
 };
 inline const std::array<CrossingPath, 4>& crossing_paths() {
-  static const std::array<CrossingPath, 4> p{{{"vertex", 0.0, -0.012, 0.024, 0.05},
-                                              {"edge", 0.006, -0.012, 0.024, 0.05},
-                                              {"vertex_stick", 0.0, -6.05e-6, 1.2e-5, 1.0e-3},
-                                              {"edge_stick", 0.006, -0.006 - 6.05e-6, 1.2e-5, 1.0e-3}}};
+  static const std::array<CrossingPath, 4> p{
+      {{"vertex", 0.0, -0.012, 0.024, 0.05},
+       {"edge", 0.006, -0.012, 0.024, 0.05},
+       {"vertex_stick", 0.0, -6.05e-6, 1.2e-5, 1.0e-3},
+       {"edge_stick", 0.006, -0.006 - 6.05e-6, 1.2e-5, 1.0e-3}}};
   return p;
 }
 
@@ -221,7 +235,8 @@ inline const std::array<CrossingPath, 4>& crossing_paths() {
 /// the sphere and presses into it up to 40 µm while the floor slides under it. Columns: t, the
 /// gap R − (distance from the sphere centre to the wall) as the wall overlap (< 0: apart), the
 /// force of the sphere on the corner. Every 10 steps.
-inline Series corner_press(double x_floor_from_m, double overlap_m = 2.0e-5, double speed_m_s = 1.0e-3) {
+inline Series corner_press(double x_floor_from_m, double overlap_m = 2.0e-5,
+                           double speed_m_s = 1.0e-3) {
   dem::Simulation sim(case_settings(false));
   add_case_materials(sim, Rolling::cdt);
   const double r = kSoilRadius_m;
@@ -241,7 +256,8 @@ inline Series corner_press(double x_floor_from_m, double overlap_m = 2.0e-5, dou
     sim.step();
     if (k % 10) continue;
     const auto& m = sim.meshes()[0];
-    s.rows.push_back({sim.time_s(), r - (x0 - speed_m_s * sim.time_s()), m.force_n.x(), m.force_n.y(), m.force_n.z()});
+    s.rows.push_back({sim.time_s(), r - (x0 - speed_m_s * sim.time_s()), m.force_n.x(),
+                      m.force_n.y(), m.force_n.z()});
   }
   return s;
 }
@@ -256,7 +272,9 @@ std::pair<double, Vector3> nearest_triangle(const meshes::TriMesh& m, const Vect
   for (std::size_t t = 0; t < m.size(); ++t) {
     if (!keep(t)) continue;
     const auto& tr = m.triangles[t];
-    const Vector3 q = dem::closest_point_on_triangle(c, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]).point;
+    const Vector3 q =
+        dem::closest_point_on_triangle(c, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]])
+            .point;
     const double d = (c - q).norm();
     if (d < best) best = d, normal = (c - q) / d;
   }
@@ -270,9 +288,11 @@ std::pair<double, Vector3> nearest_triangle(const meshes::TriMesh& m, const Vect
 /// centre): the expected load is F_n(δ) along each.
 struct JunctionPoint {
   Vector3 centre, shaft_normal, flight_normal;
-  double shaft_gap_m, flight_gap_m;  // R − distance after the iteration (= overlap_m when converged)
+  double shaft_gap_m,
+      flight_gap_m;  // R − distance after the iteration (= overlap_m when converged)
 };
-inline JunctionPoint junction_point(const meshes::TriMesh& auger, double phi, double overlap_m = 2.0e-5) {
+inline JunctionPoint junction_point(const meshes::TriMesh& auger, double phi,
+                                    double overlap_m = 2.0e-5) {
   const double r_sphere = kSoilRadius_m, target = r_sphere - overlap_m;
   auto is_shaft = [&](std::size_t t) {
     const Vector3 c = auger.centroid(t);
@@ -325,7 +345,8 @@ inline Series rolling_on_wall(Rolling rolling, double v0_m_s = 0.14, double t_en
   add_case_materials(sim, rolling);
   const double r = kSoilRadius_m;
   // off the plate's grid lines: LIGGGHTS counts a sphere centred exactly over a shared edge twice
-  sim.add_sphere(Vector3(-0.0213, 0.0017, r - resting_overlap_m(sim, r)), r, 0, Vector3(v0_m_s, 0, 0));
+  sim.add_sphere(Vector3(-0.0213, 0.0017, r - resting_overlap_m(sim, r)), r, 0,
+                 Vector3(v0_m_s, 0, 0));
   dem::MeshWall w;
   w.name = "plate";
   w.material = 1;
@@ -361,7 +382,8 @@ inline std::vector<Vector3> column_positions(int n, int layers, std::uint64_t se
 
 /// Puts the column of `column_positions` (soil, material 0) on a floor of material 1 (a plane at
 /// z = 0, no side walls), runs `steps` and returns the final sphere positions (x, y, z).
-inline Series release_column(dem::Simulation& sim, int n, int layers, std::uint64_t seed, std::int64_t steps) {
+inline Series release_column(dem::Simulation& sim, int n, int layers, std::uint64_t seed,
+                             std::int64_t steps) {
   for (const Vector3& x : column_positions(n, layers, seed)) sim.add_sphere(x, kSoilRadius_m, 0);
   dem::PlaneWall floor;
   floor.name = "floor";
@@ -370,13 +392,15 @@ inline Series release_column(dem::Simulation& sim, int n, int layers, std::uint6
   sim.run(steps);
   Series s{{"x_m", "y_m", "z_m"}, {}};
   const auto& sp = sim.spheres();
-  for (std::size_t i = 0; i < sp.size(); ++i) s.rows.push_back({sp.x[i].x(), sp.x[i].y(), sp.x[i].z()});
+  for (std::size_t i = 0; i < sp.size(); ++i)
+    s.rows.push_back({sp.x[i].x(), sp.x[i].y(), sp.x[i].z()});
   return s;
 }
 
 /// The column released at rest on a steel floor, with gravity, for `t_end_s`. Returns the final
 /// sphere positions (x, y, z).
-inline Series column_collapse(Rolling rolling, int n = 7, int layers = 8, std::uint64_t seed = 1, double t_end_s = 1.0) {
+inline Series column_collapse(Rolling rolling, int n = 7, int layers = 8, std::uint64_t seed = 1,
+                              double t_end_s = 1.0) {
   dem::Simulation sim(case_settings(true));
   add_case_materials(sim, rolling);
   return release_column(sim, n, layers, seed, std::llround(t_end_s / kStep_s));
@@ -389,8 +413,8 @@ inline Series column_collapse(Rolling rolling, int n = 7, int layers = 8, std::u
 /// both codes run without it), a steel floor z = 0 without cohesion (e 0.2, μ 0.5), gravity.
 /// `lammps_break`: the contact ends where LAMMPS ends it (pull-off force) instead of EDEM's
 /// point (dem/CONTACT_LAWS.md "JKR"). Returns the final sphere positions (x, y, z).
-inline Series cohesive_column(double gamma_j_m2, bool lammps_break, std::uint64_t seed, double t_end_s, double dt_s,
-                              int n = 7, int layers = 8) {
+inline Series cohesive_column(double gamma_j_m2, bool lammps_break, std::uint64_t seed,
+                              double t_end_s, double dt_s, int n = 7, int layers = 8) {
   dem::SimulationSettings st;
   st.time_step_s = dt_s;
   st.gravity_m_s2 = Vector3(0, 0, -kGravity_m_s2);

@@ -39,7 +39,9 @@ json table_study(auger::app::RunContext& ctx, const std::string& csv) {
   t.depth_m = ctx.config.positive("drill.depth_m");
   t.max_time_per_hole_s = ctx.config.positive("optimize.max_time_per_hole_s");
   const std::string kind = ctx.config.choice("optimize.surrogate", {"auto", "quadratic", "gp"});
-  t.surrogate = kind == "quadratic" ? SurrogateKind::quadratic : kind == "gp" ? SurrogateKind::gp : SurrogateKind::automatic;
+  t.surrogate = kind == "quadratic" ? SurrogateKind::quadratic
+                : kind == "gp"      ? SurrogateKind::gp
+                                    : SurrogateKind::automatic;
   json s = optimize_torque_table(fs::path(csv), t);
   s["table"] = csv;
   write_table_report(ctx.out_dir, s);
@@ -58,15 +60,18 @@ json drill_study(auger::app::RunContext& ctx) {
   const fs::path config_file = fs::absolute(ctx.out_dir / "study_config.toml");
   if (fs::exists(config_file)) {
     if (read_text(config_file) != toml)
-      throw auger::InputError(fmt::format(
-          "{}: this folder holds a study of another configuration or seed (its study_config.toml differs); "
-          "resume it with the same config and --seed, or choose another --out",
-          ctx.out_dir.string()));
+      throw auger::InputError(
+          fmt::format("{}: this folder holds a study of another configuration or seed (its "
+                      "study_config.toml differs); "
+                      "resume it with the same config and --seed, or choose another --out",
+                      ctx.out_dir.string()));
   } else if (mpi_rank() == 0) {
     auger::write_file_atomic(config_file, toml);
   }
   s.auger_exe = executable_directory() / "auger";
-  if (!fs::exists(s.auger_exe)) throw auger::RunError("optimize: " + s.auger_exe.string() + " is missing (built beside auger-optimize)");
+  if (!fs::exists(s.auger_exe))
+    throw auger::RunError("optimize: " + s.auger_exe.string() +
+                          " is missing (built beside auger-optimize)");
   s.config_file = config_file;
   s.work_dir = fs::absolute(ctx.out_dir / "evaluations");
   s.extra_dem_sets = {"output.paraview=false"};
@@ -89,10 +94,12 @@ json drill_study(auger::app::RunContext& ctx) {
       if (store.is_object() && !store.value("evaluations", json::array()).empty())
         first = store["evaluations"][0].value("error", std::string("?"));
     }
-    throw auger::RunError(fmt::format("optimize: every evaluation failed (stored in {}); the first: {}",
-                                      options.store.string(), first));
+    throw auger::RunError(
+        fmt::format("optimize: every evaluation failed (stored in {}); the first: {}",
+                    options.store.string(), first));
   }
-  summary["study_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  summary["study_wall_s"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   summary["objective"] = s.objective;
   summary["evaluation_set"] = s.evaluation_sets;
   summary["hole_depth_m"] = s.hole_depth_m;
@@ -111,7 +118,8 @@ json drill_study(auger::app::RunContext& ctx) {
     DrillChainEvaluator verifier(full);
     Eigen::VectorXd x(5);
     int i = 0;
-    for (const auto& name : auger_design_variable_names()) x(i++) = summary["optimum"][name].get<double>();
+    for (const auto& name : auger_design_variable_names())
+      x(i++) = summary["optimum"][name].get<double>();
     summary["verified"] = verify_point(verifier, x, ctx.out_dir / "optimum" / "evaluation.json");
   }
   summary["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -125,6 +133,7 @@ json optimize_run(auger::app::RunContext& ctx, const auger::app::OptimizeOptions
 
 }  // namespace
 
-AUGER_COMMAND("optimize", auger::app::kOptimizeHelp, 60, [](CLI::App& sub, auger::app::Leaves& leaves) {
-  auger::app::setup_optimize_command(sub, leaves, optimize_run);
-});
+AUGER_COMMAND("optimize", auger::app::kOptimizeHelp, 60,
+              [](CLI::App& sub, auger::app::Leaves& leaves) {
+                auger::app::setup_optimize_command(sub, leaves, optimize_run);
+              });

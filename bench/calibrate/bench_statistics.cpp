@@ -19,7 +19,8 @@ Dataset bbd_dataset(int factors) {
   data.x = d.actual();
   data.y.resize(static_cast<Eigen::Index>(d.runs()));
   for (Eigen::Index i = 0; i < data.x.rows(); ++i)
-    data.y(i) = 35 + data.x.row(i).sum() + 0.5 * data.x.row(i).squaredNorm() + 0.1 * std::sin(3.0 * i);
+    data.y(i) =
+        35 + data.x.row(i).sum() + 0.5 * data.x.row(i).squaredNorm() + 0.1 * std::sin(3.0 * i);
   return data;
 }
 

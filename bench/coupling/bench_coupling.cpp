@@ -18,15 +18,18 @@ void BM_MapForces(benchmark::State& state) {
   auger::coupling::FeSurface s;
   for (int j = 0; j <= nt; ++j)
     for (int i = 0; i <= nr; ++i)
-      s.nodes.push_back(h.point(h.r_inner_m + (h.r_outer_m - h.r_inner_m) * i / nr, h.theta_end() * j / nt, 1.0));
+      s.nodes.push_back(
+          h.point(h.r_inner_m + (h.r_outer_m - h.r_inner_m) * i / nr, h.theta_end() * j / nt, 1.0));
   for (int j = 0; j < nt; ++j)
     for (int i = 0; i < nr; ++i)
-      s.quads.push_back({j * (nr + 1) + i, j * (nr + 1) + i + 1, (j + 1) * (nr + 1) + i + 1, (j + 1) * (nr + 1) + i});
+      s.quads.push_back({j * (nr + 1) + i, j * (nr + 1) + i + 1, (j + 1) * (nr + 1) + i + 1,
+                         (j + 1) * (nr + 1) + i});
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(0, 1), f(-5, 5), off(-0.001, 0.001);
   auger::coupling::TriangleLoads loads;
   for (int i = 0; i < 3000; ++i) {
-    const double r = h.r_inner_m + (h.r_outer_m - h.r_inner_m) * u(rng), th = h.theta_end() * u(rng);
+    const double r = h.r_inner_m + (h.r_outer_m - h.r_inner_m) * u(rng),
+                 th = h.theta_end() * u(rng);
     loads.centroid.push_back(h.point(r, th, 1.0) + Eigen::Vector3d(off(rng), off(rng), off(rng)));
     loads.force.emplace_back(f(rng), f(rng), f(rng));
     loads.area_m2.push_back(1e-5);

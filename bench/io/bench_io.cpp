@@ -1,10 +1,10 @@
 // Output cost at the seed paper's drilling scale (140,000 particles): one snapshot to .vtp and to
 // HDF5, time-series rows, and reading a CSV table. Files go to the system temp folder.
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
-#include <unistd.h>
 
 #include "io/csv.hpp"
 #include "io/hdf5.hpp"
@@ -28,8 +28,9 @@ PointCloud bed(std::size_t n) {
   Field radius{"radius_m", 1, {}}, velocity{"velocity_m_s", 3, {}}, clump{"clump_id", 1, {}};
   for (std::size_t i = 0; i < n; ++i) {
     const double s = static_cast<double>(i);
-    c.xyz.insert(c.xyz.end(), {0.008 * std::fmod(s, 25.0), 0.008 * std::fmod(std::floor(s / 25.0), 25.0),
-                               0.008 * std::floor(s / 625.0) + 1e-4 * std::sin(s)});
+    c.xyz.insert(c.xyz.end(),
+                 {0.008 * std::fmod(s, 25.0), 0.008 * std::fmod(std::floor(s / 25.0), 25.0),
+                  0.008 * std::floor(s / 625.0) + 1e-4 * std::sin(s)});
     radius.values.push_back(0.004 * (1.0 + 0.05 * std::sin(3.0 * s)));
     velocity.values.insert(velocity.values.end(), {1e-3 * std::sin(s), 1e-3 * std::cos(s), -0.01});
     clump.values.push_back(std::floor(s / 4.0));
@@ -82,7 +83,8 @@ BENCHMARK(BM_Hdf5SeriesRows);
 void BM_ReadCsv(benchmark::State& state) {
   const fs::path p = scratch("t.csv");
   std::vector<std::vector<double>> rows;
-  for (int i = 0; i < state.range(0); ++i) rows.push_back({1e-3 * i, std::sin(i), std::cos(i), 1.0 * i});
+  for (int i = 0; i < state.range(0); ++i)
+    rows.push_back({1e-3 * i, std::sin(i), std::cos(i), 1.0 * i});
   write_csv(p, {"t_s", "a", "b", "c"}, rows);
   for (auto _ : state) benchmark::DoNotOptimize(read_csv(p).numbers("a"));
   state.SetItemsProcessed(state.iterations() * state.range(0));

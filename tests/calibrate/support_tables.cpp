@@ -50,7 +50,8 @@ Table seed_table(const std::string& file) {
   return t;
 }
 
-Dataset seed_dataset(const std::string& file, const std::vector<std::string>& factors, const std::string& response) {
+Dataset seed_dataset(const std::string& file, const std::vector<std::string>& factors,
+                     const std::string& response) {
   const Table t = seed_table(file);
   Dataset d;
   d.factor_names = factors;
@@ -59,7 +60,8 @@ Dataset seed_dataset(const std::string& file, const std::vector<std::string>& fa
   d.y.resize(static_cast<Eigen::Index>(t.rows.size()));
   for (std::size_t j = 0; j < factors.size(); ++j) {
     const auto c = t.column(factors[j]);
-    for (std::size_t i = 0; i < c.size(); ++i) d.x(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = c[i];
+    for (std::size_t i = 0; i < c.size(); ++i)
+      d.x(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = c[i];
   }
   const auto y = t.column(response);
   for (std::size_t i = 0; i < y.size(); ++i) d.y(static_cast<Eigen::Index>(i)) = y[i];

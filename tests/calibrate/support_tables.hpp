@@ -17,6 +17,7 @@ struct Table {
 /// Read data/seed-paper/<file> of the project (numeric cells only; "<0.0001" → 0.0001).
 Table seed_table(const std::string& file);
 /// A dataset from named factor columns and a response column of a seed-paper table.
-Dataset seed_dataset(const std::string& file, const std::vector<std::string>& factors, const std::string& response);
+Dataset seed_dataset(const std::string& file, const std::vector<std::string>& factors,
+                     const std::string& response);
 
 }  // namespace auger::calibrate::testing

@@ -19,7 +19,8 @@ namespace {
 /// significant digits printed).
 void expect_printed(double got, double published, int digits, const std::string& what) {
   const double unit = std::pow(10.0, std::floor(std::log10(std::abs(published))) - (digits - 1));
-  EXPECT_LE(std::abs(got - published), 0.5 * unit + 1e-12) << what << ": got " << got << ", published " << published;
+  EXPECT_LE(std::abs(got - published), 0.5 * unit + 1e-12)
+      << what << ": got " << got << ", published " << published;
 }
 
 const TermEstimate& term(const Analysis& a, const std::string& name) {
@@ -40,11 +41,13 @@ TEST(Table7BoxBehnken, PublishedCodedCoefficients) {
   // The paper: 35.29 + 0.76 G + 0.2875 A + 0.3975 E − 0.2175 GA + 0.3125 GE + 0.0575 AE
   //            + 0.4833 G² + 0.2533 A² + 0.1433 E²  (squares printed to four decimals).
   EXPECT_NEAR(a.intercept_coded, 35.29, 0.005);
-  const std::map<std::string, double> published{{"G", 0.76},     {"A", 0.2875},   {"E", 0.3975},   {"GA", -0.2175},
-                                                {"GE", 0.3125},  {"AE", 0.0575},  {"G^2", 0.4833}, {"A^2", 0.2533},
-                                                {"E^2", 0.1433}};
-  for (const auto& [name, value] : published) EXPECT_NEAR(term(a, name).coef_coded(0), value, 5e-5) << name;
-  EXPECT_NEAR(a.intercept_coded, 35.286, 1e-9);  // the centre-run mean, (35.36+34.96+35.38+35.25+35.48)/5
+  const std::map<std::string, double> published{{"G", 0.76},     {"A", 0.2875},   {"E", 0.3975},
+                                                {"GA", -0.2175}, {"GE", 0.3125},  {"AE", 0.0575},
+                                                {"G^2", 0.4833}, {"A^2", 0.2533}, {"E^2", 0.1433}};
+  for (const auto& [name, value] : published)
+    EXPECT_NEAR(term(a, name).coef_coded(0), value, 5e-5) << name;
+  EXPECT_NEAR(a.intercept_coded, 35.286,
+              1e-9);  // the centre-run mean, (35.36+34.96+35.38+35.25+35.48)/5
 }
 
 TEST(Table7BoxBehnken, Table8Anova) {
@@ -60,8 +63,10 @@ TEST(Table7BoxBehnken, Table8Anova) {
     const auto& t = term(a, names[i]);
     const auto& r = t8.rows[i + 1];
     // Design-Expert prints three significant digits from 1 up and four decimals below 1.
-    if (r[1] >= 1) expect_printed(t.anova.ss, r[1], 3, names[i] + " SS");
-    else EXPECT_NEAR(t.anova.ss, r[1], 5e-5) << names[i] << " SS";
+    if (r[1] >= 1)
+      expect_printed(t.anova.ss, r[1], 3, names[i] + " SS");
+    else
+      EXPECT_NEAR(t.anova.ss, r[1], 5e-5) << names[i] << " SS";
     EXPECT_EQ(t.anova.df, 1);
     EXPECT_NEAR(*t.anova.p, r[4], 5e-5) << names[i];
   }
@@ -138,8 +143,10 @@ TEST(Table7BoxBehnken, TermSumsOfSquaresTypes) {
   // Linear and interaction columns of a Box–Behnken design are orthogonal to everything else, so
   // their SS are the same for all types; the square columns are correlated with the intercept and
   // each other, so sequential and partial SS differ for them.
-  const Analysis t3 = table7(SumOfSquares::partial_type3), t1 = table7(SumOfSquares::sequential_type1);
-  for (const char* n : {"G", "A", "E", "GA", "GE", "AE"}) EXPECT_NEAR(term(t1, n).anova.ss, term(t3, n).anova.ss, 1e-12);
+  const Analysis t3 = table7(SumOfSquares::partial_type3),
+                 t1 = table7(SumOfSquares::sequential_type1);
+  for (const char* n : {"G", "A", "E", "GA", "GE", "AE"})
+    EXPECT_NEAR(term(t1, n).anova.ss, term(t3, n).anova.ss, 1e-12);
   EXPECT_GT(std::abs(term(t1, "G^2").anova.ss - term(t3, "G^2").anova.ss), 1e-3);
   double seq = 0;
   for (const auto& t : t1.terms) seq += t.anova.ss;
@@ -147,9 +154,11 @@ TEST(Table7BoxBehnken, TermSumsOfSquaresTypes) {
 }
 
 TEST(Table11TwoWay, HierarchicalSumsOfSquaresReproduceTable12) {
-  const Dataset d = seed_dataset("table11_torque_runs.csv", {"speed_rpm", "feed_m_s"}, "max_torque_nm");
+  const Dataset d =
+      seed_dataset("table11_torque_runs.csv", {"speed_rpm", "feed_m_s"}, "max_torque_nm");
   const Analysis a = analyze(d, ModelKind::two_way, {}, SumOfSquares::hierarchical_type2);
-  const auto t12 = seed_table("table12_anova_published.csv");  // Model, n, v, nv, Pure Error, Cor Total
+  const auto t12 =
+      seed_table("table12_anova_published.csv");  // Model, n, v, nv, Pure Error, Cor Total
   expect_printed(a.model.ss, t12.rows[0][1], 6, "model SS");
   EXPECT_EQ(a.model.df, 11);
   expect_printed(*a.model.f, t12.rows[0][4], 5, "model F");
@@ -181,12 +190,14 @@ TEST(Table11TwoWay, TypeThreeDiffersForTheseUnbalancedCells) {
   // interaction). The Type III partial SS (effect coding, Design-Expert's default) test
   // unweighted marginal means and are smaller here; the interaction line, the model and the
   // error are the same for both.
-  const Dataset d = seed_dataset("table11_torque_runs.csv", {"speed_rpm", "feed_m_s"}, "max_torque_nm");
+  const Dataset d =
+      seed_dataset("table11_torque_runs.csv", {"speed_rpm", "feed_m_s"}, "max_torque_nm");
   const Analysis t3 = analyze(d, ModelKind::two_way, {});
   const Analysis t2 = analyze(d, ModelKind::two_way, {}, SumOfSquares::hierarchical_type2);
   EXPECT_NEAR(term(t3, "speed_rpm").anova.ss, 5737.91, 5e-3);
   EXPECT_NEAR(term(t3, "feed_m_s").anova.ss, 600.766, 5e-3);
-  EXPECT_NEAR(term(t3, "speed_rpm*feed_m_s").anova.ss, term(t2, "speed_rpm*feed_m_s").anova.ss, 1e-9);
+  EXPECT_NEAR(term(t3, "speed_rpm*feed_m_s").anova.ss, term(t2, "speed_rpm*feed_m_s").anova.ss,
+              1e-9);
   EXPECT_NEAR(t3.model.ss, t2.model.ss, 1e-9);
   EXPECT_LT(*term(t3, "speed_rpm").anova.p, 1e-4);
   EXPECT_LT(*term(t3, "feed_m_s").anova.p, 1e-4);
@@ -226,12 +237,14 @@ TEST(Table4PlackettBurman, MainEffectsAnovaFromTable4) {
   // add up to 225.25, and Table 4 gives A and E negative effects (−1.88°, −2.13°) although the
   // steepest-ascent path raised them. The values below are the correct analysis of Table 4:
   // only G is significant at 5 %.
-  const Dataset d = seed_dataset("table04_plackett_burman.csv", {"A", "B", "C", "D", "E", "F", "G"}, "repose_angle_deg");
+  const Dataset d = seed_dataset("table04_plackett_burman.csv", {"A", "B", "C", "D", "E", "F", "G"},
+                                 "repose_angle_deg");
   const Analysis a = analyze(d, ModelKind::linear, ranges_from_data(d));
   EXPECT_EQ(a.residual.df, 4);
   EXPECT_NEAR(a.total.ss, 261.224225, 1e-6);
-  const std::map<std::string, double> ss{{"A", 10.622008}, {"B", 5.161408}, {"C", 0.210675}, {"D", 3.131408},
-                                         {"E", 13.546875}, {"F", 1.248075}, {"G", 205.758008}};
+  const std::map<std::string, double> ss{{"A", 10.622008}, {"B", 5.161408},  {"C", 0.210675},
+                                         {"D", 3.131408},  {"E", 13.546875}, {"F", 1.248075},
+                                         {"G", 205.758008}};
   for (const auto& [name, value] : ss) {
     EXPECT_NEAR(term(a, name).anova.ss, value, 1e-6) << name;
     // Orthogonal two-level design: SS_j = n b_j², the coded coefficient is half the main effect.
@@ -247,7 +260,9 @@ TEST(Table4PlackettBurman, MainEffectsAnovaFromTable4) {
   // E's 1.59 stay under the t-value limit, which the paper reports them above.
   EXPECT_NEAR(a.t_crit_95, 2.7764, 1e-4);
   EXPECT_NEAR(a.bonferroni_t_95, 5.0675, 1e-4);
-  const auto t_of = [&](const char* n) { return std::abs(term(a, n).coef_coded(0) / term(a, n).std_error(0)); };
+  const auto t_of = [&](const char* n) {
+    return std::abs(term(a, n).coef_coded(0) / term(a, n).std_error(0));
+  };
   EXPECT_GT(t_of("G"), a.bonferroni_t_95);
   EXPECT_LT(t_of("A"), a.t_crit_95);
   EXPECT_LT(t_of("E"), a.t_crit_95);

@@ -58,12 +58,14 @@ TEST(PlackettBurman, SeedPaperTable4IsThisDesignInRandomOrder) {
   std::multiset<std::vector<int>> published, ours;
   for (const auto& r : t.rows) {
     std::vector<int> s;
-    for (std::size_t j = 0; j < 7; ++j) s.push_back(static_cast<int>(std::lround(factors[j].to_coded(r[j + 1]))));
+    for (std::size_t j = 0; j < 7; ++j)
+      s.push_back(static_cast<int>(std::lround(factors[j].to_coded(r[j + 1]))));
     published.insert(s);
   }
   for (std::size_t i = 0; i < d.runs(); ++i) {
     std::vector<int> s;
-    for (int j = 0; j < 7; ++j) s.push_back(static_cast<int>(d.coded(static_cast<Eigen::Index>(i), j)));
+    for (int j = 0; j < 7; ++j)
+      s.push_back(static_cast<int>(d.coded(static_cast<Eigen::Index>(i), j)));
     ours.insert(s);
   }
   EXPECT_EQ(published, ours);
@@ -73,7 +75,9 @@ TEST(PlackettBurman, SeedPaperTable4IsThisDesignInRandomOrder) {
   EXPECT_DOUBLE_EQ(d.actual()(11, 0), 0.35);
 }
 
-TEST(PlackettBurman, RefusesTwelveFactors) { EXPECT_THROW(plackett_burman_12(letter_factors(12)), InputError); }
+TEST(PlackettBurman, RefusesTwelveFactors) {
+  EXPECT_THROW(plackett_burman_12(letter_factors(12)), InputError);
+}
 
 TEST(BoxBehnken, ThreeFactorsInTheOrderOfTable7) {
   const std::vector<Factor> f{{"G", 3.5, 8.2}, {"A", 0.35, 0.65}, {"E", 0.5, 0.7}};
@@ -83,7 +87,8 @@ TEST(BoxBehnken, ThreeFactorsInTheOrderOfTable7) {
   const Eigen::MatrixXd actual = d.actual();
   for (std::size_t i = 0; i < 17; ++i)
     for (std::size_t j = 0; j < 3; ++j)
-      EXPECT_NEAR(actual(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)), t.rows[i][j + 1], 1e-12)
+      EXPECT_NEAR(actual(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)),
+                  t.rows[i][j + 1], 1e-12)
           << "run " << i + 1 << " factor " << f[j].name;
 }
 
@@ -105,14 +110,16 @@ TEST(BoxBehnken, FourAndFiveFactorsBalancedThreeLevel) {
 
 TEST(CentralComposite, RotatableAlphaAndEqualVarianceOnASphere) {
   for (int k : {2, 3, 4}) {
-    const Design d = central_composite(letter_factors(static_cast<std::size_t>(k)), CcdKind::rotatable, 5);
+    const Design d =
+        central_composite(letter_factors(static_cast<std::size_t>(k)), CcdKind::rotatable, 5);
     EXPECT_EQ(d.runs(), static_cast<std::size_t>((1 << k) + 2 * k + 5));
     const double alpha = std::pow(std::pow(2.0, k), 0.25);
     EXPECT_NEAR(d.coded.maxCoeff(), alpha, 1e-12);
     // Rotatable: x'(XᵀX)⁻¹x of the full quadratic is the same at every point of one radius.
     Dataset data;
     data.factor_names = {};
-    for (int j = 0; j < k; ++j) data.factor_names.push_back(std::string(1, static_cast<char>('A' + j)));
+    for (int j = 0; j < k; ++j)
+      data.factor_names.push_back(std::string(1, static_cast<char>('A' + j)));
     data.x = d.coded;
     Eigen::MatrixXd X(d.coded.rows(), 1 + 2 * k + k * (k - 1) / 2);
     auto row_of = [k](const Eigen::VectorXd& x) {
@@ -125,12 +132,16 @@ TEST(CentralComposite, RotatableAlphaAndEqualVarianceOnASphere) {
       for (int j = 0; j < k; ++j) r(c++) = x(j) * x(j);
       return r;
     };
-    for (Eigen::Index i = 0; i < d.coded.rows(); ++i) X.row(i) = row_of(d.coded.row(i).transpose()).transpose();
+    for (Eigen::Index i = 0; i < d.coded.rows(); ++i)
+      X.row(i) = row_of(d.coded.row(i).transpose()).transpose();
     const Eigen::MatrixXd inv = (X.transpose() * X).inverse();
     const double radius = 0.8;
-    Eigen::VectorXd axis = Eigen::VectorXd::Zero(k), diagonal = Eigen::VectorXd::Constant(k, radius / std::sqrt(k));
+    Eigen::VectorXd axis = Eigen::VectorXd::Zero(k),
+                    diagonal = Eigen::VectorXd::Constant(k, radius / std::sqrt(k));
     axis(0) = radius;
-    EXPECT_NEAR(row_of(axis).dot(inv * row_of(axis)), row_of(diagonal).dot(inv * row_of(diagonal)), 1e-10) << k;
+    EXPECT_NEAR(row_of(axis).dot(inv * row_of(axis)), row_of(diagonal).dot(inv * row_of(diagonal)),
+                1e-10)
+        << k;
   }
 }
 
@@ -158,13 +169,15 @@ TEST(SteepestAscent, FixedStepsReproduceTable6) {
     EXPECT_NEAR(a(i, 2), t.rows[static_cast<std::size_t>(i)][3], 1e-12);
   }
   // Descent goes the other way; a negative effect goes down on ascent.
-  const Design down = steepest_path_fixed_steps(f, {4.14, -0.94, 1.06}, {10.5, 0.8, 0.8}, step, 3, false);
+  const Design down =
+      steepest_path_fixed_steps(f, {4.14, -0.94, 1.06}, {10.5, 0.8, 0.8}, step, 3, false);
   EXPECT_NEAR(down.actual()(2, 0), 10.5 - 2 * step[0], 1e-12);
   EXPECT_NEAR(down.actual()(2, 1), 0.8 + 2 * step[1], 1e-12);
 }
 
 TEST(SteepestAscent, GradientPathFollowsTheCoefficients) {
-  const Design d = steepest_path_gradient(letter_factors(3), {2.0, -1.0, 0.5}, {0, 0, 0}, 0.5, 5, true);
+  const Design d =
+      steepest_path_gradient(letter_factors(3), {2.0, -1.0, 0.5}, {0, 0, 0}, 0.5, 5, true);
   // Largest effect moves 0.5 coded per step, the others in proportion b_j/|b_max|.
   EXPECT_NEAR(d.coded(4, 0), 2.0, 1e-12);
   EXPECT_NEAR(d.coded(4, 1), -1.0, 1e-12);
@@ -200,10 +213,13 @@ TEST(MainEffects, Table4) {
   Eigen::MatrixXd coded(12, 7);
   Eigen::VectorXd y(12);
   for (int i = 0; i < 12; ++i) {
-    for (int j = 0; j < 7; ++j) coded(i, j) = factors[static_cast<std::size_t>(j)].to_coded(t.rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j) + 1]);
+    for (int j = 0; j < 7; ++j)
+      coded(i, j) = factors[static_cast<std::size_t>(j)].to_coded(
+          t.rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j) + 1]);
     y(i) = t.rows[static_cast<std::size_t>(i)][8];
   }
   const auto e = main_effects(coded, y);
   const double expected[7] = {-1.881667, -1.311667, 0.265, 1.021667, -2.125, 0.645, 8.281667};
-  for (int j = 0; j < 7; ++j) EXPECT_NEAR(e[static_cast<std::size_t>(j)], expected[j], 1e-6) << "ABCDEFG"[j];
+  for (int j = 0; j < 7; ++j)
+    EXPECT_NEAR(e[static_cast<std::size_t>(j)], expected[j], 1e-6) << "ABCDEFG"[j];
 }

@@ -68,13 +68,16 @@ TEST(TargetSearch, ReportsTheWholeLineOfSolutions) {
   // Nearest the centre first; solutions at least a cluster radius apart.
   EXPECT_LT(sol.front().coded.norm(), 0.2);
   for (std::size_t i = 0; i < sol.size(); ++i)
-    for (std::size_t j = i + 1; j < sol.size(); ++j) EXPECT_GE((sol[i].coded - sol[j].coded).norm(), 0.2);
+    for (std::size_t j = i + 1; j < sol.size(); ++j)
+      EXPECT_GE((sol[i].coded - sol[j].coded).norm(), 0.2);
 }
 
 TEST(TargetSearch, FindsBothOfTwoSeparateOptima) {
   // y = A² − 0.2 B²... maximised over the box: two optima, A = ±1 with B = 0.
-  const Analysis a = fit_on_grid([](double x, double y) { return x * x - 0.2 * y * y; }, ModelKind::quadratic);
-  ResponseGoal g{Goal::maximize, 0, -0.2, 1.5, 1, 1};  // upper limit out of reach: d < 1 at the optima
+  const Analysis a =
+      fit_on_grid([](double x, double y) { return x * x - 0.2 * y * y; }, ModelKind::quadratic);
+  ResponseGoal g{
+      Goal::maximize, 0, -0.2, 1.5, 1, 1};  // upper limit out of reach: d < 1 at the optima
   const auto sol = optimise_target(a, g);
   ASSERT_EQ(sol.size(), 2u);
   EXPECT_NEAR(std::abs(sol[0].coded(0)), 1.0, 1e-9);

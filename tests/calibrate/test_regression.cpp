@@ -30,7 +30,8 @@ Dataset grid_quadratic(double noise_sd, std::uint64_t seed) {
     const double a = pts[r].first, b = pts[r].second;
     d.x(static_cast<Eigen::Index>(r), 0) = 20 + 10 * a;
     d.x(static_cast<Eigen::Index>(r), 1) = 0.5 + 0.5 * b;
-    d.y(static_cast<Eigen::Index>(r)) = 2 + 0.5 * a - 1.5 * b + 0.25 * a * b + 1.0 * a * a - 0.5 * b * b + eps(rng);
+    d.y(static_cast<Eigen::Index>(r)) =
+        2 + 0.5 * a - 1.5 * b + 0.25 * a * b + 1.0 * a * a - 0.5 * b * b + eps(rng);
   }
   return d;
 }
@@ -44,7 +45,8 @@ TEST(LeastSquares, ExactQuadraticRecovered) {
   const Analysis a = analyze(noisy, ModelKind::quadratic, {{"A", 10, 30}, {"B", 0, 1}});
   EXPECT_NEAR(a.intercept_coded, 2.0, 1e-5);
   const double expected[5] = {0.5, -1.5, 0.25, 1.0, -0.5};
-  for (int t = 0; t < 5; ++t) EXPECT_NEAR(a.terms[static_cast<std::size_t>(t)].coef_coded(0), expected[t], 1e-5);
+  for (int t = 0; t < 5; ++t)
+    EXPECT_NEAR(a.terms[static_cast<std::size_t>(t)].coef_coded(0), expected[t], 1e-5);
   EXPECT_EQ(a.terms[2].name, "AB");
   EXPECT_EQ(a.terms[3].name, "A^2");
   EXPECT_NEAR(a.r2, 1.0, 1e-9);
@@ -65,7 +67,9 @@ TEST(LeastSquares, SimpleLinearRegressionClosedForm) {
   const Analysis a = analyze(d, ModelKind::linear, {{"x", 1, 7}});
   double mx = 4, my = 0, sxy = 0, sxx = 0;
   for (double v : y) my += v / 7;
-  for (int i = 0; i < 7; ++i) sxy += (x[static_cast<std::size_t>(i)] - mx) * (y[static_cast<std::size_t>(i)] - my), sxx += std::pow(x[static_cast<std::size_t>(i)] - mx, 2);
+  for (int i = 0; i < 7; ++i)
+    sxy += (x[static_cast<std::size_t>(i)] - mx) * (y[static_cast<std::size_t>(i)] - my),
+        sxx += std::pow(x[static_cast<std::size_t>(i)] - mx, 2);
   EXPECT_NEAR(*a.terms[0].coef_actual, sxy / sxx, 1e-12);
   EXPECT_NEAR(a.terms[0].coef_coded(0), 3 * sxy / sxx, 1e-12);  // half range 3
   EXPECT_NEAR(a.intercept_actual, my - sxy / sxx * mx, 1e-12);
@@ -74,7 +78,8 @@ TEST(LeastSquares, SimpleLinearRegressionClosedForm) {
   // Standard error of the slope: σ/√Sxx (actual units) ⇒ ×3 in coded units.
   EXPECT_NEAR(a.terms[0].std_error(0), 3 * a.std_dev / std::sqrt(sxx), 1e-12);
   // t² = F for a single regressor; t(0.975, 5) = 2.570582 (tables).
-  EXPECT_NEAR(std::pow(a.terms[0].coef_coded(0) / a.terms[0].std_error(0), 2), *a.terms[0].anova.f, 1e-8);
+  EXPECT_NEAR(std::pow(a.terms[0].coef_coded(0) / a.terms[0].std_error(0), 2), *a.terms[0].anova.f,
+              1e-8);
   EXPECT_NEAR(a.t_crit_95, 2.570582, 1e-6);
   EXPECT_NEAR(a.mean, my, 1e-12);
 }
@@ -94,7 +99,8 @@ TEST(LeastSquares, LackOfFitSplitsTheResidual) {
   EXPECT_EQ(a.lack_of_fit->df, a.residual.df - 2);
   EXPECT_NEAR(a.lack_of_fit->ss + a.pure_error->ss, a.residual.ss, 1e-10);
   const double c = (d.y(4) + d.y(9) + d.y(10)) / 3;  // the centre runs are rows 4, 9, 10
-  EXPECT_NEAR(a.pure_error->ss, std::pow(d.y(4) - c, 2) + std::pow(d.y(9) - c, 2) + std::pow(d.y(10) - c, 2), 1e-12);
+  EXPECT_NEAR(a.pure_error->ss,
+              std::pow(d.y(4) - c, 2) + std::pow(d.y(9) - c, 2) + std::pow(d.y(10) - c, 2), 1e-12);
   // The linear model misses the curvature: lack of fit is significant.
   EXPECT_LT(*a.lack_of_fit->p, 0.05);
 }
@@ -140,7 +146,8 @@ TEST(LeastSquares, BadInputIsRefusedWithOneLine) {
     analyze(few, ModelKind::quadratic, ranges_from_data(few));
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("expected at least 7 runs"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("expected at least 7 runs"), std::string::npos)
+        << e.what();
   }
   // Singular: B is a linear function of A.
   Dataset singular = d;

@@ -4,12 +4,12 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cmath>
+#include <condition_variable>
 #include <filesystem>
 #include <mutex>
-#include <set>
 #include <random>
+#include <set>
 #include <stdexcept>
 #include <thread>
 
@@ -29,7 +29,8 @@ double analytic_angle(const Config& c, std::uint64_t seed) {
   const double a = c.number("pairs.soil_soil.restitution");
   const double e = c.number("pairs.soil_steel.static_friction");
   const double b = c.number("pairs.soil_soil.static_friction");
-  return 29.0 + 10.0 * g + 4.0 * a + 3.0 * e + 0.1 * b - 2.0 * g * g + 0.02 * std::sin(static_cast<double>(seed));
+  return 29.0 + 10.0 * g + 4.0 * a + 3.0 * e + 0.1 * b - 2.0 * g * g +
+         0.02 * std::sin(static_cast<double>(seed));
 }
 
 struct Counting {
@@ -91,14 +92,15 @@ TEST(Workflow, FindsTheTargetOnAnAnalyticResponse) {
   EXPECT_TRUE(std::filesystem::exists(dir / "pareto_screening.svg"));
   EXPECT_TRUE(std::filesystem::exists(dir / "surface_slices.svg"));
   // One response-surface picture per pair of chosen factors, linked from the report.
-  EXPECT_EQ(r.surface_plots, (std::vector<std::string>{"surface_A_E.svg", "surface_A_G.svg", "surface_E_G.svg"}));
+  EXPECT_EQ(r.surface_plots,
+            (std::vector<std::string>{"surface_A_E.svg", "surface_A_G.svg", "surface_E_G.svg"}));
   for (const auto& f : r.surface_plots) EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   // The validation spread: sample sd of the three runs (the analytic test's seed scatter).
   EXPECT_GT(r.validation_sd, 0.0);
   EXPECT_LT(r.validation_sd, 0.05);
   const auto j = workflow_json(s, r);
-  for (const char* key : {"calibrated", "predicted_angle_deg", "validation_angles_deg", "relative_error_pct",
-                          "validation_sd_deg"})
+  for (const char* key : {"calibrated", "predicted_angle_deg", "validation_angles_deg",
+                          "relative_error_pct", "validation_sd_deg"})
     EXPECT_TRUE(j.contains(key)) << key;
   const std::string md = read_file(dir / "report.md");
   EXPECT_NE(md.find("Box–Behnken"), std::string::npos);
@@ -110,7 +112,8 @@ TEST(Workflow, ResumesWithoutRepeatingFinishedRuns) {
   const Config cfg = Config::defaults();
   const WorkflowSettings s = read_workflow_settings(cfg, 1);
   Counting reference;
-  const WorkflowResult clean = run_workflow(cfg, s, reference.test(), fresh_dir("resume_reference"));
+  const WorkflowResult clean =
+      run_workflow(cfg, s, reference.test(), fresh_dir("resume_reference"));
   const auto dir = fresh_dir("resume");
   Counting first;
   constexpr int kKilledAfter = 17;  // inside the paper-range screening
@@ -195,8 +198,9 @@ TEST(Workflow, WarnsWhenTheSurfaceDoesNotDescribeTheResponse) {
   s.screen_paper_ranges = false;
   const VirtualTest noise = [](const RunRequest& r) {
     std::uint64_t h = r.seed;
-    for (const char* k : {"pairs.soil_soil.restitution", "pairs.soil_soil.rolling_friction",
-                          "pairs.soil_soil.surface_energy_j_m2", "pairs.soil_steel.static_friction"})
+    for (const char* k :
+         {"pairs.soil_soil.restitution", "pairs.soil_soil.rolling_friction",
+          "pairs.soil_soil.surface_energy_j_m2", "pairs.soil_steel.static_friction"})
       h = h * 1000003u + static_cast<std::uint64_t>(std::llround(r.config->number(k) * 1e6));
     std::mt19937_64 rng(h);
     std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -228,7 +232,8 @@ key = "pairs.soil_soil.restitution"
 [[calibrate.factors]]
 name = "Z"
 key = "pairs.soil_soil.static_friction"
-)", "test.toml");
+)",
+                                           "test.toml");
     read_workflow_settings(cfg, 1);
     FAIL() << "accepted an unknown key";
   } catch (const InputError& e) {

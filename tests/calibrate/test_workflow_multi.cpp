@@ -32,8 +32,8 @@ std::filesystem::path fresh_dir(const std::string& name) {
 /// A reference CSV in the Table 1 layout with the given repeats at 10 cm (and other rows).
 std::filesystem::path write_csv(const std::filesystem::path& dir, const std::string& row10) {
   const auto p = dir / "table.csv";
-  std::ofstream(p) << "depth_cm,pressure_kpa_1,pressure_kpa_2,pressure_kpa_3,pressure_kpa_4\n10," << row10
-                   << "\n20,1207,724,621,828\n";
+  std::ofstream(p) << "depth_cm,pressure_kpa_1,pressure_kpa_2,pressure_kpa_3,pressure_kpa_4\n10,"
+                   << row10 << "\n20,1207,724,621,828\n";
   return p;
 }
 
@@ -44,7 +44,8 @@ std::string factors_toml(bool log_scale = true) {
 [[calibrate.factors]]
 name = "G"
 key = "pairs.soil_soil.surface_energy_j_m2"
-scale = ")" + scale + R"("
+scale = ")" +
+         scale + R"("
 low = 0.05
 high = 50.0
 paper_low = 0.05
@@ -55,7 +56,8 @@ limit_high = 100.0
 [[calibrate.factors]]
 name = "S"
 key = "materials.soil.shear_modulus_pa"
-scale = ")" + scale + R"("
+scale = ")" +
+         scale + R"("
 low = 1.0e6
 high = 4.0e6
 paper_low = 1.0e6
@@ -80,8 +82,10 @@ Config config_with(const std::filesystem::path& csv, const std::vector<std::stri
                    bool log_scale = true) {
   std::vector<std::string> all{"calibrate.responses=[\"repose_angle\", \"cone_index\"]",
                                "calibrate.cone.reference_csv=\"" + csv.string() + "\"",
-                               "calibrate.screen_paper_ranges=false", "calibrate.centre_points=3",
-                               "calibrate.validation_runs=2", "calibrate.pareto_points=11",
+                               "calibrate.screen_paper_ranges=false",
+                               "calibrate.centre_points=3",
+                               "calibrate.validation_runs=2",
+                               "calibrate.pareto_points=11",
                                "calibrate.cone.set=[\"cone.bin_diameter_m=0.06\"]"};
   all.insert(all.end(), sets.begin(), sets.end());
   return Config::from_string(factors_toml(log_scale), "test.toml", all);
@@ -115,7 +119,8 @@ struct Stand {
         return {cone_of(*r.config) * (1.0 + noise), 1e-5};
       }
       EXPECT_EQ(r.response, "repose_angle");
-      EXPECT_DOUBLE_EQ(r.config->number("cone.bin_diameter_m"), Config::defaults().number("cone.bin_diameter_m"));
+      EXPECT_DOUBLE_EQ(r.config->number("cone.bin_diameter_m"),
+                       Config::defaults().number("cone.bin_diameter_m"));
       return {angle_of(*r.config) + noise, 2e-5};
     };
   }
@@ -123,7 +128,8 @@ struct Stand {
 
 TEST(WorkflowMulti, ReadsTheConeTargetFromTheTable) {
   const auto dir = fresh_dir("target");
-  const WorkflowSettings s = read_workflow_settings(config_with(write_csv(dir, "276,586,517,793")), 1);
+  const WorkflowSettings s =
+      read_workflow_settings(config_with(write_csv(dir, "276,586,517,793")), 1);
   ASSERT_EQ(s.responses.size(), 2u);
   EXPECT_EQ(s.responses[0].name, "repose_angle");
   EXPECT_DOUBLE_EQ(s.responses[0].target, 35.55);
@@ -132,13 +138,15 @@ TEST(WorkflowMulti, ReadsTheConeTargetFromTheTable) {
   EXPECT_DOUBLE_EQ(s.responses[1].target, 543.0);  // Table 1 at 10 cm: mean of the four repeats
   // Sample sd of 276, 586, 517, 793.
   const double sd = std::sqrt(((276 - 543.0) * (276 - 543.0) + (586 - 543.0) * (586 - 543.0) +
-                               (517 - 543.0) * (517 - 543.0) + (793 - 543.0) * (793 - 543.0)) / 3.0);
+                               (517 - 543.0) * (517 - 543.0) + (793 - 543.0) * (793 - 543.0)) /
+                              3.0);
   EXPECT_NEAR(s.responses[1].uncertainty, sd, 1e-9);
   EXPECT_TRUE(s.responses[1].log);
   EXPECT_NEAR(s.responses[1].sd_model(), sd / 543.0, 1e-12);
   EXPECT_TRUE(s.factors[0].log_scale);
   EXPECT_FALSE(s.factors[2].log_scale);
-  // The repose keeps the store key of single-response calibrations; the cone's carries its overrides.
+  // The repose keeps the store key of single-response calibrations; the cone's carries its
+  // overrides.
   EXPECT_EQ(s.responses[0].store_key(), "");
   EXPECT_EQ(s.responses[1].store_key(), "cone_index|cone.bin_diameter_m=0.06");
 }
@@ -147,7 +155,8 @@ TEST(WorkflowMulti, ReadsTheConeTargetFromTheTable) {
 // one: u = 0.35, b = 0.445 at G = 2 MPa, among others), so both misfits end within 1 sd.
 TEST(WorkflowMulti, CompatibleTargetsAreBothMet) {
   const auto dir = fresh_dir("compatible");
-  const Config cfg = config_with(write_csv(dir, "16,19,21,24"), {"calibrate.target_angle_deg=30.0"});
+  const Config cfg =
+      config_with(write_csv(dir, "16,19,21,24"), {"calibrate.target_angle_deg=30.0"});
   const WorkflowSettings s = read_workflow_settings(cfg, 1);
   Stand st;
   const WorkflowResult r = run_workflow(cfg, s, st.test(), dir / "out");
@@ -168,8 +177,8 @@ TEST(WorkflowMulti, CompatibleTargetsAreBothMet) {
   EXPECT_DOUBLE_EQ(r.responses[1].time_step_s, 1e-5);
   EXPECT_EQ(r.responses[1].validation.size(), 2u);
   const auto j = workflow_json(s, r);
-  for (const char* key : {"calibrated", "predicted_angle_deg", "validation_angles_deg", "relative_error_pct",
-                          "responses", "tradeoff"})
+  for (const char* key : {"calibrated", "predicted_angle_deg", "validation_angles_deg",
+                          "relative_error_pct", "responses", "tradeoff"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_TRUE(j["responses"]["cone_index"].contains("validation_misfit_sd"));
   EXPECT_TRUE(j["responses"]["cone_index"].contains("time_step_s"));
@@ -235,7 +244,8 @@ TEST(WorkflowMulti, ConflictingTargetsReportTheTradeoff) {
   const auto j = workflow_json(c.s, r);
   EXPECT_FALSE(j["tradeoff"]["both_met"].get<bool>());
   EXPECT_EQ(j["tradeoff"]["front"].size(), 11u);
-  const std::string md = read_file(std::filesystem::temp_directory_path() / "auger_test_multi_conflict" / "out" / "report.md");
+  const std::string md = read_file(std::filesystem::temp_directory_path() /
+                                   "auger_test_multi_conflict" / "out" / "report.md");
   EXPECT_NE(md.find("Both targets cannot be met"), std::string::npos);
   EXPECT_NE(md.find("![Trade-off](tradeoff.svg)"), std::string::npos);
 }
@@ -244,8 +254,10 @@ TEST(WorkflowMulti, WeightsMoveTheCompromise) {
   const Conflict heavy = conflicting("weight_heavy", 20.0);
   const Conflict light = conflicting("weight_light", 0.05);
   // More weight on the angle: the angle closer to its target, the cone farther from its.
-  EXPECT_LT(std::abs(heavy.r.responses[0].predicted_misfit), std::abs(light.r.responses[0].predicted_misfit));
-  EXPECT_GT(std::abs(heavy.r.responses[1].predicted_misfit), std::abs(light.r.responses[1].predicted_misfit));
+  EXPECT_LT(std::abs(heavy.r.responses[0].predicted_misfit),
+            std::abs(light.r.responses[0].predicted_misfit));
+  EXPECT_GT(std::abs(heavy.r.responses[1].predicted_misfit),
+            std::abs(light.r.responses[1].predicted_misfit));
 }
 
 // A log-scale factor is designed in log10: the screening levels are the range ends, the centre
@@ -254,10 +266,12 @@ TEST(WorkflowMulti, WeightsMoveTheCompromise) {
 TEST(WorkflowMulti, LogScaleFactors) {
   const auto dir = fresh_dir("log");
   for (bool log_scale : {true, false}) {
-    const Config cfg = config_with(write_csv(dir, "16,19,21,24"), {"calibrate.target_angle_deg=30.0"}, log_scale);
+    const Config cfg =
+        config_with(write_csv(dir, "16,19,21,24"), {"calibrate.target_angle_deg=30.0"}, log_scale);
     const WorkflowSettings s = read_workflow_settings(cfg, 1);
     Stand st;
-    const WorkflowResult r = run_workflow(cfg, s, st.test(), dir / (log_scale ? "out_log" : "out_lin"));
+    const WorkflowResult r =
+        run_workflow(cfg, s, st.test(), dir / (log_scale ? "out_log" : "out_lin"));
     const Eigen::MatrixXd x = r.screening.front().physical();
     for (int i = 0; i < x.rows(); ++i)
       EXPECT_TRUE(std::abs(x(i, 0) - 0.05) < 1e-12 || std::abs(x(i, 0) - 50.0) < 1e-9) << x(i, 0);
@@ -285,10 +299,12 @@ TEST(WorkflowMulti, LogScaleFactors) {
 // two-response calibration resumes without running a finished run again.
 TEST(WorkflowMulti, StoreKeysResponsesApartAndResumes) {
   const auto dir = fresh_dir("resume");
-  const Config cfg = config_with(write_csv(dir, "16,19,21,24"), {"calibrate.target_angle_deg=30.0"});
+  const Config cfg =
+      config_with(write_csv(dir, "16,19,21,24"), {"calibrate.target_angle_deg=30.0"});
   const WorkflowSettings s = read_workflow_settings(cfg, 1);
   const std::map<std::string, double> p{{"a.x", 1.0}};
-  EXPECT_NE(RunStore::hash(p, 1, s.responses[1].store_key()), RunStore::hash(p, 1, s.responses[0].store_key()));
+  EXPECT_NE(RunStore::hash(p, 1, s.responses[1].store_key()),
+            RunStore::hash(p, 1, s.responses[0].store_key()));
   {
     const RunStore store(dir / "store");
     store.put(p, 1, 35.0, 1.0, s.responses[0].store_key());
@@ -350,12 +366,15 @@ TEST(WorkflowMulti, InputErrors) {
   expect_error({"calibrate.responses=[\"repose_angle\", \"shear_vane\"]"}, "calibrate.responses");
   expect_error({"calibrate.responses=[\"cone_index\", \"cone_index\"]"}, "calibrate.responses");
   expect_error({"calibrate.responses=[]"}, "calibrate.responses");
-  expect_error({"calibrate.cone.reference_csv=\"" + (dir / "missing.csv").string() + "\""}, "calibrate.cone.reference_csv");
+  expect_error({"calibrate.cone.reference_csv=\"" + (dir / "missing.csv").string() + "\""},
+               "calibrate.cone.reference_csv");
   expect_error({"calibrate.cone.depth_cm=50.0"}, "calibrate.cone.depth_cm");
   expect_error({"calibrate.cone.window_max_m=0.5"}, "calibrate.cone.window_max_m");
-  expect_error({"calibrate.cone.window_min_m=0.01", "calibrate.cone.window_max_m=0.005"}, "calibrate.cone.window_max_m");
+  expect_error({"calibrate.cone.window_min_m=0.01", "calibrate.cone.window_max_m=0.005"},
+               "calibrate.cone.window_max_m");
   expect_error({"calibrate.cone.set=[\"cone.no_such_key=1\"]"}, "cone.no_such_key");
-  expect_error({"calibrate.cone.set=[\"pairs.soil_soil.static_friction=0.5\"]"}, "calibrate.cone.set");
+  expect_error({"calibrate.cone.set=[\"pairs.soil_soil.static_friction=0.5\"]"},
+               "calibrate.cone.set");
   expect_error({"calibrate.angle_uncertainty_deg=0.0"}, "calibrate.angle_uncertainty_deg");
   // A log factor needs limit_low > 0.
   {
@@ -372,7 +391,8 @@ TEST(WorkflowMulti, InputErrors) {
   // A bad CSV line names the file setting.
   const auto bad = dir / "bad.csv";
   std::ofstream(bad) << "depth_cm,a,b\n10,1,x\n";
-  expect_error({"calibrate.cone.reference_csv=\"" + bad.string() + "\""}, "calibrate.cone.reference_csv");
+  expect_error({"calibrate.cone.reference_csv=\"" + bad.string() + "\""},
+               "calibrate.cone.reference_csv");
 }
 
 }  // namespace

@@ -19,20 +19,23 @@ inline FuzzCounts fuzz_config_file(int inputs, std::uint64_t seed) {
     const Config c = Config::load(file);
     // Accepted: it is a complete, checked config that round-trips through its TOML text.
     const Config again = Config::from_string(c.to_toml(), "round trip");
-    if (again.to_toml() != c.to_toml()) throw std::logic_error("the accepted config does not round-trip");
+    if (again.to_toml() != c.to_toml())
+      throw std::logic_error("the accepted config does not round-trip");
   });
 }
 
 /// `--set key=value` lines, mutated.
 inline FuzzCounts fuzz_config_sets(int inputs, std::uint64_t seed) {
   const std::string valid =
-      "drill.speed_rpm=250\nsoil.clump_weights=[1.0, 0.0, 0.5, 0.0]\nauger.tip=\"flat\"\noutput.paraview=false\n"
+      "drill.speed_rpm=250\nsoil.clump_weights=[1.0, 0.0, 0.5, "
+      "0.0]\nauger.tip=\"flat\"\noutput.paraview=false\n"
       "optimize.evaluation.set=[\"drill.depth_m=0.05\"]\nfem.cells_radial=3";
   return run_fuzz("config_set", valid, true, inputs, seed, [&](const std::string& bytes) {
     std::vector<std::string> sets;
     std::size_t start = 0;
     for (std::size_t i = 0; i <= bytes.size(); ++i)
-      if (i == bytes.size() || bytes[i] == '\n') sets.push_back(bytes.substr(start, i - start)), start = i + 1;
+      if (i == bytes.size() || bytes[i] == '\n')
+        sets.push_back(bytes.substr(start, i - start)), start = i + 1;
     (void)Config::from_string("", "fuzz", sets);
   });
 }

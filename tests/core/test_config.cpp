@@ -31,21 +31,25 @@ TEST(Config, DefaultParsesAndReads) {
 }
 
 TEST(Config, UnknownKeySuggestsNearest) {
-  const std::string m = message_of([] { Config::from_string("[output]\nsnapshot_intervl_s = 1\n", "my.toml"); });
+  const std::string m =
+      message_of([] { Config::from_string("[output]\nsnapshot_intervl_s = 1\n", "my.toml"); });
   EXPECT_NE(m.find("my.toml"), std::string::npos) << m;
   EXPECT_NE(m.find("unknown key 'output.snapshot_intervl_s'"), std::string::npos) << m;
   EXPECT_NE(m.find("did you mean 'output.snapshot_interval_s'"), std::string::npos) << m;
 }
 
 TEST(Config, UnknownSectionIsRefused) {
-  const std::string m = message_of([] { Config::from_string("[nosuchsection]\nx = 1\n", "a.toml"); });
+  const std::string m =
+      message_of([] { Config::from_string("[nosuchsection]\nx = 1\n", "a.toml"); });
   EXPECT_NE(m.find("unknown key 'nosuchsection'"), std::string::npos) << m;
 }
 
 TEST(Config, WrongTypeNamesValueAndExpectedType) {
-  const std::string m = message_of([] { Config::from_string("[run]\nseed = \"abc\"\n", "b.toml"); });
+  const std::string m =
+      message_of([] { Config::from_string("[run]\nseed = \"abc\"\n", "b.toml"); });
   EXPECT_NE(m.find("b.toml: run.seed = \"abc\": expected an integer"), std::string::npos) << m;
-  const std::string m2 = message_of([] { Config::from_string("[output]\nparaview = 3\n", "b.toml"); });
+  const std::string m2 =
+      message_of([] { Config::from_string("[output]\nparaview = 3\n", "b.toml"); });
   EXPECT_NE(m2.find("expected true or false"), std::string::npos) << m2;
 }
 
@@ -63,8 +67,10 @@ TEST(Config, IntegerAcceptedForFloat) {
 
 TEST(Config, OutOfRangeNamesOriginKeyValueAndRange) {
   // Out of the key's own range (core/config_rules): refused when the config is loaded.
-  const std::string at_load = message_of([] { Config::from_string("", "d.toml", {"output.snapshot_interval_s=-5"}); });
-  EXPECT_NE(at_load.find("--set: output.snapshot_interval_s = -5: expected a positive number"), std::string::npos)
+  const std::string at_load =
+      message_of([] { Config::from_string("", "d.toml", {"output.snapshot_interval_s=-5"}); });
+  EXPECT_NE(at_load.find("--set: output.snapshot_interval_s = -5: expected a positive number"),
+            std::string::npos)
       << at_load;
   // Within it, but outside the range a reader asks for: refused when read.
   Config c = Config::from_string("", "d.toml", {"output.snapshot_interval_s=20"});
@@ -77,9 +83,12 @@ TEST(Config, SetOverridesAndChecks) {
   Config c = Config::defaults();
   c.set("run.seed=42");
   EXPECT_EQ(c.integer("run.seed", 0, 100), 42);
-  EXPECT_NE(message_of([&] { c.set("run.seed=hello"); }).find("expected an integer"), std::string::npos);
-  EXPECT_NE(message_of([&] { c.set("run.sed=3"); }).find("did you mean 'run.seed'"), std::string::npos);
-  EXPECT_NE(message_of([&] { c.set("noequals"); }).find("expected section.key=value"), std::string::npos);
+  EXPECT_NE(message_of([&] { c.set("run.seed=hello"); }).find("expected an integer"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { c.set("run.sed=3"); }).find("did you mean 'run.seed'"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { c.set("noequals"); }).find("expected section.key=value"),
+            std::string::npos);
 }
 
 TEST(Config, InvalidTomlNamesFileAndLine) {
@@ -89,18 +98,24 @@ TEST(Config, InvalidTomlNamesFileAndLine) {
 }
 
 TEST(Config, MissingFileIsInputError) {
-  const std::string m = message_of([] { Config::load(std::filesystem::path("/nonexistent/x.toml")); });
+  const std::string m =
+      message_of([] { Config::load(std::filesystem::path("/nonexistent/x.toml")); });
   EXPECT_NE(m.find("/nonexistent/x.toml: cannot read"), std::string::npos) << m;
 }
 
 TEST(Config, ChoiceListsAllowedValues) {
-  const std::string m = message_of([] { Config::from_string("[run]\nlog_level = \"loud\"\n", "f.toml"); });
-  EXPECT_NE(m.find("f.toml: run.log_level = \"loud\": expected one of \"warn\", \"info\", \"debug\""),
-            std::string::npos) << m;
+  const std::string m =
+      message_of([] { Config::from_string("[run]\nlog_level = \"loud\"\n", "f.toml"); });
+  EXPECT_NE(
+      m.find("f.toml: run.log_level = \"loud\": expected one of \"warn\", \"info\", \"debug\""),
+      std::string::npos)
+      << m;
   Config c = Config::defaults();
   const std::string narrower = message_of([&] { c.choice("run.log_level", {"warn", "debug"}); });
-  EXPECT_NE(narrower.find("built-in default: run.log_level = \"info\": expected one of \"warn\", \"debug\""),
-            std::string::npos) << narrower;
+  EXPECT_NE(narrower.find(
+                "built-in default: run.log_level = \"info\": expected one of \"warn\", \"debug\""),
+            std::string::npos)
+      << narrower;
   c.set("run.log_level=debug");
   EXPECT_EQ(c.choice("run.log_level", {"warn", "info", "debug"}), "debug");
 }
@@ -119,8 +134,9 @@ TEST(Files, AtomicWriteLeavesNoTemporary) {
   int n = 0;
   for (auto& e : std::filesystem::directory_iterator(dir)) (void)e, ++n;
   EXPECT_EQ(n, 1);
-  EXPECT_THROW(auger::write_atomically(dir / "b.txt", [](const std::filesystem::path&) {
-                 throw auger::RunError("writer failed");
-               }), auger::RunError);
+  EXPECT_THROW(auger::write_atomically(
+                   dir / "b.txt",
+                   [](const std::filesystem::path&) { throw auger::RunError("writer failed"); }),
+               auger::RunError);
   EXPECT_FALSE(std::filesystem::exists(dir / "b.txt"));
 }

@@ -24,8 +24,8 @@ constexpr double kPitch = 0.060, kRin = 0.0125, kRout = 0.040, kTurns = 2.5;
 
 Eigen::Vector3d helicoid_point(double r, double th, double s) {
   const double c = kPitch / (2 * kPi), rho = std::hypot(r, c);
-  return {r * std::cos(th) + s * c * std::sin(th) / rho, r * std::sin(th) - s * c * std::cos(th) / rho,
-          c * th + s * r / rho};
+  return {r * std::cos(th) + s * c * std::sin(th) / rho,
+          r * std::sin(th) - s * c * std::cos(th) / rho, c * th + s * r / rho};
 }
 
 std::string slurp(const fs::path& p) {
@@ -38,7 +38,8 @@ std::string slurp(const fs::path& p) {
 double attribute(const std::string& element, const std::string& name) {
   const std::regex re(" " + name + "=\"([-0-9.eE+]+)\"");
   std::smatch m;
-  if (!std::regex_search(element, m, re)) throw std::runtime_error("no attribute " + name + " in " + element);
+  if (!std::regex_search(element, m, re))
+    throw std::runtime_error("no attribute " + name + " in " + element);
   return std::stod(m[1]);
 }
 
@@ -49,7 +50,8 @@ std::string element_with_id(const std::string& svg, const std::string& id) {
   return svg.substr(begin, end - begin + 1);
 }
 
-/// Grid of n_theta × n_r cells over the blade, value a Gaussian bump centred on cell (i0, j0)'s centre.
+/// Grid of n_theta × n_r cells over the blade, value a Gaussian bump centred on cell (i0, j0)'s
+/// centre.
 cp::BladeMap synthetic(int i0, int j0, int n_theta = 60, int n_r = 8, double sign = 1.0) {
   cp::BladeMap m;
   m.title = "synthetic";
@@ -64,9 +66,12 @@ cp::BladeMap synthetic(int i0, int j0, int n_theta = 60, int n_r = 8, double sig
     for (int j = 0; j < n_r; ++j) {
       const double th = (i + 0.5) * dth, r = kRin + (j + 0.5) * dr;
       cp::MapPatch p;
-      p.corners = {{i * dth, kRin + j * dr}, {(i + 1) * dth, kRin + j * dr}, {(i + 1) * dth, kRin + (j + 1) * dr},
+      p.corners = {{i * dth, kRin + j * dr},
+                   {(i + 1) * dth, kRin + j * dr},
+                   {(i + 1) * dth, kRin + (j + 1) * dr},
                    {i * dth, kRin + (j + 1) * dr}};
-      p.value = sign * 100e6 * std::exp(-std::pow((th - th0) / 1.0, 2) - std::pow((r - r0) / 0.01, 2));
+      p.value =
+          sign * 100e6 * std::exp(-std::pow((th - th0) / 1.0, 2) - std::pow((r - r0) / 0.01, 2));
       p.mark = {th, r};
       p.at_m = helicoid_point(r, th, 0.0);
       m.patches.push_back(p);
@@ -101,8 +106,8 @@ TEST(BladeMap, PeakMarkerSitsOnTheSyntheticPeak) {
   EXPECT_NEAR(peak.value, 100e6, 1e-6);
   const std::string svg = slurp(dir / "map.svg");
   const std::string frame = element_with_id(svg, "frame-0"), marker = element_with_id(svg, "peak");
-  const double fx = attribute(frame, "x"), fy = attribute(frame, "y"), fw = attribute(frame, "width"),
-               fh = attribute(frame, "height");
+  const double fx = attribute(frame, "x"), fy = attribute(frame, "y"),
+               fw = attribute(frame, "width"), fh = attribute(frame, "height");
   const double th0 = map.patches[peak.patch].mark.x(), r0 = map.patches[peak.patch].mark.y();
   // Frame = data range: θ left to right, r bottom to top.
   EXPECT_NEAR(attribute(marker, "cx"), fx + th0 / map.x_hi * fw, 0.01);
@@ -110,14 +115,15 @@ TEST(BladeMap, PeakMarkerSitsOnTheSyntheticPeak) {
   EXPECT_NEAR(peak.x_px, attribute(marker, "cx"), 0.01);
   // Label: value and position (r, θ in degrees, z on the helicoid).
   const double c = kPitch / (2 * kPi);
-  EXPECT_NE(svg.find(fmt::format("max 100 MPa at r = {:.1f} mm, θ = {:.0f}°, z = {:.1f} mm", r0 * 1e3,
-                                 th0 * 180 / kPi, c * th0 * 1e3)),
+  EXPECT_NE(svg.find(fmt::format("max 100 MPa at r = {:.1f} mm, θ = {:.0f}°, z = {:.1f} mm",
+                                 r0 * 1e3, th0 * 180 / kPi, c * th0 * 1e3)),
             std::string::npos)
       << peak.label;
   // The outline of the peak patch encloses the marker.
   const std::string outline = element_with_id(svg, "peak-patch");
-  EXPECT_NE(outline.find(fmt::format("M{:.2f} {:.2f}", fx + i0 * (map.x_hi / 60) / map.x_hi * fw,
-                                     fy + (kRout - (kRin + j0 * (kRout - kRin) / n_r)) / (kRout - kRin) * fh)),
+  EXPECT_NE(outline.find(fmt::format(
+                "M{:.2f} {:.2f}", fx + i0 * (map.x_hi / 60) / map.x_hi * fw,
+                fy + (kRout - (kRin + j0 * (kRout - kRin) / n_r)) / (kRout - kRin) * fh)),
             std::string::npos)
       << outline;
   // Moving the bump moves the marker.
@@ -145,9 +151,10 @@ TEST(BladeMap, MinimumModeAndSecondPanel) {
   EXPECT_EQ(peak.patch, map.patches.size() - 1);
   const std::string svg = slurp(dir / "map.svg");
   const std::string frame = element_with_id(svg, "frame-1"), marker = element_with_id(svg, "peak");
-  EXPECT_NEAR(attribute(marker, "cx"), attribute(frame, "x") + 1.1 / map.x_hi * attribute(frame, "width"), 0.01);
-  EXPECT_NEAR(attribute(marker, "cy"), attribute(frame, "y") + (0.0015 - 0.0005) / 0.003 * attribute(frame, "height"),
-              0.01);
+  EXPECT_NEAR(attribute(marker, "cx"),
+              attribute(frame, "x") + 1.1 / map.x_hi * attribute(frame, "width"), 0.01);
+  EXPECT_NEAR(attribute(marker, "cy"),
+              attribute(frame, "y") + (0.0015 - 0.0005) / 0.003 * attribute(frame, "height"), 0.01);
   EXPECT_NE(peak.label.find("min -200 MPa"), std::string::npos) << peak.label;
   EXPECT_NE(peak.label.find("(outer edge)"), std::string::npos) << peak.label;
   fs::remove_all(dir);

@@ -33,9 +33,10 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 // A small auger (as the quick drilling tests use) so the mesh is built in milliseconds.
-const std::vector<std::string> kSmallAuger = {"auger.outer_diameter_m=0.03", "auger.shaft_diameter_m=0.01",
-                                              "auger.pitch_m=0.02",          "auger.turns=1.5",
-                                              "auger.tip_length_m=0.01",     "auger.max_edge_m=0.004"};
+const std::vector<std::string> kSmallAuger = {
+    "auger.outer_diameter_m=0.03", "auger.shaft_diameter_m=0.01",
+    "auger.pitch_m=0.02",          "auger.turns=1.5",
+    "auger.tip_length_m=0.01",     "auger.max_edge_m=0.004"};
 
 auger::Config small_config(std::vector<std::string> extra = {}) {
   std::vector<std::string> sets = kSmallAuger;
@@ -44,7 +45,8 @@ auger::Config small_config(std::vector<std::string> extra = {}) {
 }
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("auger_drill_loads_" + name + "_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("auger_drill_loads_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -58,8 +60,8 @@ Eigen::Vector3d stand_in_force(const auger::meshes::TriMesh& m, std::size_t tri,
 }
 
 /// drill_loads.h5 in `dir` for the auger of `mesh_cfg`, with `stored_cfg` as the run's config.
-void write_stand_in(const fs::path& dir, const auger::Config& mesh_cfg, const auger::Config& stored_cfg,
-                    bool with_corners, std::size_t samples = 3) {
+void write_stand_in(const fs::path& dir, const auger::Config& mesh_cfg,
+                    const auger::Config& stored_cfg, bool with_corners, std::size_t samples = 3) {
   const auger::meshes::AugerMesh a = auger::meshes::load_auger_parts(mesh_cfg);
   const std::size_t n = a.mesh.size();
   std::vector<double> centroid, corners, area, part, wear, time, force;
@@ -93,7 +95,8 @@ void write_stand_in(const fs::path& dir, const auger::Config& mesh_cfg, const au
 }
 
 std::size_t flight_triangles(const auger::meshes::AugerMesh& a) {
-  return static_cast<std::size_t>(std::count(a.part.begin(), a.part.end(), int(auger::meshes::kFlight)));
+  return static_cast<std::size_t>(
+      std::count(a.part.begin(), a.part.end(), int(auger::meshes::kFlight)));
 }
 
 }  // namespace
@@ -114,8 +117,9 @@ TEST(DrillLoads, StoredCornersAreTheRunsFlightTrianglesInTheFeFrame) {
   for (std::size_t t = 0; t < a.mesh.size(); ++t) {
     if (a.part[t] != auger::meshes::kFlight) continue;
     for (int v = 0; v < 3; ++v) {
-      const Eigen::Vector3d expected = a.mesh.vertices[std::size_t(a.mesh.triangles[t][std::size_t(v)])] -
-                                       Eigen::Vector3d(0, 0, z0);
+      const Eigen::Vector3d expected =
+          a.mesh.vertices[std::size_t(a.mesh.triangles[t][std::size_t(v)])] -
+          Eigen::Vector3d(0, 0, z0);
       EXPECT_EQ(d.corners[i][std::size_t(v)], expected) << "triangle " << t;
     }
     EXPECT_EQ(d.normal[i], a.mesh.normal(t));
@@ -135,7 +139,8 @@ TEST(DrillLoads, AnOldFileWithoutCornersIsRebuiltFromItsConfigToTheSameBits) {
   EXPECT_EQ(b.corners_source, "rebuilt");
   ASSERT_EQ(a.corners.size(), b.corners.size());
   for (std::size_t i = 0; i < a.corners.size(); ++i) {
-    for (int v = 0; v < 3; ++v) EXPECT_EQ(a.corners[i][std::size_t(v)], b.corners[i][std::size_t(v)]);
+    for (int v = 0; v < 3; ++v)
+      EXPECT_EQ(a.corners[i][std::size_t(v)], b.corners[i][std::size_t(v)]);
     EXPECT_EQ(a.normal[i], b.normal[i]);
   }
   fs::remove_all(with);
@@ -168,12 +173,14 @@ TEST(DrillLoads, ThePeakTorqueWindowIsTheLastSampleOfTheStandIn) {
   const fs::path dir = scratch("window");
   const auger::Config cfg = small_config();
   write_stand_in(dir, cfg, cfg, true, 4);
-  const cp::BladeLoads d = cp::read_blade_loads(dir, cp::read_coupling(cfg));  // default: peak_torque
+  const cp::BladeLoads d =
+      cp::read_blade_loads(dir, cp::read_coupling(cfg));  // default: peak_torque
   EXPECT_EQ(d.window_name, "peak_torque");
   EXPECT_EQ(d.choice.peak_sample, 3u);
   ASSERT_EQ(d.series.force.size(), 4u);
   ASSERT_EQ(d.window.size(), d.triangles());
-  for (std::size_t i = 0; i < d.window.size(); ++i) EXPECT_EQ(d.window.force[i], d.series.force[3][i]);
+  for (std::size_t i = 0; i < d.window.size(); ++i)
+    EXPECT_EQ(d.window.force[i], d.series.force[3][i]);
   fs::remove_all(dir);
 }
 
@@ -224,7 +231,9 @@ TEST(BladeSurface, TheHelixFrameIsOrthonormalWithTheHelicoidsNormal) {
 TEST(BladeSurface, PointsOnEachSurfaceOfTheFlightAreClassifiedWithTheirOutwardNormal) {
   auger::meshes::HelicoidParam h;
   h.r_inner_m = 0.0125, h.r_outer_m = 0.04, h.pitch_m = 0.06, h.thickness_m = 0.003, h.turns = 2.5;
-  const auto at = [&](double r, double th, double s) { return cp::helix_coordinates(h.point(r, th, s), h.pitch_m); };
+  const auto at = [&](double r, double th, double s) {
+    return cp::helix_coordinates(h.point(r, th, s), h.pitch_m);
+  };
   const auto frame = [&](double r, double th) { return cp::helix_frame({r, th, 0.0}, h.pitch_m); };
   EXPECT_EQ(cp::surface_kind(at(0.02, 3.0, 1.0), h), cp::SurfaceKind::upper);
   EXPECT_EQ(cp::surface_kind(at(0.02, 3.0, -1.0), h), cp::SurfaceKind::lower);
@@ -247,14 +256,16 @@ TEST(AnalysisMaps, DemFieldsAreTheNormalPressureAndTheWearPerHole) {
   const cp::DemFields f = cp::dem_fields(d, 0.5);
   ASSERT_EQ(f.pressure_pa.size(), d.triangles());
   for (std::size_t i = 0; i < d.triangles(); ++i) {
-    EXPECT_DOUBLE_EQ(f.pressure_pa[i], std::abs(d.window.force[i].dot(d.normal[i])) / d.window.area_m2[i]);
+    EXPECT_DOUBLE_EQ(f.pressure_pa[i],
+                     std::abs(d.window.force[i].dot(d.normal[i])) / d.window.area_m2[i]);
     EXPECT_DOUBLE_EQ(f.wear_per_hole_m[i], d.window.wear_volume_m3[i] / d.window.area_m2[i] / 0.5);
   }
   // The maps mark the largest value of each field; the .vtp is written beside them.
   const nlohmann::json maps = cp::write_dem_maps(dir, d, f, "stand-in");
   EXPECT_TRUE(fs::exists(dir / "wear_map.svg"));
   EXPECT_TRUE(fs::exists(dir / "pressure_map.svg"));
-  EXPECT_DOUBLE_EQ(maps["pressure"]["value"].get<double>(), *std::max_element(f.pressure_pa.begin(), f.pressure_pa.end()));
+  EXPECT_DOUBLE_EQ(maps["pressure"]["value"].get<double>(),
+                   *std::max_element(f.pressure_pa.begin(), f.pressure_pa.end()));
   EXPECT_DOUBLE_EQ(maps["wear"]["value"].get<double>(),
                    *std::max_element(f.wear_per_hole_m.begin(), f.wear_per_hole_m.end()));
   cp::write_dem_vtp(dir / "dem_loads.vtp", d, f);

@@ -19,10 +19,12 @@ FeSurface blade_surface(const auger::meshes::HelicoidParam& h, int nr, int nt) {
   FeSurface s;
   for (int j = 0; j <= nt; ++j)
     for (int i = 0; i <= nr; ++i)
-      s.nodes.push_back(h.point(h.r_inner_m + (h.r_outer_m - h.r_inner_m) * i / nr, h.theta_end() * j / nt, 1.0));
+      s.nodes.push_back(
+          h.point(h.r_inner_m + (h.r_outer_m - h.r_inner_m) * i / nr, h.theta_end() * j / nt, 1.0));
   auto id = [&](int i, int j) { return j * (nr + 1) + i; };
   for (int j = 0; j < nt; ++j)
-    for (int i = 0; i < nr; ++i) s.quads.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+    for (int i = 0; i < nr; ++i)
+      s.quads.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
   return s;
 }
 
@@ -46,7 +48,8 @@ TEST(ForceMap, RandomLoadsKeepTotalForceAndMomentTo1e10) {
   TriangleLoads loads;
   std::vector<Eigen::Vector3d> on_surface;
   for (int i = 0; i < 3000; ++i) {
-    const double r = h.r_inner_m + (h.r_outer_m - h.r_inner_m) * u(rng), th = h.theta_end() * u(rng);
+    const double r = h.r_inner_m + (h.r_outer_m - h.r_inner_m) * u(rng),
+                 th = h.theta_end() * u(rng);
     // DEM triangles near, not on, the FE face (a faceted surface 1–2 mm away).
     on_surface.push_back(h.point(r, th, 1.0));
     loads.centroid.push_back(on_surface.back() + Eigen::Vector3d(off(rng), off(rng), off(rng)));
@@ -70,7 +73,9 @@ TEST(ForceMap, RandomLoadsKeepTotalForceAndMomentTo1e10) {
   EXPECT_NEAR(m.dem_torque_nm, dem.moment.z(), 1e-12 * moment_scale);
   // The same about any other point (force and moment both kept).
   const Eigen::Vector3d other(0.3, 0.1, -0.2);
-  EXPECT_LT((resultant(fe.nodes, m.nodal_force, other).moment - resultant(loads.centroid, loads.force, other).moment).norm(),
+  EXPECT_LT((resultant(fe.nodes, m.nodal_force, other).moment -
+             resultant(loads.centroid, loads.force, other).moment)
+                .norm(),
             1e-10 * moment_scale * 10);
   EXPECT_LE(m.max_projection_distance_m, 0.0035);
   EXPECT_GT(m.correction_ratio, 0);     // points off the surface: a moment to restore
@@ -78,7 +83,8 @@ TEST(ForceMap, RandomLoadsKeepTotalForceAndMomentTo1e10) {
   // The check is sharp: the same forces at the points on the surface they were offset from
   // (by ≤ 2 mm) already change the moment by far more than 1e-10 (what spreading without the
   // correction step would leave).
-  EXPECT_GT((resultant(on_surface, loads.force, axis_point).moment - dem.moment).norm(), 1e-6 * moment_scale);
+  EXPECT_GT((resultant(on_surface, loads.force, axis_point).moment - dem.moment).norm(),
+            1e-6 * moment_scale);
 }
 
 TEST(ForceMap, UniformPressureGivesConsistentNodalLoadsAwayFromEdges) {
@@ -92,15 +98,17 @@ TEST(ForceMap, UniformPressureGivesConsistentNodalLoadsAwayFromEdges) {
     for (int i = 0; i <= nx; ++i) fe.nodes.emplace_back(i * h, j * h, z);
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i)
-      fe.quads.push_back({j * (nx + 1) + i, j * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i});
+      fe.quads.push_back({j * (nx + 1) + i, j * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i + 1,
+                          (j + 1) * (nx + 1) + i});
   TriangleLoads loads;
   const int m = 10 * nx, n = 10 * ny;
   const double d = h / 10;
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < m; ++i) {
-      const Eigen::Vector3d a(i * d, j * d, z), b((i + 1) * d, j * d, z), c((i + 1) * d, (j + 1) * d, z),
-          e(i * d, (j + 1) * d, z);
-      for (const auto& tri : {std::array<Eigen::Vector3d, 3>{a, b, c}, std::array<Eigen::Vector3d, 3>{a, c, e}}) {
+      const Eigen::Vector3d a(i * d, j * d, z), b((i + 1) * d, j * d, z),
+          c((i + 1) * d, (j + 1) * d, z), e(i * d, (j + 1) * d, z);
+      for (const auto& tri :
+           {std::array<Eigen::Vector3d, 3>{a, b, c}, std::array<Eigen::Vector3d, 3>{a, c, e}}) {
         loads.centroid.push_back((tri[0] + tri[1] + tri[2]) / 3);
         loads.area_m2.push_back(0.5 * d * d);
         loads.force.push_back(Eigen::Vector3d(0, 0, -p * 0.5 * d * d));
@@ -114,8 +122,8 @@ TEST(ForceMap, UniformPressureGivesConsistentNodalLoadsAwayFromEdges) {
       EXPECT_NEAR(fi.x(), 0.0, 1e-9 * p * h * h);
       EXPECT_NEAR(fi.y(), 0.0, 1e-9 * p * h * h);
     }
-  EXPECT_NEAR(f[0].z(), -p * h * h / 4, 2e-3 * p * h * h);       // corner
-  EXPECT_NEAR(f[5].z(), -p * h * h / 2, 2e-3 * p * h * h);       // edge
+  EXPECT_NEAR(f[0].z(), -p * h * h / 4, 2e-3 * p * h * h);  // corner
+  EXPECT_NEAR(f[5].z(), -p * h * h / 2, 2e-3 * p * h * h);  // edge
 }
 
 TEST(ForceMap, ProjectionOfAPointAboveAFaceAndClampingOutside) {
@@ -137,8 +145,10 @@ TEST(ForceMap, ProjectionOfAPointAboveAFaceAndClampingOutside) {
   tw.quads = {{0, 1, 2, 3}};
   const Eigen::Vector3d x(0.4, 0.6, 0.5);
   const FaceProjection t = project_onto_face(tw, 0, x);
-  const Eigen::Vector3d dxi = (1 - t.eta) * (tw.nodes[1] - tw.nodes[0]) + t.eta * (tw.nodes[2] - tw.nodes[3]);
-  const Eigen::Vector3d deta = (1 - t.xi) * (tw.nodes[3] - tw.nodes[0]) + t.xi * (tw.nodes[2] - tw.nodes[1]);
+  const Eigen::Vector3d dxi =
+      (1 - t.eta) * (tw.nodes[1] - tw.nodes[0]) + t.eta * (tw.nodes[2] - tw.nodes[3]);
+  const Eigen::Vector3d deta =
+      (1 - t.xi) * (tw.nodes[3] - tw.nodes[0]) + t.xi * (tw.nodes[2] - tw.nodes[1]);
   EXPECT_NEAR((t.point - x).dot(dxi), 0, 1e-12);
   EXPECT_NEAR((t.point - x).dot(deta), 0, 1e-12);
 }

@@ -22,7 +22,8 @@ LoadSeries two_triangle_series() {
   s.area_m2 = {1e-4, 2e-4};
   s.wear_volume_m3 = {3e-12, 2e-12};
   s.time_s = {0.0, 0.1, 0.2, 0.4};
-  // Sample k: triangle 0 force (0, a_k, 0) → torque 0.04 a_k; triangle 1 force (0, b_k, 0) → −0.04 b_k.
+  // Sample k: triangle 0 force (0, a_k, 0) → torque 0.04 a_k; triangle 1 force (0, b_k, 0) → −0.04
+  // b_k.
   const double a[] = {1, 5, -2, 3}, b[] = {0, 1, -9, 2};
   for (int k = 0; k < 4; ++k) s.force.push_back({{0, a[k], 0}, {0, b[k], 0}});
   return s;
@@ -93,13 +94,16 @@ TEST(CouplingSettings, DefaultsAndRangeChecks) {
   EXPECT_EQ(s.wear_allowance_m, 0.001);
   EXPECT_EQ(s.holes_per_run, 1.0);
   EXPECT_EQ(s.window_end_or_inf(), std::numeric_limits<double>::infinity());
-  const auto bad = auger::Config::from_string("[coupling]\nwindow_start_s = 6.0\nwindow_end_s = 5.0\n", "c.toml");
+  const auto bad = auger::Config::from_string(
+      "[coupling]\nwindow_start_s = 6.0\nwindow_end_s = 5.0\n", "c.toml");
   try {
     read_coupling(bad);
     FAIL() << "expected an InputError";
   } catch (const auger::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("c.toml: coupling.window_end_s = 5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("c.toml: coupling.window_end_s = 5"), std::string::npos)
+        << e.what();
   }
-  EXPECT_THROW(read_coupling(auger::Config::from_string("[coupling]\nload_window = \"max\"\n", "c.toml")),
-               auger::InputError);
+  EXPECT_THROW(
+      read_coupling(auger::Config::from_string("[coupling]\nload_window = \"max\"\n", "c.toml")),
+      auger::InputError);
 }

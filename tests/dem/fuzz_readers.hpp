@@ -16,7 +16,8 @@ namespace auger::fuzz {
 
 /// The small bed of tests/dem/test_engine.cpp: 5 × 5 × 2 spheres of the peer case.
 inline Config fuzz_bed_config(const std::string& from_csv = "") {
-  std::vector<std::string> sets{"bed.box_m=[0.03, 0.03, 0.2]", "bed.fill_hi_m=[0.0275, 0.0275, 0.01]"};
+  std::vector<std::string> sets{"bed.box_m=[0.03, 0.03, 0.2]",
+                                "bed.fill_hi_m=[0.0275, 0.0275, 0.01]"};
   if (!from_csv.empty()) sets.push_back("bed.from_csv=\"" + from_csv + "\"");
   return Config::from_string("", "fuzz", sets);
 }
@@ -51,7 +52,8 @@ inline FuzzCounts fuzz_checkpoint(int inputs, std::uint64_t seed) {
     write_bytes(file, bytes);
     auto sim = dem::make_bed(cfg, 2);
     sim->load_checkpoint(file);
-    if (bytes != valid) throw std::logic_error("a changed checkpoint was loaded (its checksum should refuse it)");
+    if (bytes != valid)
+      throw std::logic_error("a changed checkpoint was loaded (its checksum should refuse it)");
     sim->run(3);
   });
 }

@@ -36,9 +36,9 @@ ConeResult run(std::vector<std::string> extra) {
   return simulate_cone(test_support::small_cone(sets), opt);
 }
 
-const std::vector<std::string> kBonds{"bonds.enabled=true", "bonds.normal_stiffness_pa_m=5.4e8",
-                                      "bonds.shear_stiffness_pa_m=2.2e8", "bonds.tensile_strength_pa=4e5",
-                                      "bonds.shear_strength_pa=4e5"};
+const std::vector<std::string> kBonds{
+    "bonds.enabled=true", "bonds.normal_stiffness_pa_m=5.4e8", "bonds.shear_stiffness_pa_m=2.2e8",
+    "bonds.tensile_strength_pa=4e5", "bonds.shear_strength_pa=4e5"};
 
 }  // namespace
 
@@ -54,13 +54,15 @@ TEST(BondedCone, BondsRaiseTheConeIndexBreakNearThePathAndConvergeInTheStep) {
   EXPECT_GT(q, 5 * q_loose) << "bonded " << q << " kPa, loose " << q_loose << " kPa";
   EXPECT_NEAR(q_half, q, 0.05 * q) << "the cone index at half the bond step";
   EXPECT_EQ(bonded.bonds["time_step_constraint"], "bonds");
-  EXPECT_EQ(loose.bonds["time_step_constraint"], "dem.jkr_adhesion_steps");  // the paper soil is JKR
+  EXPECT_EQ(loose.bonds["time_step_constraint"],
+            "dem.jkr_adhesion_steps");  // the paper soil is JKR
   EXPECT_LT(bonded.time_step_s, loose.time_step_s);
   EXPECT_EQ(bonded_half.time_step_s, 0.5 * bonded.time_step_s);
   // Broken bonds: most near the surface, none in the bottom band (the tip stays 15 mm above it).
   const auto& bands = bonded.bonds["bonds_by_depth"];
   ASSERT_GE(bands.size(), 3u);
   EXPECT_GT(bonded.bonds["bonds_broken"].get<int>(), 0);
-  EXPECT_GT(bands.front()["broken_fraction"].get<double>(), bands.back()["broken_fraction"].get<double>());
+  EXPECT_GT(bands.front()["broken_fraction"].get<double>(),
+            bands.back()["broken_fraction"].get<double>());
   EXPECT_EQ(bands.back()["broken"].get<int>(), 0);
 }

@@ -88,8 +88,8 @@ TEST(ConeScenario, APreparedBedIsPushedAgainFromItsCsv) {
   };
   ASSERT_GT(mean_deep(first), 0.0);
   EXPECT_NEAR(mean_deep(again) / mean_deep(first), 1.0, 0.25);
-  std::cout << "cone index below 10 mm: prepared " << mean_deep(first) << " kPa, reloaded " << mean_deep(again)
-            << " kPa\n";
+  std::cout << "cone index below 10 mm: prepared " << mean_deep(first) << " kPa, reloaded "
+            << mean_deep(again) << " kPa\n";
   std::filesystem::remove_all(dir);
 }
 
@@ -111,7 +111,8 @@ TEST(ConeScenario, UnitsAndSignOfTheConeIndex) {
   const nlohmann::json j = cone_summary(small_cone(), r);
   EXPECT_EQ(j["scenario"], "cone");
   ASSERT_EQ(j["cone_index_profile"].size(), r.samples.size());
-  EXPECT_DOUBLE_EQ(j["cone_index_profile"].back()["cone_index_kpa"].get<double>(), r.samples.back().cone_index_kpa);
+  EXPECT_DOUBLE_EQ(j["cone_index_profile"].back()["cone_index_kpa"].get<double>(),
+                   r.samples.back().cone_index_kpa);
   EXPECT_DOUBLE_EQ(j["max_cone_index_kpa"].get<double>(), r.max_cone_index_kpa);
 }
 
@@ -143,7 +144,6 @@ TEST(ConeScenario, CohesionlessIndexGrowsAboutLinearlyWithDepth) {
   EXPECT_LT(std::abs(intercept), 0.5 * q.back());
 }
 
-
 namespace {
 
 /// Mean cone index over the samples whose cone base is between the surface and `max_depth_m`.
@@ -165,7 +165,8 @@ TEST(ConeScenario, PistonCompactionRaisesTheConeIndex) {
   ScenarioOptions opt;
   opt.threads = 2;
   opt.quiet = true;
-  const ConeResult c = simulate_cone(small_cone({"cone.compaction_pressure_pa=20000", "cone.depth_m=0.02"}), opt);
+  const ConeResult c =
+      simulate_cone(small_cone({"cone.compaction_pressure_pa=20000", "cone.depth_m=0.02"}), opt);
   const ConeResult& loose = small_result();
   EXPECT_EQ(loose.compaction_peak_pa, 0.0);
   EXPECT_EQ(loose.surface_z_settled_m, loose.surface_z_m);
@@ -179,7 +180,8 @@ TEST(ConeScenario, PistonCompactionRaisesTheConeIndex) {
   EXPECT_GT(c.solid_fraction, c.solid_fraction_settled);
   // Still zero before the first contact; then a clearly higher index once the base is in.
   EXPECT_EQ(c.samples.front().cone_force_n, 0.0);
-  const double q_loose = mean_index_base_in(loose, kDepth_m), q_dense = mean_index_base_in(c, kDepth_m);
+  const double q_loose = mean_index_base_in(loose, kDepth_m),
+               q_dense = mean_index_base_in(c, kDepth_m);
   EXPECT_GT(q_dense, 1.2 * q_loose) << q_dense << " vs " << q_loose << " kPa";
 }
 
@@ -210,7 +212,8 @@ TEST(ConeScenario, LowerLiftCompactedHarderIsStronger) {
   opt.threads = 2;
   opt.quiet = true;
   auto run = [&](const std::string& pressures) {
-    return simulate_cone(small_cone({"pairs.soil_soil.surface_energy_j_m2=5.85", "soil.lifts.thickness_m=[0.04, 0.03]",
+    return simulate_cone(small_cone({"pairs.soil_soil.surface_energy_j_m2=5.85",
+                                     "soil.lifts.thickness_m=[0.04, 0.03]",
                                      "soil.lifts.pressure_pa=" + pressures, "cone.depth_m=0.02"}),
                          opt);
   };
@@ -224,20 +227,24 @@ TEST(ConeScenario, LowerLiftCompactedHarderIsStronger) {
   EXPECT_EQ(c.lifts[1].piston.steps, 0);  // no piston on the upper lift
   EXPECT_EQ(c.lifts[1].surface_m, c.lifts[1].surface_settled_m);
   EXPECT_EQ(u.lifts[0].piston.steps, 0);
-  EXPECT_EQ(c.compaction_peak_pa, 0.0);   // no whole-bed piston
+  EXPECT_EQ(c.compaction_peak_pa, 0.0);  // no whole-bed piston
   EXPECT_EQ(c.lifts[0].bodies, u.lifts[0].bodies);
   struct Zones {
     double up, down, upper_m;
   };
   auto zones = [](const ConeResult& r) {
-    const double upper = r.surface_z_m - r.lifts[0].surface_m;  // the upper lift in the finished bed
-    return Zones{mean_index_tip_in(r, 0.5 * upper, upper), mean_index_tip_in(r, upper + 4 * kRadius_m, 1.0), upper};
+    const double upper =
+        r.surface_z_m - r.lifts[0].surface_m;  // the upper lift in the finished bed
+    return Zones{mean_index_tip_in(r, 0.5 * upper, upper),
+                 mean_index_tip_in(r, upper + 4 * kRadius_m, 1.0), upper};
   };
   const Zones zc = zones(c), zu = zones(u);
   ASSERT_GT(zc.upper_m, 4 * kRadius_m);
-  ASSERT_FALSE(std::isnan(zc.up) || std::isnan(zc.down) || std::isnan(zu.up) || std::isnan(zu.down));
-  std::cerr << "pressed: " << zc.up << " -> " << zc.down << " kPa (upper lift " << zc.upper_m << " m); not pressed: "
-            << zu.up << " -> " << zu.down << " kPa (" << zu.upper_m << " m)\n";  // the numbers of dem/CONE.md
+  ASSERT_FALSE(std::isnan(zc.up) || std::isnan(zc.down) || std::isnan(zu.up) ||
+               std::isnan(zu.down));
+  std::cerr << "pressed: " << zc.up << " -> " << zc.down << " kPa (upper lift " << zc.upper_m
+            << " m); not pressed: " << zu.up << " -> " << zu.down << " kPa (" << zu.upper_m
+            << " m)\n";  // the numbers of dem/CONE.md
   EXPECT_GT(zc.down, zc.up);
   EXPECT_GT(zc.down, 1.15 * zu.down);
 }
@@ -253,7 +260,8 @@ TEST(ConeScenario, TheJkrConeIndexIsConvergedAtTheDefaultStepRule) {
   opt.threads = 1;
   opt.quiet = true;
   opt.out_dir = dir;
-  const std::vector<std::string> paper{"pairs.soil_soil.surface_energy_j_m2=5.85", "cone.depth_m=0.015"};
+  const std::vector<std::string> paper{"pairs.soil_soil.surface_energy_j_m2=5.85",
+                                       "cone.depth_m=0.015"};
   auto with = [&](std::vector<std::string> extra) {
     extra.insert(extra.begin(), paper.begin(), paper.end());
     return small_cone(extra);
@@ -270,7 +278,7 @@ TEST(ConeScenario, TheJkrConeIndexIsConvergedAtTheDefaultStepRule) {
   ASSERT_GT(q(rule), 0.0);
   EXPECT_NEAR(q(half) / q(rule), 1.0, 0.05) << q(half) << " vs " << q(rule) << " kPa";
   EXPECT_LT(q(paper_step), 0.9 * q(rule)) << "25 % T_R: " << q(paper_step) << " kPa";
-  std::cout << "cone index 0-15 mm: 25 % T_R " << q(paper_step) << " kPa, default rule " << q(rule) << " kPa, half "
-            << q(half) << " kPa\n";
+  std::cout << "cone index 0-15 mm: 25 % T_R " << q(paper_step) << " kPa, default rule " << q(rule)
+            << " kPa, half " << q(half) << " kPa\n";
   std::filesystem::remove_all(dir);
 }

@@ -39,7 +39,8 @@ const std::vector<double>& last(const Series& s) { return s.rows.back(); }
 // (a) A sphere put on a turning plate slides, spins up and rolls; with cdt (LIGGGHTS's law) it
 // spirals out to 42 mm in 0.5 s, without rolling friction it orbits at its start radius.
 TEST(CrosscheckSlow, TheTurntableOrbitMatchesLiggghts) {
-  for (const auto& [law, key] : {std::pair{Rolling::cdt, "cdt"}, std::pair{Rolling::none, "none"}}) {
+  for (const auto& [law, key] :
+       {std::pair{Rolling::cdt, "cdt"}, std::pair{Rolling::none, "none"}}) {
     const Series s = turntable(law);
     const auto& e = last(s);
     const double r_mm = 1e3 * std::hypot(e[s.column("x_m")], e[s.column("y_m")]);
@@ -70,9 +71,12 @@ TEST(CrosscheckSlow, CrossingAnEdgeOrVertexKeepsOneContactAndItsSpring) {
       const double x_cross = p.y_m > 0 ? -p.y_m : 0.0;
       std::size_t k = 1;
       while (s.rows[k][ixr] <= x_cross) ++k;
-      const double before = s.rows[k - 1][ix] - s.rows[k - 2][ix], at = s.rows[k][ix] - s.rows[k - 1][ix];
+      const double before = s.rows[k - 1][ix] - s.rows[k - 2][ix],
+                   at = s.rows[k][ix] - s.rows[k - 1][ix];
       EXPECT_NEAR(at / before, 1.0, 1e-3) << p.name;
-      const double lig = peer()["crossing"][p.name]["liggghts"]["ft_step_at_crossing_over_step_before"].get<double>();
+      const double lig =
+          peer()["crossing"][p.name]["liggghts"]["ft_step_at_crossing_over_step_before"]
+              .get<double>();
       EXPECT_NEAR(lig, 1.0, 1e-3) << p.name << " (stored LIGGGHTS number)";
     }
   }
@@ -83,7 +87,8 @@ TEST(CrosscheckSlow, CrossingAnEdgeOrVertexKeepsOneContactAndItsSpring) {
 TEST(CrosscheckSlow, TheConcaveCornerCarriesTwoContactsAsLiggghts) {
   for (const auto& [from, key] : {std::pair{0.0, "flush"}, std::pair{-5.0e-4, "inset"}}) {
     const Series s = corner_press(from);
-    for (const auto& r : s.rows) ASSERT_NEAR(-r[s.column("fz_n")] / hertz_wall_n(2e-5), 1.0, 1e-6) << key;
+    for (const auto& r : s.rows)
+      ASSERT_NEAR(-r[s.column("fz_n")] / hertz_wall_n(2e-5), 1.0, 1e-6) << key;
     const double lig = peer()["corner"][key]["end_fx_liggghts_n"].get<double>();
     EXPECT_NEAR(last(s)[s.column("fx_n")] / lig, 1.0, 1e-3) << key;
   }
@@ -118,7 +123,8 @@ TEST(CrosscheckSlow, RollingOnAWallStopsAsLiggghts) {
       if (std::abs(r[it] - 0.20) < 1e-9) v20 = r[iv];
       if (t_stop == 0 && r[iv] < 1e-3) t_stop = r[it];
     }
-    EXPECT_NEAR((v05 - v20) / 0.15 / (5.0 / 7.0 * 0.05 * kGravity_m_s2), 1.0, 2e-3) << static_cast<int>(law);
+    EXPECT_NEAR((v05 - v20) / 0.15 / (5.0 / 7.0 * 0.05 * kGravity_m_s2), 1.0, 2e-3)
+        << static_cast<int>(law);
     EXPECT_NEAR(t_stop / lig["stop_s"].get<double>(), 1.0, 0.01) << static_cast<int>(law);
     if (law == Rolling::sds) {
       const double epsd3 = peer()["rolling"]["sds"]["liggghts"]["omega_at_0.5_s"].get<double>();
@@ -128,9 +134,11 @@ TEST(CrosscheckSlow, RollingOnAWallStopsAsLiggghts) {
 }
 
 // (e) A column of 392 spheres collapsing on a floor: the median runout over 4 start seeds is that
-// of LIGGGHTS within the seed scatter (±2 mm of ~60 mm with cdt, ±7 of ~160 without rolling friction).
+// of LIGGGHTS within the seed scatter (±2 mm of ~60 mm with cdt, ±7 of ~160 without rolling
+// friction).
 TEST(CrosscheckSlow, TheCollapsingColumnRunsOutAsInLiggghts) {
-  for (const auto& [law, key] : {std::pair{Rolling::cdt, "cdt"}, std::pair{Rolling::none, "none"}}) {
+  for (const auto& [law, key] :
+       {std::pair{Rolling::cdt, "cdt"}, std::pair{Rolling::none, "none"}}) {
     double sum = 0;
     for (std::uint64_t seed = 1; seed <= 4; ++seed) {
       const Series s = column_collapse(law, 7, 8, seed);
@@ -152,8 +160,10 @@ TEST(CrosscheckSlow, TheCollapsingColumnRunsOutAsInLiggghts) {
 // layer). LAMMPS's numbers: validation/peer/jkr_column_lammps.csv (run.sh's rows).
 TEST(CrosscheckSlow, TheCohesiveColumnSettlesAsInLammps) {
   // LAMMPS's rows: a comment line (the peer and its version), the header, one row per run.
-  const io::CsvTable t = io::read_csv(std::string(AUGER_SOURCE_DIR) + "/validation/peer/jkr_column_lammps.csv");
-  const auto g = t.numbers("gamma_j_m2"), zc = t.numbers("z_cm_m"), el = t.numbers("elevated_fraction");
+  const io::CsvTable t =
+      io::read_csv(std::string(AUGER_SOURCE_DIR) + "/validation/peer/jkr_column_lammps.csv");
+  const auto g = t.numbers("gamma_j_m2"), zc = t.numbers("z_cm_m"),
+             el = t.numbers("elevated_fraction");
   std::map<double, std::vector<std::array<double, 2>>> peer_runs;  // γ → (z_cm, elevated) per seed
   for (std::size_t k = 0; k < g.size(); ++k) peer_runs[g[k]].push_back({zc[k], el[k]});
   for (double gamma : {0.5, 2.0, 5.85}) {

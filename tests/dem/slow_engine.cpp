@@ -25,8 +25,10 @@ using auger::dem::test_support::same_state;
 
 TEST(Engine, TwoThreadRunsAreBitwiseReproducibleAndRestartable) {
   // 14 × 14 × 12 = 2352 spheres: above the threshold where the loops run in parallel.
-  const Config cfg = Config::from_string(
-      "", "test", {"bed.box_m=[0.07, 0.07, 0.2]", "bed.fill_hi_m=[0.068, 0.068, 0.058]", "dem.sort_interval_steps=100"});
+  const Config cfg =
+      Config::from_string("", "test",
+                          {"bed.box_m=[0.07, 0.07, 0.2]", "bed.fill_hi_m=[0.068, 0.068, 0.058]",
+                           "dem.sort_interval_steps=100"});
   const int before = omp_get_max_threads();
   omp_set_num_threads(2);
   auto a = make_bed(cfg, 11);

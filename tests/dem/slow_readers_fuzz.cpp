@@ -3,6 +3,10 @@
 
 #include "tests/dem/fuzz_readers.hpp"
 
-TEST(ReadersFuzzLong, FiveThousandMutatedBedCsvFiles) { EXPECT_GT(auger::fuzz::fuzz_bed_csv(5000, 15).refused, 1500); }
+TEST(ReadersFuzzLong, FiveThousandMutatedBedCsvFiles) {
+  EXPECT_GT(auger::fuzz::fuzz_bed_csv(5000, 15).refused, 1500);
+}
 
-TEST(ReadersFuzzLong, FiveThousandMutatedCheckpoints) { EXPECT_GT(auger::fuzz::fuzz_checkpoint(5000, 16).refused, 4500); }
+TEST(ReadersFuzzLong, FiveThousandMutatedCheckpoints) {
+  EXPECT_GT(auger::fuzz::fuzz_checkpoint(5000, 16).refused, 4500);
+}

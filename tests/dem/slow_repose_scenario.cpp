@@ -4,9 +4,8 @@
 // energy (5.85 J/m²) the pull-off force is ~25 particle weights and the soil stands as a vertical
 // face (measured 81–82° by the column step, 0–0.25 % flowed out; reference/peer-findings.md
 // item 1). About 15 s of CPU per run.
-#include <gtest/gtest.h>
-
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 
 #include "core/config.hpp"
 #include "dem/scenario_repose.hpp"
@@ -30,15 +29,18 @@ paraview = false
 hdf5 = false
 [pairs.soil_soil]
 surface_energy_j_m2 = {}
-)", surface_energy_j_m2), "reduced repose");
+)",
+                                         surface_energy_j_m2),
+                             "reduced repose");
 }
 
 TEST(ReposeScenarioSlow, CohesionlessSoilFlowsToAModerateSlope) {
   dem::ScenarioOptions opt;
   opt.quiet = true;
   const auto j = dem::run_scenario(reduced(0.0), opt);
-  for (const char* k : {"scenario", "particles", "steps", "wall_s", "particle_steps_per_s", "repose_angle_deg",
-                        "repose_angle_sd_deg", "seeds", "per_seed", "standing_face"})
+  for (const char* k :
+       {"scenario", "particles", "steps", "wall_s", "particle_steps_per_s", "repose_angle_deg",
+        "repose_angle_sd_deg", "seeds", "per_seed", "standing_face"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_EQ(j["particles"].get<int>(), 400);
   EXPECT_GT(j["spheres"].get<int>(), 400);  // 2-4-sphere clumps in the mix

@@ -14,7 +14,8 @@ inline bool same_state(const Simulation& a, const Simulation& b) {
   const auto &s = a.spheres(), &t = b.spheres();
   if (s.size() != t.size()) return false;
   for (std::size_t i = 0; i < s.size(); ++i)
-    if (s.x[i] != t.x[i] || s.v[i] != t.v[i] || s.omega[i] != t.omega[i] || s.id[i] != t.id[i]) return false;
+    if (s.x[i] != t.x[i] || s.v[i] != t.v[i] || s.omega[i] != t.omega[i] || s.id[i] != t.id[i])
+      return false;
   return true;
 }
 
@@ -22,11 +23,19 @@ inline bool same_state(const Simulation& a, const Simulation& b) {
 /// (γ = 0 soil-soil: the cone index then follows the overburden, q_c ∝ depth), pushed 25 mm deep
 /// at 0.1 m/s from 15 mm above the surface.
 inline Config small_cone(std::vector<std::string> extra = {}) {
-  std::vector<std::string> sets{"scenario.kind=\"cone\"", "cone.bin_diameter_m=0.06", "cone.bin_height_m=0.12",
-                                "soil.radius_m=0.0025", "soil.clump_weights=[1.0, 0.0, 0.0, 0.0]",
-                                "soil.bed_depth_m=0.07", "pairs.soil_soil.surface_energy_j_m2=0.0",
-                                "cone.depth_m=0.025", "cone.speed_m_s=0.1", "cone.start_clearance_m=0.015",
-                                "cone.settle_s=0.3", "cone.sample_depth_m=0.005", "cone.shaft_length_m=0.06",
+  std::vector<std::string> sets{"scenario.kind=\"cone\"",
+                                "cone.bin_diameter_m=0.06",
+                                "cone.bin_height_m=0.12",
+                                "soil.radius_m=0.0025",
+                                "soil.clump_weights=[1.0, 0.0, 0.0, 0.0]",
+                                "soil.bed_depth_m=0.07",
+                                "pairs.soil_soil.surface_energy_j_m2=0.0",
+                                "cone.depth_m=0.025",
+                                "cone.speed_m_s=0.1",
+                                "cone.start_clearance_m=0.015",
+                                "cone.settle_s=0.3",
+                                "cone.sample_depth_m=0.005",
+                                "cone.shaft_length_m=0.06",
                                 "output.paraview=false"};
   sets.insert(sets.end(), extra.begin(), extra.end());
   return Config::from_string("", "test", sets);
@@ -35,16 +44,26 @@ inline Config small_cone(std::vector<std::string> extra = {}) {
 /// A Ø30 mm auger in a Ø60 mm bin of ~450 spheres of 3 mm; 18 mm drilled at 0.1 m/s (the flight,
 /// above the 10 mm tip, engages for the last 8 mm).
 inline Config small_drill(const std::filesystem::path& cache, std::vector<std::string> extra = {}) {
-  std::vector<std::string> sets{"scenario.kind=\"drill\"",     "auger.outer_diameter_m=0.03",
-                                "auger.shaft_diameter_m=0.01", "auger.pitch_m=0.02",
-                                "auger.turns=1.5",             "auger.tip_length_m=0.01",
-                                "auger.max_edge_m=0.004",      "auger.blade_thickness_m=0.002",
-                                "auger.shaft_extension_m=0.02", "drill.bin_diameter_m=0.06",
-                                "drill.bin_height_m=0.06",     "soil.radius_m=0.003",
-                                "soil.clump_weights=[1.0, 0.0, 0.0, 0.0]", "soil.bed_depth_m=0.03",
-                                "drill.depth_m=0.018",         "drill.feed_m_s=0.1",
-                                "drill.start_clearance_m=0.012", "drill.settle_s=0.25",
-                                "drill.sample_interval_s=0.01", "output.paraview=false",
+  std::vector<std::string> sets{"scenario.kind=\"drill\"",
+                                "auger.outer_diameter_m=0.03",
+                                "auger.shaft_diameter_m=0.01",
+                                "auger.pitch_m=0.02",
+                                "auger.turns=1.5",
+                                "auger.tip_length_m=0.01",
+                                "auger.max_edge_m=0.004",
+                                "auger.blade_thickness_m=0.002",
+                                "auger.shaft_extension_m=0.02",
+                                "drill.bin_diameter_m=0.06",
+                                "drill.bin_height_m=0.06",
+                                "soil.radius_m=0.003",
+                                "soil.clump_weights=[1.0, 0.0, 0.0, 0.0]",
+                                "soil.bed_depth_m=0.03",
+                                "drill.depth_m=0.018",
+                                "drill.feed_m_s=0.1",
+                                "drill.start_clearance_m=0.012",
+                                "drill.settle_s=0.25",
+                                "drill.sample_interval_s=0.01",
+                                "output.paraview=false",
                                 "drill.bed_cache_dir=\"" + cache.string() + "\""};
   sets.insert(sets.end(), extra.begin(), extra.end());
   return Config::from_string("", "test", sets);

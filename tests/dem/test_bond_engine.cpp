@@ -68,7 +68,8 @@ int add_soil(Simulation& sim, double density = 2500) {
 }
 
 std::filesystem::path temp_path(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / ("auger_test_bond_engine_" + std::to_string(::getpid()));
+  auto dir = std::filesystem::temp_directory_path() /
+             ("auger_test_bond_engine_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return dir / name;
 }
@@ -78,7 +79,8 @@ bool same_state_by_id(const Simulation& a, const Simulation& b) {
   const auto &s = a.spheres(), &t = b.spheres();
   if (s.size() != t.size()) return false;
   std::vector<int> slot(t.size());
-  for (std::size_t k = 0; k < t.size(); ++k) slot[static_cast<std::size_t>(t.id[k])] = static_cast<int>(k);
+  for (std::size_t k = 0; k < t.size(); ++k)
+    slot[static_cast<std::size_t>(t.id[k])] = static_cast<int>(k);
   for (std::size_t k = 0; k < s.size(); ++k) {
     const auto q = static_cast<std::size_t>(slot[static_cast<std::size_t>(s.id[k])]);
     if (s.x[k] != t.x[q] || s.v[k] != t.v[q] || s.omega[k] != t.omega[q]) return false;
@@ -91,9 +93,10 @@ bool same_bonds(const Simulation& a, const Simulation& b) {
   for (std::size_t k = 0; k < a.bonds().size(); ++k) {
     const Bond &p = a.bonds()[k], &q = b.bonds()[k];
     if (p.id_i != q.id_i || p.id_j != q.id_j || p.state.intact != q.state.intact ||
-        p.state.normal_force_n != q.state.normal_force_n || p.state.shear_force != q.state.shear_force ||
-        p.state.bend_moment != q.state.bend_moment || p.state.twist_moment_nm != q.state.twist_moment_nm ||
-        p.broken_step != q.broken_step || p.stress_ratio != q.stress_ratio)
+        p.state.normal_force_n != q.state.normal_force_n ||
+        p.state.shear_force != q.state.shear_force || p.state.bend_moment != q.state.bend_moment ||
+        p.state.twist_moment_nm != q.state.twist_moment_nm || p.broken_step != q.broken_step ||
+        p.stress_ratio != q.stress_ratio)
       return false;
   }
   return true;
@@ -172,7 +175,8 @@ TEST(BondEngine, ShearedPairCarriesTheClosedFormShearForceAndTorque) {
   const auto& s = sim.spheres();
   const Bond& b = sim.bonds()[0];
   const double u = (s.x[0] - s.x[1]).x();  // relative slide of the upper centre (rotation ~ 0)
-  EXPECT_NEAR(b.state.shear_force.x(), -p.shear_stiffness_pa_m * area * u, 2e-3 * p.shear_stiffness_pa_m * area * u);
+  EXPECT_NEAR(b.state.shear_force.x(), -p.shear_stiffness_pa_m * area * u,
+              2e-3 * p.shear_stiffness_pa_m * area * u);
   // Moments about the origin balance (forces are equal and opposite; torques about each centre).
   const Vector3 total = s.x[0].cross(s.f[0]) + s.torque[0] + s.x[1].cross(s.f[1]) + s.torque[1];
   EXPECT_LT(total.norm(), 1e-12 * (s.f[0].norm() * kR));
@@ -190,8 +194,8 @@ TEST(BondEngine, FreeBondedChainConservesEnergyAndMomentumAtTheChosenStep) {
     std::mt19937_64 rng(3);
     std::normal_distribution<double> g(0.0, 1e-3);
     for (int k = 0; k < 5; ++k)
-      sim.add_sphere(Vector3(k * (2 * kR + 0.01 * kR), 0, 0), kR, m, Vector3(g(rng), g(rng), g(rng)),
-                     Vector3(g(rng), g(rng), g(rng)) / kR);
+      sim.add_sphere(Vector3(k * (2 * kR + 0.01 * kR), 0, 0), kR, m,
+                     Vector3(g(rng), g(rng), g(rng)), Vector3(g(rng), g(rng), g(rng)) / kR);
     sim.set_bond_parameters(bond_params());
     EXPECT_EQ(sim.form_bonds(0.05), 4u);
     const BondStepLimit lim = sim.bond_time_step_limit_s();
@@ -199,7 +203,8 @@ TEST(BondEngine, FreeBondedChainConservesEnergyAndMomentumAtTheChosenStep) {
     const double e0 = sim.energy().kinetic_j() + sim.bond_energy_j();
     const Vector3 p0 = sim.energy().momentum;
     drift = 0;
-    const auto steps = static_cast<int>(200 * kStepsPerBondPeriod / step_fraction);  // ~200 bounded periods
+    const auto steps =
+        static_cast<int>(200 * kStepsPerBondPeriod / step_fraction);  // ~200 bounded periods
     for (int k = 0; k < steps; ++k) {
       sim.step();
       drift = std::max(drift, std::abs(sim.energy().kinetic_j() + sim.bond_energy_j() - e0) / e0);
@@ -227,9 +232,10 @@ TEST(BondEngine, StepLimitBoundsTheFastestModeOfAPairAndGrowsWithCoordination) {
   ASSERT_EQ(pair.form_bonds(0.0), 1u);
   const auto& s = pair.spheres();
   const double mass = s.mass[0], inertia = 1 / s.inv_inertia[0];
-  const double t_pair = bond_shortest_period_s(p, BondSection::of(p, kR, kR), mass, mass, inertia, inertia, kR, kR);
+  const double t_pair =
+      bond_shortest_period_s(p, BondSection::of(p, kR, kR), mass, mass, inertia, inertia, kR, kR);
   const BondStepLimit one = pair.bond_time_step_limit_s();
-  EXPECT_GE(one.omega_bound_rad_s, 2 * kPi / t_pair);  // a bound on the fastest mode
+  EXPECT_GE(one.omega_bound_rad_s, 2 * kPi / t_pair);        // a bound on the fastest mode
   EXPECT_LT(one.omega_bound_rad_s, 1.2 * 2 * kPi / t_pair);  // and not far above it (measured 1.13)
   EXPECT_EQ(one.bonds_of_body, 1);
   EXPECT_NEAR(one.dt_s, 2 * kPi / one.omega_bound_rad_s / kStepsPerBondPeriod, 1e-18);
@@ -268,8 +274,10 @@ TEST(BondEngine, BondsFollowForcedResortsWithIdenticalResults) {
     std::shuffle(sites.begin(), sites.end(), rng);  // inserted out of cell order
     const Vector3 centre = Vector3::Constant(2 * kR + 0.02 * kR), spin(0, 0, 500.0);
     for (const auto& x : sites)
-      sim->add_sphere(x, kR, m, Vector3(0.05, 0.02, 0) + spin.cross(x - centre) + Vector3(g(rng), g(rng), g(rng)),
-                      spin + Vector3(g(rng), 0, 0) / kR);
+      sim->add_sphere(
+          x, kR, m,
+          Vector3(0.05, 0.02, 0) + spin.cross(x - centre) + Vector3(g(rng), g(rng), g(rng)),
+          spin + Vector3(g(rng), 0, 0) / kR);
     BondParameters p = bond_params();
     p.tensile_strength_pa = 3e4;  // some break on the way
     sim->set_bond_parameters(p);
@@ -282,7 +290,8 @@ TEST(BondEngine, BondsFollowForcedResortsWithIdenticalResults) {
   unsorted->run(10000);
   EXPECT_GT(sorted->rebuilds(), 20);
   bool permuted = false;
-  for (std::size_t k = 0; k < sorted->spheres().size(); ++k) permuted |= sorted->spheres().id[k] != unsorted->spheres().id[k];
+  for (std::size_t k = 0; k < sorted->spheres().size(); ++k)
+    permuted |= sorted->spheres().id[k] != unsorted->spheres().id[k];
   EXPECT_TRUE(permuted);
   EXPECT_TRUE(same_state_by_id(*sorted, *unsorted));
   EXPECT_TRUE(same_bonds(*sorted, *unsorted));
@@ -304,7 +313,8 @@ TEST(BondEngine, BondLoadsDoNotDependOnTheThreadCount) {
     for (int z = 0; z < 13; ++z)
       for (int y = 0; y < 13; ++y)
         for (int x = 0; x < 13; ++x)
-          sim->add_sphere(Vector3(x, y, z) * (2 * kR + 0.02 * kR), kR, m, Vector3(g(rng), g(rng), g(rng)));
+          sim->add_sphere(Vector3(x, y, z) * (2 * kR + 0.02 * kR), kR, m,
+                          Vector3(g(rng), g(rng), g(rng)));
     BondParameters p = bond_params();
     p.tensile_strength_pa = 2e5;
     sim->set_bond_parameters(p);
@@ -324,8 +334,10 @@ TEST(BondEngine, BondLoadsDoNotDependOnTheThreadCount) {
 TEST(BondEngine, BondedRestartMatchesTheUninterruptedRunBitForBit) {
   // A settled peer bed (contacts, gravity, walls), bonded, pushed by its own weight and a kick;
   // checkpoint in the middle, restart into a fresh engine with the same set-up.
-  const Config cfg = Config::from_string(
-      "", "test", {"bed.box_m=[0.03, 0.03, 0.2]", "bed.fill_hi_m=[0.0275, 0.0275, 0.03]", "dem.sort_interval_steps=100"});
+  const Config cfg =
+      Config::from_string("", "test",
+                          {"bed.box_m=[0.03, 0.03, 0.2]", "bed.fill_hi_m=[0.0275, 0.0275, 0.03]",
+                           "dem.sort_interval_steps=100"});
   constexpr double kTensile = 2e3;
   double dt = 0;
   auto make = [&] {
@@ -335,7 +347,8 @@ TEST(BondEngine, BondedRestartMatchesTheUninterruptedRunBitForBit) {
     EXPECT_GT(sim->form_bonds(0.3), 100u);
     dt = std::min(sim->time_step_s(), sim->bond_time_step_limit_s().dt_s);
     sim->set_time_step(dt);
-    for (std::size_t k = 0; k < sim->spheres().size(); k += 7) sim->spheres().v[k] += Vector3(0.05, 0, 0.1);
+    for (std::size_t k = 0; k < sim->spheres().size(); k += 7)
+      sim->spheres().v[k] += Vector3(0.05, 0, 0.1);
     return sim;
   };
   auto whole = make();
@@ -352,14 +365,16 @@ TEST(BondEngine, BondedRestartMatchesTheUninterruptedRunBitForBit) {
   resumed->run(400);
   EXPECT_TRUE(auger::dem::test_support::same_state(*whole, *resumed));
   EXPECT_TRUE(same_bonds(*whole, *resumed));
-  EXPECT_GT(whole->bonds().size() - whole->intact_bonds(), 0u) << "the kick should break some bonds";
+  EXPECT_GT(whole->bonds().size() - whole->intact_bonds(), 0u)
+      << "the kick should break some bonds";
   // Equal states write equal files (no uninitialised bytes).
   const auto again = temp_path("bonded_restart_again.bin");
   resumed->save_checkpoint(again);
   const auto path_whole = temp_path("bonded_whole.bin");
   whole->save_checkpoint(path_whole);
   std::ifstream fa(again, std::ios::binary), fb(path_whole, std::ios::binary);
-  const std::string a((std::istreambuf_iterator<char>(fa)), {}), b((std::istreambuf_iterator<char>(fb)), {});
+  const std::string a((std::istreambuf_iterator<char>(fa)), {}),
+      b((std::istreambuf_iterator<char>(fb)), {});
   EXPECT_EQ(a, b);
   // The format is 05: a file claiming 04 is refused with a clear message.
   std::string old = a;
@@ -378,7 +393,8 @@ TEST(BondEngine, NoBondsLeavesTheEngineUnchanged) {
   // Bond parameters set and a formation that finds no pair (an overlap of half the radius is
   // asked for): the run is bit-identical to one that never heard of bonds. Then one bond of a
   // pair of the bed changes it (so the comparison can fail).
-  const Config cfg = Config::from_string("", "test", {"bed.box_m=[0.03, 0.03, 0.2]", "bed.fill_hi_m=[0.0275, 0.0275, 0.03]"});
+  const Config cfg = Config::from_string(
+      "", "test", {"bed.box_m=[0.03, 0.03, 0.2]", "bed.fill_hi_m=[0.0275, 0.0275, 0.03]"});
   auto plain = make_bed(cfg, 4);
   auto empty = make_bed(cfg, 4);
   auto bonded = make_bed(cfg, 4);
@@ -406,18 +422,19 @@ TEST(BondEngine, BondConfigErrorsNameTheKey) {
     }
     return std::string();
   };
-  for (const char* set : {"bonds.normal_stiffness_pa_m=-1.0", "bonds.shear_stiffness_pa_m=0.0",
-                          "bonds.radius_multiplier=0.0", "bonds.tensile_strength_pa=-5.0",
-                          "bonds.shear_strength_pa=\"strong\"", "bonds.damping_ratio=1.5",
-                          "bonds.formation_gap_ratio=2.0", "bonds.depth_band_m=0.0", "bonds.steps_per_period=2.0",
-                          "bonds.enabled=1",
-                          "bonds.scenarios=[\"repose\"]"}) {
+  for (const char* set :
+       {"bonds.normal_stiffness_pa_m=-1.0", "bonds.shear_stiffness_pa_m=0.0",
+        "bonds.radius_multiplier=0.0", "bonds.tensile_strength_pa=-5.0",
+        "bonds.shear_strength_pa=\"strong\"", "bonds.damping_ratio=1.5",
+        "bonds.formation_gap_ratio=2.0", "bonds.depth_band_m=0.0", "bonds.steps_per_period=2.0",
+        "bonds.enabled=1", "bonds.scenarios=[\"repose\"]"}) {
     const std::string msg = message(set);
     const std::string key(set, std::string(set).find('='));
     EXPECT_NE(msg.find(key), std::string::npos) << set << " -> " << msg;
   }
   EXPECT_EQ(message("bonds.enabled=true"), "");
-  const BondConfig b = read_bonds(Config::from_string("", "t", {"bonds.enabled=true", "bonds.scenarios=[\"cone\"]"}));
+  const BondConfig b = read_bonds(
+      Config::from_string("", "t", {"bonds.enabled=true", "bonds.scenarios=[\"cone\"]"}));
   EXPECT_TRUE(b.applies("cone"));
   EXPECT_FALSE(b.applies("drill"));
   EXPECT_FALSE(b.applies("repose"));
@@ -430,8 +447,9 @@ TEST(BondEngine, BondedDrillBreaksBondsAndReportsThemByDepth) {
   const auto cache = temp_path("drill_cache");
   const std::vector<std::string> soil{"soil.clump_weights=[1.0, 1.0, 0.0, 0.0]"};
   std::vector<std::string> bonded_sets = soil;
-  for (const char* s : {"bonds.enabled=true", "bonds.normal_stiffness_pa_m=1.0e8", "bonds.shear_stiffness_pa_m=4.0e7",
-                        "bonds.tensile_strength_pa=2.0e4", "bonds.shear_strength_pa=2.0e4"})
+  for (const char* s : {"bonds.enabled=true", "bonds.normal_stiffness_pa_m=1.0e8",
+                        "bonds.shear_stiffness_pa_m=4.0e7", "bonds.tensile_strength_pa=2.0e4",
+                        "bonds.shear_strength_pa=2.0e4"})
     bonded_sets.emplace_back(s);
   ScenarioOptions opt;
   opt.quiet = true;
@@ -443,7 +461,8 @@ TEST(BondEngine, BondedDrillBreaksBondsAndReportsThemByDepth) {
   EXPECT_EQ(loose["time_step_constraint"], "dem.jkr_adhesion_steps");  // the paper's JKR soil
   const auto formed = bonded["bonds_formed"].get<std::size_t>();
   const auto broken = bonded["bonds_broken"].get<std::size_t>();
-  EXPECT_GT(formed, bonded["spheres"].get<std::size_t>());  // more than one bond per sphere on average
+  EXPECT_GT(formed,
+            bonded["spheres"].get<std::size_t>());  // more than one bond per sphere on average
   EXPECT_GT(broken, 0u);
   EXPECT_LT(broken, formed);
   std::size_t sum_formed = 0, sum_broken = 0;

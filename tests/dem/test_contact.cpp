@@ -18,8 +18,8 @@ Material steel() { return {"steel", 7.94e10, 0.30, 7850}; }
 PairProperties soil_soil() { return {0.65, 0.36, 0.2, 5.85}; }
 PairProperties soil_steel() { return {0.2, 0.5, 0.05, 0.0}; }
 
-constexpr double kRadius_m = 0.004;                 // the paper's soil spheres, radius 4 mm
-constexpr double kRStar_m = kRadius_m / 2;          // two equal spheres
+constexpr double kRadius_m = 0.004;         // the paper's soil spheres, radius 4 mm
+constexpr double kRStar_m = kRadius_m / 2;  // two equal spheres
 constexpr double kGamma_j_m2 = 5.85;
 
 TEST(PairConstants, EffectiveModuliFollowTheFormulas) {
@@ -33,7 +33,8 @@ TEST(PairConstants, EffectiveModuliFollowTheFormulas) {
   // PHYSICS.md quotes E* = 1.538 MPa soil–soil: E = 2.7 MPa, E* = E / (2 (1 − ν²)).
   EXPECT_NEAR(ss.e_star_pa, 2.7e6 / (2 * (1 - 0.35 * 0.35)), 1e-6);
   EXPECT_NEAR(ss.e_star_pa / 1e6, 1.538, 5e-4);
-  EXPECT_NEAR(ss.beta, std::log(0.65) / std::sqrt(std::log(0.65) * std::log(0.65) + kPi * kPi), 1e-15);
+  EXPECT_NEAR(ss.beta, std::log(0.65) / std::sqrt(std::log(0.65) * std::log(0.65) + kPi * kPi),
+              1e-15);
   EXPECT_LT(ss.beta, 0);
   EXPECT_DOUBLE_EQ(make_pair_constants(soil(), soil(), {1.0, 0.3, 0.1, 0}).beta, 0.0);
 }
@@ -86,7 +87,8 @@ TEST_F(JkrClosedForms, CriticalRadiusIsMinusThreeHalves) {
   const double ac = jkr_critical_contact_radius(g, es, r);
   EXPECT_NEAR(jkr_force(ac, g, es, r) / scale, -1.5, 1e-12);
   // δ_c lies above the turning point, so the stable branch covers [δ_c, ∞).
-  EXPECT_GT(jkr_critical_overlap(g, es, r), jkr_overlap(jkr_turning_contact_radius(g, es, r), g, es, r));
+  EXPECT_GT(jkr_critical_overlap(g, es, r),
+            jkr_overlap(jkr_turning_contact_radius(g, es, r), g, es, r));
 }
 
 TEST_F(JkrClosedForms, CriticalOverlapOfThePaperSoilIsMinus78Micrometres) {
@@ -192,11 +194,13 @@ TEST(Evaluate, JkrQuasiStaticLoopReachesMinus3PiGammaRAndSnapsOffAtCriticalOverl
   const double step = 1e-4 * std::abs(dc);
   ContactHistory h;
   double delta = 0.5 * dc;
-  for (; delta < 0; delta += step) ASSERT_FALSE(evaluate(HertzMindlinJKR{}, pc, approach(delta), h, 1e-6).active);
+  for (; delta < 0; delta += step)
+    ASSERT_FALSE(evaluate(HertzMindlinJKR{}, pc, approach(delta), h, 1e-6).active);
   const ContactResult jump = evaluate(HertzMindlinJKR{}, pc, approach(delta), h, 1e-6);
   ASSERT_TRUE(jump.active);
   EXPECT_NEAR(jump.normal_force_n / pgr, -8.0 / 3.0, 1e-3);
-  for (; delta < 0.05 * kRStar_m; delta += step) evaluate(HertzMindlinJKR{}, pc, approach(delta), h, 1e-6);
+  for (; delta < 0.05 * kRStar_m; delta += step)
+    evaluate(HertzMindlinJKR{}, pc, approach(delta), h, 1e-6);
   double f_min = 0, last_delta = 0;
   for (;; delta -= step) {
     const ContactResult r = evaluate(HertzMindlinJKR{}, pc, approach(delta), h, 1e-6);
@@ -204,8 +208,8 @@ TEST(Evaluate, JkrQuasiStaticLoopReachesMinus3PiGammaRAndSnapsOffAtCriticalOverl
     f_min = std::min(f_min, r.normal_force_n);
     last_delta = delta;
   }
-  EXPECT_NEAR(f_min / pgr, -3.0, 1e-6);          // the pull-off force of the force law
-  EXPECT_NEAR(last_delta, dc, 1.01 * step);      // snaps off at δ_c
+  EXPECT_NEAR(f_min / pgr, -3.0, 1e-6);      // the pull-off force of the force law
+  EXPECT_NEAR(last_delta, dc, 1.01 * step);  // snaps off at δ_c
   EXPECT_LT(delta, dc);
 }
 
@@ -227,7 +231,8 @@ TEST(Evaluate, JkrInTensionDampsAndCapsWithTheContactRadius) {
   const ContactResult r0 = evaluate(HertzMindlinJKR{}, pc, approach(0.0), h0, 1e-6);
   const ContactResult r1 = evaluate(HertzMindlinJKR{}, pc, approach(0.0, v), h1, 1e-6);
   const double a = r0.contact_radius_m;
-  EXPECT_NEAR(a, std::cbrt(4 * kPi * pc.gamma_j_m2 * kRStar_m * kRStar_m / pc.e_star_pa), 1e-12 * a);
+  EXPECT_NEAR(a, std::cbrt(4 * kPi * pc.gamma_j_m2 * kRStar_m * kRStar_m / pc.e_star_pa),
+              1e-12 * a);
   const double c_n = -2 * std::sqrt(5.0 / 6.0) * pc.beta * std::sqrt(2 * pc.e_star_pa * a * m_star);
   EXPECT_NEAR(r0.normal_force_n - r1.normal_force_n, c_n * v, 1e-9 * c_n * v);
   ContactHistory h;
@@ -236,7 +241,8 @@ TEST(Evaluate, JkrInTensionDampsAndCapsWithTheContactRadius) {
   h.xi = Vec3(1e-3, 0, 0);
   const ContactResult r = evaluate(HertzMindlinJKR{}, pc, approach(0.0), h, 1e-6);
   EXPECT_LT(r.normal_force_n, 0);  // in tension ...
-  EXPECT_NEAR(-r.force_on_i.x(), pc.mu_s * (6.0 - 8.0 / 3.0) * pgr, 1e-9 * pgr);  // ... with friction
+  EXPECT_NEAR(-r.force_on_i.x(), pc.mu_s * (6.0 - 8.0 / 3.0) * pgr,
+              1e-9 * pgr);  // ... with friction
   EXPECT_NEAR(8 * pc.g_star_pa * a * h.xi.norm(), pc.mu_s * (6.0 - 8.0 / 3.0) * pgr, 1e-9 * pgr);
 }
 
@@ -282,8 +288,10 @@ TEST(RollingTorque, OpposesTheSpinWithConstantMagnitude) {
 }
 
 TEST(ModelVariant, JkrPairsGetTheJkrModel) {
-  EXPECT_TRUE(std::holds_alternative<HertzMindlinJKR>(model_for(make_pair_constants(soil(), soil(), soil_soil()))));
-  EXPECT_TRUE(std::holds_alternative<HertzMindlin>(model_for(make_pair_constants(soil(), steel(), soil_steel()))));
+  EXPECT_TRUE(std::holds_alternative<HertzMindlinJKR>(
+      model_for(make_pair_constants(soil(), soil(), soil_soil()))));
+  EXPECT_TRUE(std::holds_alternative<HertzMindlin>(
+      model_for(make_pair_constants(soil(), steel(), soil_steel()))));
 }
 
 }  // namespace

@@ -27,7 +27,8 @@ struct ImpactOutcome {
 // Head-on impact along x. Two equal free spheres (`wall` false) or one sphere on a fixed plane
 // (`wall` true). Velocity Verlet with the force evaluated at the half-step velocity; contact
 // start and end times are interpolated linearly on δ.
-ImpactOutcome impact(const PairConstants& pc, bool wall, double speed_m_s, double steps_per_contact) {
+ImpactOutcome impact(const PairConstants& pc, bool wall, double speed_m_s,
+                     double steps_per_contact) {
   const double m = sphere_mass_kg(kRadius_m);
   const double r_star = wall ? kRadius_m : kRadius_m / 2;
   const double m_star = wall ? m : m / 2;
@@ -75,9 +76,11 @@ TEST(NormalImpact, ElasticContactTimeIsHertz) {
       const double r_star = wall ? kRadius_m : kRadius_m / 2, m_star = wall ? m : m / 2;
       const ImpactOutcome o = impact(pc, wall, v, 1000);
       // PHYSICS.md's rounded form 2.87 (m*² / (R* E*² v))^(1/5)
-      const double tc = 2.87 * std::pow(m_star * m_star / (r_star * pc.e_star_pa * pc.e_star_pa * v), 0.2);
+      const double tc =
+          2.87 * std::pow(m_star * m_star / (r_star * pc.e_star_pa * pc.e_star_pa * v), 0.2);
       EXPECT_NEAR(o.contact_time_s / tc, 1.0, 0.01) << "wall " << wall << " v " << v;
-      EXPECT_NEAR(o.contact_time_s / hertz_contact_time_s(m_star, r_star, pc.e_star_pa, v), 1.0, 2e-3);
+      EXPECT_NEAR(o.contact_time_s / hertz_contact_time_s(m_star, r_star, pc.e_star_pa, v), 1.0,
+                  2e-3);
       EXPECT_NEAR(o.restitution, 1.0, 1e-3);
     }
   }
@@ -88,7 +91,8 @@ TEST(NormalImpact, RestitutionEqualsTheInputCoefficient) {
   for (bool wall : {false, true}) {
     for (double e : {0.2, 0.4, 0.65, 0.9}) {
       for (double v : {0.2, 1.0}) {
-        const ImpactOutcome o = impact(hertz_pair(soil(), wall ? steel() : soil(), e), wall, v, 1000);
+        const ImpactOutcome o =
+            impact(hertz_pair(soil(), wall ? steel() : soil(), e), wall, v, 1000);
         EXPECT_NEAR(o.restitution / e, 1.0, 0.01) << "wall " << wall << " e " << e << " v " << v;
       }
     }
@@ -100,15 +104,17 @@ TEST(NormalImpact, NearlyElasticContactTimeStaysHertz) {
   const PairConstants pc = hertz_pair(soil(), soil(), 0.95);
   const double m = sphere_mass_kg(kRadius_m);
   const ImpactOutcome o = impact(pc, false, 0.5, 1000);
-  EXPECT_NEAR(o.contact_time_s / hertz_contact_time_s(m / 2, kRadius_m / 2, pc.e_star_pa, 0.5), 1.0, 0.01);
-  EXPECT_GT(impact(hertz_pair(soil(), soil(), 0.65), false, 0.5, 1000).contact_time_s, o.contact_time_s);
+  EXPECT_NEAR(o.contact_time_s / hertz_contact_time_s(m / 2, kRadius_m / 2, pc.e_star_pa, 0.5), 1.0,
+              0.01);
+  EXPECT_GT(impact(hertz_pair(soil(), soil(), 0.65), false, 0.5, 1000).contact_time_s,
+            o.contact_time_s);
 }
 
 // A block (a sphere that cannot rotate) resting on a plane tilted by θ: gravity in the plane's
 // frame is g (sin θ, 0, −cos θ). It must stick for tan θ < μs and slide with acceleration
 // g (sin θ − μs cos θ) above.
 struct InclineOutcome {
-  double displacement_m, speed_m_s;  // at the end
+  double displacement_m, speed_m_s;          // at the end
   double mid_displacement_m, mid_speed_m_s;  // at half time
 };
 InclineOutcome incline(const PairConstants& pc, double theta, double duration_s) {
@@ -117,8 +123,9 @@ InclineOutcome incline(const PairConstants& pc, double theta, double duration_s)
                                            soil().poisson_ratio);
   const Vec3 g(kGravity_m_s2 * std::sin(theta), 0, -kGravity_m_s2 * std::cos(theta));
   // start at the static overlap of the normal load: (4/3) E* sqrt(R) δ^(3/2) = m g cos θ
-  const double delta0 = std::pow(m * kGravity_m_s2 * std::cos(theta) /
-                                     (4.0 / 3.0 * pc.e_star_pa * std::sqrt(kRadius_m)), 2.0 / 3.0);
+  const double delta0 = std::pow(
+      m * kGravity_m_s2 * std::cos(theta) / (4.0 / 3.0 * pc.e_star_pa * std::sqrt(kRadius_m)),
+      2.0 / 3.0);
   Vec3 x(0, 0, kRadius_m - delta0), v = Vec3::Zero();
   ContactHistory h;
   auto force = [&](const Vec3& vel) {
@@ -159,7 +166,8 @@ TEST(Incline, StartsSlidingAtTanThetaEqualsMu) {
     const double half_s = 0.5 * duration_s;
     EXPECT_NEAR((slide.speed_m_s - slide.mid_speed_m_s) / (a * half_s), 1.0, 0.01) << theta;
     const double dx = slide.displacement_m - slide.mid_displacement_m;
-    EXPECT_NEAR(dx / (slide.mid_speed_m_s * half_s + 0.5 * a * half_s * half_s), 1.0, 0.01) << theta;
+    EXPECT_NEAR(dx / (slide.mid_speed_m_s * half_s + 0.5 * a * half_s * half_s), 1.0, 0.01)
+        << theta;
   }
 }
 
@@ -171,8 +179,10 @@ TEST(Rolling, TypeATorqueStopsARollingSphereOnTime) {
   const double m = sphere_mass_kg(kRadius_m), inertia = 0.4 * m * kRadius_m * kRadius_m;
   const double dt = 0.1 * rayleigh_step_s(kRadius_m, soil().density_kg_m3, soil().shear_modulus_pa,
                                           soil().poisson_ratio);
-  const double delta0 = std::pow(m * kGravity_m_s2 / (4.0 / 3.0 * pc.e_star_pa * std::sqrt(kRadius_m)), 2.0 / 3.0);
-  Vec3 x(0, 0, kRadius_m - delta0), v(v0, 0, 0), w(0, v0 / kRadius_m, 0);  // ω × (−R z) = v: rolling
+  const double delta0 =
+      std::pow(m * kGravity_m_s2 / (4.0 / 3.0 * pc.e_star_pa * std::sqrt(kRadius_m)), 2.0 / 3.0);
+  Vec3 x(0, 0, kRadius_m - delta0), v(v0, 0, 0),
+      w(0, v0 / kRadius_m, 0);  // ω × (−R z) = v: rolling
   ContactHistory h;
   const Vec3 n = Vec3::UnitZ();
   auto accel = [&](Vec3& f, Vec3& tq) {

@@ -1,5 +1,6 @@
 // Soil-bin drilling: a small end-to-end case (signs, units, zero load before contact), the bed
 // cache, the sign of the drive torque on a turning mesh, and the [soil] building blocks.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -11,8 +12,6 @@
 #include <numbers>
 #include <random>
 #include <set>
-
-#include <fmt/format.h>
 
 #include "core/config.hpp"
 #include "core/error.hpp"
@@ -36,7 +35,8 @@ namespace {
 
 std::filesystem::path temp_dir(const std::string& name) {
   // The process id keeps two builds running this test at once (several build folders) apart.
-  const auto d = std::filesystem::temp_directory_path() / ("auger_test_drill_" + std::to_string(::getpid()) + "_" + name);
+  const auto d = std::filesystem::temp_directory_path() /
+                 ("auger_test_drill_" + std::to_string(::getpid()) + "_" + name);
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
@@ -71,7 +71,8 @@ TEST(DrillScenario, SmallCaseSignsUnitsAndZeroBeforeContact) {
     top = std::max(top, s.depth_m);
   }
   EXPECT_GE(before, 3);
-  EXPECT_NEAR(top, 0.018, 0.0015);  // the run ends at the target depth (one sample interval of feed)
+  EXPECT_NEAR(top, 0.018,
+              0.0015);  // the run ends at the target depth (one sample interval of feed)
   // Signs (PHYSICS.md): the soil resists the rotation (M > 0, Fx > 0) and pushes the auger back up.
   const nlohmann::json sum = drill_summary(cfg, r);
   EXPECT_GT(sum["mean_torque_nm"].get<double>(), 0.0);
@@ -82,8 +83,10 @@ TEST(DrillScenario, SmallCaseSignsUnitsAndZeroBeforeContact) {
   EXPECT_GT(axial, 0.0);
   // Units: P = M ω + Fy v in W; the paper's kW = M n / 9550 with the peak M.
   const double omega = 200.0 * 2 * std::numbers::pi / 60.0;
-  for (const auto& s : r.samples) EXPECT_NEAR(s.power_w, s.torque_nm * omega + s.blade.fy_n * 0.1, 1e-12);
-  EXPECT_NEAR(sum["power_paper_kw"].get<double>(), sum["max_torque_nm"].get<double>() * 200.0 / 9550.0, 1e-15);
+  for (const auto& s : r.samples)
+    EXPECT_NEAR(s.power_w, s.torque_nm * omega + s.blade.fy_n * 0.1, 1e-12);
+  EXPECT_NEAR(sum["power_paper_kw"].get<double>(),
+              sum["max_torque_nm"].get<double>() * 200.0 / 9550.0, 1e-15);
   EXPECT_TRUE(std::filesystem::exists(out / "drill_series.csv"));
   EXPECT_TRUE(std::filesystem::exists(out / "drill_loads.h5"));
   EXPECT_TRUE(std::filesystem::exists(out / "torque_vs_time.svg"));
@@ -92,7 +95,8 @@ TEST(DrillScenario, SmallCaseSignsUnitsAndZeroBeforeContact) {
   // The bed is cached: a second run at another speed reuses it; another radius does not.
   double made = 0;
   bool cached = false;
-  const auto again = prepare_bed(small_drill(cache, {"drill.speed_rpm=300"}), 1, 1, true, made, cached);
+  const auto again =
+      prepare_bed(small_drill(cache, {"drill.speed_rpm=300"}), 1, 1, true, made, cached);
   EXPECT_TRUE(cached);
   EXPECT_EQ(again, r.bed_csv);
   EXPECT_EQ(made, 0.0);
@@ -117,7 +121,8 @@ TEST(DrillScenario, TurningMeshFeelsPositiveDriveTorque) {
   sim.add_sphere(Vector3(0.03, 0, r - 1e-6), r, ms);
   MeshWall disc;
   disc.name = "disc";
-  disc.mesh = meshes::make_rectangle(Vector3(-0.05, -0.05, 0), Vector3(0.1, 0, 0), Vector3(0, 0.1, 0), 0.01);
+  disc.mesh = meshes::make_rectangle(Vector3(-0.05, -0.05, 0), Vector3(0.1, 0, 0),
+                                     Vector3(0, 0.1, 0), 0.01);
   disc.material = mw;
   disc.motion.axis = Vector3::UnitZ();
   disc.motion.angular_speed_rad_s = -5.0;
@@ -132,7 +137,8 @@ TEST(DrillScenario, TurningMeshFeelsPositiveDriveTorque) {
     const Eigen::Matrix3d rot = m.motion.rotation(sim.time_s());
     for (std::size_t t = 0; t < m.mesh.triangles.size(); ++t) {
       const auto& tr = m.mesh.triangles[t];
-      const Vector3 c = (m.mesh.vertices[tr[0]] + m.mesh.vertices[tr[1]] + m.mesh.vertices[tr[2]]) / 3.0;
+      const Vector3 c =
+          (m.mesh.vertices[tr[0]] + m.mesh.vertices[tr[1]] + m.mesh.vertices[tr[2]]) / 3.0;
       acc.add(rot * c, m.load_n[t]);
     }
     m_centroid += acc.loads().torque_nm;
@@ -152,7 +158,7 @@ TEST(Soil, LognormalRadiiHaveTheirMedianAndSpread) {
   mean_log /= static_cast<double>(r.size());
   for (double v : r) var_log += std::pow(std::log(v / s.radius_m) - mean_log, 2);
   var_log /= static_cast<double>(r.size() - 1);
-  EXPECT_NEAR(mean_log, 0.0, 0.01);              // 4 standard errors: 4 · 0.3 / sqrt(20000) = 0.0085
+  EXPECT_NEAR(mean_log, 0.0, 0.01);  // 4 standard errors: 4 · 0.3 / sqrt(20000) = 0.0085
   EXPECT_NEAR(std::sqrt(var_log), 0.3 * 0.986, 0.006);  // truncation at ±3σ shrinks σ by 1.4 %
   for (double v : r) {
     EXPECT_LE(v, s.max_soil_radius_m() * (1 + 1e-12));
@@ -183,7 +189,8 @@ TEST(Soil, BadInputNamesTheKey) {
     }
     return std::string();
   };
-  EXPECT_NE(msg({"soil.stones.volume_fraction=0.1", "soil.stones.diameter_m=0.006"}).find("soil.stones.diameter_m"),
+  EXPECT_NE(msg({"soil.stones.volume_fraction=0.1", "soil.stones.diameter_m=0.006"})
+                .find("soil.stones.diameter_m"),
             std::string::npos);
   EXPECT_NE(msg({"soil.clump_weights=[1.0, 1.0]"}).find("soil.clump_weights"), std::string::npos);
   EXPECT_NE(msg({"soil.psd.log_sd=-0.1"}).find("soil.psd.log_sd"), std::string::npos);
@@ -202,17 +209,20 @@ FillCheck check_fill(const SphereArrays& s, double bin_radius_m) {
   FillCheck c;
   std::vector<std::size_t> idx(s.size());
   for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
-  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return s.x[a].z() < s.x[b].z(); });
+  std::sort(idx.begin(), idx.end(),
+            [&](std::size_t a, std::size_t b) { return s.x[a].z() < s.x[b].z(); });
   double r_max = 0;
   for (std::size_t i = 0; i < s.size(); ++i) r_max = std::max(r_max, s.radius[i]);
   for (std::size_t a = 0; a < idx.size(); ++a) {
     const std::size_t i = idx[a];
-    c.inside = c.inside && s.x[i].head<2>().norm() + s.radius[i] <= bin_radius_m && s.x[i].z() - s.radius[i] >= 0;
+    c.inside = c.inside && s.x[i].head<2>().norm() + s.radius[i] <= bin_radius_m &&
+               s.x[i].z() - s.radius[i] >= 0;
     c.top_m = std::max(c.top_m, s.x[i].z() + s.radius[i]);
     for (std::size_t b = a + 1; b < idx.size() && s.x[idx[b]].z() - s.x[i].z() < 2 * r_max; ++b) {
       const std::size_t j = idx[b];
       if (s.clump[i] >= 0 && s.clump[i] == s.clump[j]) continue;
-      c.max_overlap_m = std::max(c.max_overlap_m, s.radius[i] + s.radius[j] - (s.x[i] - s.x[j]).norm());
+      c.max_overlap_m =
+          std::max(c.max_overlap_m, s.radius[i] + s.radius[j] - (s.x[i] - s.x[j]).norm());
     }
   }
   return c;
@@ -226,8 +236,10 @@ TEST(Soil, OneLayerOrSeveralBands) {
   const SoilSpec none = read_soil(Config::from_string("", "test", {}));
   EXPECT_TRUE(none.bands.empty());
   EXPECT_FALSE(none.has_layer());
-  const SoilSpec one = read_soil(Config::from_string(
-      "", "test", {"soil.layer.top_depth_m=0.02", "soil.layer.stiffness_ratio=2.0", "soil.layer.surface_energy_ratio=3.0"}));
+  const SoilSpec one = read_soil(
+      Config::from_string("", "test",
+                          {"soil.layer.top_depth_m=0.02", "soil.layer.stiffness_ratio=2.0",
+                           "soil.layer.surface_energy_ratio=3.0"}));
   ASSERT_EQ(one.bands.size(), 1u);
   EXPECT_EQ(one.bands[0].top_depth_m, 0.02);
   EXPECT_DOUBLE_EQ(one.bands[0].material.shear_modulus_pa, 2.0 * one.soil.shear_modulus_pa);
@@ -240,7 +252,8 @@ TEST(Soil, OneLayerOrSeveralBands) {
   EXPECT_EQ(three.bands[2].top_depth_m, 0.05);
   EXPECT_DOUBLE_EQ(three.bands[1].material.shear_modulus_pa, 2.0 * three.soil.shear_modulus_pa);
   EXPECT_DOUBLE_EQ(three.bands[2].material.shear_modulus_pa, 4.0 * three.soil.shear_modulus_pa);
-  EXPECT_DOUBLE_EQ(three.bands[2].pair.surface_energy_j_m2, 0.5 * three.soil_pair.surface_energy_j_m2);
+  EXPECT_DOUBLE_EQ(three.bands[2].pair.surface_energy_j_m2,
+                   0.5 * three.soil_pair.surface_energy_j_m2);
   EXPECT_NE(three.bands[0].material.name, three.bands[1].material.name);
 }
 
@@ -260,17 +273,20 @@ TEST(Soil, BandsAreAssignedByTheDepthOfTheBodyCentre) {
   const SoilMaterials m = add_soil_materials(sim, s, wall, PairProperties{});
   ASSERT_EQ(m.bands.size(), 3u);
   // A contact with a band body takes the deeper band's γ; soil and stone keep the soil pair's.
-  EXPECT_DOUBLE_EQ(sim.pair(m.bands[0], m.bands[2]).gamma_j_m2, s.bands[2].pair.surface_energy_j_m2);
+  EXPECT_DOUBLE_EQ(sim.pair(m.bands[0], m.bands[2]).gamma_j_m2,
+                   s.bands[2].pair.surface_energy_j_m2);
   EXPECT_DOUBLE_EQ(sim.pair(m.bands[1], m.soil).gamma_j_m2, s.bands[1].pair.surface_energy_j_m2);
   EXPECT_DOUBLE_EQ(sim.pair(m.stone, m.bands[2]).gamma_j_m2, s.bands[2].pair.surface_energy_j_m2);
   EXPECT_DOUBLE_EQ(sim.pair(m.soil, m.stone).gamma_j_m2, s.soil_pair.surface_energy_j_m2);
   const double r = 0.002;
-  for (double depth : {0.005, 0.02, 0.04, 0.045, 0.06}) sim.add_sphere({0, 0, kSurface_m - depth}, r, m.soil);
+  for (double depth : {0.005, 0.02, 0.04, 0.045, 0.06})
+    sim.add_sphere({0, 0, kSurface_m - depth}, r, m.soil);
   sim.add_sphere({0.02, 0, kSurface_m - 0.06}, 0.0075, m.stone);  // a stone keeps its material
   // A two-sphere clump whose upper sphere lies in band 0 and whose centre lies in band 1: the
   // clump goes whole by its centre.
   ClumpTemplate pair_tpl{"pair", {Vector3(0, 0, -0.003), Vector3(0, 0, 0.003)}, {r, r}};
-  sim.add_clump(sim.add_clump_template(pair_tpl), {0.04, 0, kSurface_m - 0.031}, Eigen::Quaterniond::Identity(), m.soil);
+  sim.add_clump(sim.add_clump_template(pair_tpl), {0.04, 0, kSurface_m - 0.031},
+                Eigen::Quaterniond::Identity(), m.soil);
   std::vector<std::size_t> per_band;
   EXPECT_EQ(assign_soil_materials(sim, s, m, kSurface_m, &per_band), 6u);
   const auto& mat = sim.spheres().material;
@@ -286,10 +302,12 @@ TEST(Soil, BandsAreAssignedByTheDepthOfTheBodyCentre) {
 }
 
 TEST(Soil, LiftsSplitTheBedAndFillFromTheirBase) {
-  const SoilSpec whole = read_soil(Config::from_string("", "test", {"soil.bed_depth_m=0.06", "soil.level=false"}));
+  const SoilSpec whole =
+      read_soil(Config::from_string("", "test", {"soil.bed_depth_m=0.06", "soil.level=false"}));
   const SoilSpec s = read_soil(Config::from_string(
-      "", "test", {"soil.bed_depth_m=0.06", "soil.level=false", "soil.lifts.thickness_m=[0.04, 0.02]",
-                   "soil.lifts.pressure_pa=[20000.0, 0.0]"}));
+      "", "test",
+      {"soil.bed_depth_m=0.06", "soil.level=false", "soil.lifts.thickness_m=[0.04, 0.02]",
+       "soil.lifts.pressure_pa=[20000.0, 0.0]"}));
   ASSERT_EQ(s.lifts.thickness_m.size(), 2u);
   EXPECT_EQ(s.lift(0).bed_depth_m, 0.04);
   EXPECT_TRUE(s.lift(1).lifts.empty());
@@ -297,12 +315,15 @@ TEST(Soil, LiftsSplitTheBedAndFillFromTheirBase) {
   const BedCounts a = bed_counts(s.lift(0), kRadius_m), b = bed_counts(s.lift(1), kRadius_m);
   const BedCounts sum = bed_counts(s, kRadius_m), one = bed_counts(whole, kRadius_m);
   EXPECT_EQ(sum.soil_bodies, a.soil_bodies + b.soil_bodies);
-  EXPECT_NEAR(static_cast<double>(a.soil_bodies), 2.0 * static_cast<double>(b.soil_bodies), 0.01 * a.soil_bodies);
-  EXPECT_NEAR(static_cast<double>(sum.soil_bodies), static_cast<double>(one.soil_bodies), 2.0);  // rounding per lift
+  EXPECT_NEAR(static_cast<double>(a.soil_bodies), 2.0 * static_cast<double>(b.soil_bodies),
+              0.01 * a.soil_bodies);
+  EXPECT_NEAR(static_cast<double>(sum.soil_bodies), static_cast<double>(one.soil_bodies),
+              2.0);  // rounding per lift
   EXPECT_DOUBLE_EQ(sum.column_height_m, a.column_height_m + b.column_height_m);
   // Equal lifts by count; a levelled bed's excess goes to the top lift only.
   const SoilSpec eq = read_soil(Config::from_string(
-      "", "test", {"soil.bed_depth_m=0.06", "soil.lifts.count=3", "soil.lifts.pressure_pa=[3.0, 2.0, 1.0]"}));
+      "", "test",
+      {"soil.bed_depth_m=0.06", "soil.lifts.count=3", "soil.lifts.pressure_pa=[3.0, 2.0, 1.0]"}));
   ASSERT_EQ(eq.lifts.thickness_m.size(), 3u);
   EXPECT_DOUBLE_EQ(eq.lifts.thickness_m[1], 0.02);
   EXPECT_FALSE(eq.lift(0).level);
@@ -341,38 +362,50 @@ TEST(Soil, LiftAndBandInputErrorsNameTheKey) {
   };
   const std::string t2 = "soil.lifts.thickness_m=[0.03, 0.03]";
   EXPECT_EQ(msg({t2, "soil.lifts.pressure_pa=[1.0, 2.0]"}), "no error");
-  EXPECT_TRUE(names({t2, "soil.lifts.pressure_pa=[1.0]"}, "soil.lifts.pressure_pa"));          // lengths differ
-  EXPECT_TRUE(names({"soil.lifts.pressure_pa=[1.0]"}, "soil.lifts.pressure_pa"));              // no lifts
-  EXPECT_TRUE(names({t2, "soil.lifts.pressure_pa=[-1.0, 2.0]"}, "soil.lifts.pressure_pa"));    // negative
+  EXPECT_TRUE(
+      names({t2, "soil.lifts.pressure_pa=[1.0]"}, "soil.lifts.pressure_pa"));      // lengths differ
+  EXPECT_TRUE(names({"soil.lifts.pressure_pa=[1.0]"}, "soil.lifts.pressure_pa"));  // no lifts
+  EXPECT_TRUE(
+      names({t2, "soil.lifts.pressure_pa=[-1.0, 2.0]"}, "soil.lifts.pressure_pa"));  // negative
   EXPECT_TRUE(names({"soil.lifts.thickness_m=[0.07, -0.01]", "soil.lifts.pressure_pa=[1.0, 2.0]"},
-                    "soil.lifts.thickness_m"));                                                  // ≤ 0
+                    "soil.lifts.thickness_m"));  // ≤ 0
   EXPECT_TRUE(names({"soil.lifts.thickness_m=[0.03, 0.0]", "soil.lifts.pressure_pa=[1.0, 2.0]"},
                     "soil.lifts.thickness_m"));
   EXPECT_TRUE(names({"soil.lifts.thickness_m=[0.03, 0.04]", "soil.lifts.pressure_pa=[1.0, 2.0]"},
-                    "soil.lifts.thickness_m"));                                                  // not the bed
+                    "soil.lifts.thickness_m"));  // not the bed
   EXPECT_TRUE(names({"soil.lifts.thickness_m=[0.05, 0.01]", "soil.lifts.pressure_pa=[1.0, 2.0]"},
-                    "soil.lifts.thickness_m"));                                                  // thinner than 2 d
-  EXPECT_TRUE(names({"soil.lifts.count=4", "soil.lifts.pressure_pa=[1.0, 2.0, 3.0, 4.0]"}, "soil.lifts.count"));
-  EXPECT_TRUE(names({"soil.lifts.count=2", t2, "soil.lifts.pressure_pa=[1.0, 2.0]"}, "soil.lifts.count"));
-  EXPECT_TRUE(names({"soil.lifts.count=2", "soil.lifts.pressure_pa=[1.0]"}, "soil.lifts.pressure_pa"));
+                    "soil.lifts.thickness_m"));  // thinner than 2 d
+  EXPECT_TRUE(names({"soil.lifts.count=4", "soil.lifts.pressure_pa=[1.0, 2.0, 3.0, 4.0]"},
+                    "soil.lifts.count"));
+  EXPECT_TRUE(
+      names({"soil.lifts.count=2", t2, "soil.lifts.pressure_pa=[1.0, 2.0]"}, "soil.lifts.count"));
+  EXPECT_TRUE(
+      names({"soil.lifts.count=2", "soil.lifts.pressure_pa=[1.0]"}, "soil.lifts.pressure_pa"));
   EXPECT_TRUE(names({t2, "soil.lifts.pressure_pa=[1.0, 2.0]", "soil.lifts.piston_speed_m_s=0"},
                     "soil.lifts.piston_speed_m_s"));
   EXPECT_TRUE(names({"soil.lifts.hold_s=-1"}, "soil.lifts.hold_s"));
   const std::string b2 = "soil.bands.top_depth_m=[0.01, 0.02]";
-  EXPECT_EQ(msg({b2, "soil.bands.stiffness_ratio=[1.0, 2.0]", "soil.bands.surface_energy_ratio=[1.0, 1.0]"}),
+  EXPECT_EQ(msg({b2, "soil.bands.stiffness_ratio=[1.0, 2.0]",
+                 "soil.bands.surface_energy_ratio=[1.0, 1.0]"}),
             "no error");
-  EXPECT_TRUE(names({b2, "soil.bands.stiffness_ratio=[1.0]", "soil.bands.surface_energy_ratio=[1.0, 1.0]"},
-                    "soil.bands.stiffness_ratio"));
-  EXPECT_TRUE(names({b2, "soil.bands.stiffness_ratio=[1.0, 2.0]", "soil.bands.surface_energy_ratio=[1.0]"},
-                    "soil.bands.surface_energy_ratio"));
+  EXPECT_TRUE(
+      names({b2, "soil.bands.stiffness_ratio=[1.0]", "soil.bands.surface_energy_ratio=[1.0, 1.0]"},
+            "soil.bands.stiffness_ratio"));
+  EXPECT_TRUE(
+      names({b2, "soil.bands.stiffness_ratio=[1.0, 2.0]", "soil.bands.surface_energy_ratio=[1.0]"},
+            "soil.bands.surface_energy_ratio"));
   EXPECT_TRUE(names({"soil.bands.top_depth_m=[0.02, 0.02]", "soil.bands.stiffness_ratio=[1.0, 2.0]",
-                     "soil.bands.surface_energy_ratio=[1.0, 1.0]"}, "soil.bands.top_depth_m"));  // not increasing
+                     "soil.bands.surface_energy_ratio=[1.0, 1.0]"},
+                    "soil.bands.top_depth_m"));  // not increasing
   EXPECT_TRUE(names({"soil.bands.top_depth_m=[0.0]", "soil.bands.stiffness_ratio=[1.0]",
-                     "soil.bands.surface_energy_ratio=[1.0]"}, "soil.bands.top_depth_m"));
-  EXPECT_TRUE(names({b2, "soil.bands.stiffness_ratio=[1.0, 0.0]", "soil.bands.surface_energy_ratio=[1.0, 1.0]"},
-                    "soil.bands.stiffness_ratio"));
-  EXPECT_TRUE(names({b2, "soil.bands.stiffness_ratio=[1.0, 2.0]", "soil.bands.surface_energy_ratio=[1.0, 1.0]",
-                     "soil.layer.top_depth_m=0.03"}, "soil.bands.top_depth_m"));                   // both forms
+                     "soil.bands.surface_energy_ratio=[1.0]"},
+                    "soil.bands.top_depth_m"));
+  EXPECT_TRUE(names(
+      {b2, "soil.bands.stiffness_ratio=[1.0, 0.0]", "soil.bands.surface_energy_ratio=[1.0, 1.0]"},
+      "soil.bands.stiffness_ratio"));
+  EXPECT_TRUE(names({b2, "soil.bands.stiffness_ratio=[1.0, 2.0]",
+                     "soil.bands.surface_energy_ratio=[1.0, 1.0]", "soil.layer.top_depth_m=0.03"},
+                    "soil.bands.top_depth_m"));  // both forms
 }
 
 TEST(Soil, DefaultClumpMixFillsTheDefaultBinWithoutOverlap) {
@@ -388,16 +421,19 @@ TEST(Soil, DefaultClumpMixFillsTheDefaultBinWithoutOverlap) {
   const BedCounts want = bed_counts(s, radius);
   const BedCounts got = fill_cylinder(sim, s, m, radius, 7);
   EXPECT_EQ(got.soil_bodies, want.soil_bodies);
-  EXPECT_GT(sim.clumps().size(), static_cast<std::size_t>(want.soil_bodies) / 2);  // 3 of 4 kinds are clumps
+  EXPECT_GT(sim.clumps().size(),
+            static_cast<std::size_t>(want.soil_bodies) / 2);  // 3 of 4 kinds are clumps
   const FillCheck c = check_fill(sim.spheres(), radius);
   EXPECT_LT(c.max_overlap_m, 0.0);
   EXPECT_TRUE(c.inside);
   EXPECT_LE(c.top_m, want.column_height_m + 1e-12);
   // Solid fraction of the column: the lattice is as dense as the largest clump allows.
   double solid = 0;
-  for (std::size_t b = 0; b < sim.clumps().size(); ++b) solid += sim.clumps().mass[b] / s.soil.density_kg_m3;
+  for (std::size_t b = 0; b < sim.clumps().size(); ++b)
+    solid += sim.clumps().mass[b] / s.soil.density_kg_m3;
   for (std::size_t i = 0; i < sim.spheres().size(); ++i)
-    if (sim.spheres().clump[i] < 0) solid += 4.0 / 3.0 * std::numbers::pi * std::pow(sim.spheres().radius[i], 3);
+    if (sim.spheres().clump[i] < 0)
+      solid += 4.0 / 3.0 * std::numbers::pi * std::pow(sim.spheres().radius[i], 3);
   EXPECT_GT(solid / (std::numbers::pi * radius * radius * c.top_m), 0.2);
 }
 
@@ -424,9 +460,10 @@ TEST(DrillScenario, DefaultClumpBedIsMadeAndLevelled) {
   const auto cache = temp_dir("clump_bed");
   const Config cfg = Config::from_string(
       "", "test",
-      {"scenario.kind=\"drill\"", "auger.outer_diameter_m=0.03", "auger.shaft_diameter_m=0.01", "auger.pitch_m=0.02",
-       "auger.turns=1.5", "auger.tip_length_m=0.01", "drill.bin_diameter_m=0.07", "soil.bed_depth_m=0.04",
-       "drill.depth_m=0.02", "drill.settle_s=0.3", "drill.bed_cache_dir=\"" + cache.string() + "\""});
+      {"scenario.kind=\"drill\"", "auger.outer_diameter_m=0.03", "auger.shaft_diameter_m=0.01",
+       "auger.pitch_m=0.02", "auger.turns=1.5", "auger.tip_length_m=0.01",
+       "drill.bin_diameter_m=0.07", "soil.bed_depth_m=0.04", "drill.depth_m=0.02",
+       "drill.settle_s=0.3", "drill.bed_cache_dir=\"" + cache.string() + "\""});
   double made = 0;
   bool cached = true;
   const auto path = prepare_bed(cfg, 1, 1, true, made, cached);
@@ -449,7 +486,8 @@ TEST(DrillScenario, LiftsReachTheBedPreparation) {
   // holds [soil.lifts] (two beds, two files), and the pressed bed's surface is lower.
   const auto cache = temp_dir("lifts");
   const std::vector<std::string> lifts{"soil.lifts.thickness_m=[0.015, 0.015]", "soil.level=false",
-                                       "drill.settle_s=0.12", "soil.lifts.hold_s=0.02", "soil.lifts.relax_s=0.02"};
+                                       "drill.settle_s=0.12", "soil.lifts.hold_s=0.02",
+                                       "soil.lifts.relax_s=0.02"};
   auto bed = [&](std::vector<std::string> extra, double& surface_m) {
     extra.insert(extra.end(), lifts.begin(), lifts.end());
     double made = 0;
@@ -472,7 +510,8 @@ TEST(DrillScenario, LiftsReachTheBedPreparation) {
   const auto b = bed({"soil.lifts.pressure_pa=[5000.0, 5000.0]"}, pressed);
   EXPECT_NE(a, b);
   EXPECT_GT(loose, 0.02);
-  EXPECT_LT(pressed, loose - 0.003) << pressed << " vs " << loose << " m";  // half a particle diameter
+  EXPECT_LT(pressed, loose - 0.003)
+      << pressed << " vs " << loose << " m";  // half a particle diameter
 }
 
 TEST(MeshWallBroadPhase, ListsEveryTriangleWithinTheMargin) {
@@ -499,10 +538,13 @@ TEST(MeshWallBroadPhase, ListsEveryTriangleWithinTheMargin) {
       const std::set<int> listed(b, e);
       for (std::size_t t = 0; t < m.triangles.size(); ++t) {
         const auto& tr = m.triangles[t];
-        const Vector3 q = closest_point_on_triangle(x, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]).point;
+        const Vector3 q =
+            closest_point_on_triangle(x, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]])
+                .point;
         if ((q - x).norm() < margin) {
           ++near;
-          ASSERT_TRUE(listed.count(static_cast<int>(t))) << m.name << " triangle " << t << " at " << x.transpose();
+          ASSERT_TRUE(listed.count(static_cast<int>(t)))
+              << m.name << " triangle " << t << " at " << x.transpose();
         }
       }
     }
@@ -517,8 +559,9 @@ TEST(DrillScenario, DwellAndWithdrawPhasesAndParaViewLoads) {
   // means. The ParaView series of the auger and the bin carry per-triangle pressure and wear.
   const auto cache = temp_dir("cache");  // the bed of SmallCaseSignsUnitsAndZeroBeforeContact
   const auto out = temp_dir("dwell");
-  const Config cfg = small_drill(cache, {"drill.dwell_s=0.03", "drill.withdraw_m_s=0.3", "output.paraview=true",
-                                         "output.snapshot_interval_s=0.02"});
+  const Config cfg =
+      small_drill(cache, {"drill.dwell_s=0.03", "drill.withdraw_m_s=0.3", "output.paraview=true",
+                          "output.snapshot_interval_s=0.02"});
   ScenarioOptions opt;
   opt.threads = 1;
   opt.quiet = true;
@@ -536,7 +579,8 @@ TEST(DrillScenario, DwellAndWithdrawPhasesAndParaViewLoads) {
     if (s.phase == DrillPhase::kDwell) {
       dwell_depth_lo = std::min(dwell_depth_lo, s.depth_m);
       dwell_depth_hi = std::max(dwell_depth_hi, s.depth_m);
-      EXPECT_NEAR(s.power_w, s.torque_nm * 200.0 * 2 * std::numbers::pi / 60.0, 1e-12);  // no feed: P = M ω
+      EXPECT_NEAR(s.power_w, s.torque_nm * 200.0 * 2 * std::numbers::pi / 60.0,
+                  1e-12);  // no feed: P = M ω
     }
     if (s.phase == DrillPhase::kApproach) {
       EXPECT_LT(s.depth_m, 0.0);
@@ -545,10 +589,13 @@ TEST(DrillScenario, DwellAndWithdrawPhasesAndParaViewLoads) {
       EXPECT_GE(s.depth_m, 0.0);
     }
   }
-  for (int p = 0; p < kDrillPhases; ++p) EXPECT_GE(count[p], 1) << drill_phase_name(static_cast<DrillPhase>(p));
-  EXPECT_EQ(dwell_depth_lo, dwell_depth_hi);                        // no feed in the dwell
-  EXPECT_NEAR(dwell_depth_lo, 0.018, 0.5 * r.time_step_s * 0.1 + 1e-12);  // stopped at the step nearest the depth
-  EXPECT_NEAR(r.samples.back().depth_m, -0.012, 0.3 * 1.5e-4 + 1e-9);  // start height, within one step of withdraw
+  for (int p = 0; p < kDrillPhases; ++p)
+    EXPECT_GE(count[p], 1) << drill_phase_name(static_cast<DrillPhase>(p));
+  EXPECT_EQ(dwell_depth_lo, dwell_depth_hi);  // no feed in the dwell
+  EXPECT_NEAR(dwell_depth_lo, 0.018,
+              0.5 * r.time_step_s * 0.1 + 1e-12);  // stopped at the step nearest the depth
+  EXPECT_NEAR(r.samples.back().depth_m, -0.012,
+              0.3 * 1.5e-4 + 1e-9);  // start height, within one step of withdraw
   // Phase steps add up; the dwell lasts dwell_s.
   std::int64_t steps = 0;
   for (const auto& p : r.phases) steps += p.steps;
@@ -605,15 +652,17 @@ TEST(DrillScenario, StartsClearOfASphereStandingAboveTheSurface) {
   for (double x = -0.024; x <= 0.0241; x += 2 * r)
     for (double y = -0.024; y <= 0.0241; y += 2 * r)
       if (std::hypot(x, y) < 0.026) csv += fmt::format("{:.6f},{:.6f},{:.6f},{:.6f}\n", x, y, r, r);
-  csv += fmt::format("{:.6f},{:.6f},{:.6f},{:.6f}\n", 0.0, 0.0, 3 * r, r);  // on top of the (0,0) sphere
+  csv += fmt::format("{:.6f},{:.6f},{:.6f},{:.6f}\n", 0.0, 0.0, 3 * r,
+                     r);  // on top of the (0,0) sphere
   const auto bed = dir / "bed.csv";
   {
     std::ofstream f(bed);
     f << csv;
   }
-  const Config cfg = small_drill(dir, {"drill.bed_csv=\"" + bed.string() + "\"", "drill.start_clearance_m=0.001",
-                                       "drill.depth_m=0.002", "materials.soil.shear_modulus_pa=3.42e8",
-                                       "pairs.soil_soil.surface_energy_j_m2=0.0", "drill.speed_rpm=100"});
+  const Config cfg =
+      small_drill(dir, {"drill.bed_csv=\"" + bed.string() + "\"", "drill.start_clearance_m=0.001",
+                        "drill.depth_m=0.002", "materials.soil.shear_modulus_pa=3.42e8",
+                        "pairs.soil_soil.surface_energy_j_m2=0.0", "drill.speed_rpm=100"});
   ScenarioOptions opt;
   opt.threads = 1;
   opt.quiet = true;
@@ -632,14 +681,16 @@ TEST(Soil, RayleighStepOfAnEepaSoilIsThatOfItsUnloadingStiffness) {
   // unloading stiffness k2 = k1 / (1 − λp) sets the step (T_R × sqrt(1 − λp) with E_load = E*),
   // for the JKR soil the materials' T_R; stones (100× stiffer) set it when present.
   const SoilSpec jkr = read_soil(Config::from_string("", "test", {"soil.radius_m=0.003"}));
-  const double t_r = rayleigh_step_s(0.003, jkr.soil.density_kg_m3, jkr.soil.shear_modulus_pa, jkr.soil.poisson_ratio);
+  const double t_r = rayleigh_step_s(0.003, jkr.soil.density_kg_m3, jkr.soil.shear_modulus_pa,
+                                     jkr.soil.poisson_ratio);
   EXPECT_DOUBLE_EQ(soil_rayleigh_step_s(jkr), t_r);
   const SoilSpec eepa = read_soil(Config::from_string(
       "", "test",
-      {"soil.radius_m=0.003", "pairs.soil_soil.model=\"eepa\"", "pairs.soil_soil.surface_energy_j_m2=0.0",
-       "pairs.soil_soil.eepa.plasticity_ratio=0.5"}));
+      {"soil.radius_m=0.003", "pairs.soil_soil.model=\"eepa\"",
+       "pairs.soil_soil.surface_energy_j_m2=0.0", "pairs.soil_soil.eepa.plasticity_ratio=0.5"}));
   EXPECT_NEAR(soil_rayleigh_step_s(eepa), t_r * std::sqrt(0.5), 1e-12 * t_r);
-  const SoilSpec stones = read_soil(Config::from_string("", "test", {"soil.radius_m=0.003", "soil.stones.volume_fraction=0.1"}));
+  const SoilSpec stones = read_soil(
+      Config::from_string("", "test", {"soil.radius_m=0.003", "soil.stones.volume_fraction=0.1"}));
   EXPECT_LT(soil_rayleigh_step_s(stones), 0.5 * t_r);
 }
 

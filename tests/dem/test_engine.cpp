@@ -1,12 +1,11 @@
 // DEM engine: neighbour list against brute force, determinism, restart equality, instability
 // guard, config errors of the engine's sections, clump conservation, normal impacts.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <omp.h>
-
 #include <random>
 
 #include "core/config.hpp"
@@ -25,7 +24,8 @@ using namespace auger::dem;
 namespace {
 /// A small bed (5 × 5 × 6 = 150 spheres) of the peer case.
 Config small_bed(std::vector<std::string> extra = {}) {
-  std::vector<std::string> sets{"bed.box_m=[0.03, 0.03, 0.2]", "bed.fill_hi_m=[0.0275, 0.0275, 0.03]"};
+  std::vector<std::string> sets{"bed.box_m=[0.03, 0.03, 0.2]",
+                                "bed.fill_hi_m=[0.0275, 0.0275, 0.03]"};
   for (auto& e : extra) sets.push_back(e);
   return Config::from_string("", "test", sets);
 }
@@ -63,7 +63,8 @@ TEST(Engine, SmallBedHasTheLatticeCount) {
   EXPECT_EQ(peer->spheres().size(), 13200u);  // bench/peers/README.md: 20 × 20 × 33
   for (const auto& x : peer->spheres().x) {
     const double a = 0.0048;
-    for (int k = 0; k < 3; ++k) EXPECT_LE(std::abs(x[k] - a * std::round(x[k] / a)), 0.0003 + 1e-12);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_LE(std::abs(x[k] - a * std::round(x[k] / a)), 0.0003 + 1e-12);
   }
 }
 
@@ -71,8 +72,8 @@ TEST(Engine, NeighborListEqualsBruteForce) {
   auto sim = make_bed(small_bed(), 3);
   sim->run(2500);  // falling and settling: several rebuilds and re-sorts
   ASSERT_GT(sim->rebuilds(), 1);
-  const double extra = sim->settings().skin_m +
-                       interaction_range_m(sim->pair(0, 0), 0.5 * sim->spheres().radius[0]);
+  const double extra =
+      sim->settings().skin_m + interaction_range_m(sim->pair(0, 0), 0.5 * sim->spheres().radius[0]);
   auto brute = brute_force_pairs(sim->spheres(), extra);
   // A list built by the cell grid from the current positions equals the brute-force one.
   CellGrid grid;
@@ -81,7 +82,8 @@ TEST(Engine, NeighborListEqualsBruteForce) {
   list.build(sim->spheres(), grid, extra);
   std::vector<std::pair<int, int>> got;
   for (std::size_t i = 0; i + 1 < list.offsets.size(); ++i)
-    for (int k = list.offsets[i]; k < list.offsets[i + 1]; ++k) got.emplace_back(static_cast<int>(i), list.partner[k]);
+    for (int k = list.offsets[i]; k < list.offsets[i + 1]; ++k)
+      got.emplace_back(static_cast<int>(i), list.partner[k]);
   std::sort(brute.begin(), brute.end());
   std::sort(got.begin(), got.end());
   EXPECT_EQ(got, brute);
@@ -136,7 +138,8 @@ TEST(Engine, InstabilityGuardNamesStepSphereAndCause) {
   const std::string msg = run_error([&] { sim.run(20); });
   EXPECT_NE(msg.find("step "), std::string::npos) << msg;
   EXPECT_NE(msg.find("sphere "), std::string::npos) << msg;
-  EXPECT_TRUE(msg.find("speed") != std::string::npos || msg.find("not finite") != std::string::npos) << msg;
+  EXPECT_TRUE(msg.find("speed") != std::string::npos || msg.find("not finite") != std::string::npos)
+      << msg;
 
   SimulationSettings box;
   box.domain_lo_m = Vector3::Constant(-0.01);
@@ -149,18 +152,23 @@ TEST(Engine, InstabilityGuardNamesStepSphereAndCause) {
 }
 
 TEST(Engine, ConfigErrorsOfTheEngineSections) {
-  EXPECT_NE(input_error([] { make_bed(small_bed({"bed.radius_m=-1"}), 1); }).find("bed.radius_m"), std::string::npos);
-  EXPECT_NE(input_error([] { make_bed(small_bed({"bed.box_m=[1.0, 2.0]"}), 1); }).find("bed.box_m"), std::string::npos);
-  EXPECT_NE(input_error([] { make_bed(small_bed({"dem.skin_m=0"}), 1); }).find("dem.skin_m"), std::string::npos);
+  EXPECT_NE(input_error([] { make_bed(small_bed({"bed.radius_m=-1"}), 1); }).find("bed.radius_m"),
+            std::string::npos);
+  EXPECT_NE(input_error([] { make_bed(small_bed({"bed.box_m=[1.0, 2.0]"}), 1); }).find("bed.box_m"),
+            std::string::npos);
+  EXPECT_NE(input_error([] { make_bed(small_bed({"dem.skin_m=0"}), 1); }).find("dem.skin_m"),
+            std::string::npos);
   const std::string kind = input_error([] {
-    run_scenario(Config::from_string("", "test", {"scenario.kind=\"drill_now\""}), ScenarioOptions{});
+    run_scenario(Config::from_string("", "test", {"scenario.kind=\"drill_now\""}),
+                 ScenarioOptions{});
   });
   EXPECT_NE(kind.find("scenario.kind"), std::string::npos) << kind;
   // 0.5 T_R is above the 0.4 T_R limit: refused naming both numbers.
   const std::string dt = input_error([] { make_bed(small_bed({"bed.time_step_s=0.000134"}), 1); });
   EXPECT_NE(dt.find("bed.time_step_s"), std::string::npos) << dt;
-  EXPECT_NE(input_error([] { read_impact(Config::from_string("", "t", {"impact.target=\"cube\""})); })
-                .find("impact.target"),
+  EXPECT_NE(input_error([] {
+              read_impact(Config::from_string("", "t", {"impact.target=\"cube\""}));
+            }).find("impact.target"),
             std::string::npos);
 }
 
@@ -185,9 +193,10 @@ TEST(Engine, FreeClumpConservesAngularMomentumAndEnergy) {
   // An L-shaped triple of unequal spheres: three well-separated principal moments, so a spin off
   // the axes tumbles (the seed paper's tetrahedral quadruple is nearly isotropic and barely does).
   const double r = 0.002;
-  const int t = sim.add_clump_template(
-      ClumpTemplate{"L", {Vector3(0, 0, 0), Vector3(2.5 * r, 0, 0), Vector3(0, 4 * r, 0)}, {r, r, 0.7 * r}});
-  sim.add_clump(t, Vector3(0, 0, 0), Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Vector3(1, 2, 3).normalized())), m,
+  const int t = sim.add_clump_template(ClumpTemplate{
+      "L", {Vector3(0, 0, 0), Vector3(2.5 * r, 0, 0), Vector3(0, 4 * r, 0)}, {r, r, 0.7 * r}});
+  sim.add_clump(t, Vector3(0, 0, 0),
+                Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Vector3(1, 2, 3).normalized())), m,
                 Vector3(0.01, 0, 0), Vector3(20, -35, 50));
   const SystemEnergy e0 = sim.energy();
   // The stored world-frame angular momentum L is constant without torque whatever the rotation
@@ -197,7 +206,8 @@ TEST(Engine, FreeClumpConservesAngularMomentumAndEnergy) {
   const Vector3 inertia = sim.clumps().inertia[0];
   Eigen::Quaterniond q_ref = sim.clumps().q[0];
   Vector3 lb_ref = q_ref.conjugate() * sim.clumps().angular_momentum[0];
-  auto rhs = [&](const Eigen::Quaterniond& q, const Vector3& lb, Eigen::Vector4d& dq, Vector3& dlb) {
+  auto rhs = [&](const Eigen::Quaterniond& q, const Vector3& lb, Eigen::Vector4d& dq,
+                 Vector3& dlb) {
     const Vector3 w = lb.cwiseQuotient(inertia);
     dlb = lb.cross(w);
     const Eigen::Quaterniond qw = q * Eigen::Quaterniond(0, w.x(), w.y(), w.z());
@@ -212,7 +222,8 @@ TEST(Engine, FreeClumpConservesAngularMomentumAndEnergy) {
     for (int j = 0; j < 10; ++j) {
       Eigen::Vector4d k1, k2, k3, k4;
       Vector3 m1, m2, m3, m4;
-      auto at = [&](const Eigen::Vector4d& dq, const Vector3& dl, double f, Eigen::Quaterniond& q, Vector3& lb) {
+      auto at = [&](const Eigen::Vector4d& dq, const Vector3& dl, double f, Eigen::Quaterniond& q,
+                    Vector3& lb) {
         q.coeffs() = q_ref.coeffs() + f * h * dq;
         lb = lb_ref + f * h * dl;
       };
@@ -309,7 +320,8 @@ TEST(Engine, NormalImpactOfTwoSpheresMatchesHertz) {
 }
 
 TEST(Engine, VerificationCasesPass) {
-  for (const auto& c : verification_cases(2)) EXPECT_TRUE(c.pass()) << c.name << ": expected " << c.expected << " got " << c.got;
+  for (const auto& c : verification_cases(2))
+    EXPECT_TRUE(c.pass()) << c.name << ": expected " << c.expected << " got " << c.got;
 }
 
 TEST(Engine, RotatingBladePushesParticlesAndFeelsAnOpposingTorque) {
@@ -332,7 +344,8 @@ TEST(Engine, RotatingBladePushesParticlesAndFeelsAnOpposingTorque) {
   MeshWall blade;
   blade.name = "blade";
   blade.material = w;
-  blade.mesh = meshes::make_rectangle(Vector3(0.003, 0, 0.0005), Vector3(0.03, 0, 0), Vector3(0, 0, 0.01), 0.004);
+  blade.mesh = meshes::make_rectangle(Vector3(0.003, 0, 0.0005), Vector3(0.03, 0, 0),
+                                      Vector3(0, 0, 0.01), 0.004);
   blade.motion.axis = Vector3::UnitZ();
   blade.motion.angular_speed_rad_s = 5.0;
   const int b = sim.add_mesh(blade);
@@ -349,4 +362,3 @@ TEST(Engine, RotatingBladePushesParticlesAndFeelsAnOpposingTorque) {
   for (double x : sim.meshes()[b].normal_impulse_ns) impulse += x;
   EXPECT_GT(impulse, 0.0);
 }
-

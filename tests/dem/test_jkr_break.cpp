@@ -13,18 +13,20 @@ namespace auger::dem {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kGamma = 5.85;     // J/m², the paper's soil (Table 10)
+constexpr double kGamma = 5.85;      // J/m², the paper's soil (Table 10)
 constexpr double kEStar = 1.5385e6;  // Pa, E* of two soil spheres (G 1 MPa, ν 0.35)
-constexpr double kRStar = 1e-3;     // m, two 2 mm spheres
+constexpr double kRStar = 1e-3;      // m, two 2 mm spheres
 
 double break_radius(double u) { return std::cbrt(u * kPi * kGamma * kRStar * kRStar / kEStar); }
 
 TEST(JkrBreak, EdemEndsAtThreeHalvesAndLammpsAtThreeTimesPiGammaR) {
   const double scale = kPi * kGamma * kRStar;
   EXPECT_NEAR(jkr_force(break_radius(kJkrBreakEdemU), kGamma, kEStar, kRStar) / scale, -1.5, 1e-12);
-  EXPECT_NEAR(jkr_force(break_radius(kJkrBreakLammpsU), kGamma, kEStar, kRStar) / scale, -3.0, 1e-12);
+  EXPECT_NEAR(jkr_force(break_radius(kJkrBreakLammpsU), kGamma, kEStar, kRStar) / scale, -3.0,
+              1e-12);
   // LAMMPS's point is the zero-load radius a0 (a0³ = 9 π γ R*²/E*) over 4^(1/3) ...
-  EXPECT_NEAR(std::pow(break_radius(kJkrBreakLammpsU), 3) * 4, 9 * kPi * kGamma * kRStar * kRStar / kEStar, 1e-20);
+  EXPECT_NEAR(std::pow(break_radius(kJkrBreakLammpsU), 3) * 4,
+              9 * kPi * kGamma * kRStar * kRStar / kEStar, 1e-20);
   // ... and ends the contact at 0.48 of EDEM's separation (both on the stable branch).
   const double d_edem = jkr_overlap(break_radius(kJkrBreakEdemU), kGamma, kEStar, kRStar);
   const double d_lammps = jkr_overlap(break_radius(kJkrBreakLammpsU), kGamma, kEStar, kRStar);

@@ -83,7 +83,8 @@ TEST(TimeStep, RayleighStepOfTheSeedPaperSoil) {
   // PHYSICS.md: 4 mm soil spheres, T_R = 0.533 ms
   const double tr = rayleigh_step_s(0.004, 1570, 1.0e6, 0.35);
   EXPECT_NEAR(tr * 1e3, 0.533, 5e-4);
-  EXPECT_NEAR(tr, std::numbers::pi * 0.004 * std::sqrt(1570 / 1.0e6) / (0.1631 * 0.35 + 0.8766), 1e-15);
+  EXPECT_NEAR(tr, std::numbers::pi * 0.004 * std::sqrt(1570 / 1.0e6) / (0.1631 * 0.35 + 0.8766),
+              1e-15);
 }
 
 TEST(TimeStep, HertzContactTimeConstantAndPaperValue) {
@@ -93,7 +94,8 @@ TEST(TimeStep, HertzContactTimeConstantAndPaperValue) {
   const double e_star = 2.7e6 / (2 * (1 - 0.35 * 0.35));
   EXPECT_NEAR(hertz_contact_time_s(m / 2, 0.002, e_star, 0.5) * 1e3, 1.29, 0.005);
   // t ∝ v^(−1/5)
-  EXPECT_NEAR(hertz_contact_time_s(m / 2, 0.002, e_star, 2.0) / hertz_contact_time_s(m / 2, 0.002, e_star, 0.5),
+  EXPECT_NEAR(hertz_contact_time_s(m / 2, 0.002, e_star, 2.0) /
+                  hertz_contact_time_s(m / 2, 0.002, e_star, 0.5),
               std::pow(4.0, -0.2), 1e-12);
 }
 

@@ -90,8 +90,8 @@ TEST(MeshContacts, SphereCrossingAFlatMeshFeelsOnePlane) {
   const double side = 0.02, radius = 0.004, overlap = 5e-5;
   const meshes::TriMesh mesh = flat_square(side, 8);  // 2.5 mm cells: smaller than the sphere
   const std::vector<int> cand = all_triangles(mesh);
-  const PairConstants pc = make_pair_constants({"soil", 1e6, 0.35, 1570}, {"steel", 7.94e10, 0.3, 7850},
-                                               {0.2, 0.5, 0.05, 0.0});
+  const PairConstants pc = make_pair_constants(
+      {"soil", 1e6, 0.35, 1570}, {"steel", 7.94e10, 0.3, 7850}, {0.2, 0.5, 0.05, 0.0});
   std::vector<MeshContactPoint> contacts;
   const double fn_plane = 4.0 / 3.0 * pc.e_star_pa * std::sqrt(radius) * std::pow(overlap, 1.5);
   int samples = 0;
@@ -107,8 +107,8 @@ TEST(MeshContacts, SphereCrossingAFlatMeshFeelsOnePlane) {
       EXPECT_NEAR((k.point - Vec3(c.x(), c.y(), 0)).norm(), 0.0, 1e-15);
       // and the force evaluated from it equals the one-plane force
       ContactHistory h;
-      const ContactResult r =
-          evaluate(HertzMindlin{}, pc, {k.normal, k.overlap_m, radius, 1e-4, Vec3::Zero()}, h, 1e-6);
+      const ContactResult r = evaluate(
+          HertzMindlin{}, pc, {k.normal, k.overlap_m, radius, 1e-4, Vec3::Zero()}, h, 1e-6);
       EXPECT_NEAR(r.force_on_i.z(), fn_plane, 1e-9 * fn_plane);
       ++samples;
     }
@@ -126,7 +126,8 @@ TEST(MeshContacts, UnweldedDuplicatesCountOnce) {
   const meshes::TriMesh copy = mesh;
   const int offset = static_cast<int>(mesh.vertices.size());
   mesh.vertices.insert(mesh.vertices.end(), copy.vertices.begin(), copy.vertices.end());
-  for (auto t : copy.triangles) mesh.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  for (auto t : copy.triangles)
+    mesh.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
   std::vector<MeshContactPoint> contacts;
   for (const Vec3& xy : {Vec3(0.0061, 0.0072, 0), Vec3(0.005, 0.005, 0), Vec3(0.0075, 0.005, 0)}) {
     resolve_mesh_contacts(xy + Vec3(0, 0, 0.0039), 0.004, 0.0, all_triangles(mesh), mesh, contacts);
@@ -137,7 +138,8 @@ TEST(MeshContacts, UnweldedDuplicatesCountOnce) {
 TEST(MeshContacts, ConcaveCornerGivesTwoContacts) {
   // Floor z = 0 and wall x = 0 (normal +x), each two triangles; a sphere in the corner.
   meshes::TriMesh m;
-  m.vertices = {{0, 0, 0}, {0.01, 0, 0}, {0.01, 0.01, 0}, {0, 0.01, 0}, {0, 0, 0.01}, {0, 0.01, 0.01}};
+  m.vertices = {{0, 0, 0},    {0.01, 0, 0}, {0.01, 0.01, 0},
+                {0, 0.01, 0}, {0, 0, 0.01}, {0, 0.01, 0.01}};
   m.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 3, 5}, {0, 5, 4}};
   std::vector<MeshContactPoint> contacts;
   const double r = 0.004;
@@ -157,8 +159,12 @@ TEST(MeshContacts, ConvexRidgeGivesOneContact) {
   // A roof ridge along y at x = 0: two slopes falling at 30° to either side.
   const double s = std::tan(30.0 * std::numbers::pi / 180.0);
   meshes::TriMesh m;
-  m.vertices = {{0, 0, 0}, {0, 0.01, 0}, {0.01, 0, -0.01 * s}, {0.01, 0.01, -0.01 * s},
-                {-0.01, 0, -0.01 * s}, {-0.01, 0.01, -0.01 * s}};
+  m.vertices = {{0, 0, 0},
+                {0, 0.01, 0},
+                {0.01, 0, -0.01 * s},
+                {0.01, 0.01, -0.01 * s},
+                {-0.01, 0, -0.01 * s},
+                {-0.01, 0.01, -0.01 * s}};
   m.triangles = {{0, 2, 3}, {0, 3, 1}, {0, 1, 5}, {0, 5, 4}};
   std::vector<MeshContactPoint> contacts;
   const double r = 0.004;

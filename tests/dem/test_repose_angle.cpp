@@ -1,9 +1,9 @@
 // The repose-angle measurement recovers the slope of synthetic heaps of known angle.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
-#include <fmt/format.h>
 #include <fstream>
 #include <iterator>
 #include <numbers>

@@ -1,8 +1,7 @@
 // The virtual repose test: input checks before any step (the heaps themselves are in
 // slow_repose_scenario.cpp: a run takes 15 s of CPU).
-#include <gtest/gtest.h>
-
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 
 #include "core/config.hpp"
 #include "core/error.hpp"
@@ -13,7 +12,8 @@ namespace {
 using namespace auger;
 
 Config reduced() {
-  return Config::from_string("[scenario]\nkind = \"repose\"\n[repose]\nbodies = 50\n", "reduced repose");
+  return Config::from_string("[scenario]\nkind = \"repose\"\n[repose]\nbodies = 50\n",
+                             "reduced repose");
 }
 
 TEST(ReposeScenario, RefusesBadInput) {

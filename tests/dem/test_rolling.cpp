@@ -34,7 +34,9 @@ PairConstants with_model(PairProperties p, RollingModel m, const Material& a, co
 }
 
 const std::vector<std::pair<RollingModel, const char*>> kModels = {
-    {RollingModel::edem, "edem"}, {RollingModel::cdt, "cdt"}, {RollingModel::cdt_limited, "cdt_limited"},
+    {RollingModel::edem, "edem"},
+    {RollingModel::cdt, "cdt"},
+    {RollingModel::cdt_limited, "cdt_limited"},
     {RollingModel::sds, "sds"}};
 const std::vector<RollingModel> kObjective = {RollingModel::cdt_limited, RollingModel::sds};
 
@@ -46,7 +48,8 @@ struct PairContact {
   ContactResult r;
   RollingContact rc;
 };
-PairContact pair_contact(RollingModel m, const Vec3& wi, const Vec3& wj, const Vec3& n = Vec3(0.3, -0.2, 0.93).normalized()) {
+PairContact pair_contact(RollingModel m, const Vec3& wi, const Vec3& wj,
+                         const Vec3& n = Vec3(0.3, -0.2, 0.93).normalized()) {
   PairContact c;
   c.pc = with_model({0.65, 0.36, 0.2, 0.0}, m, soil(), soil());
   const double mass = sphere_mass_kg(kRadius_m);
@@ -88,7 +91,8 @@ TEST(Rolling, APairTurningTogetherFeelsNoRollingTorque) {
     EXPECT_EQ(c.h.roll_rad.norm(), 0.0);
   }
   PairContact e = pair_contact(RollingModel::edem, omega, omega);
-  EXPECT_GT(rolling_torques(e.pc, e.rc, e.r, e.h, 1e-5).on_i.norm(), 0.0);  // EDEM type A is not objective
+  EXPECT_GT(rolling_torques(e.pc, e.rc, e.r, e.h, 1e-5).on_i.norm(),
+            0.0);  // EDEM type A is not objective
 }
 
 // A sphere on a wall that turns with it (ω_i = the wall's ω, with a component in the tangent
@@ -142,7 +146,8 @@ double angular_momentum_drift(RollingModel m) {
   sim.set_pair(mat, mat, p);
   // Approaching slowly so that they stay in contact for the whole run.
   sim.add_sphere(Vector3(0, 0, 0), kRadius_m, mat, Vector3(0.002, 0, 0), Vector3(0, 30, 10));
-  sim.add_sphere(Vector3(2 * kRadius_m - 1e-6, 0.0, 0), kRadius_m, mat, Vector3(-0.002, 0, 0), Vector3(5, -20, 0));
+  sim.add_sphere(Vector3(2 * kRadius_m - 1e-6, 0.0, 0), kRadius_m, mat, Vector3(-0.002, 0, 0),
+                 Vector3(5, -20, 0));
   const Vector3 l0 = sim.energy().angular_momentum;
   sim.run(2000);
   return (sim.energy().angular_momentum - l0).norm() / l0.norm();
@@ -159,7 +164,8 @@ TEST(Rolling, AngularMomentumOfAPairIsKept) {
 TEST(Rolling, LimitedTorqueNeverReversesTheRelativeRotationInOneStep) {
   const double dt = 1e-5;
   for (double scale : {1e-6, 1e-3, 1.0, 1e3}) {
-    PairContact c = pair_contact(RollingModel::cdt_limited, scale * Vec3(1, 2, 0.5), scale * Vec3(-0.3, 0.1, 0));
+    PairContact c = pair_contact(RollingModel::cdt_limited, scale * Vec3(1, 2, 0.5),
+                                 scale * Vec3(-0.3, 0.1, 0));
     const RollingTorques t = rolling_torques(c.pc, c.rc, c.r, c.h, dt);
     const Vec3 wi = c.rc.omega_i + dt * c.rc.inv_inertia_i * t.on_i;
     const Vec3 wj = c.rc.omega_j + dt * c.rc.inv_inertia_j * t.on_j;
@@ -182,14 +188,16 @@ double rest_rms_omega(RollingModel m, double* kick_rad_s) {
   const PairConstants pc = with_model({0.2, 0.5, 0.2, 0.0}, m, soil(), steel());
   const double r = kRadius_m, mass = sphere_mass_kg(r), inertia = 0.4 * mass * r * r;
   const double dt = sphere_on_plane_step_s();
-  *kick_rad_s = pc.mu_r * mass * kGravity_m_s2 * r * dt / inertia;  // τ Δt / I of the constant torque
+  *kick_rad_s =
+      pc.mu_r * mass * kGravity_m_s2 * r * dt / inertia;  // τ Δt / I of the constant torque
   const int steps = 20000;
   double sum2 = 0;
   int k = 0;
-  simulate_sphere_on_plane(pc, Vec3::Zero(), Vec3(0, 0.01, 0), steps * dt, [&](const Vec3&, const Vec3& w, double) {
-    if (k++ >= steps / 2) sum2 += w.squaredNorm();
-    return true;
-  });
+  simulate_sphere_on_plane(pc, Vec3::Zero(), Vec3(0, 0.01, 0), steps * dt,
+                           [&](const Vec3&, const Vec3& w, double) {
+                             if (k++ >= steps / 2) sum2 += w.squaredNorm();
+                             return true;
+                           });
   return std::sqrt(sum2 / (k - steps / 2));
 }
 
@@ -198,7 +206,8 @@ TEST(Rolling, OnlyTheContinuousLawsComeToRest) {
   std::vector<double> rms;
   for (const auto& [m, name] : kModels) {
     rms.push_back(rest_rms_omega(m, &kick));
-    std::printf("rest on a plane, %-11s rms |omega| = %.3g rad/s = %.3g tau dt / I\n", name, rms.back(), rms.back() / kick);
+    std::printf("rest on a plane, %-11s rms |omega| = %.3g rad/s = %.3g tau dt / I\n", name,
+                rms.back(), rms.back() / kick);
   }
   EXPECT_GT(rms[0], 0.01 * kick);  // edem
   EXPECT_GT(rms[1], 0.01 * kick);  // cdt
@@ -220,14 +229,16 @@ double turntable_spin_ratio(RollingModel m) {
   sim.set_pair(ms, ms, p);
   const double omega = 2.0;
   const double mass = sphere_mass_kg(kRadius_m);
-  const double delta0 = std::pow(mass * 9.81 / (4.0 / 3.0 * sim.pair(ms, mw).e_star_pa * std::sqrt(kRadius_m)), 2.0 / 3.0);
+  const double delta0 = std::pow(
+      mass * 9.81 / (4.0 / 3.0 * sim.pair(ms, mw).e_star_pa * std::sqrt(kRadius_m)), 2.0 / 3.0);
   const Vector3 x0(0.01, 0, kRadius_m - delta0);
   sim.add_sphere(x0, kRadius_m, ms, Vector3(0, omega * 0.01, 0), Vector3(0, 0, omega));
   // Spheres before the mesh: its broad-phase margin is sized by the largest sphere present.
   MeshWall plate;
   plate.name = "plate";
   plate.material = mw;
-  plate.mesh = meshes::make_rectangle(Vector3(-0.03, -0.03, 0), Vector3(0.06, 0, 0), Vector3(0, 0.06, 0), 0.01);
+  plate.mesh = meshes::make_rectangle(Vector3(-0.03, -0.03, 0), Vector3(0.06, 0, 0),
+                                      Vector3(0, 0.06, 0), 0.01);
   plate.motion.axis = Vector3::UnitZ();
   plate.motion.angular_speed_rad_s = omega;
   sim.add_mesh(plate);
@@ -236,7 +247,8 @@ double turntable_spin_ratio(RollingModel m) {
 }
 
 TEST(Rolling, ASphereCarriedByATurntableKeepsItsSpin) {
-  for (RollingModel m : kObjective) EXPECT_NEAR(turntable_spin_ratio(m), 1.0, 0.02) << static_cast<int>(m);
+  for (RollingModel m : kObjective)
+    EXPECT_NEAR(turntable_spin_ratio(m), 1.0, 0.02) << static_cast<int>(m);
   EXPECT_LT(turntable_spin_ratio(RollingModel::edem), 0.9);
 }
 
@@ -245,12 +257,14 @@ TEST(Rolling, TheConfigKeySelectsTheLawAndRefusesOthers) {
   EXPECT_EQ(read_pair(d, "soil_soil").rolling_model, RollingModel::sds);
   EXPECT_EQ(read_pair(d, "soil_steel").rolling_model, RollingModel::sds);
   for (const auto& [m, name] : kModels) {
-    const Config cfg = Config::from_string(std::string("[pairs.soil_soil]\nrolling_model = \"") + name + "\"\n", "user.toml");
+    const Config cfg = Config::from_string(
+        std::string("[pairs.soil_soil]\nrolling_model = \"") + name + "\"\n", "user.toml");
     EXPECT_EQ(read_pair(cfg, "soil_soil").rolling_model, m) << name;
     EXPECT_EQ(make_pair_constants(soil(), soil(), read_pair(cfg, "soil_soil")).rolling, m) << name;
   }
   try {
-    read_pair(Config::from_string("[pairs.soil_soil]\nrolling_model = \"type_c\"\n", "user.toml"), "soil_soil");
+    read_pair(Config::from_string("[pairs.soil_soil]\nrolling_model = \"type_c\"\n", "user.toml"),
+              "soil_soil");
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     const std::string msg = e.what();

@@ -42,14 +42,16 @@ TEST(JkrAdhesionStep, SeparationWorkIsTheIntegralOfTheForceAlongTheStableBranch)
     double w = 0;
     for (int i = 0; i < kN; ++i) {
       const double a1 = ab + (a0 - ab) * i / kN, a2 = ab + (a0 - ab) * (i + 1) / kN;
-      w -= 0.5 * (jkr_force(a1, g, e, rs) + jkr_force(a2, g, e, rs)) * (jkr_overlap(a2, g, e, rs) - jkr_overlap(a1, g, e, rs));
+      w -= 0.5 * (jkr_force(a1, g, e, rs) + jkr_force(a2, g, e, rs)) *
+           (jkr_overlap(a2, g, e, rs) - jkr_overlap(a1, g, e, rs));
     }
     EXPECT_GT(w, 0);
     EXPECT_NEAR(jkr_separation_work_j(pc, rs) / w, 1.0, 1e-6) << static_cast<int>(b);
   }
   // LAMMPS's break comes earlier (about half the separation): less work.
   const PairConstants edem = make_pair_constants(paper_soil(), paper_soil(), paper_pair());
-  const PairConstants lammps = make_pair_constants(paper_soil(), paper_soil(), paper_pair(5.85, JkrBreak::lammps));
+  const PairConstants lammps =
+      make_pair_constants(paper_soil(), paper_soil(), paper_pair(5.85, JkrBreak::lammps));
   EXPECT_LT(jkr_separation_work_j(lammps, 0.00125), jkr_separation_work_j(edem, 0.00125));
   // Hertz pairs have no adhesion work and no limit.
   const PairConstants hertz = make_pair_constants(paper_soil(), paper_soil(), paper_pair(0.0));
@@ -66,14 +68,16 @@ TEST(JkrAdhesionStep, StepsAcrossTheAdhesiveRangeAtTheEscapeSpeed) {
   const double dc = std::abs(std::cbrt(pc.jkr_break_cube * 0.5 * r));
   const double v_esc = std::sqrt(2.0 * jkr_separation_work_j(pc, 0.5 * r) / (0.5 * m));
   EXPECT_NEAR(lim, dc / (3.0 * v_esc), 1e-15);
-  EXPECT_NEAR(dc * 1e6, 66.8, 0.1);       // the paper soil's δ_c at R* = 1.25 mm
-  EXPECT_NEAR(v_esc, 0.526, 0.001);       // m/s
-  // At the seed paper's 25 % T_R such a contact crosses |δ_c| in 1.52 steps; N = 3 asks for 12.7 % T_R.
+  EXPECT_NEAR(dc * 1e6, 66.8, 0.1);  // the paper soil's δ_c at R* = 1.25 mm
+  EXPECT_NEAR(v_esc, 0.526, 0.001);  // m/s
+  // At the seed paper's 25 % T_R such a contact crosses |δ_c| in 1.52 steps; N = 3 asks for 12.7 %
+  // T_R.
   EXPECT_NEAR(dc / (v_esc * 0.25 * t_r), 1.523, 0.002);
   EXPECT_NEAR(lim / t_r, 0.1269, 0.0005);
   // Halving N doubles the step; the step fraction scales as (γ / (E* R*))^(-1/6): 64 γ halves it.
   EXPECT_NEAR(jkr_adhesion_step_s(pc, 0.5 * m, 0.5 * r, 1.5) / lim, 2.0, 1e-12);
-  const PairConstants strong = make_pair_constants(paper_soil(), paper_soil(), paper_pair(64 * 5.85));
+  const PairConstants strong =
+      make_pair_constants(paper_soil(), paper_soil(), paper_pair(64 * 5.85));
   EXPECT_NEAR(lim / jkr_adhesion_step_s(strong, 0.5 * m, 0.5 * r, 3.0), 2.0, 1e-9);
 }
 
@@ -83,7 +87,8 @@ StepRule rule_for(double gamma, double adhesion_steps) {
   rule.rayleigh_s = rayleigh_step_s(r, 1570.0, 1.0e6, 0.35);
   rule.fraction = 0.25;
   rule.jkr_adhesion_steps = adhesion_steps;
-  rule.contacts.push_back({make_pair_constants(paper_soil(), paper_soil(), paper_pair(gamma)), 0.5 * m, 0.5 * r, 0.5});
+  rule.contacts.push_back(
+      {make_pair_constants(paper_soil(), paper_soil(), paper_pair(gamma)), 0.5 * m, 0.5 * r, 0.5});
   return rule;
 }
 
@@ -120,10 +125,12 @@ TEST(ChooseTimeStep, AnExplicitStepIsKeptAndWarnedAboveTheJkrLimit) {
   EXPECT_EQ(c.constraint, "cone.time_step_s");
   ASSERT_FALSE(c.warnings.empty());
   EXPECT_NE(c.warnings.front().find("cone.time_step_s"), std::string::npos) << c.warnings.front();
-  EXPECT_NE(c.warnings.front().find("dem.jkr_adhesion_steps"), std::string::npos) << c.warnings.front();
+  EXPECT_NE(c.warnings.front().find("dem.jkr_adhesion_steps"), std::string::npos)
+      << c.warnings.front();
   // below the limit: no JKR warning
   rule.given_s = 0.5 * c.jkr_limit_s;
-  for (const std::string& w : choose_time_step(rule).warnings) EXPECT_EQ(w.find("JKR"), std::string::npos) << w;
+  for (const std::string& w : choose_time_step(rule).warnings)
+    EXPECT_EQ(w.find("JKR"), std::string::npos) << w;
   // above 0.4 T_R: refused naming the key
   rule.given_s = 0.45 * rule.rayleigh_s;
   try {

@@ -70,8 +70,8 @@ TEST(CylinderWall, RadialImpactIsTheImpactOnItsTangentPlaneBitForBit) {
     ASSERT_EQ(a.sim->cylinders()[0].force_n, b.sim->planes()[0].force_n) << "step " << k;
     peak = std::max(peak, a.sim->cylinders()[0].force_n.x());
   }
-  EXPECT_GT(peak, 0.0);                            // the wall was pushed outwards (+x)
-  EXPECT_LT(a.sim->spheres().v[0].x(), -0.1);      // and the sphere bounced back
+  EXPECT_GT(peak, 0.0);                                       // the wall was pushed outwards (+x)
+  EXPECT_LT(a.sim->spheres().v[0].x(), -0.1);                 // and the sphere bounced back
   EXPECT_EQ(a.sim->cylinders()[0].force_n, Vector3::Zero());  // apart again at the end
 }
 
@@ -82,8 +82,8 @@ TEST(CylinderWall, SlidingAlongTheWallGivesTheReactionTorqueAboutTheAxis) {
   WallCase s = make_sim(0.5, 0.5);
   s.sim->add_cylinder(bin_wall(s.steel));
   const double overlap = 2e-5;
-  s.sim->add_sphere(Vector3(kBinRadius_m - kSphereRadius_m + overlap, 0, 0.05), kSphereRadius_m, s.soil,
-                    Vector3(0, 0.2, 0));
+  s.sim->add_sphere(Vector3(kBinRadius_m - kSphereRadius_m + overlap, 0, 0.05), kSphereRadius_m,
+                    s.soil, Vector3(0, 0.2, 0));
   s.sim->step();
   const CylinderWall& w = s.sim->cylinders()[0];
   EXPECT_GT(w.force_n.x(), 0.0);
@@ -95,7 +95,8 @@ TEST(CylinderWall, SlidingAlongTheWallGivesTheReactionTorqueAboutTheAxis) {
   const Vector3 expected = c.cross(w.force_n);
   EXPECT_GT(w.torque_nm.z(), 0.0);
   EXPECT_NEAR(w.torque_nm.z(), expected.z(), 1e-9 * std::abs(expected.z()));
-  EXPECT_NEAR(w.torque_nm.z(), (kBinRadius_m + 0.5 * delta) * w.force_n.y(), 1e-3 * std::abs(expected.z()));
+  EXPECT_NEAR(w.torque_nm.z(), (kBinRadius_m + 0.5 * delta) * w.force_n.y(),
+              1e-3 * std::abs(expected.z()));
   EXPECT_EQ(s.sim->contact_counts()[0], 1);
 }
 
@@ -103,9 +104,11 @@ TEST(CylinderWall, PushesASphereOutsideOutwardsAndIgnoresOneAboveTheRim) {
   WallCase s = make_sim(0.5, 0.0);
   s.sim->add_cylinder(bin_wall(s.steel));
   // Outside the wall, overlapping it by 0.1 mm: pushed out (+x), the wall pulled inwards.
-  s.sim->add_sphere(Vector3(kBinRadius_m + kSphereRadius_m - 1e-4, 0, 0.05), kSphereRadius_m, s.soil);
+  s.sim->add_sphere(Vector3(kBinRadius_m + kSphereRadius_m - 1e-4, 0, 0.05), kSphereRadius_m,
+                    s.soil);
   // Overlapping the wall's surface but with its centre above the rim (z > 0.2): no wall.
-  s.sim->add_sphere(Vector3(0, kBinRadius_m - kSphereRadius_m + 1e-4, 0.2 + 1e-3), kSphereRadius_m, s.soil);
+  s.sim->add_sphere(Vector3(0, kBinRadius_m - kSphereRadius_m + 1e-4, 0.2 + 1e-3), kSphereRadius_m,
+                    s.soil);
   s.sim->step();
   EXPECT_GT(s.sim->spheres().v[0].x(), 0.0);
   EXPECT_LT(s.sim->cylinders()[0].force_n.x(), 0.0);
@@ -121,8 +124,9 @@ TEST(CylinderWall, RestartMatchesAnUninterruptedRunBitForBit) {
     for (int k = 0; k < 12; ++k) {
       const double phi = 2 * std::numbers::pi * k / 12;
       const Vector3 e(std::cos(phi), std::sin(phi), 0);
-      s.sim->add_sphere((kBinRadius_m - kSphereRadius_m + 1e-5) * e + Vector3(0, 0, kSphereRadius_m - 1e-5),
-                        kSphereRadius_m, s.soil, 0.3 * Vector3(-e.y(), e.x(), 0) + 0.05 * e);
+      s.sim->add_sphere(
+          (kBinRadius_m - kSphereRadius_m + 1e-5) * e + Vector3(0, 0, kSphereRadius_m - 1e-5),
+          kSphereRadius_m, s.soil, 0.3 * Vector3(-e.y(), e.x(), 0) + 0.05 * e);
     }
     return s;
   };
@@ -166,8 +170,9 @@ WallCase sliding_ring(int sort_interval_steps = 1000) {
   for (int k = 0; k < 12; ++k) {
     const double phi = 2 * std::numbers::pi * k / 12;
     const Vector3 e(std::cos(phi), std::sin(phi), 0);
-    s.sim->add_sphere((kBinRadius_m - kSphereRadius_m + 1e-5) * e + Vector3(0, 0, kSphereRadius_m - 1e-5),
-                      kSphereRadius_m, s.soil, 3.0 * Vector3(-e.y(), e.x(), 0));
+    s.sim->add_sphere(
+        (kBinRadius_m - kSphereRadius_m + 1e-5) * e + Vector3(0, 0, kSphereRadius_m - 1e-5),
+        kSphereRadius_m, s.soil, 3.0 * Vector3(-e.y(), e.x(), 0));
   }
   return s;
 }
@@ -197,7 +202,8 @@ TEST(WallHistory, APlaneAddedMidRunKeepsTheCylindersContacts) {
     early.sim->step();
     late.sim->step();
     ASSERT_TRUE(test_support::same_state(*early.sim, *late.sim)) << "step " << k;
-    ASSERT_EQ(early.sim->cylinders()[0].torque_nm, late.sim->cylinders()[0].torque_nm) << "step " << k;
+    ASSERT_EQ(early.sim->cylinders()[0].torque_nm, late.sim->cylinders()[0].torque_nm)
+        << "step " << k;
     impulse += late.sim->cylinders()[0].torque_nm.z();
   }
   EXPECT_GT(impulse, 0.0);  // the ring slid along the wall, dragging it along (+z)
@@ -242,7 +248,8 @@ TEST(WallHistory, SpheresAwayFromTheWallsHoldNoWallState) {
         s.sim->add_plane(p);
       }
     for (int k = 0; k < 64; ++k)
-      s.sim->add_sphere(Vector3(0.01 * (k % 4), 0.01 * ((k / 4) % 4), 0.01 * (k / 16)), kSphereRadius_m, s.soil);
+      s.sim->add_sphere(Vector3(0.01 * (k % 4), 0.01 * ((k / 4) % 4), 0.01 * (k / 16)),
+                        kSphereRadius_m, s.soil);
     s.sim->run(3);
     return s;
   };

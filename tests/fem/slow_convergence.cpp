@@ -34,9 +34,11 @@ TEST(CantileverConvergence, TipDeflectionConverges) {
   for (int cells : {10, 20, 40}) {
     const auto r = solve_elasticity(cantilever_parameters(cells));
     const double tip = -r.probes.at(0).displacement_m.z();
-    std::printf("cantilever %2d cells: %lld dofs, tip %.6e m (beam %.6e, rel %.2e), sigma_mid %.6e Pa (beam %.6e)\n",
-                cells, r.dofs, tip, beam.tip_deflection_m(), tip / beam.tip_deflection_m() - 1.0,
-                r.probes.at(1).stress_pa(0, 0), beam.surface_stress_pa(0.5 * beam.length_m));
+    std::printf(
+        "cantilever %2d cells: %lld dofs, tip %.6e m (beam %.6e, rel %.2e), sigma_mid %.6e Pa "
+        "(beam %.6e)\n",
+        cells, r.dofs, tip, beam.tip_deflection_m(), tip / beam.tip_deflection_m() - 1.0,
+        r.probes.at(1).stress_pa(0, 0), beam.surface_stress_pa(0.5 * beam.length_m));
     // The 3-D built-in end also stops the Poisson contraction at the root: the converged
     // solid is 0.8 % stiffer than the Timoshenko beam; PHYSICS.md's 2 % covers it.
     EXPECT_NEAR(tip / beam.tip_deflection_m(), 1.0, 0.02);
@@ -53,10 +55,12 @@ TEST(BladeConvergence, DisplacementSettlesUnderRefinement) {
   for (int level : {0, 1}) {
     p.mesh.refinement = level;
     const auto r = solve_elasticity(p);
-    std::printf("blade refinement %d: %lld dofs, max |u| %.6e m, max von Mises %.6e Pa at (%.4f, %.4f, %.4f), "
-                "solve %.2f s\n",
-                level, r.dofs, r.max_displacement_m, r.max_von_mises_pa, r.max_von_mises_at.x(),
-                r.max_von_mises_at.y(), r.max_von_mises_at.z(), r.timings_s.at("solve"));
+    std::printf(
+        "blade refinement %d: %lld dofs, max |u| %.6e m, max von Mises %.6e Pa at (%.4f, %.4f, "
+        "%.4f), "
+        "solve %.2f s\n",
+        level, r.dofs, r.max_displacement_m, r.max_von_mises_pa, r.max_von_mises_at.x(),
+        r.max_von_mises_at.y(), r.max_von_mises_at.z(), r.timings_s.at("solve"));
     if (previous > 0) {
       EXPECT_NEAR(r.max_displacement_m / previous, 1.0, 0.03);
     }

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-
 #include <cmath>
 #include <numbers>
 
@@ -24,7 +23,8 @@ TEST(Cantilever, TipDeflectionAndStressMatchBeamTheory) {
   const double tip = -r.probes[0].displacement_m.z();
   // Converged, the solid sits 0.8 % below the Timoshenko beam (its built-in end also stops the
   // Poisson contraction); 20 cells are at −1.0 %.
-  EXPECT_NEAR(tip / beam.tip_deflection_m(), 1.0, 0.015) << tip << " vs " << beam.tip_deflection_m();
+  EXPECT_NEAR(tip / beam.tip_deflection_m(), 1.0, 0.015)
+      << tip << " vs " << beam.tip_deflection_m();
   EXPECT_NEAR(r.probes[1].stress_pa(0, 0) / beam.surface_stress_pa(0.5 * beam.length_m), 1.0, 0.01);
   // Statics: the weld carries the tip force and the moment P L.
   EXPECT_NEAR(r.clamp_force_n.z() / beam.tip_force_n, 1.0, 1e-6);
@@ -53,7 +53,8 @@ TEST(Solver, AmgPreconditionersAgreeWithDirect) {
     const auto r = solve_elasticity(p);
     EXPECT_GT(r.solver_iterations, 1);
     EXPECT_LE(r.solver_residual, 1e-9);
-    EXPECT_NEAR(r.probes.at(0).displacement_m.z() / direct.probes.at(0).displacement_m.z(), 1.0, 1e-6);
+    EXPECT_NEAR(r.probes.at(0).displacement_m.z() / direct.probes.at(0).displacement_m.z(), 1.0,
+                1e-6);
     EXPECT_NEAR(r.max_von_mises_pa / direct.max_von_mises_pa, 1.0, 1e-6);
   }
 }
@@ -62,8 +63,10 @@ TEST(AnnularPlate, VerificationMeshWithinTwoPercentOfKirchhoff) {
   const AnnularPlate plate = reference_annular_plate();
   const auto rows = annular_plate_convergence(12, 1);
   ASSERT_EQ(rows.size(), 1u);
-  EXPECT_LT(rows[0].deflection_rel_error, 0.02) << rows[0].deflection_m << " vs " << plate.max_deflection_m();
-  EXPECT_LT(rows[0].radial_stress_rel_error, 0.02) << rows[0].radial_stress_pa << " vs " << plate.max_radial_stress_pa();
+  EXPECT_LT(rows[0].deflection_rel_error, 0.02)
+      << rows[0].deflection_m << " vs " << plate.max_deflection_m();
+  EXPECT_LT(rows[0].radial_stress_rel_error, 0.02)
+      << rows[0].radial_stress_pa << " vs " << plate.max_radial_stress_pa();
 }
 
 TEST(AnnularPlate, ReactionsBalanceThePressure) {
@@ -78,8 +81,9 @@ TEST(AnnularPlate, ReactionsBalanceThePressure) {
   EXPECT_NEAR(r.clamp_force_n.x() / load, 0.0, 1e-8);
   EXPECT_NEAR(r.clamp_force_n.y() / load, 0.0, 1e-8);
   // Axisymmetric: the rim deflects the same at every angle.
-  p.probes = {Eigen::Vector3d(plate.r_outer_m, 0, 0), Eigen::Vector3d(0, plate.r_outer_m, 0),
-              Eigen::Vector3d(-plate.r_outer_m * std::sqrt(0.5), -plate.r_outer_m * std::sqrt(0.5), 0)};
+  p.probes = {
+      Eigen::Vector3d(plate.r_outer_m, 0, 0), Eigen::Vector3d(0, plate.r_outer_m, 0),
+      Eigen::Vector3d(-plate.r_outer_m * std::sqrt(0.5), -plate.r_outer_m * std::sqrt(0.5), 0)};
   const auto s = solve_elasticity(p);
   for (const auto& probe : s.probes) {
     ASSERT_TRUE(probe.found);
@@ -94,15 +98,17 @@ TEST(Blade, DefaultBladeUnderTestLoad) {
   EXPECT_DOUBLE_EQ(g.r_outer_m, 0.040);
   EXPECT_DOUBLE_EQ(g.r_inner_m, 0.0125);
   EXPECT_NEAR(p.steel.youngs_modulus_pa, 206.44e9, 1e6);  // 2 G (1 + ν), Table 2
-  p.mesh.cells_per_turn = 16;  // coarse for a quick test
+  p.mesh.cells_per_turn = 16;                             // coarse for a quick test
   const auto r = solve_elasticity(p);
   EXPECT_GT(r.dofs, 0);
   EXPECT_GT(r.max_von_mises_pa, 0.0);
   EXPECT_GT(r.max_displacement_m, 0.0);
-  EXPECT_NEAR(r.safety_factor, p.steel.yield_strength_pa / r.max_von_mises_pa, 1e-9 * r.safety_factor);
+  EXPECT_NEAR(r.safety_factor, p.steel.yield_strength_pa / r.max_von_mises_pa,
+              1e-9 * r.safety_factor);
   // The weld carries the whole pressure resultant; on the helicoid's upper face its axial part is
   // p × (projected annulus area) × turns.
-  const double projected = std::numbers::pi * (g.r_outer_m * g.r_outer_m - g.r_inner_m * g.r_inner_m) * g.turns;
+  const double projected =
+      std::numbers::pi * (g.r_outer_m * g.r_outer_m - g.r_inner_m * g.r_inner_m) * g.turns;
   EXPECT_NEAR(r.clamp_force_n.z() / (p.pressure_pa * projected), 1.0, 0.02);
   // Thin-plate scale: the root stress of a clamped strip of the blade's width under the same
   // pressure, 3 q w² / t², bounds the stress level within a factor of a few.
@@ -146,7 +152,8 @@ TEST(Blade, NodalForcesKeepTheirResultant) {
   double total = 0;
   const double t = std::get<BladeGeometry>(p.shape).thickness_m;
   for (std::size_t i = 0; i < surface.nodes.size(); ++i)
-    if (std::abs(surface.nodes[i].z() - 0.5 * t) < 1e-9 && surface.nodes[i].head<2>().norm() > 0.0125 + 1e-9) {
+    if (std::abs(surface.nodes[i].z() - 0.5 * t) < 1e-9 &&
+        surface.nodes[i].head<2>().norm() > 0.0125 + 1e-9) {
       f[i] = Eigen::Vector3d(0, 0, -0.01);
       total += 0.01;
     }
@@ -172,30 +179,37 @@ TEST(Config, TheFeBladeReadsAugerWithTheMeshesRules) {
   };
   const auto fe = [](const auger::Config& c) { read_blade(c); };
   const auto dem = [](const auger::Config& c) { auger::meshes::read_auger(c); };
-  for (const std::string toml : {"[auger]\nturns = 0.07\n", "[auger]\nblade_thickness_m = 0.03\n",
-                                 "[auger]\npitch_m = 0.0\n", "[auger]\nshaft_diameter_m = 0.09\n"}) {
+  for (const std::string toml :
+       {"[auger]\nturns = 0.07\n", "[auger]\nblade_thickness_m = 0.03\n",
+        "[auger]\npitch_m = 0.0\n", "[auger]\nshaft_diameter_m = 0.09\n"}) {
     const std::string m = message(fe, toml);
     EXPECT_NE(m, "") << toml;
     EXPECT_EQ(m, message(dem, toml)) << toml;
     EXPECT_NE(m.find("a.toml"), std::string::npos) << m;
   }
   const BladeGeometry b = read_blade(auger::Config::defaults());
-  const auger::meshes::HelicoidParam h = auger::meshes::read_auger(auger::Config::defaults()).helicoid();
+  const auger::meshes::HelicoidParam h =
+      auger::meshes::read_auger(auger::Config::defaults()).helicoid();
   EXPECT_EQ(b.r_inner_m, h.r_inner_m);
   EXPECT_EQ(b.r_outer_m, h.r_outer_m);
   EXPECT_EQ(b.pitch_m, h.pitch_m);
   EXPECT_EQ(b.thickness_m, h.thickness_m);
   EXPECT_EQ(b.turns, h.turns);
   // The FE chart has one pitch: a varying pitch is refused, naming the key.
-  EXPECT_NE(message(fe, "[auger]\npitch_end_m = 0.09\n").find("auger.pitch_end_m"), std::string::npos);
+  EXPECT_NE(message(fe, "[auger]\npitch_end_m = 0.09\n").find("auger.pitch_end_m"),
+            std::string::npos);
   EXPECT_EQ(message(dem, "[auger]\npitch_end_m = 0.09\n"), "");
 }
 
 TEST(Config, BadValuesAreInputErrors) {
-  EXPECT_THROW(read_parameters(auger::Config::from_string("[fem]\nelement_degree = 9\n")), auger::InputError);
-  EXPECT_THROW(read_parameters(auger::Config::from_string("[fem]\npreconditioner = \"ilu\"\n")), auger::InputError);
-  EXPECT_THROW(read_blade(auger::Config::from_string("[auger]\nshaft_diameter_m = 0.09\n")), auger::InputError);
-  EXPECT_THROW(read_blade(auger::Config::from_string("[auger]\npitch_m = 0.0\n")), auger::InputError);
+  EXPECT_THROW(read_parameters(auger::Config::from_string("[fem]\nelement_degree = 9\n")),
+               auger::InputError);
+  EXPECT_THROW(read_parameters(auger::Config::from_string("[fem]\npreconditioner = \"ilu\"\n")),
+               auger::InputError);
+  EXPECT_THROW(read_blade(auger::Config::from_string("[auger]\nshaft_diameter_m = 0.09\n")),
+               auger::InputError);
+  EXPECT_THROW(read_blade(auger::Config::from_string("[auger]\npitch_m = 0.0\n")),
+               auger::InputError);
   try {
     read_parameters(auger::Config::from_string("[fem]\nyield_strength_pa = -5.0\n", "my.toml"));
     FAIL() << "no error";

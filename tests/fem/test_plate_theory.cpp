@@ -49,7 +49,8 @@ TEST(AnnularPlate, SatisfiesItsBoundaryConditions) {
   const double r = 0.02, h = 1e-6, D = p.flexural_rigidity();
   auto laplacian = [&](double x) {
     const double d1 = (p.deflection_m(x + h) - p.deflection_m(x - h)) / (2 * h);
-    const double d2 = (p.deflection_m(x + h) - 2 * p.deflection_m(x) + p.deflection_m(x - h)) / (h * h);
+    const double d2 =
+        (p.deflection_m(x + h) - 2 * p.deflection_m(x) + p.deflection_m(x - h)) / (h * h);
     return d2 + d1 / x;
   };
   const double shear = -D * (laplacian(r + 1e-4) - laplacian(r - 1e-4)) / 2e-4;
@@ -66,6 +67,7 @@ TEST(Cantilever, BeamFormulas) {
   EXPECT_NEAR(c.surface_stress_pa(0.1), 0.0, 1e-9);
   // Timoshenko: shear part / bending part = 3 E I / (κ G A L²).
   const double G = 200e9 / 2.6, A = 0.01 * 0.002;
-  EXPECT_NEAR(c.shear_deflection_m() / c.bending_deflection_m(), 3 * 200e9 * I / (5.0 / 6.0 * G * A * 0.01), 1e-12);
+  EXPECT_NEAR(c.shear_deflection_m() / c.bending_deflection_m(),
+              3 * 200e9 * I / (5.0 / 6.0 * G * A * 0.01), 1e-12);
 }
 }  // namespace

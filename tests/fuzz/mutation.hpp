@@ -55,16 +55,53 @@ class Mutator {
   std::string random_text(int n) {
     static const std::string alphabet = "abcdefghijklmnopqrstuvwxyz0123456789 .,=-+e[]{}\"'#\n\t_";
     std::string s(static_cast<std::size_t>(n), ' ');
-    for (auto& c : s) c = alphabet[static_cast<std::size_t>(pick(0, static_cast<int>(alphabet.size()) - 1))];
+    for (auto& c : s)
+      c = alphabet[static_cast<std::size_t>(pick(0, static_cast<int>(alphabet.size()) - 1))];
     return s;
   }
 
   std::string interesting_token() {
-    static const std::vector<std::string> tokens = {
-        "nan", "NaN", "inf", "-inf", "1e400", "-1e400", "-1", "0", "-0", "1e-320", "4294967295", "18446744073709551616",
-        "9223372036854775807", "-9223372036854775808", "0x7fffffff", "", " ", ",", ",,", "\"", "[", "]", "=", "\n",
-        "\r\n", "\t", "\xff\xfe", std::string(1, '\0'), "#", "e", "1e", "--1", "1..2", "true", "solid", "facet",
-        "endsolid", "vertex", "endloop", "endfacet", "outer loop"};
+    static const std::vector<std::string> tokens = {"nan",
+                                                    "NaN",
+                                                    "inf",
+                                                    "-inf",
+                                                    "1e400",
+                                                    "-1e400",
+                                                    "-1",
+                                                    "0",
+                                                    "-0",
+                                                    "1e-320",
+                                                    "4294967295",
+                                                    "18446744073709551616",
+                                                    "9223372036854775807",
+                                                    "-9223372036854775808",
+                                                    "0x7fffffff",
+                                                    "",
+                                                    " ",
+                                                    ",",
+                                                    ",,",
+                                                    "\"",
+                                                    "[",
+                                                    "]",
+                                                    "=",
+                                                    "\n",
+                                                    "\r\n",
+                                                    "\t",
+                                                    "\xff\xfe",
+                                                    std::string(1, '\0'),
+                                                    "#",
+                                                    "e",
+                                                    "1e",
+                                                    "--1",
+                                                    "1..2",
+                                                    "true",
+                                                    "solid",
+                                                    "facet",
+                                                    "endsolid",
+                                                    "vertex",
+                                                    "endloop",
+                                                    "endfacet",
+                                                    "outer loop"};
     return tokens[static_cast<std::size_t>(pick(0, static_cast<int>(tokens.size()) - 1))];
   }
 
@@ -72,7 +109,9 @@ class Mutator {
   void replace_token(std::string& s) {
     if (s.empty()) return;
     std::size_t a = pos(s);
-    auto is_tok = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+'; };
+    auto is_tok = [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+';
+    };
     while (a > 0 && is_tok(s[a - 1])) --a;
     std::size_t b = a;
     while (b < s.size() && is_tok(s[b])) ++b;
@@ -93,7 +132,8 @@ class Mutator {
       lines.insert(lines.begin() + static_cast<std::ptrdiff_t>(i), lines[j]);  // a repeated line
     }
     s.clear();
-    for (std::size_t k = 0; k < lines.size(); ++k) s += lines[k] + (k + 1 < lines.size() ? "\n" : "");
+    for (std::size_t k = 0; k < lines.size(); ++k)
+      s += lines[k] + (k + 1 < lines.size() ? "\n" : "");
   }
 
   void edit(std::string& s, bool text) {
@@ -125,11 +165,20 @@ class Mutator {
       case 6: {  // overwrite 1, 2, 4 or 8 bytes with an extreme integer (binary sizes and counts)
         if (s.size() < 8) break;
         const std::size_t a = std::min(pos(s), s.size() - 8);
-        const std::uint64_t values[] = {0, 1, 0xff, 0xffff, 0x7fffffff, 0xffffffff, 0x7fffffffffffffffULL, ~0ULL,
-                                        0x7ff8000000000000ULL /* nan */, 0x7ff0000000000000ULL /* inf */};
+        const std::uint64_t values[] = {0,
+                                        1,
+                                        0xff,
+                                        0xffff,
+                                        0x7fffffff,
+                                        0xffffffff,
+                                        0x7fffffffffffffffULL,
+                                        ~0ULL,
+                                        0x7ff8000000000000ULL /* nan */,
+                                        0x7ff0000000000000ULL /* inf */};
         const std::uint64_t v = values[pick(0, 9)];
         const int width = 1 << pick(0, 3);
-        for (int k = 0; k < width; ++k) s[a + static_cast<std::size_t>(k)] = static_cast<char>((v >> (8 * k)) & 0xff);
+        for (int k = 0; k < width; ++k)
+          s[a + static_cast<std::size_t>(k)] = static_cast<char>((v >> (8 * k)) & 0xff);
         break;
       }
       case 7:  // insert an interesting token
@@ -158,8 +207,8 @@ struct FuzzCounts {
 /// InputError to refuse. Any other exception is a test failure (the CLI would not exit 2), and so
 /// is an empty message. A failing input is kept as <temp>/auger_fuzz_<name>_<index> to replay.
 template <class Attempt>
-FuzzCounts run_fuzz(const std::string& name, const std::string& valid, bool text, int inputs, std::uint64_t seed,
-                    Attempt attempt) {
+FuzzCounts run_fuzz(const std::string& name, const std::string& valid, bool text, int inputs,
+                    std::uint64_t seed, Attempt attempt) {
   Mutator m(seed);
   FuzzCounts c;
   for (int i = 0; i < inputs; ++i) {
@@ -176,13 +225,15 @@ FuzzCounts run_fuzz(const std::string& name, const std::string& valid, bool text
       failure = std::string("not an InputError: ") + e.what();
     }
     if (!failure.empty()) {
-      const auto keep = std::filesystem::temp_directory_path() / ("auger_fuzz_" + name + "_" + std::to_string(i));
+      const auto keep =
+          std::filesystem::temp_directory_path() / ("auger_fuzz_" + name + "_" + std::to_string(i));
       std::ofstream(keep, std::ios::binary) << bytes;
-      ADD_FAILURE() << name << " input " << i << " (seed " << seed << ", kept as " << keep.string() << "): " << failure;
+      ADD_FAILURE() << name << " input " << i << " (seed " << seed << ", kept as " << keep.string()
+                    << "): " << failure;
     }
   }
-  std::cout << name << ": " << c.inputs << " inputs, " << c.refused << " refused (InputError), " << c.accepted
-            << " accepted\n";
+  std::cout << name << ": " << c.inputs << " inputs, " << c.refused << " refused (InputError), "
+            << c.accepted << " accepted\n";
   ::testing::Test::RecordProperty(name + "_inputs", c.inputs);
   ::testing::Test::RecordProperty(name + "_refused", c.refused);
   return c;
@@ -190,7 +241,8 @@ FuzzCounts run_fuzz(const std::string& name, const std::string& valid, bool text
 
 /// A fresh folder for the inputs of one driver: <temp>/auger_fuzz_<name>_<pid>.
 inline std::filesystem::path fuzz_dir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("auger_fuzz_" + name + "_" + std::to_string(::getpid()));
+  const auto d = std::filesystem::temp_directory_path() /
+                 ("auger_fuzz_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;

@@ -55,7 +55,8 @@ TEST(DemSimulatorSlow, SoilEffectsMoveTheLoadsTheDocumentedWay) {
   const InSoil a = in_soil(sim.simulate(c, adh));
   EXPECT_GT(a.mean_torque_nm, 1.05 * base.mean_torque_nm) << "base " << base.mean_torque_nm;
 
-  // Stones (100x stiffer, 2650 kg/m^3 bodies): the flight meets one now and then, peak torque rises.
+  // Stones (100x stiffer, 2650 kg/m^3 bodies): the flight meets one now and then, peak torque
+  // rises.
   auger::gap::EffectSettings st;
   st.values["soil.stones.volume_fraction"] = 0.15;
   st.values["soil.stones.diameter_m"] = 0.010;

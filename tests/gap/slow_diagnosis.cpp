@@ -14,8 +14,8 @@
 
 #include "core/config.hpp"
 #include "core/error.hpp"
-#include "tests/gap/support_analytic_simulator.hpp"
 #include "gap/diagnosis.hpp"
+#include "tests/gap/support_analytic_simulator.hpp"
 
 using namespace auger::gap;
 namespace fs = std::filesystem;
@@ -30,8 +30,9 @@ AnalyticDrillModel quick_model() {
 }
 
 /// "Measured" data: the simulator with `effect` at `params`, another soil realisation, noise.
-MeasuredData generate(CaseSimulator& sim, const std::vector<CaseConditions>& conds, const Effect* effect,
-                      std::vector<double> params, double noise_fraction, std::uint64_t seed) {
+MeasuredData generate(CaseSimulator& sim, const std::vector<CaseConditions>& conds,
+                      const Effect* effect, std::vector<double> params, double noise_fraction,
+                      std::uint64_t seed) {
   MeasuredData d;
   d.source = "generated";
   std::mt19937_64 rng(seed);
@@ -74,10 +75,13 @@ TEST(Diagnose, LocatesAGapAtHighSpeedAndSaysSo) {
   EXPECT_TRUE(top["significant"].get<bool>());
   EXPECT_NEAR(top["gap_pct"].get<double>(), 100.0 * (1.0 / 1.1 - 1.0), 2.0);  // sim 9.1 % low
   const std::string words = r["where_sentence"];
-  EXPECT_NE(words.find("torque too low at high speed (400 rpm), in steady cutting, by"), std::string::npos) << words;
+  EXPECT_NE(words.find("torque too low at high speed (400 rpm), in steady cutting, by"),
+            std::string::npos)
+      << words;
   // The slower cases show no significant torque gap in steady cutting.
   for (const auto& w : r["where"]) {
-    if (w["condition"] == "speed_rpm=100" && w["signal"] == "torque" && w["phase"] == "steady_cutting") {
+    if (w["condition"] == "speed_rpm=100" && w["signal"] == "torque" &&
+        w["phase"] == "steady_cutting") {
       EXPECT_FALSE(w["significant"].get<bool>()) << w.dump();
     }
   }
@@ -93,7 +97,8 @@ TEST(Diagnose, IdentifiesDrivetrainLossesBlind) {
   EXPECT_NEAR(r["fitted"]["c1_nm_per_rpm"].get<double>(), 0.012, 0.003);
   // What is left is realisation and measurement noise, over ~1000 features per case (measured
   // 2026-12-17: 32.5 % -> 20.5 % held out).
-  EXPECT_LT(r["held_out_gap_after_pct"].get<double>(), 0.75 * r["held_out_gap_before_pct"].get<double>());
+  EXPECT_LT(r["held_out_gap_after_pct"].get<double>(),
+            0.75 * r["held_out_gap_before_pct"].get<double>());
   // Before contact the model has no torque: the largest gap is there, in words.
   const std::string words = r["where_sentence"];
   EXPECT_NE(words.find("torque too low"), std::string::npos) << words;
@@ -116,20 +121,22 @@ TEST(Diagnose, NoCandidateWhenOnlyNoiseDiffers) {
   const auto r = diagnose(d, sim, post_processing_only());
   EXPECT_EQ(r["effect"], "none") << r["candidates"].dump();
   EXPECT_FALSE(r["explained"].get<bool>());
-  EXPECT_NE(r["conclusion"].get<std::string>().find("no candidate explains the gap"), std::string::npos);
+  EXPECT_NE(r["conclusion"].get<std::string>().find("no candidate explains the gap"),
+            std::string::npos);
   EXPECT_DOUBLE_EQ(r["gap_after_pct"].get<double>(), r["gap_before_pct"].get<double>());
 }
 
 TEST(Diagnose, SeedPaperTable11AsScalarsWritesReport) {
-  const MeasuredData d = read_scalars_csv(fs::path(AUGER_SOURCE_DIR) / "data/seed-paper/table11_torque_runs.csv");
+  const MeasuredData d =
+      read_scalars_csv(fs::path(AUGER_SOURCE_DIR) / "data/seed-paper/table11_torque_runs.csv");
   AnalyticDrillModel m = quick_model();
   m.final_depth_m = 0.08;  // the paper's drilling depth
   AnalyticDrillSimulator sim(m);
   GapOptions o = post_processing_only();
   o.report_dir = fs::temp_directory_path() / ("auger_gap_table11_" + std::to_string(::getpid()));
   const auto r = diagnose(d, sim, o);
-  for (const char* key : {"where", "ranking", "effect", "gap_before_pct", "gap_after_pct", "held_out_gap_before_pct",
-                          "held_out_gap_after_pct"})
+  for (const char* key : {"where", "ranking", "effect", "gap_before_pct", "gap_after_pct",
+                          "held_out_gap_before_pct", "held_out_gap_after_pct"})
     EXPECT_TRUE(r.contains(key)) << key;
   EXPECT_EQ(r["cases"], 17);
   EXPECT_EQ(r["data"], "scalars");
@@ -188,7 +195,8 @@ TEST(Diagnose, ExplainsOnlyWhenEnoughOfTheGapClosesAndNamesParametersAtBounds) {
   ASSERT_EQ(n["effect"], "drivetrain");
   ASSERT_EQ(n["fitted_at_bounds"].size(), 1u) << n["fitted"].dump();
   EXPECT_EQ(n["fitted_at_bounds"][0], "c0_nm");
-  EXPECT_NE(n["conclusion"].get<std::string>().find("fitted at the bound of c0_nm"), std::string::npos);
+  EXPECT_NE(n["conclusion"].get<std::string>().find("fitted at the bound of c0_nm"),
+            std::string::npos);
 }
 
 TEST(Diagnose, AMisSetSoilIsTheModelsOwnErrorNotAnEffect) {
@@ -248,7 +256,8 @@ TEST(Diagnose, NamesAnEffectOnTopOfTheModelsOwnError) {
   EXPECT_EQ(r["verdict"], "effect");
   EXPECT_NEAR(r["fitted"]["c0_nm"].get<double>(), 2.0, 0.6);
   EXPECT_NEAR(r["fitted_model"]["scale"].get<double>(), 1.25, 0.06);
-  EXPECT_NE(r["conclusion"].get<std::string>().find("beyond the model's own error"), std::string::npos);
+  EXPECT_NE(r["conclusion"].get<std::string>().find("beyond the model's own error"),
+            std::string::npos);
 }
 
 TEST(Diagnose, WhereInWordsReadsProfileLagAndSpikes) {
@@ -288,7 +297,8 @@ TEST(Diagnose, LeavesOutQuantitiesThatScatterBetweenRealisations) {
   EXPECT_EQ(all["irreproducible_quantities"], 0);
   EXPECT_EQ(all["compared_quantities"], plain["compared_quantities"]);
   std::vector<double> sd;
-  for (const auto& q : all["realisation_scatter"]) sd.push_back(q["scatter_pct"].get<double>() / 100.0);
+  for (const auto& q : all["realisation_scatter"])
+    sd.push_back(q["scatter_pct"].get<double>() / 100.0);
   ASSERT_GT(sd.size(), 4u);
   std::sort(sd.begin(), sd.end());
   ASSERT_LT(sd.front(), sd.back());  // the realisations differ, more in some quantities
@@ -305,7 +315,8 @@ TEST(Diagnose, LeavesOutQuantitiesThatScatterBetweenRealisations) {
   EXPECT_GT(half["irreproducible_quantities"].get<int>(), 0);
   EXPECT_LT(half["compared_quantities"].get<int>(), plain["compared_quantities"].get<int>());
   for (const auto& q : half["realisation_scatter"])
-    EXPECT_EQ(q["compared"].get<bool>(), q["scatter_pct"].get<double>() / 100.0 <= o.max_realisation_scatter);
+    EXPECT_EQ(q["compared"].get<bool>(),
+              q["scatter_pct"].get<double>() / 100.0 <= o.max_realisation_scatter);
   o.max_realisation_scatter = 0.5 * sd.front();  // nothing reproducible is left
   if (sd.front() > 0.0) {
     EXPECT_THROW(diagnose(d, sim, o), auger::RunError);

@@ -4,5 +4,6 @@
 #include "tests/gap/fuzz_measured.hpp"
 
 TEST(MeasuredFuzzLong, TenThousandMutantsOfEachFile) {
-  for (int which = 0; which < 3; ++which) EXPECT_GT(auger::fuzz::fuzz_measured(which, 10000, 17 + which).refused, 2000);
+  for (int which = 0; which < 3; ++which)
+    EXPECT_GT(auger::fuzz::fuzz_measured(which, 10000, 17 + which).refused, 2000);
 }

@@ -16,13 +16,15 @@ TEST(SelftestSlow, TenTrialsWithControlsAndAMisSetSoil) {
   const auto r = selftest(sim, 10, 2026, o);
   for (const auto& t : r["trial_results"])
     std::cout << t["kind"].get<std::string>() << ": " << t["hidden"].get<std::string>() << " -> "
-              << t["found"].get<std::string>() << " (" << t["verdict"].get<std::string>() << ")  shrink "
-              << t["shrink_pct"].get<double>() << " %  fitted " << t["fitted"].dump() << " model "
-              << t["fitted_model"].dump() << "  true " << t["parameters"].dump() << "\n    "
-              << t["where_sentence"].get<std::string>() << "\n";
-  std::cout << "identified " << r["identified"] << " of " << r["trials"] << " (effects " << r["effects_identified"]
-            << " of " << r["effect_trials"] << ", controls " << r["controls_right"] << " of " << r["control_trials"]
-            << "), mean shrink " << r["mean_shrink_pct"] << " %, " << r["cost"]["wall_s"] << " s\n";
+              << t["found"].get<std::string>() << " (" << t["verdict"].get<std::string>()
+              << ")  shrink " << t["shrink_pct"].get<double>() << " %  fitted "
+              << t["fitted"].dump() << " model " << t["fitted_model"].dump() << "  true "
+              << t["parameters"].dump() << "\n    " << t["where_sentence"].get<std::string>()
+              << "\n";
+  std::cout << "identified " << r["identified"] << " of " << r["trials"] << " (effects "
+            << r["effects_identified"] << " of " << r["effect_trials"] << ", controls "
+            << r["controls_right"] << " of " << r["control_trials"] << "), mean shrink "
+            << r["mean_shrink_pct"] << " %, " << r["cost"]["wall_s"] << " s\n";
   EXPECT_EQ(r["cases"], 10);
   EXPECT_EQ(r["trials"], 10);
   EXPECT_EQ(r["control_trials"], 4);

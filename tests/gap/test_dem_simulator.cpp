@@ -1,10 +1,10 @@
 // The DEM drilling scenario as the gap's CaseSimulator, on a tiny bed (examples/gap.toml's
 // reduced case drilled to 15 mm at 0.1 m/s): zero load before contact, positive torque in the
 // soil, the run cache (a second call reads the file, equal signals), settings as [soil] overrides.
-#include <cmath>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "core/config.hpp"
@@ -65,7 +65,8 @@ TEST(DemCaseSimulator, ZeroBeforeContactPositiveInSoilAndCached) {
   EXPECT_EQ(sim.runs(), 1u);
   EXPECT_EQ(sim.cache_hits(), 1u);
   ASSERT_EQ(again.torque_nm.size(), s.torque_nm.size());
-  for (std::size_t i = 0; i < s.torque_nm.size(); ++i) EXPECT_DOUBLE_EQ(again.torque_nm[i], s.torque_nm[i]);
+  for (std::size_t i = 0; i < s.torque_nm.size(); ++i)
+    EXPECT_DOUBLE_EQ(again.torque_nm[i], s.torque_nm[i]);
 }
 
 TEST(DemCaseSimulator, SettingsBecomeSoilOverrides) {
@@ -89,14 +90,17 @@ TEST(DemCaseSimulator, SettingsBecomeSoilOverrides) {
   auger::Config other_bounds = tiny_config(dir);
   other_bounds.set("gap.drivetrain.c0_nm=[0.0, 1.0]");
   other_bounds.set("gap.surrogate.levels=3");
-  EXPECT_EQ(auger::gap::DemCaseSimulator(other_bounds, dir / "runs", 1, 3, true).cache_file(c, e), sim.cache_file(c, e));
+  EXPECT_EQ(auger::gap::DemCaseSimulator(other_bounds, dir / "runs", 1, 3, true).cache_file(c, e),
+            sim.cache_file(c, e));
   auger::Config other_soil = tiny_config(dir);
   other_soil.set_number("soil.radius_m", 0.0031);
-  EXPECT_NE(auger::gap::DemCaseSimulator(other_soil, dir / "runs", 1, 3, true).cache_file(c, e), sim.cache_file(c, e));
+  EXPECT_NE(auger::gap::DemCaseSimulator(other_soil, dir / "runs", 1, 3, true).cache_file(c, e),
+            sim.cache_file(c, e));
   // The run cache is per model, not per output folder: [output] is not part of a run either.
   auger::Config other_output = tiny_config(dir);
   other_output.set("output.paraview=true");
-  EXPECT_EQ(auger::gap::DemCaseSimulator(other_output, dir / "runs", 1, 3, true).cache_file(c, e), sim.cache_file(c, e));
+  EXPECT_EQ(auger::gap::DemCaseSimulator(other_output, dir / "runs", 1, 3, true).cache_file(c, e),
+            sim.cache_file(c, e));
   // A compacted layer becomes two lifts, the lower one pressed; a mis-set soil scales the friction.
   auger::gap::EffectSettings lay;
   lay.values["soil.layer.top_depth_m"] = 0.01;

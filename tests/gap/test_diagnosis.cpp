@@ -4,8 +4,8 @@
 
 #include "core/config.hpp"
 #include "core/error.hpp"
-#include "tests/gap/support_analytic_simulator.hpp"
 #include "gap/diagnosis.hpp"
+#include "tests/gap/support_analytic_simulator.hpp"
 
 using namespace auger::gap;
 
@@ -24,7 +24,8 @@ TEST(GapOptions, DefaultConfigMatchesBuiltInBounds) {
   const auto c = auger::Config::from_string("[gap.stones]\nconsider = false\n", "t.toml");
   EXPECT_EQ(GapOptions::from_config(c).effects.size(), 5u);
   // Reversed bounds are refused (at load by core/config_rules, whichever reader meets them first).
-  EXPECT_THROW(GapOptions::from_config(auger::Config::from_string("[gap.sensor]\ntau_s = [0.1, 0.0]\n", "t.toml")),
+  EXPECT_THROW(GapOptions::from_config(
+                   auger::Config::from_string("[gap.sensor]\ntau_s = [0.1, 0.0]\n", "t.toml")),
                auger::InputError);
   // The model error: on by default with the built-in bounds; its bounds must hold the identity.
   ASSERT_TRUE(b.discrepancy);
@@ -32,12 +33,16 @@ TEST(GapOptions, DefaultConfigMatchesBuiltInBounds) {
     EXPECT_DOUBLE_EQ(a.discrepancy->parameters()[j].lower, b.discrepancy->parameters()[j].lower);
     EXPECT_DOUBLE_EQ(a.discrepancy->parameters()[j].upper, b.discrepancy->parameters()[j].upper);
   }
-  EXPECT_THROW(GapOptions::from_config(auger::Config::from_string("[gap.model]\nscale = [1.2, 2.0]\n", "t.toml")),
+  EXPECT_THROW(GapOptions::from_config(
+                   auger::Config::from_string("[gap.model]\nscale = [1.2, 2.0]\n", "t.toml")),
                auger::InputError);
-  EXPECT_FALSE(GapOptions::from_config(auger::Config::from_string("[gap.model]\nconsider = false\n", "t.toml")).discrepancy);
+  EXPECT_FALSE(GapOptions::from_config(
+                   auger::Config::from_string("[gap.model]\nconsider = false\n", "t.toml"))
+                   .discrepancy);
   // Self-test plan: controls and mis-set soils must fit in the trials.
-  EXPECT_THROW(GapOptions::from_config(auger::Config::from_string("[gap.selftest]\ntrials = 3\n", "t.toml")),
-               auger::InputError);
+  EXPECT_THROW(
+      GapOptions::from_config(auger::Config::from_string("[gap.selftest]\ntrials = 3\n", "t.toml")),
+      auger::InputError);
 }
 
 TEST(Diagnose, RefusesTooFewCases) {
@@ -47,4 +52,3 @@ TEST(Diagnose, RefusesTooFewCases) {
   for (const auto& c : selftest_conditions(2, 1)) d.cases.push_back({c, sim.simulate(c, {}), {}});
   EXPECT_THROW(diagnose(d, sim, GapOptions::defaults()), auger::InputError);
 }
-

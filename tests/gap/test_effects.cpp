@@ -4,12 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <map>
+#include <numbers>
 #include <numeric>
 
-#include "tests/gap/support_analytic_simulator.hpp"
 #include "gap/effects.hpp"
+#include "tests/gap/support_analytic_simulator.hpp"
 
 using namespace auger::gap;
 
@@ -46,7 +46,8 @@ TEST(SensorDynamics, StepResponseIsOneMinusExp) {
   std::vector<double> x(t.size(), 1.0);
   x[0] = 0.0;  // step between the first two samples (linear ramp over 1 ms)
   const auto y = first_order_lowpass(t, x, tau);
-  // Response to a unit ramp of duration h, then constant: exact 1 - (tau/h)(e^{h/tau} - 1) e^{-t/tau}.
+  // Response to a unit ramp of duration h, then constant: exact 1 - (tau/h)(e^{h/tau} - 1)
+  // e^{-t/tau}.
   const double h = 1e-3;
   for (std::size_t i = 1; i < t.size(); ++i) {
     const double exact = 1.0 - tau / h * (std::exp(h / tau) - 1.0) * std::exp(-t[i] / tau);
@@ -101,13 +102,16 @@ TEST(SensorDynamics, LowersAndDelaysThePeakAndKeepsTheMean) {
   pulse.t_s = time_axis(1e-3, 400);
   pulse.depth_m.assign(400, 0.1);
   pulse.torque_nm.assign(400, 0.0);
-  for (std::size_t i = 100; i <= 120; ++i) pulse.torque_nm[i] = std::sin(std::numbers::pi * (i - 100) / 20.0);
+  for (std::size_t i = 100; i <= 120; ++i)
+    pulse.torque_nm[i] = std::sin(std::numbers::pi * (i - 100) / 20.0);
   Signals seen = pulse;
   sensor.apply(kCase, params, seen);
   EXPECT_LT(*std::max_element(seen.torque_nm.begin(), seen.torque_nm.end()), 0.5);
-  EXPECT_GT(argmax(seen.torque_nm), argmax(pulse.torque_nm) + 10);  // delay 10 ms plus the filter lag
+  EXPECT_GT(argmax(seen.torque_nm),
+            argmax(pulse.torque_nm) + 10);  // delay 10 ms plus the filter lag
   // A 10 mm delay moves features by 0.5 mm of depth; the mean over steady cutting stays.
-  const double mb = mean_where(base, base.torque_nm, 0.095, 0.145), mm = mean_where(meas, meas.torque_nm, 0.095, 0.145);
+  const double mb = mean_where(base, base.torque_nm, 0.095, 0.145),
+               mm = mean_where(meas, meas.torque_nm, 0.095, 0.145);
   EXPECT_NEAR(mm / mb, 1.0, 0.01);
 }
 
@@ -122,8 +126,9 @@ TEST(DrivetrainLosses, OffsetBeforeContactGrowingWithSpeed) {
     dt.apply(c, params, with);
     EXPECT_NEAR(mean_where(base, base.torque_nm, -1.0, 0.0), 0.0, 1e-12);  // no soil, no torque
     EXPECT_NEAR(mean_where(with, with.torque_nm, -1.0, 0.0), 1.5 + 0.01 * n, 1e-9);
-    EXPECT_NEAR(mean_where(with, with.torque_nm, 0.1, 0.14) - mean_where(base, base.torque_nm, 0.1, 0.14),
-                1.5 + 0.01 * n, 1e-9);
+    EXPECT_NEAR(
+        mean_where(with, with.torque_nm, 0.1, 0.14) - mean_where(base, base.torque_nm, 0.1, 0.14),
+        1.5 + 0.01 * n, 1e-9);
     EXPECT_EQ(with.fx_n, base.fx_n);  // forces unchanged
   }
 }
@@ -154,11 +159,13 @@ TEST(SoilEffects, StonesRaiseMeanAndAddSpikes) {
   EffectSettings s;
   s.values = {{"soil.stones.volume_fraction", 0.1}, {"soil.stones.diameter_m", 0.02}};
   const Signals st = sim.simulate(kCase, s);
-  const double rise = mean_where(st, st.torque_nm, 0.1, 0.15) / mean_where(base, base.torque_nm, 0.1, 0.15);
+  const double rise =
+      mean_where(st, st.torque_nm, 0.1, 0.15) / mean_where(base, base.torque_nm, 0.1, 0.15);
   EXPECT_GT(rise, 1.1);
   // Spikes: the largest excess over the baseline is far above the mean rise.
   double excess = 0.0;
-  for (std::size_t i = 0; i < st.torque_nm.size(); ++i) excess = std::max(excess, st.torque_nm[i] - base.torque_nm[i] * rise);
+  for (std::size_t i = 0; i < st.torque_nm.size(); ++i)
+    excess = std::max(excess, st.torque_nm[i] - base.torque_nm[i] * rise);
   EXPECT_GT(excess, 0.5 * sim.model().stone_spike_nm);
   EXPECT_NEAR(mean_where(st, st.torque_nm, -1.0, 0.0), 0.0, 1e-12);  // nothing before contact
 }
@@ -167,14 +174,19 @@ TEST(SoilEffects, CompactionLayerActsOnlyBelowItsTop) {
   AnalyticDrillSimulator sim;
   const Signals base = sim.simulate(kCase, {});
   for (const auto& values : std::vector<std::map<std::string, double>>{
-           {{"soil.layer.top_depth_m", 0.08}, {"soil.layer.compaction_pressure_pa", 4e4}},  // denser
-           {{"soil.layer.top_depth_m", 0.08}, {"soil.layer.surface_energy_ratio", 2.5}}}) { // more cohesive
+           {{"soil.layer.top_depth_m", 0.08},
+            {"soil.layer.compaction_pressure_pa", 4e4}},  // denser
+           {{"soil.layer.top_depth_m", 0.08},
+            {"soil.layer.surface_energy_ratio", 2.5}}}) {  // more cohesive
     EffectSettings s;
     s.values = values;
     const Signals l = sim.simulate(kCase, s);
     // The tip reaches the layer at d = 0.08 m, the cut at the flight start at L_t + 0.08 = 0.11 m.
-    EXPECT_NEAR(mean_where(l, l.torque_nm, 0.0, 0.075) / mean_where(base, base.torque_nm, 0.0, 0.075), 1.0, 0.005);
-    EXPECT_GT(mean_where(l, l.torque_nm, 0.13, 0.15) / mean_where(base, base.torque_nm, 0.13, 0.15), 1.15);
+    EXPECT_NEAR(
+        mean_where(l, l.torque_nm, 0.0, 0.075) / mean_where(base, base.torque_nm, 0.0, 0.075), 1.0,
+        0.005);
+    EXPECT_GT(mean_where(l, l.torque_nm, 0.13, 0.15) / mean_where(base, base.torque_nm, 0.13, 0.15),
+              1.15);
   }
 }
 
@@ -184,14 +196,17 @@ TEST(SoilEffects, AdhesionGrowsWithContactArea) {
   EffectSettings s;
   s.values = {{"soil.adhesion.surface_energy_j_m2", 5.0}};
   const Signals a = sim.simulate(kCase, s);
-  const double early = mean_where(a, a.torque_nm, 0.03, 0.05) - mean_where(base, base.torque_nm, 0.03, 0.05);
-  const double late = mean_where(a, a.torque_nm, 0.12, 0.15) - mean_where(base, base.torque_nm, 0.12, 0.15);
+  const double early =
+      mean_where(a, a.torque_nm, 0.03, 0.05) - mean_where(base, base.torque_nm, 0.03, 0.05);
+  const double late =
+      mean_where(a, a.torque_nm, 0.12, 0.15) - mean_where(base, base.torque_nm, 0.12, 0.15);
   EXPECT_GT(early, 0.0);
   EXPECT_GT(late, 3.0 * early);  // contact area ~ buried flight length
   // Same rise at every speed: adhesion depends on area, not on n.
   const CaseConditions fast{"c", 400.0, 0.05, {}};
-  const double late_fast = mean_where(sim.simulate(fast, s), sim.simulate(fast, s).torque_nm, 0.12, 0.15) -
-                           mean_where(sim.simulate(fast, {}), sim.simulate(fast, {}).torque_nm, 0.12, 0.15);
+  const double late_fast =
+      mean_where(sim.simulate(fast, s), sim.simulate(fast, s).torque_nm, 0.12, 0.15) -
+      mean_where(sim.simulate(fast, {}), sim.simulate(fast, {}).torque_nm, 0.12, 0.15);
   EXPECT_NEAR(late_fast / late, 1.0, 0.05);
 }
 
@@ -218,6 +233,8 @@ TEST(AnalyticSimulator, DeterministicPerRealisation) {
   EXPECT_EQ(sim.simulate(kCase, a).torque_nm, sim.simulate(kCase, a).torque_nm);
   EXPECT_NE(sim.simulate(kCase, a).torque_nm, sim.simulate(kCase, b).torque_nm);
   // Torque grows with speed (conveying inertia) as in the seed paper's Table 11.
-  const Signals slow = sim.simulate({"c", 100.0, 0.05, {}}, a), fast = sim.simulate({"c", 400.0, 0.05, {}}, a);
-  EXPECT_GT(mean_where(fast, fast.torque_nm, 0.1, 0.15), mean_where(slow, slow.torque_nm, 0.1, 0.15));
+  const Signals slow = sim.simulate({"c", 100.0, 0.05, {}}, a),
+                fast = sim.simulate({"c", 400.0, 0.05, {}}, a);
+  EXPECT_GT(mean_where(fast, fast.torque_nm, 0.1, 0.15),
+            mean_where(slow, slow.torque_nm, 0.1, 0.15));
 }

@@ -27,9 +27,11 @@ Signals ramp_record(double dt, double t_end, double t_contact, double v, double 
   return s;
 }
 
-double feature(const std::map<FeatureKey, double>& f, Signal sig, Statistic st, int lo_um = 0, int hi_um = 0) {
+double feature(const std::map<FeatureKey, double>& f, Signal sig, Statistic st, int lo_um = 0,
+               int hi_um = 0) {
   for (const auto& [k, v] : f)
-    if (k.signal == sig && k.statistic == st && k.depth_lo_um == lo_um && k.depth_hi_um == hi_um) return v;
+    if (k.signal == sig && k.statistic == st && k.depth_lo_um == lo_um && k.depth_hi_um == hi_um)
+      return v;
   return NAN;
 }
 
@@ -74,7 +76,8 @@ TEST(Features, SpikesAboveTheLocalTrendAreCountedAndMeasured) {
   // Three half-sine pulses of 3 N m, 20 ms long, at 0.5, 1.0 and 1.5 s.
   for (double tc : {0.5, 1.0, 1.5})
     for (std::size_t i = 0; i < s.t_s.size(); ++i)
-      if (std::abs(s.t_s[i] - tc) < 0.01) s.torque_nm[i] += 3.0 * std::cos(std::numbers::pi * (s.t_s[i] - tc) / 0.02);
+      if (std::abs(s.t_s[i] - tc) < 0.01)
+        s.torque_nm[i] += 3.0 * std::cos(std::numbers::pi * (s.t_s[i] - tc) / 0.02);
   const SpikeScale sc = spike_scale(s, Signal::torque, 0.2, 4.0);
   EXPECT_NEAR(sc.median(), 4.0 * 0.05, 0.04);  // 4 robust sd of the noise
   const Spikes sp = find_spikes(s, Signal::torque, 0.2, sc);
@@ -87,7 +90,8 @@ TEST(Features, LagOfADelayedRecordBelowOneSample) {
   // A rig-like record at 0.02 s with flight cycles; the copy is delayed by 37 ms (1.85 steps).
   Signals a = ramp_record(0.02, 3.0, 0.4, 0.04, 300.0);
   for (std::size_t i = 0; i < a.t_s.size(); ++i)
-    if (a.depth_m[i] > 0.0) a.torque_nm[i] *= 1.0 + 0.1 * std::sin(2.0 * std::numbers::pi * 1.7 * a.t_s[i]);
+    if (a.depth_m[i] > 0.0)
+      a.torque_nm[i] *= 1.0 + 0.1 * std::sin(2.0 * std::numbers::pi * 1.7 * a.t_s[i]);
   Signals b = a;
   b.torque_nm = delayed(b.t_s, b.torque_nm, 0.037);
   EXPECT_NEAR(record_lag_s(a, b, Signal::torque, 0.15), 0.037, 0.004);
@@ -111,7 +115,8 @@ TEST(Signature, DrivetrainIsALevelInAirGrowingWithSpeedAndNothingElse) {
   const auto fb = record_features(base, o, thr), fd = record_features(d, o, thr);
   EXPECT_NEAR(level(fd, Signal::torque) - level(fb, Signal::torque), 2.0 + 0.01 * 200.0, 1e-9);
   EXPECT_DOUBLE_EQ(level(fd, Signal::fy), level(fb, Signal::fy));  // forces untouched
-  EXPECT_DOUBLE_EQ(feature(fd, Signal::torque, Statistic::spike_rate), feature(fb, Signal::torque, Statistic::spike_rate));
+  EXPECT_DOUBLE_EQ(feature(fd, Signal::torque, Statistic::spike_rate),
+                   feature(fb, Signal::torque, Statistic::spike_rate));
   EXPECT_NEAR(record_lag_s(base, d, Signal::torque, o.max_lag_s), 0.0, 0.002);
   // The slope of every band is unchanged (a constant offset).
   EXPECT_NEAR(feature(fd, Signal::torque, Statistic::slope, 100000, 120000),
@@ -153,21 +158,25 @@ TEST(Signature, StonesAreSpikesNotAHigherMean) {
   const auto o = options();
   const auto thr = thresholds(base, o);
   EffectSettings s;
-  s.values = {{"soil.stones.volume_fraction", 0.05}, {"soil.stones.diameter_m", 0.02},
+  s.values = {{"soil.stones.volume_fraction", 0.05},
+              {"soil.stones.diameter_m", 0.02},
               {"soil.stones.shear_modulus_pa", 1e8}};
   const Signals st = sim.simulate(kCase, s);
   const auto fb = record_features(base, o, thr), fs = record_features(st, o, thr);
-  const double rb = feature(fb, Signal::torque, Statistic::spike_rate), rs = feature(fs, Signal::torque, Statistic::spike_rate);
+  const double rb = feature(fb, Signal::torque, Statistic::spike_rate),
+               rs = feature(fs, Signal::torque, Statistic::spike_rate);
   EXPECT_GT(rs, 3.0 * rb + 20.0) << rb << " " << rs;  // many more spikes per metre
   EXPECT_GT(feature(fs, Signal::torque, Statistic::spike_height), 0.0);
   // The mean of a deep bin rises by less than a tenth; nothing before contact; no lag.
   const double pb = feature(fb, Signal::torque, Statistic::profile, 120000, 125000);
-  EXPECT_LT(std::abs(feature(fs, Signal::torque, Statistic::profile, 120000, 125000) / pb - 1.0), 0.15);
+  EXPECT_LT(std::abs(feature(fs, Signal::torque, Statistic::profile, 120000, 125000) / pb - 1.0),
+            0.15);
   EXPECT_NEAR(level(fs, Signal::torque), 0.0, 1e-12);
   // Softer stones give lower spikes (Hertz: force ~ E*^(2/5)).
   s.values["soil.stones.shear_modulus_pa"] = 2e7;
   const auto fsoft = record_features(sim.simulate(kCase, s), o, thr);
-  EXPECT_LT(feature(fsoft, Signal::torque, Statistic::spike_height), feature(fs, Signal::torque, Statistic::spike_height));
+  EXPECT_LT(feature(fsoft, Signal::torque, Statistic::spike_height),
+            feature(fs, Signal::torque, Statistic::spike_height));
 }
 
 TEST(Signature, CompactedLayerIsAChangeOfSlopeAtItsTop) {
@@ -175,7 +184,8 @@ TEST(Signature, CompactedLayerIsAChangeOfSlopeAtItsTop) {
   const Signals base = sim.simulate(kCase, {});
   const auto o = options();
   EffectSettings s;
-  s.values = {{"soil.layer.top_depth_m", 0.06}, {"soil.layer.compaction_pressure_pa", 4e4},
+  s.values = {{"soil.layer.top_depth_m", 0.06},
+              {"soil.layer.compaction_pressure_pa", 4e4},
               {"soil.layer.surface_energy_ratio", 2.0}};
   const auto fb = record_features(base, o, {}), fl = record_features(sim.simulate(kCase, s), o, {});
   // Above the top: the same profile; below it the rise across a band is steeper.
@@ -218,13 +228,13 @@ TEST(Signature, AdhesionIsATorqueGrowingWithDepthThatNeitherSpeedNorAxialForceSh
   EffectSettings s;
   s.values = {{"soil.adhesion.surface_energy_j_m2", 5.0}};
   auto rise = [&](const CaseConditions& c, Signal sig, int lo) {
-    const auto fb = record_features(sim.simulate(c, {}), o, {}), fa = record_features(sim.simulate(c, s), o, {});
-    return feature(fa, sig, Statistic::profile, lo, lo + 5000) - feature(fb, sig, Statistic::profile, lo, lo + 5000);
+    const auto fb = record_features(sim.simulate(c, {}), o, {}),
+               fa = record_features(sim.simulate(c, s), o, {});
+    return feature(fa, sig, Statistic::profile, lo, lo + 5000) -
+           feature(fb, sig, Statistic::profile, lo, lo + 5000);
   };
   const CaseConditions fast{"c", 400.0, 0.05, {}};
   EXPECT_GT(rise(kCase, Signal::torque, 120000), 3.0 * rise(kCase, Signal::torque, 40000));
   EXPECT_NEAR(rise(fast, Signal::torque, 120000) / rise(kCase, Signal::torque, 120000), 1.0, 0.05);
   EXPECT_NEAR(rise(kCase, Signal::fy, 120000), 0.0, 1e-9);
 }
-
-

@@ -13,7 +13,8 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("auger_gap_test_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("auger_gap_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -46,7 +47,9 @@ TEST(Measured, SeedPaperTable11LoadsAsScalars) {
   EXPECT_DOUBLE_EQ(d.cases[9].conditions.speed_rpm, 100.0);
   // The same table as DIR/scalars.csv with a `case` column.
   const fs::path dir = fresh_dir("scalars");
-  write(dir / "scalars.csv", "case,speed_rpm,feed_m_s,max_torque_nm,moisture_pct\nA,100,0.05,30.9,16.8\nB,400,0.05,94.5,16.8\n");
+  write(dir / "scalars.csv",
+        "case,speed_rpm,feed_m_s,max_torque_nm,moisture_pct\nA,100,0.05,30.9,16.8\nB,400,0.05,94.5,"
+        "16.8\n");
   const MeasuredData s = read_measured(dir);
   ASSERT_EQ(s.cases.size(), 2u);
   EXPECT_EQ(s.cases[1].conditions.name, "B");

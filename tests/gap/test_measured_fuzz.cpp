@@ -20,11 +20,14 @@ TEST(MeasuredFuzz, ACaseNameCannotPointOutsideTheFolder) {
   const auto dir = auger::fuzz::fuzz_dir("measured_case_name");
   std::filesystem::create_directories(dir / "inner");
   auger::fuzz::write_bytes(dir / "c1.csv", "t_s,depth_m,torque_nm\n0,-0.01,1\n0.1,0,2\n");
-  auger::fuzz::write_bytes(dir / "inner" / "conditions.csv", "case,speed_rpm,feed_m_s\n../c1,200,0.05\n");
+  auger::fuzz::write_bytes(dir / "inner" / "conditions.csv",
+                           "case,speed_rpm,feed_m_s\n../c1,200,0.05\n");
   try {
     (void)auger::gap::read_measured(dir / "inner");
     ADD_FAILURE() << "a case named ../c1 read the file beside the folder";
   } catch (const auger::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("'../c1': expected a case name without '/'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'../c1': expected a case name without '/'"),
+              std::string::npos)
+        << e.what();
   }
 }

@@ -30,12 +30,15 @@ TEST(Features, MeanPeakAndSampleStdPerPhase) {
   const auto f = time_series_features(s, PhaseGeometry{}, 2, true);
   EXPECT_DOUBLE_EQ(f.at({Signal::torque, Phase::before_contact, Statistic::mean}), 2.0);
   EXPECT_DOUBLE_EQ(f.at({Signal::torque, Phase::before_contact, Statistic::peak}), 3.0);
-  EXPECT_NEAR(f.at({Signal::torque, Phase::before_contact, Statistic::fluctuation}), std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(f.at({Signal::torque, Phase::before_contact, Statistic::fluctuation}), std::sqrt(2.0),
+              1e-12);
   EXPECT_DOUBLE_EQ(f.at({Signal::torque, Phase::tip_entry, Statistic::mean}), 5.0);
-  EXPECT_NEAR(f.at({Signal::torque, Phase::tip_entry, Statistic::fluctuation}), std::sqrt(13.0), 1e-12);  // (9+1+16)/2
+  EXPECT_NEAR(f.at({Signal::torque, Phase::tip_entry, Statistic::fluctuation}), std::sqrt(13.0),
+              1e-12);  // (9+1+16)/2
   EXPECT_DOUBLE_EQ(f.at({Signal::torque, Phase::all, Statistic::peak}), 9.0);
-  EXPECT_FALSE(f.count({Signal::torque, Phase::steady_cutting, Statistic::mean}));  // no samples there
-  EXPECT_FALSE(f.count({Signal::fx, Phase::tip_entry, Statistic::mean}));           // missing signal
+  EXPECT_FALSE(
+      f.count({Signal::torque, Phase::steady_cutting, Statistic::mean}));  // no samples there
+  EXPECT_FALSE(f.count({Signal::fx, Phase::tip_entry, Statistic::mean}));  // missing signal
   // With min_samples 3 the two-sample phase is not compared.
   const auto g = time_series_features(s, PhaseGeometry{}, 3, false);
   EXPECT_FALSE(g.count({Signal::torque, Phase::before_contact, Statistic::mean}));

@@ -13,15 +13,18 @@ TEST(Statistics, TIntervalUsesStudentQuantile) {
   // n = 10: t(0.975, 9) = 2.262157 (any t table).
   const std::vector<double> x = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
   // sample variance of 1..10 = 55/6
-  EXPECT_NEAR(t_interval_half_width(x, 0.95), 2.262157 * std::sqrt(55.0 / 6.0) / std::sqrt(10.0), 1e-5);
+  EXPECT_NEAR(t_interval_half_width(x, 0.95), 2.262157 * std::sqrt(55.0 / 6.0) / std::sqrt(10.0),
+              1e-5);
   EXPECT_TRUE(std::isnan(t_interval_half_width({1.0}, 0.95)));
   // n = 2: t(0.975, 1) = 12.7062.
-  EXPECT_NEAR(t_interval_half_width({0.0, 2.0}, 0.95), 12.7062 * std::sqrt(2.0) / std::sqrt(2.0), 1e-3);
+  EXPECT_NEAR(t_interval_half_width({0.0, 2.0}, 0.95), 12.7062 * std::sqrt(2.0) / std::sqrt(2.0),
+              1e-3);
 }
 
 TEST(Statistics, OneSidedPairedTest) {
   // mean 1, sd 1, n = 4: t = 2, df 3, one-sided p = 0.0697 (t table).
-  const std::vector<double> d = {1 - std::sqrt(0.75), 1 + std::sqrt(0.75), 1 - std::sqrt(0.75), 1 + std::sqrt(0.75)};
+  const std::vector<double> d = {1 - std::sqrt(0.75), 1 + std::sqrt(0.75), 1 - std::sqrt(0.75),
+                                 1 + std::sqrt(0.75)};
   EXPECT_NEAR(one_sided_p_greater(d), 0.06966, 1e-4);
   std::vector<double> neg = d;
   for (double& v : neg) v = -v;
@@ -65,9 +68,12 @@ TEST(BoundedLeastSquares, StopsAtAnActiveBound) {
 TEST(BoundedLeastSquares, GridEscapesALocalMinimum) {
   // r = sin(5x) + 0.1 x - c has several local minima on [0, 3]; the global one is near x = 2.83
   // for c = 1.2 (sin(5x) = 1 at x = 0.314, 1.571, 2.827; 0.1 x makes the last one exact).
-  auto r = [](const std::vector<double>& p) { return std::vector<double>{std::sin(5 * p[0]) + 0.1 * p[0] - 1.2828}; };
+  auto r = [](const std::vector<double>& p) {
+    return std::vector<double>{std::sin(5 * p[0]) + 0.1 * p[0] - 1.2828};
+  };
   LeastSquaresOptions coarse;
-  coarse.grid_points_per_axis = 3;  // 0.5, 1.5, 2.5: LM from there ends in the local minimum at 1.57
+  coarse.grid_points_per_axis =
+      3;  // 0.5, 1.5, 2.5: LM from there ends in the local minimum at 1.57
   EXPECT_GT(bounded_least_squares(r, {0.0}, {3.0}, {}, coarse).cost, 1e-3);
   LeastSquaresOptions fine;
   fine.grid_points_per_axis = 9;  // a start within the basin of 2.83

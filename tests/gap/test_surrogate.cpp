@@ -24,7 +24,8 @@ class Bilinear final : public auger::gap::CaseSimulator {
   std::vector<EffectSettings> calls;
   Signals simulate(const CaseConditions& c, const EffectSettings& s) override {
     calls.push_back(s);
-    const double f = s.value("soil.stones.volume_fraction", 0.0), d = s.value("soil.stones.diameter_m", 0.01);
+    const double f = s.value("soil.stones.volume_fraction", 0.0),
+                 d = s.value("soil.stones.diameter_m", 0.01);
     const double g = s.value("soil.adhesion.surface_energy_j_m2", 0.0);
     const double dt = f > 0.1 ? 0.004 : 0.005;  // another sampling on some nodes
     Signals out;
@@ -32,7 +33,8 @@ class Bilinear final : public auger::gap::CaseSimulator {
       out.t_s.push_back(t);
       out.depth_m.push_back(0.02 * t - 0.005);
       const double shape = 1.0 + t;  // linear in t: resampling is exact too
-      out.torque_nm.push_back(shape * (1.0 + 20.0 * f + 100.0 * d + 3000.0 * f * d + 0.1 * g) * c.speed_rpm / 100.0);
+      out.torque_nm.push_back(shape * (1.0 + 20.0 * f + 100.0 * d + 3000.0 * f * d + 0.1 * g) *
+                              c.speed_rpm / 100.0);
       out.fx_n.push_back(shape * (2.0 + 5.0 * f));
       out.fy_n.push_back(shape * (3.0 + 0.5 * g));
       out.fz_n.push_back(shape);
@@ -71,7 +73,8 @@ TEST(Surrogate, ExactForMultilinearResponseAndReusesNodes) {
   Bilinear truth;
   const Signals t = truth.simulate(c, q);
   ASSERT_EQ(s.t_s.size(), s.torque_nm.size());
-  for (double time : {0.0, 0.25, 0.5, 1.0}) EXPECT_NEAR(torque_at(s, time), torque_at(t, time), 1e-9) << time;
+  for (double time : {0.0, 0.25, 0.5, 1.0})
+    EXPECT_NEAR(torque_at(s, time), torque_at(t, time), 1e-9) << time;
   EXPECT_EQ(exact.calls.size(), 4u);  // the four corners of the stone grid
   for (const auto& call : exact.calls) EXPECT_EQ(call.realisation, 0u);
   EXPECT_EQ(sur.node_runs(), 4u);

@@ -42,11 +42,12 @@ inline FuzzCounts fuzz_loads_h5(int inputs, std::uint64_t seed) {
     write_bytes(file, bytes);
     // What the loads reader of `auger fem --loads` reads, in its order.
     (void)Config::from_string(io::read_string_attribute(file, "config_toml"), file.string());
-    for (const char* name : {"triangles/centroid_m", "triangles/area_m2", "triangles/part", "triangles/wear_volume_m3",
-                             "loads/time_s", "loads/force_n"}) {
+    for (const char* name : {"triangles/centroid_m", "triangles/area_m2", "triangles/part",
+                             "triangles/wear_volume_m3", "loads/time_s", "loads/force_n"}) {
       const std::vector<double> v = io::read_array(file, name);
       for (double x : v)
-        if (!std::isfinite(x)) throw std::logic_error(std::string("accepted a non-finite value in ") + name);
+        if (!std::isfinite(x))
+          throw std::logic_error(std::string("accepted a non-finite value in ") + name);
     }
   });
 }

@@ -3,4 +3,6 @@
 
 #include "tests/io/fuzz_hdf5.hpp"
 
-TEST(Hdf5FuzzLong, FiveThousandMutatedLoadFiles) { EXPECT_GT(auger::fuzz::fuzz_loads_h5(5000, 20).refused, 500); }
+TEST(Hdf5FuzzLong, FiveThousandMutatedLoadFiles) {
+  EXPECT_GT(auger::fuzz::fuzz_loads_h5(5000, 20).refused, 500);
+}

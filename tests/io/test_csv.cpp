@@ -37,7 +37,8 @@ TEST(CsvSeedPaper, BoxBehnkenTable7) {
   const CsvTable t = read_csv(kSeedPaper / "table07_box_behnken.csv");
   EXPECT_EQ(t.columns, (std::vector<std::string>{"run", "G", "A", "E", "repose_angle_deg"}));
   ASSERT_EQ(t.rows.size(), 17u);
-  const auto g = t.numbers("G"), a = t.numbers("A"), e = t.numbers("E"), angle = t.numbers("repose_angle_deg");
+  const auto g = t.numbers("G"), a = t.numbers("A"), e = t.numbers("E"),
+             angle = t.numbers("repose_angle_deg");
   // Box–Behnken in 3 factors: 12 edge midpoints and 5 centre points (G, A, E) = (5.85, 0.5, 0.6).
   int centre = 0;
   for (std::size_t i = 0; i < g.size(); ++i) {
@@ -70,12 +71,15 @@ TEST(CsvSeedPaper, AnovaTable12KeepsPValueStrings) {
   EXPECT_EQ(t.strings("source")[4], "Pure Error");  // a cell with an inner space
   EXPECT_DOUBLE_EQ(t.numbers("sum_of_squares")[5], 7415.04);
   const std::string m = message_of<InputError>([&] { t.numbers("p_value"); });
-  EXPECT_NE(m.find("table12_anova_published.csv:2: column 'p_value' = '<0.0001': expected a number"),
-            std::string::npos)
+  EXPECT_NE(
+      m.find("table12_anova_published.csv:2: column 'p_value' = '<0.0001': expected a number"),
+      std::string::npos)
       << m;
   // Empty cells (Pure Error has no F) are not numbers either, and the line says where.
   const std::string f = message_of<InputError>([&] { t.numbers("f_value"); });
-  EXPECT_NE(f.find("table12_anova_published.csv:6: column 'f_value' = '': expected a number"), std::string::npos) << f;
+  EXPECT_NE(f.find("table12_anova_published.csv:6: column 'f_value' = '': expected a number"),
+            std::string::npos)
+      << f;
 }
 
 TEST(CsvSeedPaper, EverySharedTableParses) {
@@ -107,7 +111,8 @@ TEST_F(Csv, CommentsBlanksTrimmingQuotesCrlfAndBom) {
   ASSERT_EQ(t.rows.size(), 4u);
   EXPECT_EQ(t.strings("case"), (std::vector<std::string>{"a1", "a2", "a3", "a4"}));
   EXPECT_EQ(t.numbers("speed_rpm"), (std::vector<double>{200.0, 150.0, -0.5, 7.0}));
-  EXPECT_EQ(t.strings("note"), (std::vector<std::string>{"with, comma", "say \"hi\"", "  kept  ", ""}));
+  EXPECT_EQ(t.strings("note"),
+            (std::vector<std::string>{"with, comma", "say \"hi\"", "  kept  ", ""}));
   EXPECT_EQ(t.lines, (std::vector<std::size_t>{5, 7, 8, 9}));
   EXPECT_TRUE(t.has_column("note"));
   EXPECT_FALSE(t.has_column("Note"));
@@ -129,7 +134,8 @@ TEST_F(Csv, NotANumberNamesFileLineColumnAndValue) {
   // Trailing junk, a lone sign and infinities are refused too.
   for (const char* cell : {"1.5kg", "+", "1e", "inf", "nan", "0x10"}) {
     const fs::path q = write("cell.csv", std::string("v\n") + cell + "\n");
-    EXPECT_NE(message_of<InputError>([&] { read_csv(q).numbers("v"); }).find("expected a"), std::string::npos)
+    EXPECT_NE(message_of<InputError>([&] { read_csv(q).numbers("v"); }).find("expected a"),
+              std::string::npos)
         << cell;
   }
 }
@@ -143,28 +149,36 @@ TEST_F(Csv, MissingColumnListsTheColumns) {
 
 TEST_F(Csv, EmptyMissingAndMalformedFilesAreRefused) {
   const fs::path empty = write("empty.csv", "# only a comment\n\n");
-  EXPECT_NE(message_of<InputError>([&] { read_csv(empty); }).find(empty.string() + ": empty table"), std::string::npos);
+  EXPECT_NE(message_of<InputError>([&] { read_csv(empty); }).find(empty.string() + ": empty table"),
+            std::string::npos);
   const fs::path header_only = write("header.csv", "a,b\n");
-  EXPECT_NE(message_of<InputError>([&] { read_csv(header_only); }).find("expected data rows"), std::string::npos);
+  EXPECT_NE(message_of<InputError>([&] { read_csv(header_only); }).find("expected data rows"),
+            std::string::npos);
   const fs::path missing = dir / "missing.csv";
-  EXPECT_NE(message_of<InputError>([&] { read_csv(missing); }).find(missing.string()), std::string::npos);
+  EXPECT_NE(message_of<InputError>([&] { read_csv(missing); }).find(missing.string()),
+            std::string::npos);
   const fs::path dup = write("dup.csv", "a,b,a\n1,2,3\n");
-  EXPECT_NE(message_of<InputError>([&] { read_csv(dup); }).find(":1: column 'a' appears twice"), std::string::npos);
+  EXPECT_NE(message_of<InputError>([&] { read_csv(dup); }).find(":1: column 'a' appears twice"),
+            std::string::npos);
   const fs::path blank = write("blank.csv", "a,,c\n1,2,3\n");
-  EXPECT_NE(message_of<InputError>([&] { read_csv(blank); }).find(":1: header column 2 is empty"), std::string::npos);
+  EXPECT_NE(message_of<InputError>([&] { read_csv(blank); }).find(":1: header column 2 is empty"),
+            std::string::npos);
   const fs::path open_quote = write("quote.csv", "a,b\n1,\"open\n");
-  EXPECT_NE(message_of<InputError>([&] { read_csv(open_quote); }).find(":2: unterminated quoted cell"),
-            std::string::npos);
+  EXPECT_NE(
+      message_of<InputError>([&] { read_csv(open_quote); }).find(":2: unterminated quoted cell"),
+      std::string::npos);
   const fs::path after_quote = write("after.csv", "a,b\n1,\"x\"y\n");
-  EXPECT_NE(message_of<InputError>([&] { read_csv(after_quote); }).find(":2: text after a closing quote"),
-            std::string::npos);
+  EXPECT_NE(
+      message_of<InputError>([&] { read_csv(after_quote); }).find(":2: text after a closing quote"),
+      std::string::npos);
 }
 
 TEST_F(Csv, NumbersRoundTripBitForBit) {
   const std::vector<std::string> cols{"a", "b", "c"};
   const std::vector<std::vector<double>> rows{
       {0.1, 1.0 / 3.0, -2.5e-300},
-      {std::numeric_limits<double>::max(), std::numeric_limits<double>::denorm_min(), 6.02214076e23},
+      {std::numeric_limits<double>::max(), std::numeric_limits<double>::denorm_min(),
+       6.02214076e23},
       {-0.0, 42.0, std::nextafter(1.0, 2.0)}};
   const fs::path p = dir / "sub" / "design.csv";  // the folder is created
   write_csv(p, cols, rows);
@@ -178,7 +192,8 @@ TEST_F(Csv, NumbersRoundTripBitForBit) {
       EXPECT_EQ(std::signbit(v[r]), std::signbit(rows[r][c]));
     }
   }
-  EXPECT_EQ(file_names(dir / "sub"), (std::vector<std::string>{"design.csv"}));  // no temporary left
+  EXPECT_EQ(file_names(dir / "sub"),
+            (std::vector<std::string>{"design.csv"}));  // no temporary left
 }
 
 TEST_F(Csv, StringTableRoundTripsCellsThatNeedQuotes) {
@@ -200,7 +215,9 @@ TEST_F(Csv, StringTableRoundTripsCellsThatNeedQuotes) {
 
 TEST_F(Csv, FailedWriteLeavesNoFile) {
   const fs::path p = dir / "ragged.csv";
-  const std::string m = message_of<RunError>([&] { write_csv(p, {"a", "b"}, {{1.0, 2.0}, {3.0}}); });
+  const std::string m = message_of<RunError>([&] {
+    write_csv(p, {"a", "b"}, {{1.0, 2.0}, {3.0}});
+  });
   EXPECT_NE(m.find("row 2 has 1 values, expected 2"), std::string::npos) << m;
   CsvTable broken;
   broken.columns = {"a"};

@@ -1,5 +1,6 @@
 // HDF5 results: series, snapshots, arrays and attributes read back exactly; the file appears at
-// its final path only on close(); flush() leaves a readable checkpoint; errors name file and dataset.
+// its final path only on close(); flush() leaves a readable checkpoint; errors name file and
+// dataset.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -63,14 +64,15 @@ TEST_F(Hdf5, SeriesRoundTripAcrossChunkBuffers) {
     ASSERT_EQ(f[i], -1.0 / (1.0 + ti));
   }
   EXPECT_EQ(read_series_column(p, "drill/energy", "kinetic_j").size(), 250u);
-  EXPECT_EQ(read_series_columns(p, "series"), (std::vector<std::string>{"t_s", "torque_nm", "fz_n"}));
+  EXPECT_EQ(read_series_columns(p, "series"),
+            (std::vector<std::string>{"t_s", "torque_nm", "fz_n"}));
   EXPECT_EQ(file_names(dir), std::vector<std::string>{"results.h5"});  // the .part is gone
 }
 
 TEST_F(Hdf5, ConfigVersionSeedAndAttributes) {
   const fs::path p = dir / "r.h5";
   const std::uint64_t seed = (std::uint64_t{1} << 63) + 12345;  // not representable as a double
-  std::string big_config(200000, 'x');                            // beyond the 64 KiB compact limit
+  std::string big_config(200000, 'x');                          // beyond the 64 KiB compact limit
   big_config += "\nend";
   {
     H5Results h5(p, big_config, seed);
@@ -121,7 +123,8 @@ TEST_F(Hdf5, SnapshotsRoundTripInFieldOrder) {
   EXPECT_EQ(read_snapshot(p, 2).points.xyz, sample_cloud(1000, 2.0).xyz);  // compressed chunks
   EXPECT_TRUE(read_snapshot(p, 3).points.xyz.empty());
   EXPECT_EQ(read_array(p, "snapshots/0/radius_m"), sample_cloud(10, 0.0).fields[0].values);
-  EXPECT_NE(message_of<InputError>([&] { read_snapshot(p, 4); }).find("no snapshot 'snapshots/4'"), std::string::npos);
+  EXPECT_NE(message_of<InputError>([&] { read_snapshot(p, 4); }).find("no snapshot 'snapshots/4'"),
+            std::string::npos);
 }
 
 TEST_F(Hdf5, ArraysOverwriteAndNest) {
@@ -195,9 +198,13 @@ TEST_F(Hdf5, CloseReplacesAnOlderResult) {
 TEST_F(Hdf5, MisuseIsARunError) {
   H5Results h5(dir / "r.h5", kConfig, 1);
   h5.define_series("series", {"t_s", "f_n"});
-  EXPECT_NE(message_of<RunError>([&] { h5.append_row("series", {1.0}); }).find("row has 1 values, expected 2 (t_s, f_n)"),
+  EXPECT_NE(message_of<RunError>([&] {
+              h5.append_row("series", {1.0});
+            }).find("row has 1 values, expected 2 (t_s, f_n)"),
             std::string::npos);
-  EXPECT_NE(message_of<RunError>([&] { h5.append_row("other", {1.0}); }).find("series 'other' was not defined"),
+  EXPECT_NE(message_of<RunError>([&] {
+              h5.append_row("other", {1.0});
+            }).find("series 'other' was not defined"),
             std::string::npos);
   EXPECT_THROW(h5.define_series("series", {"t_s"}), RunError);
   EXPECT_THROW(h5.define_series("bad", {"a", "a"}), RunError);
@@ -207,11 +214,15 @@ TEST_F(Hdf5, MisuseIsARunError) {
   EXPECT_THROW(h5.write_array("series", {1.0}), RunError);
   PointCloud bad = sample_cloud(3, 0.0);
   bad.fields[1].values.pop_back();
-  EXPECT_NE(message_of<RunError>([&] { h5.write_snapshot(0, 0.0, bad); }).find("'velocity_m_s' has 8 values"),
+  EXPECT_NE(message_of<RunError>([&] {
+              h5.write_snapshot(0, 0.0, bad);
+            }).find("'velocity_m_s' has 8 values"),
             std::string::npos);
   EXPECT_THROW(h5.write_snapshot(-1, 0.0, PointCloud{}), RunError);
   h5.close();
-  EXPECT_NE(message_of<RunError>([&] { h5.append_row("series", {1.0, 2.0}); }).find("already closed"),
+  EXPECT_NE(message_of<RunError>([&] {
+              h5.append_row("series", {1.0, 2.0});
+            }).find("already closed"),
             std::string::npos);
   EXPECT_THROW(h5.set_attribute("x", 1.0), RunError);
 }
@@ -228,20 +239,27 @@ TEST_F(Hdf5, ReadErrorsNameTheFileAndDataset) {
             p.string() + ": no series column 'series/power_w' (columns: t_s,torque_nm)");
   EXPECT_EQ(message_of<InputError>([&] { read_series_column(p, "nothing", "t_s"); }),
             p.string() + ": no series column 'nothing/t_s'");
-  EXPECT_EQ(message_of<InputError>([&] { read_array(p, "wear_m"); }), p.string() + ": no dataset 'wear_m'");
-  EXPECT_EQ(message_of<InputError>([&] { read_array(p, "series"); }), p.string() + ": 'series' is not a dataset");
-  EXPECT_EQ(message_of<InputError>([&] { read_string_attribute(p, "nope"); }), p.string() + ": no attribute 'nope'");
-  EXPECT_NE(message_of<InputError>([&] { read_string_attribute(p, "seed"); }).find("is not a string"),
-            std::string::npos);
-  EXPECT_NE(message_of<InputError>([&] { read_double_attribute(p, "version"); }).find("is not numeric"),
-            std::string::npos);
+  EXPECT_EQ(message_of<InputError>([&] { read_array(p, "wear_m"); }),
+            p.string() + ": no dataset 'wear_m'");
+  EXPECT_EQ(message_of<InputError>([&] { read_array(p, "series"); }),
+            p.string() + ": 'series' is not a dataset");
+  EXPECT_EQ(message_of<InputError>([&] { read_string_attribute(p, "nope"); }),
+            p.string() + ": no attribute 'nope'");
+  EXPECT_NE(
+      message_of<InputError>([&] { read_string_attribute(p, "seed"); }).find("is not a string"),
+      std::string::npos);
+  EXPECT_NE(
+      message_of<InputError>([&] { read_double_attribute(p, "version"); }).find("is not numeric"),
+      std::string::npos);
 
   const fs::path text = dir / "not.h5";
   std::ofstream(text) << "not hdf5\n";
   EXPECT_EQ(message_of<InputError>([&] { read_array(text, "x"); }),
             text.string() + ": not an HDF5 file: expected an HDF5 results file");
   const fs::path missing = dir / "missing.h5";
-  EXPECT_NE(message_of<InputError>([&] { read_seed(missing); }).find(missing.string() + ": cannot read the file"),
+  EXPECT_NE(message_of<InputError>([&] {
+              read_seed(missing);
+            }).find(missing.string() + ": cannot read the file"),
             std::string::npos);
 }
 
@@ -251,7 +269,8 @@ TEST_F(Hdf5, ParallelEvaluationsWriteTheirOwnFiles) {
   std::vector<std::thread> workers;
   for (int w = 0; w < kThreads; ++w) {
     workers.emplace_back([&, w] {
-      H5Results h5(dir / ("eval_" + std::to_string(w) + ".h5"), kConfig, static_cast<std::uint64_t>(w));
+      H5Results h5(dir / ("eval_" + std::to_string(w) + ".h5"), kConfig,
+                   static_cast<std::uint64_t>(w));
       h5.define_series("series", {"t_s", "value"});
       for (int i = 0; i < kRows; ++i) h5.append_row("series", {1.0 * i, 1000.0 * w + i});
       h5.write_snapshot(0, 0.0, sample_cloud(50, w));

@@ -50,8 +50,11 @@ std::vector<std::string> texts(const pt::ptree& tree) {
   return out;
 }
 
-/// A numeric attribute (read as text: ptree's get<double> trips -Wmaybe-uninitialized under sanitizers).
-double number(const pt::ptree& element, const std::string& key) { return std::stod(element.get<std::string>(key)); }
+/// A numeric attribute (read as text: ptree's get<double> trips -Wmaybe-uninitialized under
+/// sanitizers).
+double number(const pt::ptree& element, const std::string& key) {
+  return std::stod(element.get<std::string>(key));
+}
 
 bool contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
@@ -82,13 +85,14 @@ TEST(NiceTicks, InvariantsOverRandomRanges) {
     ASSERT_GE(t.size(), 2u);
     ASSERT_LE(t.size(), 12u) << lo << " " << hi;
     const double step = t[1] - t[0];
-    const double slack = 1e-9 * step + 1e-15 * (std::abs(lo) + std::abs(hi));  // rounding of lo/step
+    const double slack =
+        1e-9 * step + 1e-15 * (std::abs(lo) + std::abs(hi));  // rounding of lo/step
     EXPECT_LE(t.front(), lo + slack);
     EXPECT_GE(t.back(), hi - slack);
     // Step = 1, 2 or 5 × 10^k.
     const double mantissa = step / std::pow(10.0, std::floor(std::log10(step) + 1e-12));
-    EXPECT_TRUE(std::abs(mantissa - 1) < 1e-6 || std::abs(mantissa - 2) < 1e-6 || std::abs(mantissa - 5) < 1e-6 ||
-                std::abs(mantissa - 10) < 1e-6)
+    EXPECT_TRUE(std::abs(mantissa - 1) < 1e-6 || std::abs(mantissa - 2) < 1e-6 ||
+                std::abs(mantissa - 5) < 1e-6 || std::abs(mantissa - 10) < 1e-6)
         << step;
     for (std::size_t i = 1; i < t.size(); ++i) ASSERT_NEAR(t[i] - t[i - 1], step, 1e-6 * step);
   }
@@ -99,7 +103,8 @@ TEST_F(Svg, LinePlotIsWellFormedWithOnePathPerSeries) {
   plot.title = "Torque <M> & speed";
   plot.x_label = "time t (s)";
   plot.y_label = "torque M (N·m)";
-  PlotSeries line{"100 rpm", {}, {}, false}, gap{"200 rpm", {}, {}, false}, pts{"measured", {}, {}, true};
+  PlotSeries line{"100 rpm", {}, {}, false}, gap{"200 rpm", {}, {}, false},
+      pts{"measured", {}, {}, true};
   for (int i = 0; i <= 50; ++i) {
     const double t = 0.1 * i;
     line.x.push_back(t);
@@ -124,12 +129,13 @@ TEST_F(Svg, LinePlotIsWellFormedWithOnePathPerSeries) {
   EXPECT_TRUE(contains(text, "Torque <M> & speed"));  // escaped on write, unescaped by the parser
   EXPECT_TRUE(contains(text, "time t (s)"));
   EXPECT_TRUE(contains(text, "torque M (N·m)"));
-  for (const char* label : {"100 rpm", "200 rpm", "measured"}) EXPECT_TRUE(contains(text, label)) << label;
+  for (const char* label : {"100 rpm", "200 rpm", "measured"})
+    EXPECT_TRUE(contains(text, label)) << label;
   // y from 0 to 40 with nice ticks: 0, 5, ..., 40 or 0, 10, ..., 40.
   EXPECT_TRUE(contains(text, "0"));
   EXPECT_TRUE(contains(text, "40"));
   EXPECT_TRUE(contains(text, "5.0") || contains(text, "5"));  // x ticks
-  EXPECT_EQ(elements(svg, "circle").size(), 1u);  // legend marker of the marker series
+  EXPECT_EQ(elements(svg, "circle").size(), 1u);              // legend marker of the marker series
   EXPECT_EQ(file_names(p.parent_path()), std::vector<std::string>{"torque.svg"});
 }
 
@@ -140,7 +146,8 @@ TEST_F(Svg, EmptyAndDegenerateDataStillGiveAValidPlot) {
   write_svg_plot(dir / "flat.svg", plot);
   const pt::ptree svg = parse(dir / "flat.svg");
   EXPECT_EQ(elements(svg, "path").size(), 2u);
-  EXPECT_EQ(elements(svg, "g").size(), 3u);  // x axis, y axis, legend (the unlabelled series has no entry)
+  EXPECT_EQ(elements(svg, "g").size(),
+            3u);  // x axis, y axis, legend (the unlabelled series has no entry)
   write_svg_plot(dir / "none.svg", Plot{});
   EXPECT_TRUE(elements(parse(dir / "none.svg"), "path").empty());
 }
@@ -170,7 +177,8 @@ TEST_F(Svg, ParetoBarsWithReferenceLine) {
   // Bar lengths are proportional to |value| (one scale for all bars).
   const double w0 = number(bars[0], "<xmlattr>.width");
   for (std::size_t i = 0; i < bars.size(); ++i) {
-    EXPECT_NEAR(number(bars[i], "<xmlattr>.width") / w0, std::abs(values[i]) / values[0], 2e-3) << labels[i];
+    EXPECT_NEAR(number(bars[i], "<xmlattr>.width") / w0, std::abs(values[i]) / values[0], 2e-3)
+        << labels[i];
   }
   // The negative bar lies left of the zero line, the others right of it.
   EXPECT_LT(number(bars[2], "<xmlattr>.x"), number(bars[0], "<xmlattr>.x"));
@@ -179,12 +187,14 @@ TEST_F(Svg, ParetoBarsWithReferenceLine) {
   EXPECT_TRUE(contains(text, "t limit = 2.571"));
   EXPECT_TRUE(contains(text, "32.5"));
   int reference = 0;
-  for (const auto& l : elements(svg, "line")) reference += l.get<std::string>("<xmlattr>.class", "") == "reference";
+  for (const auto& l : elements(svg, "line"))
+    reference += l.get<std::string>("<xmlattr>.class", "") == "reference";
   EXPECT_EQ(reference, 1);
 
   write_svg_bars(dir / "plain.svg", "no limit", {"a"}, {1.0});
   int none = 0;
-  for (const auto& l : elements(parse(dir / "plain.svg"), "line")) none += l.get<std::string>("<xmlattr>.class", "") == "reference";
+  for (const auto& l : elements(parse(dir / "plain.svg"), "line"))
+    none += l.get<std::string>("<xmlattr>.class", "") == "reference";
   EXPECT_EQ(none, 0);
 }
 

@@ -92,7 +92,9 @@ TEST_F(Vtk, MeshRoundTripWithCellData) {
   EXPECT_EQ(find_field(back.cell_fields, "force_n")->values, m.cell_fields[1].values);
   // A particle file is not a triangle surface.
   write_vtp_points(dir / "pts.vtp", particles(3));
-  EXPECT_NE(message_of<InputError>([&] { read_vtp_mesh(dir / "pts.vtp"); }).find("expected a triangle surface"),
+  EXPECT_NE(message_of<InputError>([&] {
+              read_vtp_mesh(dir / "pts.vtp");
+            }).find("expected a triangle surface"),
             std::string::npos);
 }
 
@@ -101,19 +103,23 @@ TEST_F(Vtk, InconsistentDataIsRefusedAndLeavesNoFile) {
   c.fields[1].values.pop_back();
   const fs::path p = dir / "bad.vtp";
   const std::string m = message_of<RunError>([&] { write_vtp_points(p, c); });
-  EXPECT_NE(m.find("point field 'velocity_m_s' has 11 values, expected 3 components x 4 points = 12"),
-            std::string::npos)
+  EXPECT_NE(
+      m.find("point field 'velocity_m_s' has 11 values, expected 3 components x 4 points = 12"),
+      std::string::npos)
       << m;
   c = particles(4);
   c.xyz.pop_back();
   EXPECT_THROW(write_vtp_points(p, c), RunError);
   c = particles(4);
   c.fields.push_back(c.fields[0]);
-  EXPECT_NE(message_of<RunError>([&] { write_vtp_points(p, c); }).find("given twice"), std::string::npos);
+  EXPECT_NE(message_of<RunError>([&] { write_vtp_points(p, c); }).find("given twice"),
+            std::string::npos);
 
   SurfaceMesh mesh = unit_square();
   mesh.triangles[4] = 4;  // only 4 vertices
-  EXPECT_NE(message_of<RunError>([&] { write_vtp_mesh(p, mesh); }).find("triangle 1 refers to vertex 4, expected 0 to 3"),
+  EXPECT_NE(message_of<RunError>([&] {
+              write_vtp_mesh(p, mesh);
+            }).find("triangle 1 refers to vertex 4, expected 0 to 3"),
             std::string::npos);
   mesh = unit_square();
   mesh.cell_fields[0].values.push_back(0.0);
@@ -124,8 +130,11 @@ TEST_F(Vtk, InconsistentDataIsRefusedAndLeavesNoFile) {
 TEST_F(Vtk, ReadingANonVtpFileIsAnInputError) {
   const fs::path text = dir / "x.vtp";
   std::ofstream(text) << "hello\n";
-  EXPECT_NE(message_of<InputError>([&] { read_vtp_points(text); }).find(text.string()), std::string::npos);
-  EXPECT_NE(message_of<InputError>([&] { read_vtp_points(dir / "missing.vtp"); }).find("cannot read the file"),
+  EXPECT_NE(message_of<InputError>([&] { read_vtp_points(text); }).find(text.string()),
+            std::string::npos);
+  EXPECT_NE(message_of<InputError>([&] {
+              read_vtp_points(dir / "missing.vtp");
+            }).find("cannot read the file"),
             std::string::npos);
 }
 

@@ -34,7 +34,8 @@ inline void check_mesh(const meshes::TriMesh& m) {
   if (m.triangles.empty()) throw std::logic_error("accepted an STL without triangles");
   for (const auto& t : m.triangles)
     for (int i : t)
-      if (i < 0 || static_cast<std::size_t>(i) >= m.vertices.size()) throw std::logic_error("a vertex index out of range");
+      if (i < 0 || static_cast<std::size_t>(i) >= m.vertices.size())
+        throw std::logic_error("a vertex index out of range");
   for (const auto& v : m.vertices)
     if (!v.allFinite()) throw std::logic_error("accepted a non-finite vertex");
 }
@@ -49,10 +50,11 @@ inline FuzzCounts fuzz_stl(bool binary, int inputs, std::uint64_t seed) {
   } else {
     valid = ascii_stl(fuzz_box());
   }
-  return run_fuzz(binary ? "stl_binary" : "stl_ascii", valid, !binary, inputs, seed, [&](const std::string& bytes) {
-    write_bytes(file, bytes);
-    check_mesh(meshes::read_stl(file));
-  });
+  return run_fuzz(binary ? "stl_binary" : "stl_ascii", valid, !binary, inputs, seed,
+                  [&](const std::string& bytes) {
+                    write_bytes(file, bytes);
+                    check_mesh(meshes::read_stl(file));
+                  });
 }
 
 }  // namespace auger::fuzz

@@ -62,7 +62,9 @@ TEST(Auger, FlightVolumeClosedFormForConstantPitch) {
   // t·Θ·∫ sqrt(r² + c²) dr with c = p/2π, by hand for the default auger.
   const AugerGeometry g = read_auger(Config::defaults());
   const double c = 0.060 / (2 * kPi), t = 0.003, theta = 2 * kPi * 2.5;
-  auto G = [&](double r) { return 0.5 * (r * std::hypot(r, c) + c * c * std::log(r + std::hypot(r, c))); };
+  auto G = [&](double r) {
+    return 0.5 * (r * std::hypot(r, c) + c * c * std::log(r + std::hypot(r, c)));
+  };
   EXPECT_NEAR(g.flight_volume_m3(), t * theta * (G(0.040) - G(0.0125)), 1e-15);
   // Sanity: between the flat-annulus volume t·π(r_o² − r_s²)·turns and the same times the
   // root's stretch factor sqrt(1 + c²/r_s²).
@@ -73,7 +75,8 @@ TEST(Auger, FlightVolumeClosedFormForConstantPitch) {
 
 TEST(Auger, MeshVolumeMatchesTheExactSolidForEveryTip) {
   for (const char* tip : {"cone", "fishtail", "flat"}) {
-    const AugerGeometry g = read_auger(Config::from_string("", "t", {std::string("auger.tip=\"") + tip + "\""}));
+    const AugerGeometry g =
+        read_auger(Config::from_string("", "t", {std::string("auger.tip=\"") + tip + "\""}));
     const AugerMesh a = make_auger(g);
     EXPECT_TRUE(a.mesh.is_watertight()) << tip;
     const double exact = g.exact_volume_m3(), got = a.mesh.volume();
@@ -103,15 +106,16 @@ TEST(Auger, VolumeErrorIsSecondOrderInTheAngularStep) {
 }
 
 TEST(Auger, RadiiAndPitchMeasuredFromTheVertices) {
-  const AugerGeometry g = read_auger(Config::from_string("", "t", {"auger.outer_diameter_m=0.1", "auger.pitch_m=0.07",
-                                                                    "auger.turns=3"}));
+  const AugerGeometry g = read_auger(Config::from_string(
+      "", "t", {"auger.outer_diameter_m=0.1", "auger.pitch_m=0.07", "auger.turns=3"}));
   const AugerMesh a = make_auger(g);
   double r_max = 0;
   std::vector<double> z_outer_at_zero;  // flight corners on the +x axis at r = r_o
   for (const auto& v : a.mesh.vertices) {
     const double r = std::hypot(v.x(), v.y());
     r_max = std::max(r_max, r);
-    if (std::abs(r - 0.05) < 1e-9 && std::abs(v.y()) < 1e-9 && v.x() > 0) z_outer_at_zero.push_back(v.z());
+    if (std::abs(r - 0.05) < 1e-9 && std::abs(v.y()) < 1e-9 && v.x() > 0)
+      z_outer_at_zero.push_back(v.z());
   }
   EXPECT_NEAR(r_max, 0.05, 1e-12);
   std::sort(z_outer_at_zero.begin(), z_outer_at_zero.end());
@@ -132,7 +136,8 @@ TEST(Auger, RadiiAndPitchMeasuredFromTheVertices) {
 }
 
 TEST(Auger, VariablePitchGrowsAlongTheFlightAndStaysWatertight) {
-  const AugerGeometry g = read_auger(Config::from_string("", "t", {"auger.pitch_end_m=0.09", "auger.turns=2"}));
+  const AugerGeometry g =
+      read_auger(Config::from_string("", "t", {"auger.pitch_end_m=0.09", "auger.turns=2"}));
   const HelicoidParam h = g.helicoid();
   EXPECT_NEAR(h.pitch_at(0), 0.06, 1e-15);
   EXPECT_NEAR(h.pitch_at(h.theta_end()), 0.09, 1e-15);
@@ -148,8 +153,9 @@ TEST(Auger, VariablePitchGrowsAlongTheFlightAndStaysWatertight) {
 TEST(Auger, OddTurnCountsAndTipsStayWatertight) {
   for (const char* turns : {"0.3", "1", "1.37", "4.9"})
     for (const char* tip : {"cone", "fishtail", "flat"}) {
-      const AugerGeometry g = read_auger(
-          Config::from_string("", "t", {std::string("auger.turns=") + turns, std::string("auger.tip=\"") + tip + "\""}));
+      const AugerGeometry g = read_auger(Config::from_string(
+          "", "t",
+          {std::string("auger.turns=") + turns, std::string("auger.tip=\"") + tip + "\""}));
       EXPECT_TRUE(make_auger_mesh(g).is_watertight()) << turns << " " << tip;
     }
 }
@@ -158,20 +164,24 @@ TEST(Auger, NoSliverColumnsBesideTheFlightEnd) {
   // 2.5000001 turns puts the end angle 6e-7 rad past a grid column: the column set must move
   // instead of leaving a strip nanometres wide.
   for (const char* turns : {"2.5000001", "2.4999999", "1.0000001"}) {
-    const AugerGeometry g = read_auger(Config::from_string("", "t", {std::string("auger.turns=") + turns}));
+    const AugerGeometry g =
+        read_auger(Config::from_string("", "t", {std::string("auger.turns=") + turns}));
     const TriMesh m = make_auger_mesh(g);
     EXPECT_TRUE(m.is_watertight()) << turns;
     double shortest = 1;
     for (const auto& t : m.triangles)
-      for (int k = 0; k < 3; ++k) shortest = std::min(shortest, (m.vertices[t[(k + 1) % 3]] - m.vertices[t[k]]).norm());
+      for (int k = 0; k < 3; ++k)
+        shortest = std::min(shortest, (m.vertices[t[(k + 1) % 3]] - m.vertices[t[k]]).norm());
     EXPECT_GT(shortest, 1e-4) << turns;
   }
 }
 
 TEST(Auger, RangeChecksNameTheKey) {
   const std::string shaft = error_of("shaft_diameter_m = 0.125");
-  EXPECT_NE(shaft.find("t.toml: auger.shaft_diameter_m = 0.125: expected less than auger.outer_diameter_m"),
-            std::string::npos)
+  EXPECT_NE(
+      shaft.find(
+          "t.toml: auger.shaft_diameter_m = 0.125: expected less than auger.outer_diameter_m"),
+      std::string::npos)
       << shaft;
   const std::string thick = error_of("blade_thickness_m = 0.05");
   EXPECT_NE(thick.find("auger.blade_thickness_m"), std::string::npos) << thick;

@@ -38,7 +38,8 @@ TEST(ConeMesh, WatertightOutwardWithPolygonalVolume) {
   // Straight generators: the lateral surface is exactly an n-gon pyramid; the shaft an n-gon prism.
   const double v = ngon_area(n, 0.01) * g.height_m() / 3 + ngon_area(n, 0.008) * g.shaft_length_m;
   EXPECT_NEAR(c.mesh.volume(), v, 1e-9 * v);  // positive: normals point outward
-  // Tip at the origin, nothing below it; every triangle no longer than max_edge (up to the ring step).
+  // Tip at the origin, nothing below it; every triangle no longer than max_edge (up to the ring
+  // step).
   double zmin = 1;
   for (const auto& p : c.mesh.vertices) zmin = std::min(zmin, p.z());
   EXPECT_EQ(zmin, 0.0);

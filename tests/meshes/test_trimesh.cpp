@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,8 +10,6 @@
 #include <string>
 
 #include "core/error.hpp"
-#include <Eigen/Geometry>
-
 #include "meshes/trimesh.hpp"
 
 using namespace auger::meshes;
@@ -32,12 +31,15 @@ std::string error_of(const fs::path& p) {
   return "";
 }
 
-void write_text(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+void write_text(const fs::path& p, const std::string& s) {
+  std::ofstream(p, std::ios::binary) << s;
+}
 
 // True when every edge used by one triangle only lies at height z.
 bool boundary_only_at_z(const TriMesh& m, double z, double tol) {
   for (const auto& e : boundary_edges(m))
-    if (std::abs(m.vertices[e[0]].z() - z) > tol || std::abs(m.vertices[e[1]].z() - z) > tol) return false;
+    if (std::abs(m.vertices[e[0]].z() - z) > tol || std::abs(m.vertices[e[1]].z() - z) > tol)
+      return false;
   return true;
 }
 }  // namespace
@@ -60,7 +62,8 @@ TEST(TriMesh, ClosedBoxIsWatertightWithOutwardNormalsAndItsVolume) {
   EXPECT_NEAR(surface_area(box), 2 * (0.3 * 0.25 + 0.3 * 0.1 + 0.25 * 0.1), 1e-13);
   EXPECT_LE(longest_edge(box), 0.03 * (1 + 1e-9));
   const Eigen::Vector3d centre = 0.5 * (lo + hi);
-  for (std::size_t t = 0; t < box.size(); ++t) EXPECT_GT(box.normal(t).dot(box.centroid(t) - centre), 0);
+  for (std::size_t t = 0; t < box.size(); ++t)
+    EXPECT_GT(box.normal(t).dot(box.centroid(t) - centre), 0);
 }
 
 TEST(TriMesh, InwardBoxHasNegativeVolumeAndOpenTopLeavesOnlyTheRim) {
@@ -72,7 +75,8 @@ TEST(TriMesh, InwardBoxHasNegativeVolumeAndOpenTopLeavesOnlyTheRim) {
   EXPECT_FALSE(bin.is_watertight());
   EXPECT_TRUE(boundary_only_at_z(bin, 0.05, 1e-12));
   const Eigen::Vector3d centre = 0.5 * (lo + hi);
-  for (std::size_t t = 0; t < bin.size(); ++t) EXPECT_LT(bin.normal(t).dot(bin.centroid(t) - centre), 0);
+  for (std::size_t t = 0; t < bin.size(); ++t)
+    EXPECT_LT(bin.normal(t).dot(bin.centroid(t) - centre), 0);
 }
 
 TEST(TriMesh, CylinderBinHasInwardNormalsAPolygonalAreaAndAnOpenRim) {
@@ -139,7 +143,8 @@ TEST(TriMesh, RefineKeepsAreaVolumeAndConformity) {
 
 TEST(TriMesh, WeldMergesCoincidentCornersAndDropsCollapsedTriangles) {
   TriMesh m;
-  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 0, 1e-12}, {1, 1, 0}, {0, 1, 0}, {0, 0, 0}, {1e-13, 0, 0}};
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 0, 1e-12},
+                {1, 1, 0}, {0, 1, 0}, {0, 0, 0}, {1e-13, 0, 0}};
   m.triangles = {{0, 1, 2}, {3, 4, 5}, {0, 6, 7}};
   const auto kept = weld_tracked(m, 1e-9);
   EXPECT_EQ(m.vertices.size(), 4u);
@@ -151,7 +156,8 @@ TEST(TriMesh, WeldMergesCoincidentCornersAndDropsCollapsedTriangles) {
 
 TEST(TriMesh, TransformRotatesAndAMirrorKeepsOutwardOrientation) {
   TriMesh box = make_box({0, 0, 0}, {1, 2, 3}, false, false, 0);
-  const Eigen::Matrix3d rot = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d rot =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   box.transform(rot, {5, -1, 2});
   EXPECT_NEAR(box.volume(), 6.0, 1e-12);
   box.transform(Eigen::Vector3d(-1, 1, 1).asDiagonal(), Eigen::Vector3d::Zero());
@@ -186,17 +192,22 @@ TEST(Stl, BinaryRoundTripKeepsTopologyAndFloatPrecision) {
     EXPECT_GT(back.normal(t).dot(box.normal(t)), 0.999999);
   }
   TriMesh mm = read_stl(p, 1000.0);  // scale
-  EXPECT_NEAR(mm.volume(), box.volume() * 1e9, 1e-6 * box.volume() * 1e9);  // float32: ~1e-7 relative
+  EXPECT_NEAR(mm.volume(), box.volume() * 1e9,
+              1e-6 * box.volume() * 1e9);  // float32: ~1e-7 relative
 }
 
 TEST(Stl, AsciiIsReadWithScaleAndWelded) {
   // A tetrahedron with 10 mm legs, outward corner order, a header name and uneven spacing.
   const std::string text =
       "solid tetra mm\n"
-      " facet normal 0 0 -1\n  outer loop\n   vertex 0 0 0\n   vertex 0 10 0\n   vertex 10 0 0\n  endloop\n endfacet\n"
-      " facet normal 0 -1 0\n  outer loop\n   vertex 0 0 0\n   vertex 10 0 0\n   vertex 0 0 10\n  endloop\n endfacet\n"
-      " facet normal -1 0 0\n  outer loop\n   vertex 0 0 0\n   vertex 0 0 10\n   vertex 0 10 0\n  endloop\n endfacet\n"
-      "facet normal 1 1 1\nouter loop\nvertex 10 0 0\nvertex 0 10 0\nvertex 0 0 10\nendloop\nendfacet\n"
+      " facet normal 0 0 -1\n  outer loop\n   vertex 0 0 0\n   vertex 0 10 0\n   vertex 10 0 0\n  "
+      "endloop\n endfacet\n"
+      " facet normal 0 -1 0\n  outer loop\n   vertex 0 0 0\n   vertex 10 0 0\n   vertex 0 0 10\n  "
+      "endloop\n endfacet\n"
+      " facet normal -1 0 0\n  outer loop\n   vertex 0 0 0\n   vertex 0 0 10\n   vertex 0 10 0\n  "
+      "endloop\n endfacet\n"
+      "facet normal 1 1 1\nouter loop\nvertex 10 0 0\nvertex 0 10 0\nvertex 0 0 "
+      "10\nendloop\nendfacet\n"
       "endsolid tetra\n";
   const fs::path p = temp_dir() / "tetra.stl";
   write_text(p, text);
@@ -229,14 +240,17 @@ TEST(Stl, MalformedFilesAreInputErrorsNamingTheFile) {
   const fs::path d = temp_dir();
   write_text(d / "short.stl", "garbage");
   EXPECT_NE(error_of(d / "short.stl").find("short.stl"), std::string::npos);
-  write_text(d / "bad_vertex.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0\nvertex 1 0 0\n");
+  write_text(d / "bad_vertex.stl",
+             "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0\nvertex 1 0 0\n");
   const std::string m1 = error_of(d / "bad_vertex.stl");
   EXPECT_NE(m1.find("bad_vertex.stl"), std::string::npos) << m1;
   EXPECT_NE(m1.find("line 4"), std::string::npos) << m1;
   write_text(d / "truncated.stl",
-             "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n");
+             "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 "
+             "0\nendloop\nendfacet\n");
   EXPECT_NE(error_of(d / "truncated.stl").find("ends before 'endsolid'"), std::string::npos);
-  write_text(d / "two_corners.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\n");
+  write_text(d / "two_corners.stl",
+             "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\n");
   EXPECT_NE(error_of(d / "two_corners.stl").find("2 vertices"), std::string::npos);
   write_text(d / "empty.stl", "solid x\nendsolid x\n");
   EXPECT_NE(error_of(d / "empty.stl").find("no triangles"), std::string::npos);
@@ -246,7 +260,8 @@ TEST(Stl, MalformedFilesAreInputErrorsNamingTheFile) {
   EXPECT_NE(error_of(d / "count.stl").find("header says 2 triangles"), std::string::npos);
   EXPECT_NE(error_of(d / "missing.stl").find("missing.stl"), std::string::npos);
   write_text(d / "nan.stl",
-             "solid x\nfacet normal 0 0 1\nouter loop\nvertex nan 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid\n");
+             "solid x\nfacet normal 0 0 1\nouter loop\nvertex nan 0 0\nvertex 1 0 0\nvertex 0 1 "
+             "0\nendloop\nendfacet\nendsolid\n");
   EXPECT_NE(error_of(d / "nan.stl").find("nan.stl"), std::string::npos);
   EXPECT_THROW(read_stl(d / "short.stl", -1.0), auger::InputError);
 }

@@ -3,7 +3,6 @@
 // orphan's reaper (PR_SET_CHILD_SUBREAPER), then sees the child end by SIGKILL instead of living
 // on for its minute of sleep.
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -26,16 +25,18 @@ namespace {
 /// std::thread when `from_thread`), wait for the child's pid, SIGKILL the helper, and return how
 /// the child ended (its wait status), as the reaper of the orphan.
 int status_of_orphan(bool from_thread) {
-  const fs::path dir = fs::temp_directory_path() / ("auger_child_death_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("auger_child_death_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path pid_file = dir / "child.pid", log = dir / "child.log";
   fs::remove(pid_file);
   EXPECT_EQ(::prctl(PR_SET_CHILD_SUBREAPER, 1), 0);
   const pid_t helper = ::fork();
   if (helper == 0) {
-    const std::vector<std::string> argv{"/bin/sh", "-c", "echo $$ > " + pid_file.string() + ".tmp && mv " +
-                                                             pid_file.string() + ".tmp " + pid_file.string() +
-                                                             " && exec sleep 60"};
+    const std::vector<std::string> argv{"/bin/sh", "-c",
+                                        "echo $$ > " + pid_file.string() + ".tmp && mv " +
+                                            pid_file.string() + ".tmp " + pid_file.string() +
+                                            " && exec sleep 60"};
     if (from_thread) {
       std::thread t([&] { (void)run_child(argv, log); });
       t.join();

@@ -22,8 +22,9 @@ using namespace auger;
 using namespace auger::optimize;
 
 // The stand-in: `run` writes power_w = speed/100 + feed*10 (and peak power 2x that in kW/1000),
-// `fem` writes a stress of 1e6 * the drilled blade's thickness in mm and a wear per hole of 1e-9 / holes_per_run;
-// both echo their arguments and any OMPI_ variable they see. speed > 350 fails `run`.
+// `fem` writes a stress of 1e6 * the drilled blade's thickness in mm and a wear per hole of 1e-9 /
+// holes_per_run; both echo their arguments and any OMPI_ variable they see. speed > 350 fails
+// `run`.
 constexpr const char* kFakeAuger = R"SH(#!/bin/bash
 cmd=$1; shift
 out=""; args="$*"; speed=0; feed=0; thick=0; hpr=1
@@ -57,8 +58,9 @@ fi
 class DrillChain : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("auger_drill_chain_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("auger_drill_chain_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     exe_ = dir_ / "fake_auger";
@@ -106,9 +108,10 @@ TEST_F(DrillChain, EvaluatesThroughTheChildren) {
   ASSERT_TRUE(e.ok) << e.error;
   EXPECT_NEAR(e.objective, 2.0 + 0.5, 1e-9);
   ASSERT_EQ(e.constraints.size(), 3);
-  EXPECT_NEAR(e.constraints(0), 4e6, 1e-3);                 // stress from the FEM child
-  EXPECT_NEAR(e.constraints(1), 1e-9 / 0.75, 1e-14);        // wear (awk prints 6 digits) scaled by 60 mm / 80 mm per run
-  EXPECT_NEAR(e.constraints(2), 0.08 / 0.05, 1e-12);        // the full hole's time
+  EXPECT_NEAR(e.constraints(0), 4e6, 1e-3);  // stress from the FEM child
+  EXPECT_NEAR(e.constraints(1), 1e-9 / 0.75,
+              1e-14);  // wear (awk prints 6 digits) scaled by 60 mm / 80 mm per run
+  EXPECT_NEAR(e.constraints(2), 0.08 / 0.05, 1e-12);  // the full hole's time
   const fs::path d = ev.point_dir(point(200, 0.05, 0.004));
   const std::string dem_args = read(d / "dem" / "args.txt");
   EXPECT_NE(dem_args.find("drill.speed_rpm=200"), std::string::npos) << dem_args;
@@ -171,7 +174,8 @@ TEST_F(DrillChain, BadStudySettingsAreInputErrors) {
     }
   };
   expect_input_error({"optimize.outer_diameter_m.lower=0.06"}, "optimize.outer_diameter_m.lower");
-  expect_input_error({"optimize.evaluation.set=[\"drill.speed_rpm=100\"]"}, "design variable drill.speed_rpm");
+  expect_input_error({"optimize.evaluation.set=[\"drill.speed_rpm=100\"]"},
+                     "design variable drill.speed_rpm");
   expect_input_error({"optimize.evaluation.set=[\"drill.depth_m=0.1\"]"}, "evaluation depth");
   expect_input_error({"optimize.evaluation.set=[\"drill.nonsense=1\"]"}, "drill.nonsense");
   expect_input_error({"optimize.evaluation.set=[1.0]"}, "expected a string");
@@ -180,7 +184,8 @@ TEST_F(DrillChain, BadStudySettingsAreInputErrors) {
 }
 
 TEST(ChildProcess, ReportsExitCodesAndMissingPrograms) {
-  const fs::path log = fs::temp_directory_path() / ("auger_child_" + std::to_string(::getpid()) + ".log");
+  const fs::path log =
+      fs::temp_directory_path() / ("auger_child_" + std::to_string(::getpid()) + ".log");
   EXPECT_EQ(run_child({"/bin/sh", "-c", "echo hello; exit 3"}, log).exit_code, 3);
   EXPECT_EQ(tail_of_file(log), "hello");
   EXPECT_EQ(run_child({"/bin/true"}, log).exit_code, 0);

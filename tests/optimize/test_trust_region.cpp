@@ -135,7 +135,8 @@ std::string key_of(const EvaluationStore& store, const Eigen::VectorXd& x) { ret
 
 /// Run the study with its store in a child process killed (std::_Exit, no clean-up) as
 /// evaluation k + 1 starts.
-void kill_study_at(int k, const DesignSpace& space, const TrustRegionSettings& settings, const StudyOptions& o) {
+void kill_study_at(int k, const DesignSpace& space, const TrustRegionSettings& settings,
+                   const StudyOptions& o) {
   EXPECT_EXIT(
       {
         AnalyticDrillEvaluator dying(0.002);
