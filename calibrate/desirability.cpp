@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "calibrate/box_descent.hpp"
 #include "core/error.hpp"
 
 namespace auger::calibrate {
@@ -14,7 +15,6 @@ namespace auger::calibrate {
 namespace {
 
 constexpr double kBoxLow = -1.0, kBoxHigh = 1.0;  // the design region in coded units
-constexpr double kArmijo = 1e-4;                  // sufficient-decrease constant of the line search
 constexpr double kStepTol = 1e-12;                // stop when a projected step moves less than this
 
 /// Squared distance of ŷ to the set where d = 1, and its gradient: smooth (C¹) and zero exactly
@@ -39,35 +39,17 @@ double shortfall(const Analysis& a, const ResponseGoal& g, const Eigen::VectorXd
   return r * r;
 }
 
-Eigen::VectorXd project(Eigen::VectorXd x) { return x.cwiseMax(kBoxLow).cwiseMin(kBoxHigh); }
-
-Eigen::VectorXd descend(const Analysis& a, const ResponseGoal& g, Eigen::VectorXd x,
+Eigen::VectorXd descend(const Analysis& a, const ResponseGoal& g, const Eigen::VectorXd& x,
                         int max_iterations) {
-  x = project(x);
-  Eigen::VectorXd grad;
-  double f = shortfall(a, g, x, &grad);
-  double step = 1.0;
-  for (int it = 0; it < max_iterations && f > 0; ++it) {
-    // Projected gradient with Armijo backtracking along the projection arc (Bertsekas 1976).
-    bool moved = false;
-    for (int back = 0; back < 60; ++back) {
-      const Eigen::VectorXd trial = project(x - step * grad);
-      Eigen::VectorXd grad_t;
-      const double ft = shortfall(a, g, trial, &grad_t);
-      if (ft <= f - kArmijo * grad.dot(x - trial)) {
-        const double moved_by = (trial - x).norm();
-        x = trial;
-        f = ft;
-        grad = grad_t;
-        moved = moved_by > kStepTol;
-        step *= 2;  // try a longer step next time
-        break;
-      }
-      step *= 0.5;
-    }
-    if (!moved) break;
-  }
-  return x;
+  BoxDescentOptions o;
+  o.max_iterations = max_iterations;
+  o.initial_step = 1.0;
+  o.max_backtracks = 60;
+  o.step_tolerance = kStepTol;
+  o.stop_at = 0.0;  // the shortfall is zero on the target surface
+  return box_descent(
+      [&](const Eigen::VectorXd& y, Eigen::VectorXd* grad) { return shortfall(a, g, y, grad); }, x,
+      o);
 }
 
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
@@ -114,7 +96,7 @@ std::vector<TargetSolution> optimise_target(const Analysis& a, const ResponseGoa
   const auto k = static_cast<Eigen::Index>(a.factors.size());
   std::vector<Eigen::VectorXd> starts;
   for (Eigen::Index i = 0; i < a.x_coded.rows(); ++i)
-    starts.push_back(project(a.x_coded.row(i).transpose()));
+    starts.push_back(project_to_box(a.x_coded.row(i).transpose()));
   std::mt19937_64 rng(opt.seed);
   for (int s = 0; s < opt.random_starts; ++s) {
     Eigen::VectorXd x(k);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "calibrate/box_descent.hpp"
 #include "core/error.hpp"
 
 namespace auger::calibrate {
@@ -27,31 +28,21 @@ Eigen::VectorXd gradient_of(const std::vector<JointTerm>& terms, const Eigen::Ve
   return g;
 }
 
-Eigen::VectorXd clip(Eigen::VectorXd x) { return x.cwiseMax(-1.0).cwiseMin(1.0); }
-
-/// Projected gradient descent with a backtracking (Armijo) step from x0.
-Eigen::VectorXd descend(const std::vector<JointTerm>& terms, Eigen::VectorXd x, int iterations) {
-  double f = objective_of(terms, x);
-  double step = 0.5;
-  for (int it = 0; it < iterations; ++it) {
-    const Eigen::VectorXd g = gradient_of(terms, x);
-    if (g.norm() < 1e-14) break;
-    bool moved = false;
-    for (int k = 0; k < 40; ++k) {
-      const Eigen::VectorXd y = clip(x - step * g);
-      const double fy = objective_of(terms, y);
-      if (fy < f - 1e-4 * g.dot(x - y)) {
-        moved = (x - y).norm() > 1e-13;
-        x = y;
-        f = fy;
-        step *= 2.0;
-        break;
-      }
-      step *= 0.5;
-    }
-    if (!moved) break;
-  }
-  return x;
+/// The projected-gradient descent of box_descent.hpp on J from x0.
+Eigen::VectorXd descend(const std::vector<JointTerm>& terms, const Eigen::VectorXd& x0,
+                        int iterations) {
+  BoxDescentOptions o;
+  o.max_iterations = iterations;
+  o.initial_step = 0.5;
+  o.max_backtracks = 40;
+  o.step_tolerance = 1e-13;
+  o.gradient_tolerance = 1e-14;
+  return box_descent(
+      [&](const Eigen::VectorXd& x, Eigen::VectorXd* grad) {
+        if (grad) *grad = gradient_of(terms, x);
+        return objective_of(terms, x);
+      },
+      x0, o);
 }
 
 }  // namespace
@@ -78,7 +69,7 @@ JointPoint minimise_joint(const std::vector<JointTerm>& terms,
       throw RunError(
           "calibrate: joint target terms must share the factors and have sd > 0, weight >= 0");
   std::vector<Eigen::VectorXd> all{Eigen::VectorXd::Zero(d)};
-  for (const auto& s : starts) all.push_back(clip(s));
+  for (const auto& s : starts) all.push_back(project_to_box(s));
   std::mt19937_64 rng(opt.seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int i = 0; i < opt.random_starts; ++i) {

@@ -6,10 +6,10 @@
 // scale (ln y for a log-transformed response). The standardized misfit is z_i = (ŷ_i − t_i)/s_i
 // and the joint target is the weighted least squares
 //     J(x) = Σ_i w_i z_i(x)²,
-// minimised inside the box by a multi-start projected gradient descent (analytic gradients of
-// the polynomials, backtracking line search). J is a polynomial of degree four for quadratic
-// surfaces, so it can have several local minima: every start is run and the lowest end point
-// kept (ties: the one nearest the centre).
+// minimised inside the box by a multi-start projected gradient descent (box_descent.hpp; analytic
+// gradients of the polynomials, backtracking line search). J is a polynomial of degree four for
+// quadratic surfaces, so it can have several local minima: every start is run and the lowest end
+// point kept (ties: the one nearest the centre).
 //
 // The trade-off between the first two responses is the Pareto front of (|z_1|, |z_2|) over the
 // box, traced by sweeping the weight λ in J_λ = λ z_1² + (1 − λ) z_2² (the other responses, if

@@ -10,6 +10,7 @@
 #include <map>
 
 #include "core/error.hpp"
+#include "core/least_squares_fit.hpp"
 
 namespace auger::calibrate {
 
@@ -332,9 +333,11 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
     throw InputError(
         fmt::format("{} model of '{}': singular design", to_string(kind), data.response));
   }
-  const Eigen::VectorXd beta = qr.solve(data.y);
-  a.fitted = X * beta;
-  const Eigen::VectorXd e = data.y - a.fitted;
+  // The fit, its leverages and PRESS: the shared least squares (core/least_squares_fit.hpp).
+  const LeastSquaresFit fit = fit_least_squares(X, data.y);
+  const Eigen::VectorXd& beta = fit.coefficients;
+  a.fitted = fit.fitted;
+  const Eigen::VectorXd& e = fit.residuals;
   const double ss_res = e.squaredNorm();
   a.mean = data.y.mean();
   const double ss_tot = (data.y.array() - a.mean).square().sum();
@@ -350,7 +353,7 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
 
   // ---- coefficient covariance (XᵀX)⁻¹, leverages
   const Eigen::MatrixXd XtX_inv = (X.transpose() * X).ldlt().solve(Eigen::MatrixXd::Identity(p, p));
-  a.leverage = (X * XtX_inv).cwiseProduct(X).rowwise().sum();
+  a.leverage = fit.leverage;
   a.intercept_coded = beta(0);
   a.intercept_se = std::sqrt(ms_res * XtX_inv(0, 0));
   if (df_res > 0) {
@@ -438,10 +441,8 @@ Analysis analyze(const Dataset& data, ModelKind kind, const std::vector<Factor>&
   a.r2_adj = 1 - ms_res / (ss_tot / static_cast<double>(n - 1));
   a.std_dev = std::sqrt(ms_res);
   a.cv_pct = 100.0 * a.std_dev / std::abs(a.mean);
-  if ((a.leverage.array() < 1 - kLeverageOneTol).all()) {
-    a.press = (e.array() / (1 - a.leverage.array())).square().sum();
-    a.r2_pred = 1 - *a.press / ss_tot;
-  }
+  a.press = fit.press(kLeverageOneTol);
+  if (a.press) a.r2_pred = 1 - *a.press / ss_tot;
   if (ms_res > 0) {
     const double mean_var = static_cast<double>(p) * ms_res / static_cast<double>(n);
     a.adeq_precision = (a.fitted.maxCoeff() - a.fitted.minCoeff()) / std::sqrt(mean_var);

@@ -17,7 +17,6 @@
 #include "calibrate/report.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
-#include "core/hash.hpp"
 #include "core/parallel.hpp"
 #include "io/plot.hpp"
 
@@ -817,23 +816,32 @@ WorkflowSettings read_workflow_settings(const Config& cfg, std::uint64_t seed) {
   return s;
 }
 
-RunStore::RunStore(std::filesystem::path dir) : dir_(std::move(dir)) { ensure_directory(dir_); }
+RunStore::RunStore(std::filesystem::path dir) : files_(std::move(dir), "", ".json") {
+  ensure_directory(files_.dir());
+}
 
-std::string RunStore::hash(const Params& params, std::uint64_t seed, const std::string& response) {
+namespace {
+/// The key text of a run: "key=value;...;seed=N" (%.17g), ";response=<key>" when given.
+std::string run_key(const Params& params, std::uint64_t seed, const std::string& response) {
   std::string text;
   for (const auto& [k, v] : params) text += fmt::format("{}={:.17g};", k, v);
   text += fmt::format("seed={}", seed);
   if (!response.empty()) text += ";response=" + response;
-  return fmt::format("{:016x}", fnv1a64(text));
+  return text;
+}
+}  // namespace
+
+std::string RunStore::hash(const Params& params, std::uint64_t seed, const std::string& response) {
+  return key_hash_hex(run_key(params, seed, response));
 }
 
 namespace {
 /// The stored run's JSON when it is the run asked for (parameters, seed and response match).
-std::optional<nlohmann::json> stored(const std::filesystem::path& dir, const Params& params,
+std::optional<nlohmann::json> stored(const KeyedFiles& files, const Params& params,
                                      std::uint64_t seed, const std::string& response) {
-  const auto path = dir / (RunStore::hash(params, seed, response) + ".json");
-  if (!std::filesystem::exists(path)) return std::nullopt;
-  const auto j = nlohmann::json::parse(read_file(path), nullptr, false);
+  const auto path = files.find(run_key(params, seed, response));
+  if (!path) return std::nullopt;
+  const auto j = nlohmann::json::parse(read_file(*path), nullptr, false);
   // A file of another parameter set under the same hash (a collision) or a damaged one is redone.
   if (j.is_discarded() || !j.contains("response") || j.value("seed", std::uint64_t{0}) != seed)
     return std::nullopt;
@@ -846,21 +854,21 @@ std::optional<nlohmann::json> stored(const std::filesystem::path& dir, const Par
 
 std::optional<double> RunStore::find(const Params& params, std::uint64_t seed,
                                      const std::string& response) const {
-  const auto j = stored(dir_, params, seed, response);
+  const auto j = stored(files_, params, seed, response);
   if (!j) return std::nullopt;
   return (*j)["response"].get<double>();
 }
 
 std::optional<double> RunStore::find_wall_s(const Params& params, std::uint64_t seed,
                                             const std::string& response) const {
-  const auto j = stored(dir_, params, seed, response);
+  const auto j = stored(files_, params, seed, response);
   if (!j) return std::nullopt;
   return j->contains("wall_s") && (*j)["wall_s"].is_number() ? (*j)["wall_s"].get<double>() : 0.0;
 }
 
 std::optional<double> RunStore::find_time_step_s(const Params& params, std::uint64_t seed,
                                                  const std::string& response) const {
-  const auto j = stored(dir_, params, seed, response);
+  const auto j = stored(files_, params, seed, response);
   if (!j) return std::nullopt;
   return j->contains("time_step_s") && (*j)["time_step_s"].is_number()
              ? (*j)["time_step_s"].get<double>()
@@ -873,7 +881,7 @@ void RunStore::put(const Params& params, std::uint64_t seed, double response, do
       {"parameters", params}, {"seed", seed}, {"response", response}, {"wall_s", wall_s}};
   if (!response_key.empty()) j["response_key"] = response_key;
   if (time_step_s > 0) j["time_step_s"] = time_step_s;
-  write_json_atomic(dir_ / (hash(params, seed, response_key) + ".json"), j);
+  files_.store(run_key(params, seed, response_key), j.dump(2) + "\n");
 }
 
 WorkflowResult run_workflow(const Config& base, const WorkflowSettings& s, const VirtualTest& test,

@@ -38,6 +38,7 @@
 #include "calibrate/desirability.hpp"
 #include "calibrate/regression.hpp"
 #include "core/config.hpp"
+#include "core/keyed_files.hpp"
 
 namespace auger::calibrate {
 
@@ -149,10 +150,10 @@ class RunStore {
                                          const std::string& response = "") const;
   void put(const std::map<std::string, double>& params, std::uint64_t seed, double response,
            double wall_s, const std::string& response_key = "", double time_step_s = 0) const;
-  const std::filesystem::path& dir() const { return dir_; }
+  const std::filesystem::path& dir() const { return files_.dir(); }
 
  private:
-  std::filesystem::path dir_;
+  KeyedFiles files_;
 };
 
 /// One response of a stage: per-seed values (physical units) and the per-point mean on the

@@ -10,6 +10,8 @@ add_library(auger_core
   config.cpp
   config_rules.cpp
   files.cpp
+  keyed_files.cpp
+  least_squares_fit.cpp
   progress.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)

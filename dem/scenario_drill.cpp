@@ -19,7 +19,7 @@
 #include "core/drill_loads_file.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
-#include "core/hash.hpp"
+#include "core/keyed_files.hpp"
 #include "core/progress.hpp"
 #include "dem/bonded_bed.hpp"
 #include "dem/clump.hpp"
@@ -171,20 +171,20 @@ std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int thr
   const DrillSpec d = read_spec(cfg);
   if (!d.bed_csv.empty()) return d.bed_csv;
   const double dt = drill_time_step(cfg, d.soil).dt_s;
-  const std::uint64_t key =
-      fnv1a64(bed_key_text(cfg, seed, dt));  // stable across runs and machines
+  const std::string key = bed_key_text(cfg, seed, dt);  // stable across runs and machines
   std::filesystem::path path;
   if (!d.cache_dir.empty()) {
-    path = std::filesystem::path(d.cache_dir) / fmt::format("bed_{:016x}.csv", key);
-    if (std::filesystem::exists(path)) {
+    const KeyedFiles beds(d.cache_dir, "bed_", ".csv");
+    if (const auto cached = beds.find(key)) {
       from_cache = true;
-      if (!quiet) drill_log().info("drill: settled bed from the cache: {}", path.string());
-      return path;
+      if (!quiet) drill_log().info("drill: settled bed from the cache: {}", cached->string());
+      return *cached;
     }
     ensure_directory(d.cache_dir);
+    path = beds.path(key);
   } else {
     path = std::filesystem::temp_directory_path() /
-           fmt::format("auger_bed_{:016x}_{}.csv", key, ::getpid());
+           fmt::format("auger_bed_{}_{}.csv", key_hash_hex(key), ::getpid());
   }
   const ThreadCountScope scope(threads);
   const auto t0 = Clock::now();

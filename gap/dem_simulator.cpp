@@ -9,7 +9,6 @@
 
 #include "core/error.hpp"
 #include "core/files.hpp"
-#include "core/hash.hpp"
 #include "dem/scenario_drill.hpp"
 #include "gap/measured.hpp"
 
@@ -89,21 +88,28 @@ std::filesystem::path DemCaseSimulator::cache_file(const CaseConditions& c,
                                                    const EffectSettings& settings) const {
   // The key holds everything the run depends on; the case name does not (equal operating points
   // share one run).
+  return runs_cache().path(cache_key(c, settings));
+}
+
+std::string DemCaseSimulator::cache_key(const CaseConditions& c,
+                                        const EffectSettings& settings) const {
   std::string key = base_text_;
   key += fmt::format("\nspeed {:.17g} feed {:.17g} seed {} realisation {} threads {}\n",
                      c.speed_rpm, c.feed_m_s, seed_, settings.realisation, threads_);
   for (const auto& [k, v] : settings.values) key += fmt::format("{} {:.17g}\n", k, v);
-  return cache_dir_ / fmt::format("dem_{:016x}.csv", fnv1a64(key));
+  return key;
+}
+
+KeyedFiles DemCaseSimulator::runs_cache() const {
+  return cache_dir_.empty() ? KeyedFiles() : KeyedFiles(cache_dir_, "dem_", ".csv");
 }
 
 Signals DemCaseSimulator::simulate(const CaseConditions& c, const EffectSettings& settings) {
-  std::filesystem::path file;
-  if (!cache_dir_.empty()) {
-    file = cache_file(c, settings);
-    if (std::filesystem::exists(file)) {
-      ++hits_;
-      return read_signals_csv(file);
-    }
+  const KeyedFiles cache = runs_cache();
+  const std::string key = cache_key(c, settings);
+  if (const auto file = cache.find(key)) {
+    ++hits_;
+    return read_signals_csv(*file);
   }
   Config cfg = case_config(c, settings);
   dem::ScenarioOptions opt;
@@ -143,10 +149,7 @@ Signals DemCaseSimulator::simulate(const CaseConditions& c, const EffectSettings
     s.fy_n.push_back(smp.blade.fy_n);
     s.fz_n.push_back(smp.blade.fz_n);
   }
-  if (!file.empty()) {
-    ensure_directory(cache_dir_);
-    write_file_atomic(file, signals_csv(s));
-  }
+  cache.store(key, signals_csv(s));
   return s;
 }
 

@@ -21,6 +21,7 @@
 #include <string>
 
 #include "core/config.hpp"
+#include "core/keyed_files.hpp"
 #include "gap/effects.hpp"
 
 namespace auger::gap {
@@ -44,6 +45,10 @@ class DemCaseSimulator final : public CaseSimulator {
   double dem_wall_s() const { return wall_s_; }     // wall time in DEM runs
 
  private:
+  /// The run cache's key text: everything one run depends on (the case name is not in it).
+  std::string cache_key(const CaseConditions& conditions, const EffectSettings& settings) const;
+  KeyedFiles runs_cache() const;  // disabled when cache_dir is ""
+
   Config base_;
   std::filesystem::path cache_dir_;
   int threads_;

@@ -10,7 +10,7 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
-#include "core/hash.hpp"
+#include "core/keyed_files.hpp"
 #include "optimize/child_process.hpp"
 
 namespace auger::optimize {
@@ -116,9 +116,10 @@ std::filesystem::path DrillChainEvaluator::point_dir(const Eigen::VectorXd& x) c
   std::string all;
   for (const auto& a : design_sets(x)) all += a + ";";
   for (const auto& a : settings_.evaluation_sets) all += a + ";";
-  return settings_.work_dir / fmt::format("n{:.0f}_v{:.4f}_p{:.1f}_t{:.2f}_d{:.1f}_{:06x}", x(0),
-                                          x(1), x(2) * 1e3, x(3) * 1e3, x(4) * 1e3,
-                                          fnv1a64(all) & 0xffffff);
+  // A readable name, then the last 6 hex digits of the run-cache hash of everything set.
+  return settings_.work_dir / fmt::format("n{:.0f}_v{:.4f}_p{:.1f}_t{:.2f}_d{:.1f}_{}", x(0), x(1),
+                                          x(2) * 1e3, x(3) * 1e3, x(4) * 1e3,
+                                          key_hash_hex(all).substr(10));
 }
 
 Evaluation DrillChainEvaluator::evaluate(const Eigen::VectorXd& x) {

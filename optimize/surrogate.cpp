@@ -7,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/least_squares_fit.hpp"
+
 namespace auger::optimize {
 
 Surrogate::~Surrogate() = default;
@@ -64,21 +66,11 @@ QuadraticSurface::QuadraticSurface(const Eigen::MatrixXd& u, const Eigen::Vector
   const int p = terms(basis_, d_);
   Eigen::MatrixXd x(n, p);
   for (int i = 0; i < n; ++i) x.row(i) = features((2.0 * u.row(i).transpose()).array() - 1.0);
-  // SVD: coefficients and hat-matrix diagonal h_ii = sum_k U_ik^2 over the non-null singular
-  // values.
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(x, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  constexpr double kRankTolerance = 1e-10;
-  svd.setThreshold(kRankTolerance);
-  beta_ = svd.solve(y);
-  const Eigen::VectorXd s = svd.singularValues();
-  const int rank = static_cast<int>(svd.rank());
-  Eigen::VectorXd h = svd.matrixU().leftCols(rank).rowwise().squaredNorm();
-  const Eigen::VectorXd e = y - x * beta_;
-  Eigen::VectorXd loo(n);
-  for (int i = 0; i < n; ++i) {
-    const double one_minus_h = 1.0 - h(i);
-    loo(i) = one_minus_h > 1e-10 ? e(i) / one_minus_h : std::numeric_limits<double>::infinity();
-  }
+  // Coefficients and leave-one-out residuals of the shared fit (core/least_squares_fit.hpp).
+  constexpr double kRankTolerance = 1e-10, kLeverageOneTolerance = 1e-10;
+  const LeastSquaresFit fit = fit_least_squares(x, y, kRankTolerance);
+  beta_ = fit.coefficients;
+  const Eigen::VectorXd loo = fit.loo_residuals(kLeverageOneTolerance);
   set_loo(loo);
 }
 
@@ -127,6 +119,20 @@ double matern52(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
   const double r = scaled_distance(a, b, length_scales);
   return (1.0 + kSqrt5 * r + 5.0 * r * r / 3.0) * std::exp(-kSqrt5 * r);
 }
+
+namespace {
+/// The correlation matrix K of the points (rows of u): Matérn 5/2, with the nugget on the diagonal.
+Eigen::MatrixXd correlation_matrix(const Eigen::MatrixXd& u, const GpHyperparameters& h) {
+  const auto n = u.rows();
+  Eigen::MatrixXd k(n, n);
+  for (Eigen::Index a = 0; a < n; ++a) {
+    k(a, a) = 1.0 + h.nugget;
+    for (Eigen::Index b = a + 1; b < n; ++b)
+      k(a, b) = k(b, a) = matern52(u.row(a).transpose(), u.row(b).transpose(), h.length_scales);
+  }
+  return k;
+}
+}  // namespace
 
 GaussianProcess::GaussianProcess(const Eigen::MatrixXd& u, const Eigen::VectorXd& y,
                                  const GpHyperparameters& h)
@@ -184,12 +190,7 @@ GaussianProcess::GaussianProcess(const Eigen::MatrixXd& u, const Eigen::VectorXd
 
 double GaussianProcess::log_likelihood(const GpHyperparameters& h) const {
   const auto n = u_.rows();
-  Eigen::MatrixXd k(n, n);
-  for (Eigen::Index a = 0; a < n; ++a) {
-    k(a, a) = 1.0 + h.nugget;
-    for (Eigen::Index b = a + 1; b < n; ++b)
-      k(a, b) = k(b, a) = matern52(u_.row(a).transpose(), u_.row(b).transpose(), h.length_scales);
-  }
+  const Eigen::MatrixXd k = correlation_matrix(u_, h);
   Eigen::LLT<Eigen::MatrixXd> llt(k);
   if (llt.info() != Eigen::Success) return -std::numeric_limits<double>::infinity();
   const Eigen::VectorXd ones = Eigen::VectorXd::Ones(n);
@@ -206,12 +207,7 @@ double GaussianProcess::log_likelihood(const GpHyperparameters& h) const {
 void GaussianProcess::factor(const GpHyperparameters& h) {
   hyper_ = h;
   const auto n = u_.rows();
-  Eigen::MatrixXd k(n, n);
-  for (Eigen::Index a = 0; a < n; ++a) {
-    k(a, a) = 1.0 + h.nugget;
-    for (Eigen::Index b = a + 1; b < n; ++b)
-      k(a, b) = k(b, a) = matern52(u_.row(a).transpose(), u_.row(b).transpose(), h.length_scales);
-  }
+  const Eigen::MatrixXd k = correlation_matrix(u_, h);
   Eigen::LLT<Eigen::MatrixXd> llt(k);
   if (llt.info() != Eigen::Success)
     throw std::runtime_error("gaussian process: covariance matrix is not positive definite");

@@ -44,8 +44,11 @@ TEST(Table7BoxBehnken, PublishedCodedCoefficients) {
   const std::map<std::string, double> published{{"G", 0.76},     {"A", 0.2875},   {"E", 0.3975},
                                                 {"GA", -0.2175}, {"GE", 0.3125},  {"AE", 0.0575},
                                                 {"G^2", 0.4833}, {"A^2", 0.2533}, {"E^2", 0.1433}};
+  // Half a unit of the last printed digit, plus round-off: the exact squares 0.48325, 0.25325 and
+  // 0.14325 sit on the rounding boundary of the four printed decimals.
+  constexpr double kPrinted = 5e-5 + 1e-12;
   for (const auto& [name, value] : published)
-    EXPECT_NEAR(term(a, name).coef_coded(0), value, 5e-5) << name;
+    EXPECT_NEAR(term(a, name).coef_coded(0), value, kPrinted) << name;
   EXPECT_NEAR(a.intercept_coded, 35.286,
               1e-9);  // the centre-run mean, (35.36+34.96+35.38+35.25+35.48)/5
 }

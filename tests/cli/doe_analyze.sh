@@ -19,7 +19,9 @@ out = json.load(open(sys.argv[1]))           # stdout must be exactly one JSON o
 s = json.load(open(sys.argv[2]))
 assert out["r2"] == s["r2"]
 def near(a, b, tol, what):
-    assert abs(a - b) <= tol, f"{what}: {a} vs {b}"
+    # tol: half a unit of the paper's last printed digit; 1e-12 more for round-off (the exact
+    # 0.48325 of G^2 sits on the rounding boundary of its four printed decimals)
+    assert abs(a - b) <= tol + 1e-12, f"{what}: {a} vs {b}"
 near(s["r2"], 0.9369, 5e-5, "r2")
 near(s["r2_adj"], 0.8558, 5e-5, "r2_adj")
 near(s["cv_pct"], 0.81, 5e-3, "cv_pct")
