@@ -6,9 +6,7 @@ namespace {
 constexpr double kBoxLow = -1.0, kBoxHigh = 1.0;  // the design region in coded units
 }
 
-Eigen::VectorXd project_to_box(Eigen::VectorXd x) {
-  return x.cwiseMax(kBoxLow).cwiseMin(kBoxHigh);
-}
+Eigen::VectorXd project_to_box(Eigen::VectorXd x) { return x.cwiseMax(kBoxLow).cwiseMin(kBoxHigh); }
 
 Eigen::VectorXd box_descent(const BoxObjective& f, Eigen::VectorXd start,
                             const BoxDescentOptions& opt) {
