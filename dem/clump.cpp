@@ -2,7 +2,6 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
-#include <numbers>
 
 #include "core/error.hpp"
 
@@ -30,7 +29,7 @@ ClumpMassProperties clump_mass_properties(const ClumpTemplate& t, int cells_per_
     // Exact: a sphere of radius a at c has V = 4/3 π a³, ∫ r rᵀ = V (c cᵀ + a²/5 I).
     for (std::size_t s = 0; s < t.centres.size(); ++s) {
       const double a = t.radii[s];
-      const double vs = 4.0 / 3.0 * std::numbers::pi * a * a * a;
+      const double vs = sphere_volume_m3(a);
       volume += vs;
       first += vs * t.centres[s];
       second += vs * (t.centres[s] * t.centres[s].transpose() +

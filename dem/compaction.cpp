@@ -83,7 +83,7 @@ CompactionResult compact_bed(Simulation& sim, const PistonSpec& p, const BedBin&
   // may well halve under the piston.)
   double solid_m3 = 0;
   for (std::size_t i = 0; i < sim.spheres().size(); ++i)
-    solid_m3 += 4.0 / 3.0 * std::numbers::pi * std::pow(sim.spheres().radius[i], 3);
+    solid_m3 += sphere_volume_m3(sim.spheres().radius[i]);
   const double max_travel = z_start - solid_m3 / area;
   Progress progress(fmt::format("piston {:.4g} kPa", p.pressure_pa / kPaPerKpa), 1.0, quiet);
   auto step = [&] {

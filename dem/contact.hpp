@@ -6,9 +6,10 @@
 // (normal and tangential relative velocity), then four small pieces are applied in order:
 //   normal (HertzNormal | JkrNormal | EepaNormal) → damping (ViscoelasticDamping) →
 //   tangential (MindlinTangential, Coulomb-limited, with history) → rolling (rolling_torque).
-// The pieces are value types; a model is a struct naming them. The engine picks the model per
-// contact by a branch on the pair's flags (`evaluate_pair` in simulation.cpp), so nothing is
-// virtual per contact; `model_for` names the same choice for tests and tools.
+// The pieces are value types; a model is a struct naming them. `with_contact_model` is the one
+// place a pair's model is chosen from its flags (a branch, nothing virtual per contact):
+// `evaluate_pair`, which the engine calls per contact, and `model_for` (tests and tools) are built
+// on it.
 //
 // Every piece works with the contact radius a: Hertz and EEPA a = sqrt(R* δ), JKR a from the
 // stable branch of δ(a). Then S_n = 2 E* a and S_t = 8 G* a in compression and in tension alike.
@@ -36,8 +37,9 @@ struct ContactHistory {
   double contact_radius_m = 0;  // JKR: last contact radius (Newton's start), m
   double max_overlap_m = 0;     // EEPA: largest overlap δmax since the contact formed, m
   bool touching = false;        // JKR, EEPA: the contact has formed and not yet broken
-  // The bytes after `touching` up to the 8-byte alignment, as a zeroed member: checkpoints write
-  // the struct as it is, and uninitialised padding made equal states give different files.
+  // The bytes after `touching` up to the 8-byte alignment, as a zeroed member: a history is
+  // compared with a fresh one byte for byte (Simulation::set_wall_history), so no byte may be
+  // left uninitialised.
   char padding_[7] = {};
 };
 static_assert(sizeof(ContactHistory) == 72,
@@ -242,13 +244,21 @@ struct HertzMindlinJKR : ContactModel<JkrNormal> {
 struct HertzMindlinEEPA : ContactModel<EepaNormal> {
   static constexpr std::string_view name = "eepa_mindlin";
 };
-/// The model of a pair from PairConstants::eepa and ::jkr (EEPA first), as `evaluate_pair` picks
-/// it.
+/// The contact model of a pair, chosen from PairConstants::eepa and ::jkr (EEPA first, then JKR,
+/// else Hertz–Mindlin): returns f(model) for a value of HertzMindlinEEPA, HertzMindlinJKR or
+/// HertzMindlin. The only place the choice is written; a predictable branch, so the per-contact
+/// call (`evaluate_pair`) costs no std::visit or virtual call.
+template <class F>
+inline auto with_contact_model(const PairConstants& pc, F&& f) {
+  if (pc.eepa) [[unlikely]]
+    return f(HertzMindlinEEPA{});
+  return pc.jkr ? f(HertzMindlinJKR{}) : f(HertzMindlin{});
+}
+
+/// The model of a pair as a value (tests and tools), as with_contact_model picks it.
 using ContactModelVariant = std::variant<HertzMindlin, HertzMindlinJKR, HertzMindlinEEPA>;
 inline ContactModelVariant model_for(const PairConstants& pc) {
-  if (pc.eepa) return HertzMindlinEEPA{};
-  if (pc.jkr) return HertzMindlinJKR{};
-  return HertzMindlin{};
+  return with_contact_model(pc, [](const auto& model) -> ContactModelVariant { return model; });
 }
 
 /// Evaluate one contact and update its history (see the pieces above). `dt_s` is the step.
@@ -277,6 +287,13 @@ inline ContactResult evaluate(const Model& model, const PairConstants& pc, const
   r.rolling_limit_n = limit;
   r.contact_radius_m = a;
   return r;
+}
+
+/// Evaluate one contact with the pair's own model (with_contact_model): what the engine calls per
+/// sphere-sphere and sphere-wall contact.
+inline ContactResult evaluate_pair(const PairConstants& pc, const ContactGeometry& g,
+                                   ContactHistory& h, double dt_s) {
+  return with_contact_model(pc, [&](const auto& model) { return evaluate(model, pc, g, h, dt_s); });
 }
 
 /// Angular speed below which the rolling direction is undefined and no torque is applied, rad/s.

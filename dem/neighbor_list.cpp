@@ -198,6 +198,21 @@ std::vector<std::pair<int, int>> brute_force_pairs(const SphereArrays& s, double
       const double cut = s.radius[i] + s.radius[j] + extra_m;
       if ((s.x[i] - s.x[j]).squaredNorm() < cut * cut) out.emplace_back(i, j);
     }
+  return out;  // (i, j) ascending
+}
+
+std::vector<std::pair<int, int>> cell_list_pairs(const SphereArrays& s, double extra_m) {
+  double r_max = 0;
+  for (const double r : s.radius) r_max = std::max(r_max, r);
+  CellGrid grid;
+  grid.build(s.x, 2 * r_max + extra_m);
+  NeighborList list;
+  list.build(s, grid, extra_m);
+  std::vector<std::pair<int, int>> out;
+  for (std::size_t i = 0; i + 1 < list.offsets.size(); ++i)
+    for (int k = list.offsets[i]; k < list.offsets[i + 1]; ++k)
+      out.emplace_back(static_cast<int>(i), list.partner[k]);
+  std::sort(out.begin(), out.end());
   return out;
 }
 

@@ -7,6 +7,7 @@
 // rebuild the history of every touching pair is carried to the new list by a sorted merge
 // (LAMMPS fix neigh/history), also across a re-sort of the spheres by cell.
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "dem/contact.hpp"
@@ -53,7 +54,10 @@ class NeighborList {
   void sync_touching();
 };
 
-/// Every pair closer than r_i + r_j + extra_m, by brute force (tests and `auger verify`).
+/// Every pair closer than r_i + r_j + extra_m, by brute force, sorted (tests and `auger verify`).
 std::vector<std::pair<int, int>> brute_force_pairs(const SphereArrays& s, double extra_m);
+/// The same pairs as the engine's search finds them: a cell grid (cells of 2 r_max + extra_m)
+/// and a list built from the current positions, sorted (compared with brute_force_pairs).
+std::vector<std::pair<int, int>> cell_list_pairs(const SphereArrays& s, double extra_m);
 
 }  // namespace auger::dem

@@ -15,10 +15,21 @@ using Vector3 = Eigen::Vector3d;
 
 /// Volume (4/3) π r³ of a sphere of radius r, m³.
 inline double sphere_volume_m3(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
-/// Mass of a sphere of radius r and density ρ, kg.
+/// Mass of a sphere of radius r and density ρ, ρ · sphere_volume_m3(r), kg.
 inline double sphere_mass_kg(double r, double density_kg_m3) {
   return density_kg_m3 * sphere_volume_m3(r);
 }
+/// The same mass as the engine gives its spheres (Simulation::add_sphere, the verify cases):
+/// ρ (4/3) π r³ evaluated from ρ left to right, which differs from sphere_mass_kg in the last bit
+/// for about half of all radii. Kept apart only so that results stay bit-identical with earlier
+/// versions: every trajectory depends on the particle masses' bits, and the time-step rules'
+/// Δt (JKR adhesion limit) on sphere_mass_kg's. One formula for both moves one or the other by
+/// an ulp (then every cohesive run, or every run, differs from before).
+inline double engine_sphere_mass_kg(double r, double density_kg_m3) {
+  return density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+}
+/// Moment of inertia (2/5) m r² of a solid sphere about its centre, kg m².
+inline double sphere_inertia_kg_m2(double mass_kg, double r) { return 0.4 * mass_kg * r * r; }
 
 /// Per-sphere arrays; index i is the sphere's slot (it changes when spheres are re-sorted by
 /// cell), `id` is its stable identity (insertion order).
@@ -36,7 +47,6 @@ struct SphereArrays {
   std::vector<Vector3>
       body_offset;               // member: position relative to the clump COM in the body frame, m
   std::vector<std::int64_t> id;  // stable identity
-  std::vector<std::uint16_t> contacts;  // contact count of the last force evaluation
 
   std::size_t size() const { return x.size(); }
   void resize(std::size_t n);
@@ -44,8 +54,7 @@ struct SphereArrays {
   void permute(const std::vector<int>& order);
   /// Bytes held per sphere by these arrays (for the benchmark's memory figure).
   static constexpr std::size_t bytes_per_sphere() {
-    return 6 * sizeof(Vector3) + 3 * sizeof(double) + 2 * sizeof(int) + sizeof(std::int64_t) +
-           sizeof(std::uint16_t);
+    return 6 * sizeof(Vector3) + 3 * sizeof(double) + 2 * sizeof(int) + sizeof(std::int64_t);
   }
 };
 

@@ -2,6 +2,7 @@
 // The DEM engine: spheres and rigid clumps, walls, a particle factory, velocity Verlet, the
 // neighbour list, the instability guard, checkpoints. A scenario (bed, impact, repose, drill,
 // cone) is a small composition: set up materials, walls and particles, add per-step hooks, run.
+// The implementation is split by responsibility: dem/simulation.cpp (the step) lists the files.
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -243,7 +244,7 @@ class Simulation {
   };
   std::vector<WallContact> wall_contacts_;
   std::vector<std::vector<WallContact>> wall_contacts_out_;
-  /// The dense per-sphere, per-wall history of the checkpoint format (AUGDEM05: planes
+  /// The dense per-sphere, per-wall history of the checkpoint (dem/checkpoint.hpp; planes
   /// [i * planes + p], cylinders [i * cylinders + c]) from the entries, and back.
   std::vector<ContactHistory> dense_wall_history(bool cylinders) const;
   void set_wall_history(const std::vector<ContactHistory>& planes,

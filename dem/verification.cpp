@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 #include "core/config.hpp"
 #include "dem/clump.hpp"
@@ -77,9 +76,8 @@ void flat_mesh_case(VerifyCases& out) {
     const double r = kSoilRadius_m;
     // Start at the static overlap, m g = (4/3) E* sqrt(R) δ^(3/2).
     const PairConstants pc = make_pair_constants(kSoil, kSteel, PairProperties{0.5, 0.0, 0.0, 0.0});
-    const double mass = kSoil.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
     const double delta =
-        std::pow(mass * 9.81 / (4.0 / 3.0 * pc.e_star_pa * std::sqrt(r)), 2.0 / 3.0);
+        hertz_static_overlap_m(pc, engine_sphere_mass_kg(r, kSoil.density_kg_m3) * 9.81, r);
     if (mesh) {
       MeshWall mw;
       mw.name = "floor";
@@ -115,17 +113,8 @@ void neighbor_case(VerifyCases& out) {
   sim->run(2500);
   const double extra =
       sim->settings().skin_m + interaction_range_m(sim->pair(0, 0), 0.5 * kSoilRadius_m);
-  auto brute = brute_force_pairs(sim->spheres(), extra);
-  CellGrid grid;
-  grid.build(sim->spheres().x, 2 * kSoilRadius_m + extra);
-  NeighborList list;
-  list.build(sim->spheres(), grid, extra);
-  std::vector<std::pair<int, int>> got;
-  for (std::size_t i = 0; i + 1 < list.offsets.size(); ++i)
-    for (int k = list.offsets[i]; k < list.offsets[i + 1]; ++k)
-      got.emplace_back(static_cast<int>(i), list.partner[k]);
-  std::sort(got.begin(), got.end());
-  std::sort(brute.begin(), brute.end());
+  const auto brute = brute_force_pairs(sim->spheres(), extra);
+  const auto got = cell_list_pairs(sim->spheres(), extra);
   std::vector<std::pair<int, int>> diff;
   std::set_symmetric_difference(got.begin(), got.end(), brute.begin(), brute.end(),
                                 std::back_inserter(diff));

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "dem/mesh_contact.hpp"
+#include "dem/particles.hpp"
 #include "dem/time_step.hpp"
 
 namespace auger::dem {
@@ -26,11 +27,7 @@ const PairProperties kSoilSteel{0.2, 0.5, 0.05, 0.0};
 constexpr double kPaperRadius_m = 0.004;  // 4 mm soil spheres (PHYSICS.md)
 
 double sphere_mass_kg(const Material& m, double r) {
-  return m.density_kg_m3 * 4.0 / 3.0 * kPi * r * r * r;
-}
-
-double static_overlap_m(const PairConstants& pc, double load_n, double r_star) {
-  return std::pow(load_n / (4.0 / 3.0 * pc.e_star_pa * std::sqrt(r_star)), 2.0 / 3.0);
+  return engine_sphere_mass_kg(r, m.density_kg_m3);
 }
 
 // A block (no rotation) on a plane tilted by θ; returns the acceleration along the slope over
@@ -40,7 +37,8 @@ double incline_acceleration(const PairConstants& pc, double theta, double durati
   const double dt =
       0.05 * rayleigh_step_s(r, kSoil.density_kg_m3, kSoil.shear_modulus_pa, kSoil.poisson_ratio);
   const Vec3 g(kGravity_m_s2 * std::sin(theta), 0, -kGravity_m_s2 * std::cos(theta));
-  Vec3 x(0, 0, r - static_overlap_m(pc, m * kGravity_m_s2 * std::cos(theta), r)), v = Vec3::Zero();
+  Vec3 x(0, 0, r - hertz_static_overlap_m(pc, m * kGravity_m_s2 * std::cos(theta), r)),
+      v = Vec3::Zero();
   ContactHistory h;
   auto force = [&] {
     const ContactGeometry geo{Vec3::UnitZ(), r - x.z(), r, m, v};
@@ -68,10 +66,11 @@ double sphere_on_plane_step_s() {
 
 void simulate_sphere_on_plane(const PairConstants& pc, Vec3 v, Vec3 w, double duration_s,
                               const std::function<bool(const Vec3&, const Vec3&, double)>& each) {
-  const double r = kPaperRadius_m, m = sphere_mass_kg(kSoil, r), inertia = 0.4 * m * r * r;
+  const double r = kPaperRadius_m, m = sphere_mass_kg(kSoil, r),
+               inertia = sphere_inertia_kg_m2(m, r);
   const double dt = sphere_on_plane_step_s();
   const Vec3 n = Vec3::UnitZ();
-  Vec3 x(0, 0, r - static_overlap_m(pc, m * kGravity_m_s2, r));
+  Vec3 x(0, 0, r - hertz_static_overlap_m(pc, m * kGravity_m_s2, r));
   ContactHistory h;
   Vec3 f, tq;
   auto accel = [&] {
@@ -154,6 +153,10 @@ FlatMeshSweep flat_mesh_sweep() {
 
 }  // namespace
 
+double hertz_static_overlap_m(const PairConstants& pc, double load_n, double r_star_m) {
+  return std::pow(load_n / (4.0 / 3.0 * pc.e_star_pa * std::sqrt(r_star_m)), 2.0 / 3.0);
+}
+
 NormalImpactResult simulate_normal_impact(const Material& material, const Material& wall_material,
                                           const PairProperties& pair, bool wall, double radius_m,
                                           double speed_m_s, double steps_per_contact) {
@@ -168,9 +171,7 @@ NormalImpactResult simulate_normal_impact(const Material& material, const Materi
   ContactHistory h;
   auto force = [&] {
     const ContactGeometry g{Vec3::UnitX(), touch - x, r_star, m_star, Vec3(v, 0, 0)};
-    return (pc.eepa ? evaluate(HertzMindlinEEPA{}, pc, g, h, dt)
-                    : evaluate(HertzMindlin{}, pc, g, h, dt))
-        .force_on_i.x();
+    return evaluate_pair(pc, g, h, dt).force_on_i.x();
   };
   double f = force(), t = 0, t_start = -1, t_end = -1;
   const int max_steps = static_cast<int>(100 * steps_per_contact);

@@ -26,8 +26,11 @@ double sphere_on_plane_step_s();
 void simulate_sphere_on_plane(const PairConstants& pc, Vec3 v, Vec3 w, double duration_s,
                               const std::function<bool(const Vec3&, const Vec3&, double)>& each);
 
-/// Outcome of a simulated head-on normal impact (velocity Verlet; Hertz–Mindlin, or EEPA for an
-/// EEPA pair). A contact that never separates (captured) reports contact_time_s < 0.
+/// The Hertz overlap under a static normal load, δ = (F / ((4/3) E* sqrt(R*)))^(2/3), m.
+double hertz_static_overlap_m(const PairConstants& pc, double load_n, double r_star_m);
+
+/// Outcome of a simulated head-on normal impact (velocity Verlet; the pair's own contact model,
+/// evaluate_pair). A contact that never separates (captured) reports contact_time_s < 0.
 struct NormalImpactResult {
   double contact_time_s = 0;
   double restitution = 0;  // −(relative normal speed after) / (before)

@@ -16,9 +16,7 @@ using namespace auger::dem;
 
 namespace {
 std::filesystem::path temp_path(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / "auger_test_engine_slow";
-  std::filesystem::create_directories(dir);
-  return dir / name;
+  return test_support::temp_path("auger_test_engine_slow", name);
 }
 using auger::dem::test_support::same_state;
 }  // namespace

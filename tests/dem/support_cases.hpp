@@ -1,6 +1,7 @@
 #pragma once
 // Small cases and comparisons shared by the quick and the slow DEM tests (test_*.cpp, slow_*.cpp).
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -8,6 +9,24 @@
 #include "dem/simulation.hpp"
 
 namespace auger::dem::test_support {
+
+/// `name` in the folder `folder` (made if missing) under the system's temporary directory.
+inline std::filesystem::path temp_path(const std::string& folder, const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / folder;
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+/// The message of the `Error` (InputError, RunError) that f throws; "" when it throws none.
+template <class Error>
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
 
 /// Bit-identical sphere state (positions, velocities, spins, ids) of two simulations.
 inline bool same_state(const Simulation& a, const Simulation& b) {

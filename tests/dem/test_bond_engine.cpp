@@ -376,7 +376,7 @@ TEST(BondEngine, BondedRestartMatchesTheUninterruptedRunBitForBit) {
   const std::string a((std::istreambuf_iterator<char>(fa)), {}),
       b((std::istreambuf_iterator<char>(fb)), {});
   EXPECT_EQ(a, b);
-  // The format is 05: a file claiming 04 is refused with a clear message.
+  // The format is 06: a file claiming 04 is refused with a clear message.
   std::string old = a;
   old[7] = '4';
   const auto old_path = temp_path("bonded_old.bin");
@@ -385,7 +385,9 @@ TEST(BondEngine, BondedRestartMatchesTheUninterruptedRunBitForBit) {
     resumed->load_checkpoint(old_path);
     ADD_FAILURE() << "a format-04 checkpoint was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("format 04: expected 05"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("version 04 ('AUGDEM04'): expected version 06"),
+              std::string::npos)
+        << e.what();
   }
 }
 

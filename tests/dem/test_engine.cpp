@@ -31,29 +31,12 @@ Config small_bed(std::vector<std::string> extra = {}) {
 }
 
 std::filesystem::path temp_path(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / "auger_test_engine";
-  std::filesystem::create_directories(dir);
-  return dir / name;
+  return test_support::temp_path("auger_test_engine", name);
 }
 
 using auger::dem::test_support::same_state;
-
-std::string run_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const RunError& e) {
-    return e.what();
-  }
-  return "";
-}
-std::string input_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+const auto run_error = test_support::error_of<RunError>;
+const auto input_error = test_support::error_of<InputError>;
 }  // namespace
 
 TEST(Engine, SmallBedHasTheLatticeCount) {
@@ -74,18 +57,9 @@ TEST(Engine, NeighborListEqualsBruteForce) {
   ASSERT_GT(sim->rebuilds(), 1);
   const double extra =
       sim->settings().skin_m + interaction_range_m(sim->pair(0, 0), 0.5 * sim->spheres().radius[0]);
-  auto brute = brute_force_pairs(sim->spheres(), extra);
   // A list built by the cell grid from the current positions equals the brute-force one.
-  CellGrid grid;
-  grid.build(sim->spheres().x, 2 * 0.002 + extra);
-  NeighborList list;
-  list.build(sim->spheres(), grid, extra);
-  std::vector<std::pair<int, int>> got;
-  for (std::size_t i = 0; i + 1 < list.offsets.size(); ++i)
-    for (int k = list.offsets[i]; k < list.offsets[i + 1]; ++k)
-      got.emplace_back(static_cast<int>(i), list.partner[k]);
-  std::sort(brute.begin(), brute.end());
-  std::sort(got.begin(), got.end());
+  const auto brute = brute_force_pairs(sim->spheres(), extra);
+  const auto got = cell_list_pairs(sim->spheres(), extra);
   EXPECT_EQ(got, brute);
   EXPECT_GT(got.size(), sim->spheres().size());
   // Every touching pair of the engine's own list is within the cutoff (history kept).
@@ -200,9 +174,10 @@ TEST(Engine, FreeClumpConservesAngularMomentumAndEnergy) {
                 Vector3(0.01, 0, 0), Vector3(20, -35, 50));
   const SystemEnergy e0 = sim.energy();
   // The stored world-frame angular momentum L is constant without torque whatever the rotation
-  // update does, so checking it alone cannot fail. What can fail is the orientation: compare the
-  // engine's body frame after 1 s of tumbling with an independent RK4 integration of Euler's
-  // equations in the body frame (dL_b/dt = L_b × ω_b, dq/dt = ½ q ⊗ ω_b), 10× finer.
+  // update does, so checking it cannot fail. What can fail is the angular momentum in the body
+  // frame, L_b = Rᵀ L, which swings as the body tumbles, and the orientation itself: compare the
+  // engine's with an independent RK4 integration of Euler's equations in the body frame
+  // (dL_b/dt = L_b × ω_b, dq/dt = ½ q ⊗ ω_b), 10× finer, over 1 s of tumbling.
   const Vector3 inertia = sim.clumps().inertia[0];
   Eigen::Quaterniond q_ref = sim.clumps().q[0];
   Vector3 lb_ref = q_ref.conjugate() * sim.clumps().angular_momentum[0];
@@ -213,9 +188,8 @@ TEST(Engine, FreeClumpConservesAngularMomentumAndEnergy) {
     const Eigen::Quaterniond qw = q * Eigen::Quaterniond(0, w.x(), w.y(), w.z());
     dq = 0.5 * qw.coeffs();
   };
-  const Vector3 l0 = sim.clumps().angular_momentum[0];
   const Vector3 lb_start = lb_ref;
-  double worst_e = 0, worst_angle = 0, max_swing = 0;
+  double worst_e = 0, worst_angle = 0, worst_lb = 0, max_swing = 0;
   const double h = s.time_step_s / 10;
   for (int k = 0; k < 100000; ++k) {
     sim.step();
@@ -243,17 +217,19 @@ TEST(Engine, FreeClumpConservesAngularMomentumAndEnergy) {
     if (k % 1000 == 0) {
       worst_e = std::max(worst_e, std::abs(sim.energy().kinetic_j() / e0.kinetic_j() - 1));
       worst_angle = std::max(worst_angle, sim.clumps().q[0].angularDistance(q_ref));
+      const Vector3 lb = sim.clumps().q[0].conjugate() * sim.clumps().angular_momentum[0];
+      worst_lb = std::max(worst_lb, (lb - lb_ref).norm() / lb_start.norm());
       max_swing = std::max(max_swing, (lb_ref - lb_start).norm() / lb_start.norm());
     }
   }
   const SystemEnergy e1 = sim.energy();
-  EXPECT_LT((sim.clumps().angular_momentum[0] - l0).norm() / l0.norm(), 1e-6);
   EXPECT_LT(std::abs(e1.kinetic_j() / e0.kinetic_j() - 1), 1e-6);
+  EXPECT_LT(worst_lb, 1e-5) << "the body-frame angular momentum drifts from Euler's equations";
   EXPECT_LT(worst_e, 1e-6);
   // About 64 rad/s for 1 s (10 turns), ω·Δt = 6e-4; measured 2.7e-7 rad on GCC 12 -O3.
   EXPECT_LT(worst_angle, 1e-5) << "the body frame drifts from Euler's equations";
-  // The check has teeth: the body tumbles (its body-frame momentum swings far from the start), so a
-  // frame turned at a fixed rate, or not at all, would be far off.
+  // The checks have teeth: the body tumbles (its body-frame momentum swings far from the start),
+  // so a frame turned at a fixed rate, or not at all, would be far off.
   EXPECT_GT(max_swing, 0.3) << "the test case does not tumble";
 }
 

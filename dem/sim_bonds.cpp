@@ -1,0 +1,308 @@
+// Parallel bonds of the DEM engine (dem/simulation.hpp, dem/BONDS.md): parameters, formation,
+// the per-step update in parallel over bonds, the loads added per sphere in bond order, the
+// per-sphere diagnostics and the bonded step limit (block Gershgorin).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "core/error.hpp"
+#include "dem/sim_kernels.hpp"
+#include "dem/simulation.hpp"
+
+namespace auger::dem {
+
+// ------------------------------------------------------------------ parallel bonds
+void Simulation::set_bond_parameters(const BondParameters& p) {
+  auto bad = [](double v) { return !(v > 0) || !std::isfinite(v); };
+  if (bad(p.normal_stiffness_pa_m) || bad(p.shear_stiffness_pa_m) || bad(p.radius_multiplier) ||
+      bad(p.tensile_strength_pa) || bad(p.shear_strength_pa) || !(p.damping_ratio >= 0) ||
+      !std::isfinite(p.damping_ratio))
+    throw InputError(
+        fmt::format("dem: bond parameters k̄n {} Pa/m, k̄s {} Pa/m, λ̄ {}, σ̄c {} Pa, τ̄c {} Pa, ζ {}: "
+                    "expected positive stiffnesses, multiplier and strengths and ζ ≥ 0",
+                    p.normal_stiffness_pa_m, p.shear_stiffness_pa_m, p.radius_multiplier,
+                    p.tensile_strength_pa, p.shear_strength_pa, p.damping_ratio));
+  bond_params_ = p;
+  bond_params_set_ = true;
+}
+
+void Simulation::set_time_step(double dt_s) {
+  if (!(dt_s > 0) || !std::isfinite(dt_s))
+    throw InputError(fmt::format("dem: time step {} s: expected > 0", dt_s));
+  settings_.time_step_s = dt_s;
+}
+
+namespace {
+/// Slot of every sphere id (ids are the insertion indices 0..n-1, permuted by the re-sorts).
+std::vector<int> slots_of_ids(const SphereArrays& s) {
+  std::vector<int> slot(s.size(), -1);
+  for (std::size_t k = 0; k < s.size(); ++k)
+    slot[static_cast<std::size_t>(s.id[k])] = static_cast<int>(k);
+  return slot;
+}
+}  // namespace
+
+std::size_t Simulation::form_bonds(double max_gap_ratio,
+                                   const std::function<bool(int, int)>& accept) {
+  if (!bond_params_set_)
+    throw InputError("dem: form_bonds needs the bond parameters (set_bond_parameters)");
+  if (!std::isfinite(max_gap_ratio))
+    throw InputError(
+        fmt::format("dem: bond formation gap ratio {}: expected a finite number", max_gap_ratio));
+  const int n = static_cast<int>(s_.size());
+  if (n < 2) return 0;
+  double r_max = 0;
+  for (double r : s_.radius) r_max = std::max(r_max, r);
+  // Every pair with a gap up to max_gap_ratio · min(R) lies within r_i + r_j + extra.
+  const double extra = std::max(0.0, max_gap_ratio) * r_max * (1 + 1e-9) + 1e-12;
+  CellGrid grid;
+  grid.build(s_.x, 2 * r_max + extra);
+  NeighborList near;
+  near.build(s_, grid, extra);
+  std::vector<std::pair<std::int64_t, std::int64_t>> have;
+  have.reserve(bonds_.size());
+  for (const Bond& b : bonds_)
+    have.emplace_back(b.id_i, b.id_j);  // bonds_ is sorted by (id_i, id_j)
+  std::vector<Bond> fresh;
+  for (int a = 0; a < n; ++a) {
+    for (int k = near.offsets[a]; k < near.offsets[a + 1]; ++k) {
+      int i = a, j = near.partner[k];
+      if (s_.id[i] > s_.id[j]) std::swap(i, j);  // the bond's side i is the lower id
+      const Vector3 d = s_.x[i] - s_.x[j];
+      const double dist = d.norm();
+      const double gap = dist - s_.radius[i] - s_.radius[j];
+      if (!bond_forms(gap, s_.radius[i], s_.radius[j], max_gap_ratio)) continue;
+      if (accept && !accept(i, j)) continue;
+      const std::pair<std::int64_t, std::int64_t> key{s_.id[i], s_.id[j]};
+      if (std::binary_search(have.begin(), have.end(), key))
+        continue;  // broken bonds never re-form
+      Bond b;
+      b.id_i = key.first;
+      b.id_j = key.second;
+      const double li = s_.radius[i] + 0.5 * gap;  // to the middle of the gap (or overlap)
+      b.formed_z_m = (s_.x[i] - li * d / dist).z();
+      fresh.push_back(b);
+    }
+  }
+  const std::size_t added = fresh.size();
+  bonds_.insert(bonds_.end(), fresh.begin(), fresh.end());
+  std::sort(bonds_.begin(), bonds_.end(), [](const Bond& p, const Bond& q) {
+    return p.id_i != q.id_i ? p.id_i < q.id_i : p.id_j < q.id_j;
+  });
+  bond_index_valid_ = false;
+  return added;
+}
+
+void Simulation::ensure_bond_index() {
+  if (bond_index_valid_) return;
+  const std::vector<int> slot = slots_of_ids(s_);
+  const std::size_t nb = bonds_.size(), n = s_.size();
+  bond_slots_.resize(nb);
+  bond_of_slot_start_.assign(n + 1, 0);
+  for (std::size_t b = 0; b < nb; ++b) {
+    bond_slots_[b] = {slot[static_cast<std::size_t>(bonds_[b].id_i)],
+                      slot[static_cast<std::size_t>(bonds_[b].id_j)]};
+    if (!bonds_[b].state.intact) continue;
+    ++bond_of_slot_start_[static_cast<std::size_t>(bond_slots_[b].i) + 1];
+    ++bond_of_slot_start_[static_cast<std::size_t>(bond_slots_[b].j) + 1];
+  }
+  for (std::size_t k = 0; k < n; ++k) bond_of_slot_start_[k + 1] += bond_of_slot_start_[k];
+  bond_of_slot_.resize(static_cast<std::size_t>(bond_of_slot_start_[n]));
+  std::vector<int> fill(bond_of_slot_start_.begin(), bond_of_slot_start_.end() - 1);
+  for (std::size_t b = 0; b < nb; ++b) {  // in bond order: each sphere adds its loads in that order
+    if (!bonds_[b].state.intact) continue;
+    bond_of_slot_[static_cast<std::size_t>(fill[static_cast<std::size_t>(bond_slots_[b].i)]++)] =
+        static_cast<int>(2 * b);
+    bond_of_slot_[static_cast<std::size_t>(fill[static_cast<std::size_t>(bond_slots_[b].j)]++)] =
+        static_cast<int>(2 * b + 1);
+  }
+  bond_index_valid_ = true;
+}
+
+void Simulation::update_bonds(double dt) {
+  const int nb = static_cast<int>(bonds_.size());
+  bond_load_.resize(bonds_.size());
+  const BondParameters& p = bond_params_;
+  const std::int64_t this_step = step_ + 1;  // the step whose forces these are
+#pragma omp parallel for schedule(static) if (nb >= kMinParallelSpheres)
+  for (int b = 0; b < nb; ++b) {
+    Bond& bond = bonds_[static_cast<std::size_t>(b)];
+    BondLoadOut& out = bond_load_[static_cast<std::size_t>(b)];
+    out = {Vector3::Zero(), Vector3::Zero(), Vector3::Zero()};
+    if (!bond.state.intact) continue;
+    const int i = bond_slots_[static_cast<std::size_t>(b)].i,
+              j = bond_slots_[static_cast<std::size_t>(b)].j;
+    const Vector3 d = s_.x[i] - s_.x[j];
+    const double dist = d.norm();
+    const double overlap = s_.radius[i] + s_.radius[j] - dist;
+    BondKinematics k;
+    k.n = d / dist;
+    // The bond point as the contact point of the pair law: the middle of the overlap (or gap).
+    k.lever_i_m = s_.radius[i] - 0.5 * overlap;
+    k.lever_j_m = s_.radius[j] - 0.5 * overlap;
+    k.v_rel = (s_.v[i] + s_.omega[i].cross(-k.lever_i_m * k.n)) -
+              (s_.v[j] + s_.omega[j].cross(k.lever_j_m * k.n));
+    k.omega_i = s_.omega[i];
+    k.omega_j = s_.omega[j];
+    k.mass_star_kg = s_.mass[i] * s_.mass[j] / (s_.mass[i] + s_.mass[j]);
+    const BondSection x = BondSection::of(p, s_.radius[i], s_.radius[j]);
+    const BondLoad l = update_bond(bond.state, p, x, k, dt);
+    bond.stress_ratio = std::max(l.tensile_stress_pa / p.tensile_strength_pa,
+                                 l.shear_stress_pa / p.shear_strength_pa);
+    if (l.broke) {
+      bond.broken_step = this_step;
+      continue;
+    }
+    out = {l.force_on_i, l.torque_on_i, l.torque_on_j};
+  }
+}
+
+void Simulation::add_bond_loads(int lo, int hi) {
+  const int* start = bond_of_slot_start_.data();
+  const int* entry = bond_of_slot_.data();
+  for (int i = lo; i < hi; ++i) {
+    for (int e = start[i]; e < start[i + 1]; ++e) {
+      const BondLoadOut& l = bond_load_[static_cast<std::size_t>(entry[e] >> 1)];
+      if (entry[e] & 1) {
+        s_.f[i] -= l.force_on_i;
+        s_.torque[i] += l.torque_on_j;
+      } else {
+        s_.f[i] += l.force_on_i;
+        s_.torque[i] += l.torque_on_i;
+      }
+    }
+  }
+}
+
+std::size_t Simulation::intact_bonds() const {
+  std::size_t n = 0;
+  for (const Bond& b : bonds_) n += b.state.intact ? 1 : 0;
+  return n;
+}
+
+namespace {
+/// f(slot, bond) for both spheres of every intact bond.
+template <class F>
+void for_each_intact_bond_end(const std::vector<Bond>& bonds, const SphereArrays& s, F&& f) {
+  if (bonds.empty()) return;
+  const std::vector<int> slot = slots_of_ids(s);
+  for (const Bond& b : bonds)
+    if (b.state.intact)
+      for (const std::int64_t id : {b.id_i, b.id_j})
+        f(static_cast<std::size_t>(slot[static_cast<std::size_t>(id)]), b);
+}
+}  // namespace
+
+std::vector<int> Simulation::intact_bond_counts() const {
+  std::vector<int> count(s_.size(), 0);
+  for_each_intact_bond_end(bonds_, s_, [&](std::size_t k, const Bond&) { ++count[k]; });
+  return count;
+}
+
+std::vector<double> Simulation::bond_stress_ratios() const {
+  std::vector<double> ratio(s_.size(), 0.0);
+  for_each_intact_bond_end(bonds_, s_, [&](std::size_t k, const Bond& b) {
+    ratio[k] = std::max(ratio[k], b.stress_ratio);
+  });
+  return ratio;
+}
+
+double Simulation::bond_energy_j() const {
+  if (bonds_.empty()) return 0;
+  const std::vector<int> slot = slots_of_ids(s_);
+  double e = 0;
+  for (const Bond& b : bonds_)
+    if (b.state.intact) {
+      const BondSection x = BondSection::of(
+          bond_params_, s_.radius[static_cast<std::size_t>(slot[static_cast<std::size_t>(b.id_i)])],
+          s_.radius[static_cast<std::size_t>(slot[static_cast<std::size_t>(b.id_j)])]);
+      e += bond_strain_energy_j(b.state, bond_params_, x);
+    }
+  return e;
+}
+
+BondStepLimit Simulation::bond_time_step_limit_s(double steps_per_period) const {
+  // Linearised about the current configuration, a bond couples the translations u and rotations θ
+  // of its two bodies through the relative displacement of the bond point,
+  //   Δ = (u_i + θ_i × r_i) − (u_j + θ_j × r_j)   (r: body centre → bond point),
+  // with K_c = k̄n A nnᵀ + k̄s A (1 − nnᵀ) on Δ and K_r = k̄s J nnᵀ + k̄n I (1 − nnᵀ) on θ_i − θ_j.
+  // Block Gershgorin on M^-1/2 K M^-1/2 (3×3 blocks, spectral norms): the largest eigenvalue is at
+  // most the largest row sum over the bodies' translation and rotation rows, where each bond adds
+  // ‖K_ii‖/m_i + ‖K_ij‖/√(m_i m_j) terms. ‖K_c‖ = max(k̄n, k̄s) A; ‖K_c [r×]‖ = k̄s A |r| for a free
+  // sphere (r ∥ n), at most max(k̄n, k̄s) A |r| for a clump member; ‖K_r‖ = max(k̄s J, k̄n I). A clump
+  // body uses its mass, its smallest principal moment and its members' levers to its centre of
+  // mass.
+  BondStepLimit out;
+  out.dt_s = std::numeric_limits<double>::infinity();
+  if (bonds_.empty()) return out;
+  const std::vector<int> slot = slots_of_ids(s_);
+  const std::size_t n = s_.size();
+  std::vector<double> row_t(n + c_.size(), 0.0), row_r(n + c_.size(), 0.0);
+  std::vector<int> count(n + c_.size(), 0);
+  std::vector<std::int64_t> id_of_body(n + c_.size(), -1);
+  const BondParameters& p = bond_params_;
+  for (const Bond& b : bonds_) {
+    if (!b.state.intact) continue;
+    const int s[2] = {slot[static_cast<std::size_t>(b.id_i)],
+                      slot[static_cast<std::size_t>(b.id_j)]};
+    const Vector3 d = s_.x[s[0]] - s_.x[s[1]];
+    const double dist = d.norm();
+    const double overlap = s_.radius[s[0]] + s_.radius[s[1]] - dist;
+    const Vector3 point = s_.x[s[0]] - (s_.radius[s[0]] - 0.5 * overlap) * d / dist;
+    const BondSection x = BondSection::of(p, s_.radius[s[0]], s_.radius[s[1]]);
+    const double ka = std::max(p.normal_stiffness_pa_m, p.shear_stiffness_pa_m) * x.area_m2;
+    const double ks = p.shear_stiffness_pa_m * x.area_m2;
+    const double kr =
+        std::max(p.shear_stiffness_pa_m * x.polar_m4, p.normal_stiffness_pa_m * x.inertia_m4);
+    double m[2], inertia[2], lever[2], c[2];
+    std::size_t body[2];
+    for (int k = 0; k < 2; ++k) {
+      const int q = s[k];
+      const int cl = s_.clump[q];
+      if (cl < 0) {
+        m[k] = s_.mass[q];
+        inertia[k] = 1.0 / s_.inv_inertia[q];
+        lever[k] = (point - s_.x[q]).norm();
+        c[k] = ks;
+        body[k] = static_cast<std::size_t>(q);
+      } else {
+        const std::size_t cc = static_cast<std::size_t>(cl);
+        m[k] = c_.mass[cc];
+        inertia[k] = c_.inertia[cc].minCoeff();
+        lever[k] = (point - c_.x[cc]).norm();
+        c[k] = ka;
+        body[k] = n + cc;
+      }
+    }
+    for (int k = 0; k < 2; ++k) {
+      const int o = 1 - k;
+      const double sm = std::sqrt(m[k] * m[o]), si = std::sqrt(inertia[k] * inertia[o]);
+      row_t[body[k]] += ka / m[k] + ka / sm + c[k] * lever[k] / std::sqrt(m[k] * inertia[k]) +
+                        c[o] * lever[o] / std::sqrt(m[k] * inertia[o]);
+      row_r[body[k]] += (c[k] * lever[k] * lever[k] + kr) / inertia[k] +
+                        (std::min(c[k], c[o]) * lever[k] * lever[o] + kr) / si +
+                        c[k] * lever[k] / std::sqrt(inertia[k] * m[k]) +
+                        c[k] * lever[k] / std::sqrt(inertia[k] * m[o]);
+      ++count[body[k]];
+      id_of_body[body[k]] = k == 0 ? b.id_i : b.id_j;
+    }
+  }
+  double lambda = 0;
+  for (std::size_t q = 0; q < row_t.size(); ++q) {
+    const double r = std::max(row_t[q], row_r[q]);
+    if (r > lambda) {
+      lambda = r;
+      out.sphere_id = id_of_body[q];
+      out.bonds_of_body = count[q];
+    }
+  }
+  if (!(lambda > 0)) return out;
+  out.omega_bound_rad_s = std::sqrt(lambda);
+  out.dt_s = 2.0 * std::numbers::pi / (out.omega_bound_rad_s * steps_per_period);
+  return out;
+}
+
+}  // namespace auger::dem

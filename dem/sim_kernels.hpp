@@ -1,0 +1,46 @@
+#pragma once
+// Private to the engine's translation units (dem/sim_*.cpp, dem/checkpoint.cpp): what several of
+// them share and the hot loops need inline: the parallel threshold, the per-step wall data of the
+// fused pair loop, the clump loop. Not part of the public interface (dem/simulation.hpp).
+#include <vector>
+
+#include "dem/simulation.hpp"
+
+namespace auger::dem {
+
+/// Below this many spheres the loops run on one thread: a parallel region costs more than the
+/// work (and much more on an oversubscribed machine).
+inline constexpr int kMinParallelSpheres = 2048;
+
+/// Reorder `a` so that new slot k holds old slot order[k].
+template <class T>
+void permute_vector(std::vector<T>& a, const std::vector<int>& order) {
+  std::vector<T> out(a.size());
+  for (std::size_t k = 0; k < order.size(); ++k) out[k] = std::move(a[order[k]]);
+  a.swap(out);
+}
+
+struct Simulation::WallStep {
+  struct MeshFrame {
+    Eigen::Matrix3d r;
+    Vector3 p_ref, p_world;
+  };
+  int nthreads = 1;
+  std::vector<Vector3> plane_reaction, plane_point;
+  std::vector<Vector3> cylinder_force, cylinder_torque;  // per thread × cylinder
+  std::vector<MeshFrame> frames;
+};
+
+template <class F>
+void Simulation::for_each_clump(F&& f) {
+  // Clumps in parallel: no two clumps share a member sphere, so the members' writes never race.
+  ensure_clump_index();
+  const int nc = static_cast<int>(c_.size());
+  const int* start = clump_member_start_.data();
+  const int* members = clump_members_.data();
+#pragma omp parallel for schedule(static) if (s_.size() >= \
+                                              static_cast <std::size_t>(kMinParallelSpheres))
+  for (int c = 0; c < nc; ++c) f(c, members + start[c], members + start[c + 1]);
+}
+
+}  // namespace auger::dem

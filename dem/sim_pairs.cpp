@@ -1,0 +1,253 @@
+// Sphere-sphere contact of the DEM engine (dem/simulation.hpp): neighbour list upkeep (rebuild
+// on a skin/2 move, re-sort by cell) and the pair loop, the hot kernel: a half list with Newton's
+// third law over contiguous per-thread sphere ranges, per-thread spill buffers reduced in thread
+// order (bitwise reproducible), fused with walls, gravity, the second half kick and the guard
+// check when there are no clumps.
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "dem/contact.hpp"
+#include "dem/sim_kernels.hpp"
+#include "dem/simulation.hpp"
+
+namespace auger::dem {
+
+// ------------------------------------------------------------------ neighbour list
+double Simulation::neighbor_extra_m() const { return max_range_m_ + settings_.skin_m; }
+
+void Simulation::rebuild(bool resort) {
+  NeighborList old = std::move(list_);
+  const int n = static_cast<int>(s_.size());
+  std::vector<int> new_index(n);
+  for (int i = 0; i < n; ++i) new_index[i] = i;
+  const double extra = neighbor_extra_m();
+  const double cell = 2.0 * max_radius_m_ + extra;
+  if (resort && n > 0) {
+    // Spheres re-sorted by cell for memory locality (LAMMPS atom_modify sort).
+    grid_.build(s_.x, cell);
+    const std::vector<int> order = grid_.sorted;
+    s_.permute(order);
+    for (int k = 0; k < n; ++k) new_index[order[k]] = k;
+    for (auto& e : wall_contacts_) e.sphere = new_index[e.sphere];
+    std::sort(wall_contacts_.begin(), wall_contacts_.end(),
+              [](const WallContact& a, const WallContact& b) {
+                return a.sphere != b.sphere ? a.sphere < b.sphere : a.wall < b.wall;
+              });
+    permute_vector(mesh_history_, order);
+    clump_index_valid_ = false;
+    bond_index_valid_ = false;  // the bonds keep their ids; their slots moved
+    last_sort_step_ = step_;
+  }
+  grid_.build(s_.x, cell);
+  list_.build(s_, grid_, extra);
+  if (!old.offsets.empty()) list_.carry_history(old, new_index);
+  x_ref_ = s_.x;
+  list_valid_ = true;
+  ++rebuilds_;
+}
+
+void Simulation::ensure_neighbors() {
+  const bool sort_due = step_ - last_sort_step_ >= settings_.sort_interval_steps;
+  if (!list_valid_ || x_ref_.size() != s_.size()) {
+    rebuild(sort_due);
+    return;
+  }
+  // Rebuild when any sphere moved more than half the skin since the last build: then no pair
+  // can have come from beyond the cutoff into contact.
+  const double limit2 = 0.25 * settings_.skin_m * settings_.skin_m;
+  const int n = static_cast<int>(s_.size());
+  int moved = 0;
+#pragma omp parallel for schedule(static) reduction(max : moved) if (n >= kMinParallelSpheres)
+  for (int i = 0; i < n; ++i)
+    if ((s_.x[i] - x_ref_[i]).squaredNorm() > limit2) moved = 1;
+  if (moved) rebuild(sort_due);
+}
+
+// ------------------------------------------------------------------ forces
+
+bool Simulation::pair_forces(bool fused) {
+  // Half list with Newton's third law, no atomics: thread t owns the contiguous sphere range
+  // [lo_t, hi_t) (split by pair count) and writes forces of both partners straight into the
+  // global arrays when the partner is its own; a partner beyond hi_t (rows near the end of the
+  // range: spheres are sorted by cell, so partners are close in index) goes to the thread's
+  // spill buffer, added after a barrier in thread order. The sum order for every sphere is fixed
+  // for a given thread count, so runs are bitwise reproducible.
+  const int n = static_cast<int>(s_.size());
+  const int nthreads = n >= kMinParallelSpheres ? omp_get_max_threads() : 1;
+  if (static_cast<int>(thread_f_.size()) != nthreads) {
+    thread_f_.assign(nthreads, {});
+    thread_t_.assign(nthreads, {});
+  }
+  std::vector<int> bounds(nthreads + 1, n);
+  bounds[0] = 0;
+  const int* off = list_.offsets.data();
+  for (int t = 1; t < nthreads; ++t) {
+    // Split the rows so that every thread gets about the same number of pairs plus spheres.
+    const double target = static_cast<double>(t) / nthreads * (static_cast<double>(off[n]) + n);
+    int lo = 0, hi = n;
+    while (lo < hi) {
+      const int mid = (lo + hi) / 2;
+      if (static_cast<double>(off[mid]) + mid < target)
+        lo = mid + 1;
+      else
+        hi = mid;
+    }
+    bounds[t] = std::max(lo, bounds[t - 1]);
+  }
+  std::vector<int> spill_end(nthreads, 0);
+  const double dt = settings_.time_step_s;
+  const bool bonded = !bonds_.empty();
+  if (bonded) {
+    ensure_bond_index();
+    update_bonds(first_evaluation_ ? 0.0 : dt);
+  }
+  const int nm = n_materials();
+  const Vector3* x = s_.x.data();
+  const Vector3* v = s_.v.data();
+  const Vector3* w = s_.omega.data();
+  const double* rad = s_.radius.data();
+  const double* mass = s_.mass.data();
+  const int* mat = s_.material.data();
+  const int* clump = s_.clump.data();
+  const int* partner = list_.partner.data();
+  ContactHistory* hist = list_.history.data();
+  std::uint8_t* touch = list_.touching.data();
+  const PairConstants* pcs = pairs_.data();
+  const Vector3* com = c_.x.data();
+  const double* inv_inertia = s_.inv_inertia.data();
+  const Vector3* clump_inertia = c_.inertia.data();
+  // 1/I of sphere i's body; a clump's as the mean of its principal moments (a scalar
+  // approximation, used only by the cdt_limited and sds rolling laws).
+  auto body_inv_inertia = [&](int k) {
+    return clump[k] < 0 ? inv_inertia[k] : 3.0 / clump_inertia[clump[k]].sum();
+  };
+  Vector3* gf = s_.f.data();
+  Vector3* gt = s_.torque.data();
+  WallStep ws;
+  if (fused) wall_prepare(ws, nthreads);
+  const Vector3 gravity = settings_.gravity_m_s2;
+  const double half_dt = 0.5 * dt;
+  const Vector3 lo_box = settings_.domain_lo_m, hi_box = settings_.domain_hi_m;
+  const double vmax2 = settings_.max_speed_m_s * settings_.max_speed_m_s;
+  int bad = 0;
+#pragma omp parallel num_threads(nthreads) reduction(max : bad)
+  {
+    const int t = omp_get_thread_num();
+    const int lo = bounds[t], hi = bounds[t + 1];
+    // The spill buffers hold the window of partners j >= hi, at j - hi (all zero between steps);
+    // they grow to the farthest partner seen (a few cell layers of spheres, not n).
+    auto& SF = thread_f_[t];
+    auto& ST = thread_t_[t];
+    for (int i = lo; i < hi; ++i) {
+      gf[i].setZero();
+      gt[i].setZero();
+    }
+    int max_spill = hi;
+    for (int i = lo; i < hi; ++i) {
+      const Vector3 xi = x[i];
+      const double ri = rad[i];
+      Vector3 fi = Vector3::Zero(), ti = Vector3::Zero();
+      for (int k = off[i]; k < off[i + 1]; ++k) {
+        const int j = partner[k];
+        const Vector3 d = xi - x[j];
+        const double r2 = d.squaredNorm();
+        const double rsum = ri + rad[j];
+        if (!touch[k] && r2 >= rsum * rsum) continue;  // apart and never touched: no force
+        ContactHistory& h = hist[k];
+        const double dist = std::sqrt(r2);
+        ContactGeometry g;
+        g.n = d / dist;
+        g.overlap_m = rsum - dist;
+        g.r_star_m = ri * rad[j] / rsum;
+        g.m_star_kg = mass[i] * mass[j] / (mass[i] + mass[j]);
+        // Contact point in the middle of the overlap; levers from each centre.
+        const double li = ri - 0.5 * g.overlap_m, lj = rad[j] - 0.5 * g.overlap_m;
+        const Vector3 ai = -li * g.n, aj = lj * g.n;
+        g.v_rel = (v[i] + w[i].cross(ai)) - (v[j] + w[j].cross(aj));
+        const PairConstants& pc = pcs[mat[i] * nm + mat[j]];
+        const ContactResult r = evaluate_pair(pc, g, h, dt);
+        touch[k] = h.touching;
+        if (!r.active) continue;
+        fi += r.force_on_i;
+        ti += ai.cross(r.force_on_i);
+        Vector3 tj = aj.cross(-r.force_on_i);
+        if (pc.mu_r > 0) {
+          // Rolling torque (pairs.<name>.rolling_model); levers to each body's centre of mass.
+          const Vector3 c = xi + ai;
+          RollingContact rc;
+          rc.n = g.n;
+          rc.omega_i = w[i];
+          rc.omega_j = w[j];
+          rc.lever_i_m = clump[i] < 0 ? li : (c - com[clump[i]]).norm();
+          rc.lever_j_m = clump[j] < 0 ? lj : (c - com[clump[j]]).norm();
+          rc.r_star_m = g.r_star_m;
+          rc.overlap_m = g.overlap_m;
+          rc.mass_i_kg = mass[i];
+          rc.mass_j_kg = mass[j];
+          rc.inv_inertia_i = body_inv_inertia(i);
+          rc.inv_inertia_j = body_inv_inertia(j);
+          rc.wall = false;
+          const RollingTorques rt = rolling_torques(pc, rc, r, h, dt);
+          ti += rt.on_i;
+          tj += rt.on_j;
+        }
+        if (j < hi) {
+          gf[j] -= r.force_on_i;
+          gt[j] += tj;
+        } else {
+          const std::size_t q = static_cast<std::size_t>(j - hi);
+          if (q >= SF.size()) {
+            const std::size_t grown = std::max(q + 1, 2 * SF.size());
+            SF.resize(grown, Vector3::Zero());
+            ST.resize(grown, Vector3::Zero());
+          }
+          SF[q] -= r.force_on_i;
+          ST[q] += tj;
+          max_spill = std::max(max_spill, j + 1);
+        }
+      }
+      gf[i] += fi;
+      gt[i] += ti;
+    }
+    spill_end[t] = max_spill;
+#pragma omp barrier
+    // Add the spills that land in this thread's range, in thread order, then clear them.
+    for (int u = 0; u < t; ++u) {
+      auto& UF = thread_f_[u];
+      auto& UT = thread_t_[u];
+      const int e = std::min(hi, spill_end[u]), base = bounds[u + 1];
+      for (int i = std::max(lo, base); i < e; ++i) {
+        gf[i] += UF[i - base];
+        gt[i] += UT[i - base];
+        UF[i - base].setZero();
+        UT[i - base].setZero();
+      }
+    }
+    // The bond loads of this thread's spheres, in parallel with their contact laws.
+    if (bonded) add_bond_loads(lo, hi);
+    if (fused) {
+      // This thread's spheres now have their complete pair forces: walls, gravity, the second
+      // half kick and the guard check, with no further synchronisation.
+      wall_range(ws, lo, hi, t);
+      Vector3* vv = s_.v.data();
+      Vector3* ww = s_.omega.data();
+      const double* inv_i = s_.inv_inertia.data();
+      for (int i = lo; i < hi; ++i) {
+        gf[i] += mass[i] * gravity;
+        vv[i] += (half_dt / mass[i]) * gf[i];
+        ww[i] += (half_dt * inv_i[i]) * gt[i];
+        const double v2 = vv[i].squaredNorm();
+        const bool ok = std::isfinite(v2) && v2 <= vmax2 && ww[i].allFinite() && x[i].allFinite() &&
+                        (x[i].array() >= lo_box.array()).all() &&
+                        (x[i].array() <= hi_box.array()).all();
+        if (!ok) bad = 1;
+      }
+    }
+  }
+  if (fused) wall_finish(ws);
+  return bad != 0;
+}
+
+}  // namespace auger::dem
