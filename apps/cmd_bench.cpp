@@ -17,7 +17,7 @@ nlohmann::json bench_bed(auger::app::RunContext& ctx) {
   opt.threads = ctx.threads;
   opt.seed = ctx.seed;
   opt.quiet = ctx.quiet;
-  const auto r = auger::dem::run_bed(ctx.config, opt);
+  const auto r = auger::dem::run_bed(auger::dem::read_bed(ctx.config), opt);
   if (!ctx.json)
     fmt::print(
         "auger    threads={} particles={} particle_steps_per_s={:.3e} bytes_per_particle={:.0f}\n",
@@ -37,7 +37,7 @@ nlohmann::json bench_drill(auger::app::RunContext& ctx) {
   opt.threads = ctx.threads;
   opt.seed = ctx.seed;
   opt.quiet = ctx.quiet;  // no out_dir: nothing is written but the summary
-  const auto r = auger::dem::simulate_drill(ctx.config, opt);
+  const auto r = auger::dem::simulate_drill(auger::dem::read_drill(ctx.config), opt);
   nlohmann::json phases = nlohmann::json::object();
   for (int p = 0; p < auger::dem::kDrillPhases; ++p) {
     const auto& t = r.phases[static_cast<std::size_t>(p)];

@@ -21,15 +21,17 @@ nlohmann::json calibrate(auger::app::RunContext& ctx) {
   // One DEM run per call, without per-run files (the store keeps the result): the repose angle,
   // or the mean cone index over calibrate.cone.window_min_m … window_max_m of base depth (the
   // workflow has applied calibrate.cone.set to the request's config).
-  const calibrate::VirtualTest test = [](const calibrate::RunRequest& req) -> calibrate::RunOutput {
+  // Each run's settings are read once from the config the workflow made for it.
+  const calibrate::VirtualTest test =
+      [&settings](const calibrate::RunRequest& req) -> calibrate::RunOutput {
     if (req.response == "cone_index") {
       dem::ScenarioOptions opt;
       opt.threads = req.threads;
       opt.seed = req.seed;
       opt.quiet = true;
-      const dem::ConeResult r = dem::simulate_cone(*req.config, opt);
-      const double lo = req.config->number("calibrate.cone.window_min_m");
-      const double hi = req.config->number("calibrate.cone.window_max_m");
+      const dem::ConeResult r = dem::simulate_cone(dem::read_cone(*req.config), opt);
+      const double lo = settings.cone_window_min_m;
+      const double hi = settings.cone_window_max_m;
       double sum = 0;
       int n = 0;
       for (const auto& smp : r.samples)
@@ -42,7 +44,7 @@ nlohmann::json calibrate(auger::app::RunContext& ctx) {
       return {sum / n, r.time_step_s};
     }
     const dem::ReposeRun r =
-        dem::simulate_repose(*req.config, req.seed, req.threads, /*quiet=*/true);
+        dem::simulate_repose(dem::read_repose(*req.config), req.seed, req.threads, /*quiet=*/true);
     if (r.standing_face)
       spdlog::info("calibrate: seed {}: standing face ({:.1f}°, {:.0f} % flowed out)", req.seed,
                    r.angle.angle_deg, 100 * r.outflow_fraction);

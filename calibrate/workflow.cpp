@@ -791,6 +791,8 @@ WorkflowSettings read_workflow_settings(const Config& cfg, std::uint64_t seed) {
       const double lo = cfg.number("calibrate.cone.window_min_m", 0.0, 1.0);
       const double hi = cfg.number("calibrate.cone.window_max_m", 0.0, 1.0);
       if (!(hi > lo)) cfg.fail("calibrate.cone.window_max_m", "above calibrate.cone.window_min_m");
+      s.cone_window_min_m = lo;
+      s.cone_window_max_m = hi;
       const double pushed = probe.number("cone.depth_m");
       if (hi > pushed + 1e-12)
         cfg.fail(

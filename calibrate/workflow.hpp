@@ -93,6 +93,9 @@ struct WorkflowSettings {
   bool screen_paper_ranges = true;
   std::uint64_t seed = 1;  // seed of the first virtual test of a point; the others follow
   int pareto_points = 21;  // weights of the trade-off sweep (several responses)
+  // The cone-index response: the mean over these base depths (calibrate.cone.window_min_m,
+  // window_max_m; read only when cone_index is a response).
+  double cone_window_min_m = 0, cone_window_max_m = 0;
 
   bool multi() const { return responses.size() > 1; }
 };

@@ -99,7 +99,7 @@ BladeLoads blade_loads(const DrillLoadsFile& f, const CouplingSettings& settings
       mesh.triangles.push_back({base, base + 1, base + 2});
     }
   } else {
-    meshes::AugerMesh parts = meshes::load_auger_parts(run_cfg);
+    meshes::AugerMesh parts = meshes::load_auger_parts(auger);
     bool same = parts.mesh.size() == n;
     for (std::size_t tri = 0; same && tri < n; ++tri)
       same = (parts.mesh.centroid(tri) - f.centroid[tri]).norm() <= kSameCentroid_m;

@@ -2,22 +2,21 @@
 
 #include <fmt/format.h>
 
-#include "core/config.hpp"
 #include "core/files.hpp"
 #include "io/hdf5.hpp"
 #include "io/vtk.hpp"
 
 namespace auger::dem {
 
-RunOutput::RunOutput(const Config& cfg, std::filesystem::path out_dir, std::uint64_t seed,
+RunOutput::RunOutput(const RunSettings& run, std::filesystem::path out_dir, std::uint64_t seed,
                      const Simulation& sim)
     : dir_(std::move(out_dir)) {
-  snapshot_interval_s_ = cfg.positive("output.snapshot_interval_s");
-  series_interval_s_ = cfg.positive("output.series_interval_s");
-  checkpoint_interval_ = cfg.integer("dem.checkpoint_interval_steps", 0, std::int64_t{1} << 40);
+  snapshot_interval_s_ = run.output.snapshot_interval_s;
+  series_interval_s_ = run.output.series_interval_s;
+  checkpoint_interval_ = run.dem.checkpoint_interval_steps;
   ensure_directory(dir_);
-  if (cfg.boolean("output.hdf5")) {
-    h5_ = std::make_unique<io::H5Results>(dir_ / "results.h5", cfg.to_toml(), seed);
+  if (run.output.hdf5) {
+    h5_ = std::make_unique<io::H5Results>(dir_ / "results.h5", run.config_toml, seed);
     std::vector<std::string> cols{"t_s", "translational_kinetic_j", "rotational_kinetic_j",
                                   "potential_j"};
     for (const auto& m : sim.meshes())
@@ -29,7 +28,7 @@ RunOutput::RunOutput(const Config& cfg, std::filesystem::path out_dir, std::uint
         cols.push_back(c.name + "_" + k);
     h5_->define_series("series", cols);
   }
-  if (cfg.boolean("output.paraview")) {
+  if (run.output.paraview) {
     ensure_directory(dir_ / "particles");
     particles_pvd_ = std::make_unique<io::PvdSeries>(dir_ / "particles.pvd");
     if (!sim.meshes().empty()) ensure_directory(dir_ / "meshes");

@@ -8,11 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "dem/run_settings.hpp"
 #include "dem/simulation.hpp"
 
-namespace auger {
-class Config;
-}
 namespace auger::io {
 class H5Results;
 class PvdSeries;
@@ -22,9 +20,9 @@ namespace auger::dem {
 
 class RunOutput {
  public:
-  /// Reads [output] (snapshot and series intervals, paraview, hdf5) and
-  /// dem.checkpoint_interval_steps.
-  RunOutput(const Config& cfg, std::filesystem::path out_dir, std::uint64_t seed,
+  /// [output] (snapshot and series intervals, paraview, hdf5) and dem.checkpoint_interval_steps
+  /// of `run`; the HDF5 file stores run.config_toml.
+  RunOutput(const RunSettings& run, std::filesystem::path out_dir, std::uint64_t seed,
             const Simulation& sim);
   ~RunOutput();
   /// Call after every step: writes what is due.

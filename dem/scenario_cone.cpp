@@ -11,7 +11,6 @@
 #include <limits>
 #include <numbers>
 
-#include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
 #include "core/progress.hpp"
@@ -39,65 +38,7 @@ constexpr double kBinInnerFraction =
     0.8;  // the surface is measured inside 0.8 R (away from the wall)
 constexpr int kProgressEverySteps = 200;
 constexpr double kPaPerKpa = 1e3;
-constexpr double kMinWallGapDiameters =
-    2.0;  // the cone must clear the wall by two particle diameters
-
-struct ConeSpec {
-  meshes::ConeGeometry geometry;
-  double speed_m_s, depth_m, clearance_m, bin_radius_m, bin_height_m, settle_s, sample_depth_m;
-  double compaction_pa, compaction_relax_s, compaction_hold_s, compaction_speed_m_s;
-  Material wall;
-  PairProperties wall_pair;
-  std::string reference_csv;
-  std::string bed_csv;  // a prepared bed to start from ("" = fill, settle and compact one)
-  SoilSpec soil;
-  BondConfig bonds;
-};
-
-ConeSpec read_spec(const Config& cfg) {
-  ConeSpec c;
-  c.geometry.base_diameter_m = cfg.positive("cone.base_diameter_m");
-  c.geometry.included_angle_deg = cfg.number("cone.included_angle_deg", 1.0, 179.0);
-  c.geometry.shaft_diameter_m = cfg.positive("cone.shaft_diameter_m");
-  if (!(c.geometry.shaft_diameter_m < c.geometry.base_diameter_m))
-    cfg.fail("cone.shaft_diameter_m",
-             fmt::format("a diameter below cone.base_diameter_m = {}", c.geometry.base_diameter_m));
-  c.geometry.shaft_length_m = cfg.positive("cone.shaft_length_m");
-  c.geometry.max_edge_m = cfg.positive("cone.max_edge_m");
-  c.speed_m_s = cfg.positive("cone.speed_m_s");
-  c.depth_m = cfg.positive("cone.depth_m");
-  c.clearance_m = cfg.number("cone.start_clearance_m", 0.0, 1.0);
-  c.bin_radius_m = 0.5 * cfg.positive("cone.bin_diameter_m");
-  c.bin_height_m = cfg.positive("cone.bin_height_m");
-  c.settle_s = cfg.positive("cone.settle_s");
-  c.sample_depth_m = cfg.positive("cone.sample_depth_m");
-  c.compaction_pa = cfg.number("cone.compaction_pressure_pa", 0.0, 1e9);
-  c.compaction_relax_s = cfg.number("cone.compaction_relax_s", 0.0, 100.0);
-  c.compaction_hold_s = cfg.number("cone.compaction_hold_s", 0.0, 100.0);
-  c.compaction_speed_m_s = cfg.positive("cone.compaction_speed_m_s");
-  c.wall = read_material(cfg, cfg.string("cone.wall_material"), "cone.wall_material");
-  c.wall_pair = read_pair(cfg, cfg.string("cone.wall_pair"), "cone.wall_pair");
-  c.reference_csv = cfg.string("cone.reference_csv");
-  c.bed_csv = cfg.string("cone.bed_csv");
-  if (!c.bed_csv.empty() && !std::filesystem::is_regular_file(c.bed_csv))
-    cfg.fail("cone.bed_csv", "an existing bed CSV (a cone run's bed.csv, or x,y,z,radius columns)");
-  c.soil = read_soil(cfg);
-  c.bonds = read_bonds(cfg);
-  const double rmax = std::max(c.soil.max_soil_radius_m(), c.soil.radius_m);
-  if (!(0.5 * c.geometry.base_diameter_m + kMinWallGapDiameters * 2 * rmax < c.bin_radius_m))
-    cfg.fail("cone.bin_diameter_m",
-             fmt::format("a bin wider than the cone (Ø{} m) by at least {} particle diameters",
-                         c.geometry.base_diameter_m, 2 * kMinWallGapDiameters));
-  if (!(c.depth_m + c.geometry.height_m() < c.soil.bed_depth_m))
-    cfg.fail("cone.depth_m",
-             fmt::format("a base depth with the tip (cone height {:.4g} m) above the bin floor: "
-                         "less than soil.bed_depth_m − {:.4g} = {:.4g}",
-                         c.geometry.height_m(), c.geometry.height_m(),
-                         c.soil.bed_depth_m - c.geometry.height_m()));
-  return c;
-}
-
-void add_bin(Simulation& sim, const ConeSpec& c, double height_m, int wall_material) {
+void add_bin(Simulation& sim, const ConeSettings& c, double height_m, int wall_material) {
   add_cylinder_bin(sim, c.bin_radius_m, height_m, wall_material);
 }
 
@@ -134,7 +75,7 @@ std::vector<std::pair<double, std::vector<double>>> read_reference(const std::st
   return rows;
 }
 
-void write_outputs(const ConeSpec& c, const ConeResult& res, const std::filesystem::path& dir) {
+void write_outputs(const ConeSettings& c, const ConeResult& res, const std::filesystem::path& dir) {
   std::string csv = "base_depth_m,tip_depth_m,cone_force_n,shaft_force_n,cone_index_kpa\n";
   for (const auto& s : res.samples)
     csv += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", s.base_depth_m, s.tip_depth_m,
@@ -168,25 +109,22 @@ void write_outputs(const ConeSpec& c, const ConeResult& res, const std::filesyst
 
 }  // namespace
 
-ChosenStep cone_time_step(const Config& cfg) {
-  const SoilSpec soil = read_soil(cfg);
-  const Material steel = read_material(cfg, cfg.string("cone.wall_material"), "cone.wall_material");
+ChosenStep cone_time_step(const ConeSettings& c) {
   // Settling impacts are faster than the push (a fall through the column): 0.5 m/s bounds them.
   constexpr double kMinImpactSpeed_m_s = 0.5;
-  const double v = std::max(cfg.positive("cone.speed_m_s"), kMinImpactSpeed_m_s);
-  StepRule rule = step_rule(cfg, soil_rayleigh_step_s(soil), "cone.time_step_s");
-  rule.contacts =
-      soil_step_contacts(soil, steel, read_pair(cfg, cfg.string("cone.wall_pair")), v, v);
+  const double v = std::max(c.speed_m_s, kMinImpactSpeed_m_s);
+  StepRule rule =
+      step_rule(c.run.dem.step, soil_rayleigh_step_s(c.soil), c.time_step_s, "cone.time_step_s");
+  rule.contacts = soil_step_contacts(c.soil, c.wall, c.wall_pair, v, v);
   ChosenStep step = choose_time_step(rule);
   for (const std::string& w : step.warnings) cone_log().warn("cone: {}", w);
   return step;
 }
 
-ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
-  const ConeSpec c = read_spec(cfg);
+ConeResult simulate_cone(const ConeSettings& c, const ScenarioOptions& opt) {
   const ThreadCountScope scope(opt.threads);
   ConeResult res;
-  const ChosenStep step = cone_time_step(cfg);
+  const ChosenStep step = cone_time_step(c);
   const double dt = step.dt_s;
   res.time_step_s = dt;
   res.step_constraint = step.constraint;
@@ -198,7 +136,7 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   const double top =
       std::max({c.bin_height_m, want.column_height_m + 4 * c.soil.radius_m, tool_top});
 
-  SimulationSettings settings = read_dem_settings(cfg, dt);
+  SimulationSettings settings = c.run.dem.engine(dt);
   settings.domain_lo_m =
       Vector3(-c.bin_radius_m - kGuardMargin_m, -c.bin_radius_m - kGuardMargin_m, -kGuardMargin_m);
   settings.domain_hi_m = Vector3(c.bin_radius_m + kGuardMargin_m, c.bin_radius_m + kGuardMargin_m,
@@ -296,7 +234,7 @@ ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt) {
   const std::size_t n_tri = tool.part.size();
 
   std::unique_ptr<RunOutput> out;
-  if (!opt.out_dir.empty()) out = std::make_unique<RunOutput>(cfg, opt.out_dir, opt.seed, sim);
+  if (!opt.out_dir.empty()) out = std::make_unique<RunOutput>(c.run, opt.out_dir, opt.seed, sim);
 
   const double t_start = sim.time_s();
   const double travel =
@@ -371,7 +309,7 @@ nlohmann::json lifts_summary(const std::vector<LiftResult>& lifts) {
   return a;
 }
 
-nlohmann::json cone_summary(const Config& cfg, const ConeResult& r) {
+nlohmann::json cone_summary(const ConeSettings& c, const ConeResult& r) {
   nlohmann::json profile = nlohmann::json::array();
   for (const auto& s : r.samples)
     profile.push_back({{"depth_m", s.base_depth_m},
@@ -394,13 +332,13 @@ nlohmann::json cone_summary(const Config& cfg, const ConeResult& r) {
       {"surface_z_settled_m", r.surface_z_settled_m},
       {"solid_fraction_settled", r.solid_fraction_settled},
       {"solid_fraction", r.solid_fraction},
-      {"compaction_pressure_pa", cfg.number("cone.compaction_pressure_pa")},
+      {"compaction_pressure_pa", c.compaction_pa},
       {"compaction_peak_pa", r.compaction_peak_pa},
       {"compaction_hold_pa", r.compaction_hold_pa},
       {"piston_travel_m", r.piston_travel_m},
       {"lifts", lifts_summary(r.lifts)},
       {"base_area_m2", r.base_area_m2},
-      {"speed_m_s", cfg.number("cone.speed_m_s")},
+      {"speed_m_s", c.speed_m_s},
       {"max_cone_index_kpa", r.max_cone_index_kpa},
       {"first_contact_depth_m", std::isnan(r.first_contact_base_depth_m)
                                     ? nlohmann::json(nullptr)
@@ -410,8 +348,8 @@ nlohmann::json cone_summary(const Config& cfg, const ConeResult& r) {
   return out;
 }
 
-nlohmann::json run_cone(const Config& cfg, const ScenarioOptions& opt) {
-  return cone_summary(cfg, simulate_cone(cfg, opt));
+nlohmann::json run_cone(const ConeSettings& c, const ScenarioOptions& opt) {
+  return cone_summary(c, simulate_cone(c, opt));
 }
 
 }  // namespace auger::dem

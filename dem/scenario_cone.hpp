@@ -27,10 +27,7 @@
 #include "dem/bonded_bed.hpp"
 #include "dem/compaction.hpp"
 #include "dem/scenarios.hpp"
-
-namespace auger {
-class Config;
-}
+#include "dem/settings.hpp"
 
 namespace auger::dem {
 
@@ -67,17 +64,18 @@ struct ConeResult {
 /// smallest Rayleigh step of the soil (and layer) capped by the JKR adhesion limit
 /// (dem.jkr_adhesion_steps); warns by the Hertz contact time at the push speed. `constraint`
 /// names what set it.
-ChosenStep cone_time_step(const Config& cfg);
+ChosenStep cone_time_step(const ConeSettings& c);
 
-/// One cone run; writes cone_profile.csv, cone_index.svg (beside cone.reference_csv when given)
-/// and bed.csv (the prepared bed, which cone.bed_csv reads back) into opt.out_dir unless it is
-/// empty. With cone.bed_csv the bed is loaded instead of filled, settled and compacted.
-ConeResult simulate_cone(const Config& cfg, const ScenarioOptions& opt);
+/// One cone run (settings from read_cone, dem/settings.hpp); writes cone_profile.csv,
+/// cone_index.svg (beside cone.reference_csv when given) and bed.csv (the prepared bed, which
+/// cone.bed_csv reads back) into opt.out_dir unless it is empty. With cone.bed_csv the bed is
+/// loaded instead of filled, settled and compacted.
+ConeResult simulate_cone(const ConeSettings& c, const ScenarioOptions& opt);
 
 /// Summary: cone_index_profile [{depth_m, cone_index_kpa}], max_cone_index_kpa, counts, timing.
-nlohmann::json cone_summary(const Config& cfg, const ConeResult& r);
+nlohmann::json cone_summary(const ConeSettings& c, const ConeResult& r);
 
 /// simulate_cone + cone_summary (the `auger run` entry).
-nlohmann::json run_cone(const Config& cfg, const ScenarioOptions& opt);
+nlohmann::json run_cone(const ConeSettings& c, const ScenarioOptions& opt);
 
 }  // namespace auger::dem

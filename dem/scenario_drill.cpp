@@ -4,7 +4,6 @@
 #include <omp.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
-#include <toml++/toml.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,7 +14,6 @@
 #include <numbers>
 #include <sstream>
 
-#include "core/config.hpp"
 #include "core/drill_loads_file.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
@@ -48,52 +46,6 @@ constexpr double kBinInnerFraction =
     0.8;  // the surface is measured inside 0.8 R (away from the wall)
 constexpr int kProgressEverySteps = 200;
 
-struct DrillSpec {
-  double speed_rpm, feed_m_s, depth_m, dwell_s, withdraw_m_s, clearance_m, bin_radius_m,
-      bin_height_m, settle_s, sample_s;
-  Material wall;
-  PairProperties wall_pair;
-  std::string cache_dir, bed_csv;
-  bool load_series;
-  SoilSpec soil;
-  BondConfig bonds;
-};
-
-DrillSpec read_spec(const Config& cfg) {
-  DrillSpec d;
-  d.speed_rpm = cfg.number("drill.speed_rpm", 0.0, 5000.0);
-  d.feed_m_s = cfg.positive("drill.feed_m_s");
-  d.depth_m = cfg.positive("drill.depth_m");
-  d.dwell_s = cfg.number("drill.dwell_s", 0.0, 1e3);
-  d.withdraw_m_s = cfg.number("drill.withdraw_m_s", 0.0, 10.0);
-  d.clearance_m = cfg.number("drill.start_clearance_m", 0.0, 1.0);
-  d.bin_radius_m = 0.5 * cfg.positive("drill.bin_diameter_m");
-  d.bin_height_m = cfg.positive("drill.bin_height_m");
-  d.settle_s = cfg.positive("drill.settle_s");
-  d.sample_s = cfg.positive("drill.sample_interval_s");
-  d.wall = read_material(cfg, cfg.string("drill.wall_material"), "drill.wall_material");
-  d.wall_pair = read_pair(cfg, cfg.string("drill.wall_pair"), "drill.wall_pair");
-  d.cache_dir = cfg.string("drill.bed_cache_dir");
-  d.bed_csv = cfg.string("drill.bed_csv");
-  d.load_series = cfg.boolean("drill.load_series");
-  d.soil = read_soil(cfg);
-  d.bonds = read_bonds(cfg);
-  const meshes::AugerGeometry g = meshes::read_auger(cfg);
-  if (!(g.outer_radius_m() < d.bin_radius_m - 4 * d.soil.radius_m))
-    cfg.fail_relation(
-        "drill.bin_diameter_m",
-        fmt::format("a bin wider than the auger (Ø{} m) by at least four particle diameters",
-                    g.outer_diameter_m),
-        "soil.radius_m",
-        fmt::format("a radius below (bin radius − auger radius) / 4 = {} m",
-                    (d.bin_radius_m - g.outer_radius_m()) / 4));
-  if (!(d.depth_m < d.soil.bed_depth_m))
-    cfg.fail_relation(
-        "drill.depth_m", fmt::format("a depth less than soil.bed_depth_m = {}", d.soil.bed_depth_m),
-        "soil.bed_depth_m", fmt::format("a bed deeper than drill.depth_m = {}", d.depth_m));
-  return d;
-}
-
 /// Everything that shapes a settled bed: [soil] (with its [soil.lifts] and bands), [materials],
 /// [pairs], [dem], the bin, the settle time, the time step, the seed and the fill method (the
 /// auger, speed and feed do not). The lifts' piston is of the wall material and pair (in the key).
@@ -102,21 +54,19 @@ constexpr const char* kBedFillMethod =
 // The bin the bed settles in: beds settled in the old triangulated bin (a 79-gon, its flats up to
 // 79 µm inside the circle) are not reused in the analytic one.
 constexpr const char* kBedBinWalls = "zcylinder-1";
-std::string bed_key_text(const Config& cfg, std::uint64_t seed, double dt) {
+std::string bed_key_text(const DrillSettings& d, std::uint64_t seed, double dt) {
   std::ostringstream o;
-  for (const char* section : {"soil", "materials", "pairs", "dem"})
-    if (const auto* t = cfg.table()[section].as_table()) o << "[" << section << "]\n" << *t << "\n";
+  o << d.bed_sections_toml;
   o << fmt::format(
       "bin {:.17g} {:.17g} settle {:.17g} dt {:.17g} wall {} {} seed {} fill {} walls {}\n",
-      cfg.number("drill.bin_diameter_m"), cfg.number("drill.bin_height_m"),
-      cfg.number("drill.settle_s"), dt, cfg.string("drill.wall_material"),
-      cfg.string("drill.wall_pair"), seed, kBedFillMethod, kBedBinWalls);
+      d.bin_diameter_m, d.bin_height_m, d.settle_s, dt, d.wall_material, d.wall_pair_name, seed,
+      kBedFillMethod, kBedBinWalls);
   return o.str();
 }
 
-std::unique_ptr<Simulation> new_simulation(const Config& cfg, const DrillSpec& d, double dt,
-                                           double top_m, int& wall_material, SoilMaterials& mats) {
-  SimulationSettings settings = read_dem_settings(cfg, dt);
+std::unique_ptr<Simulation> new_simulation(const DrillSettings& d, double dt, double top_m,
+                                           int& wall_material, SoilMaterials& mats) {
+  SimulationSettings settings = d.run.dem.engine(dt);
   settings.domain_lo_m =
       Vector3(-d.bin_radius_m - kGuardMargin_m, -d.bin_radius_m - kGuardMargin_m, -kGuardMargin_m);
   settings.domain_hi_m = Vector3(d.bin_radius_m + kGuardMargin_m, d.bin_radius_m + kGuardMargin_m,
@@ -127,7 +77,7 @@ std::unique_ptr<Simulation> new_simulation(const Config& cfg, const DrillSpec& d
   return sim;
 }
 
-void add_bin(Simulation& sim, const DrillSpec& d, double height_m, int wall_material) {
+void add_bin(Simulation& sim, const DrillSettings& d, double height_m, int wall_material) {
   add_cylinder_bin(sim, d.bin_radius_m, height_m, wall_material);
 }
 
@@ -147,32 +97,27 @@ const char* drill_phase_name(DrillPhase p) {
   return "?";
 }
 
-ChosenStep drill_time_step(const Config& cfg, const SoilSpec& soil) {
+ChosenStep drill_time_step(const DrillSettings& d) {
   // Fastest contact: the flight's rim at the auger's speed, or a particle of the bed dropping
   // from the top of the insertion column (falls are slower than 2.5 m/s for 0.3 m).
-  const meshes::AugerGeometry g = meshes::read_auger(cfg);
-  const double tip_speed = rpm_to_rad_s(cfg.number("drill.speed_rpm")) * g.outer_radius_m();
-  const Material steel =
-      read_material(cfg, cfg.string("drill.wall_material"), "drill.wall_material");
+  const double tip_speed = rpm_to_rad_s(d.speed_rpm) * d.auger.outer_radius_m();
   constexpr double kMinImpactSpeed_m_s = 0.5;
   const double v = std::max(tip_speed, kMinImpactSpeed_m_s);
-  StepRule rule = step_rule(cfg, soil_rayleigh_step_s(soil), "drill.time_step_s");
-  rule.contacts =
-      soil_step_contacts(soil, steel, read_pair(cfg, cfg.string("drill.wall_pair")), v, v);
+  StepRule rule =
+      step_rule(d.run.dem.step, soil_rayleigh_step_s(d.soil), d.time_step_s, "drill.time_step_s");
+  rule.contacts = soil_step_contacts(d.soil, d.wall, d.wall_pair, v, v);
   ChosenStep step = choose_time_step(rule);
   for (const std::string& w : step.warnings) drill_log().warn("drill: {}", w);
   return step;
 }
 
-std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int threads, bool quiet,
-                                  double& made_wall_s, bool& from_cache) {
+std::filesystem::path prepare_bed(const DrillSettings& d, std::uint64_t seed, int threads,
+                                  bool quiet, double& made_wall_s, bool& from_cache) {
   made_wall_s = 0;
   from_cache = false;
-  const DrillSpec d = read_spec(cfg);
   if (!d.bed_csv.empty()) return d.bed_csv;
-  const double dt = drill_time_step(cfg, d.soil).dt_s;
-  const std::uint64_t key =
-      fnv1a64(bed_key_text(cfg, seed, dt));  // stable across runs and machines
+  const double dt = drill_time_step(d).dt_s;
+  const std::uint64_t key = fnv1a64(bed_key_text(d, seed, dt));  // stable across runs and machines
   std::filesystem::path path;
   if (!d.cache_dir.empty()) {
     path = std::filesystem::path(d.cache_dir) / fmt::format("bed_{:016x}.csv", key);
@@ -192,7 +137,7 @@ std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int thr
   const double top = std::max(d.bin_height_m, want.column_height_m + 4 * d.soil.radius_m);
   int wall = 0;
   SoilMaterials mats;
-  auto sim = new_simulation(cfg, d, dt, top, wall, mats);
+  auto sim = new_simulation(d, dt, top, wall, mats);
   const BedBuild bed =
       build_bed(*sim, d.soil, mats, BedBin{d.bin_radius_m, wall, top + 0.5 * kGuardMargin_m}, seed,
                 d.settle_s, quiet, "drill bed", [&] { add_bin(*sim, d, top, wall); });
@@ -213,16 +158,15 @@ std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int thr
   return path;
 }
 
-DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
-  const DrillSpec d = read_spec(cfg);
+DrillResult simulate_drill(const DrillSettings& d, const ScenarioOptions& opt) {
   DrillResult res;
   res.bed_csv =
-      prepare_bed(cfg, opt.seed, opt.threads, opt.quiet, res.bed_wall_s, res.bed_from_cache);
+      prepare_bed(d, opt.seed, opt.threads, opt.quiet, res.bed_wall_s, res.bed_from_cache);
   const ThreadCountScope scope(opt.threads);
-  const ChosenStep step = drill_time_step(cfg, d.soil);
+  const ChosenStep step = drill_time_step(d);
   double dt = step.dt_s;
   res.time_step_s = dt;
-  const meshes::AugerMesh parts = meshes::load_auger_parts(cfg);
+  const meshes::AugerMesh parts = meshes::load_auger_parts(d.auger);
   const double auger_length = [&] {
     double zmax = 0;
     for (const auto& v : parts.mesh.vertices) zmax = std::max(zmax, v.z());
@@ -231,7 +175,7 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
   const double top = std::max(d.bin_height_m, d.soil.bed_depth_m + d.clearance_m + auger_length);
   int wall = 0;
   SoilMaterials mats;
-  auto sim_ptr = new_simulation(cfg, d, dt, top, wall, mats);
+  auto sim_ptr = new_simulation(d, dt, top, wall, mats);
   Simulation& sim = *sim_ptr;
   res.particles = load_soil_bed(sim, d.soil, mats, res.bed_csv);
   res.spheres = sim.spheres().size();
@@ -302,7 +246,7 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
   }
 
   std::unique_ptr<RunOutput> out;
-  if (!opt.out_dir.empty()) out = std::make_unique<RunOutput>(cfg, opt.out_dir, opt.seed, sim);
+  if (!opt.out_dir.empty()) out = std::make_unique<RunOutput>(d.run, opt.out_dir, opt.seed, sim);
 
   // Motion in pieces: feed down to depth, dwell (turning, no feed), withdraw up to the start
   // height. Each piece starts at a step boundary and continues the previous displacement.
@@ -445,7 +389,7 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
     // 0).
     {
       namespace dl = drill_loads;
-      io::H5Results h5(opt.out_dir / dl::kFileName, cfg.to_toml(), opt.seed);
+      io::H5Results h5(opt.out_dir / dl::kFileName, d.run.config_toml, opt.seed);
       h5.define_series(dl::kSeriesGroup,
                        {"t_s", "depth_m", "torque_nm", "blade_torque_nm", "fx_n", "fy_n", "fz_n",
                         "total_n", "auger_fy_n", "power_w", "power_paper_kw"});
@@ -549,7 +493,7 @@ DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt) {
   return res;
 }
 
-nlohmann::json drill_summary(const Config& cfg, const DrillResult& r) {
+nlohmann::json drill_summary(const DrillSettings& d, const DrillResult& r) {
   double max_m = 0, max_tot = 0, max_fx = 0, max_fy = 0, max_fz = 0, max_p = 0;
   double sum_m = 0, sum_tot = 0, sum_p = 0, sum_fx = 0, sum_fy = 0, sum_fz = 0;
   int n = 0;
@@ -599,7 +543,7 @@ nlohmann::json drill_summary(const Config& cfg, const DrillResult& r) {
     }
   }
   const double inv = n ? 1.0 / n : 0.0;
-  const double speed = cfg.number("drill.speed_rpm");
+  const double speed = d.speed_rpm;
   nlohmann::json out = {{"scenario", "drill"},
                         {"particles", r.particles},
                         {"spheres", r.spheres},
@@ -615,8 +559,8 @@ nlohmann::json drill_summary(const Config& cfg, const DrillResult& r) {
                         {"time_step_s", r.time_step_s},
                         {"surface_z_m", r.surface_z_m},
                         {"speed_rpm", speed},
-                        {"feed_m_s", cfg.number("drill.feed_m_s")},
-                        {"depth_m", cfg.number("drill.depth_m")},
+                        {"feed_m_s", d.feed_m_s},
+                        {"depth_m", d.depth_m},
                         {"samples", r.samples.size()},
                         {"max_torque_nm", max_m},
                         {"max_step_torque_nm", r.max_step_torque_nm},
@@ -632,8 +576,8 @@ nlohmann::json drill_summary(const Config& cfg, const DrillResult& r) {
                         {"power_w", sum_p * inv},
                         {"max_power_w", max_p},
                         {"power_paper_kw", paper_power_kw(max_m, speed)},
-                        {"dwell_s", cfg.number("drill.dwell_s")},
-                        {"withdraw_m_s", cfg.number("drill.withdraw_m_s")},
+                        {"dwell_s", d.dwell_s},
+                        {"withdraw_m_s", d.withdraw_m_s},
                         {"phases", phases},
                         {"first_contact_depth_m", std::isnan(r.first_contact_depth_m)
                                                       ? nlohmann::json(nullptr)
@@ -642,9 +586,9 @@ nlohmann::json drill_summary(const Config& cfg, const DrillResult& r) {
   return out;
 }
 
-nlohmann::json run_drill(const Config& cfg, const ScenarioOptions& opt) {
-  const DrillResult r = simulate_drill(cfg, opt);
-  return drill_summary(cfg, r);
+nlohmann::json run_drill(const DrillSettings& d, const ScenarioOptions& opt) {
+  const DrillResult r = simulate_drill(d, opt);
+  return drill_summary(d, r);
 }
 
 }  // namespace auger::dem

@@ -25,11 +25,8 @@
 
 #include "dem/auger_loads.hpp"
 #include "dem/scenarios.hpp"
+#include "dem/settings.hpp"
 #include "dem/soil.hpp"
-
-namespace auger {
-class Config;
-}
 
 namespace auger::dem {
 
@@ -77,21 +74,21 @@ struct DrillResult {
 /// smallest Rayleigh step over the soil spheres (and stones), capped by the JKR adhesion limit
 /// (dem.jkr_adhesion_steps) of the soil's cohesive pairs. Warns (or refuses) by the contact time
 /// at the auger's tip speed.
-ChosenStep drill_time_step(const Config& cfg, const SoilSpec& soil);
+ChosenStep drill_time_step(const DrillSettings& d);
 
-/// The bed for this config: drill.bed_csv, else the cache entry, else made now (and cached).
+/// The bed for these settings: drill.bed_csv, else the cache entry, else made now (and cached).
 /// Returns the CSV path; `made_wall_s` gets the time spent making it (0 if reused).
-std::filesystem::path prepare_bed(const Config& cfg, std::uint64_t seed, int threads, bool quiet,
-                                  double& made_wall_s, bool& from_cache);
+std::filesystem::path prepare_bed(const DrillSettings& d, std::uint64_t seed, int threads,
+                                  bool quiet, double& made_wall_s, bool& from_cache);
 
-/// One drilling run; writes series CSV, drill_loads.h5, plots and the ParaView series into
-/// opt.out_dir unless it is empty.
-DrillResult simulate_drill(const Config& cfg, const ScenarioOptions& opt);
+/// One drilling run (settings from read_drill, dem/settings.hpp); writes series CSV,
+/// drill_loads.h5, plots and the ParaView series into opt.out_dir unless it is empty.
+DrillResult simulate_drill(const DrillSettings& d, const ScenarioOptions& opt);
 
 /// Summary keys of CLI.md from a result (max/mean over the samples with the tip in the soil).
-nlohmann::json drill_summary(const Config& cfg, const DrillResult& r);
+nlohmann::json drill_summary(const DrillSettings& d, const DrillResult& r);
 
 /// simulate_drill + drill_summary (the `auger run` entry).
-nlohmann::json run_drill(const Config& cfg, const ScenarioOptions& opt);
+nlohmann::json run_drill(const DrillSettings& d, const ScenarioOptions& opt);
 
 }  // namespace auger::dem

@@ -9,7 +9,6 @@
 #include <cmath>
 #include <numbers>
 
-#include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/progress.hpp"
 #include "dem/clump.hpp"
@@ -21,50 +20,6 @@
 namespace auger::dem {
 namespace {
 
-struct ReposeSpec {
-  double box_m, plate_height_m, fill_height_m, radius_m, rate_per_s;
-  std::int64_t bodies;
-  std::vector<double> clump_weights;
-  double settle_s, lift_speed_m_s, lift_height_m, after_lift_s;
-  double column_width_m, runout_m, lateral_margin_m, standing_outflow_fraction;
-  Material soil, steel;
-  PairProperties soil_pair, wall_pair;
-};
-
-ReposeSpec read_spec(const Config& cfg) {
-  ReposeSpec s;
-  s.box_m = cfg.positive("repose.box_m");
-  s.plate_height_m = cfg.positive("repose.plate_height_m");
-  s.fill_height_m = cfg.positive("repose.fill_height_m");
-  s.radius_m = cfg.positive("repose.radius_m");
-  if (!(s.radius_m < 0.25 * s.box_m))
-    cfg.fail("repose.radius_m",
-             fmt::format("a radius under a quarter of repose.box_m = {}", s.box_m));
-  if (!(s.fill_height_m > 4 * s.radius_m))
-    cfg.fail("repose.fill_height_m", "more than two particle diameters");
-  s.rate_per_s = cfg.positive("repose.rate_per_s");
-  s.bodies = cfg.integer("repose.bodies", 1, 10'000'000);
-  s.clump_weights = cfg.numbers("repose.clump_weights", 0.0, 1e9);
-  double wsum = 0;
-  for (double w : s.clump_weights) wsum += w;
-  if (s.clump_weights.size() != 4 || !(wsum > 0))
-    cfg.fail("repose.clump_weights",
-             "four non-negative weights (1-, 2-, 3-, 4-sphere clumps), not all zero");
-  s.settle_s = cfg.number("repose.settle_s", 0.0, 1e3);
-  s.lift_speed_m_s = cfg.positive("repose.lift_speed_m_s");
-  s.lift_height_m = cfg.positive("repose.lift_height_m");
-  s.after_lift_s = cfg.number("repose.after_lift_s", 0.0, 1e3);
-  s.column_width_m = cfg.positive("repose.column_width_m");
-  s.runout_m = cfg.positive("repose.runout_m");
-  s.lateral_margin_m = cfg.number("repose.lateral_margin_m", 0.0, 0.49 * s.box_m);
-  s.standing_outflow_fraction = cfg.number("repose.standing_outflow_fraction", 0.0, 1.0);
-  s.soil = read_material(cfg, cfg.string("repose.material"), "repose.material");
-  s.steel = read_material(cfg, cfg.string("repose.wall_material"), "repose.wall_material");
-  s.soil_pair = read_pair(cfg, cfg.string("repose.pair"), "repose.pair");
-  s.wall_pair = read_pair(cfg, cfg.string("repose.wall_pair"), "repose.wall_pair");
-  return s;
-}
-
 PlaneWall plane(const char* name, const Vector3& point, const Vector3& normal, int material) {
   PlaneWall w;
   w.name = name;
@@ -75,24 +30,22 @@ PlaneWall plane(const char* name, const Vector3& point, const Vector3& normal, i
 }
 
 /// Time at which the plate starts to rise: every body generated, then the settling time.
-double lift_start_s(const ReposeSpec& s) {
+double lift_start_s(const ReposeSettings& s) {
   return static_cast<double>(s.bodies) / s.rate_per_s + s.settle_s;
 }
 
 }  // namespace
 
-ReposeRun simulate_repose(const Config& cfg, std::uint64_t seed, int threads, bool quiet,
+ReposeRun simulate_repose(const ReposeSettings& s, std::uint64_t seed, int threads, bool quiet,
                           const std::filesystem::path& out_dir) {
   const ThreadCountScope thread_scope(threads);
-  const ReposeSpec s = read_spec(cfg);
   // EEPA: the Rayleigh step of the unloading stiffness (pair_rayleigh_step_s; Hertz, JKR: T_R).
   const PairConstants pc = make_pair_constants(s.soil, s.soil, s.soil_pair);
-  SimulationSettings settings = read_dem_settings(cfg, 0.0);  // Δt set below
+  SimulationSettings settings = s.run.dem.engine(0.0);  // Δt set below
   StepRule rule = step_rule(
-      cfg,
+      s.run.dem.step,
       pair_rayleigh_step_s(pc, rayleigh_step_s(s.radius_m, s.soil.density_kg_m3,
-                                               s.soil.shear_modulus_pa, s.soil.poisson_ratio)),
-      "");
+                                               s.soil.shear_modulus_pa, s.soil.poisson_ratio)));
   {
     // The fastest impact: a body generated at the top of the factory region falling to the floor.
     const double v = std::max(0.1, std::sqrt(2.0 * settings.gravity_m_s2.norm() * s.fill_height_m));
@@ -155,7 +108,7 @@ ReposeRun simulate_repose(const Config& cfg, std::uint64_t seed, int threads, bo
   sim.set_factory(f, seed);
 
   std::unique_ptr<RunOutput> out;
-  if (!out_dir.empty()) out = std::make_unique<RunOutput>(cfg, out_dir, seed, sim);
+  if (!out_dir.empty()) out = std::make_unique<RunOutput>(s.run, out_dir, seed, sim);
   const double t_lift = lift_start_s(s);
   const double t_end = t_lift + s.lift_height_m / s.lift_speed_m_s + s.after_lift_s;
   const auto steps = static_cast<std::int64_t>(std::ceil(t_end / dt));
@@ -222,8 +175,8 @@ ReposeRun simulate_repose(const Config& cfg, std::uint64_t seed, int threads, bo
   return res;
 }
 
-nlohmann::json run_repose(const Config& cfg, const ScenarioOptions& opt) {
-  const auto n_seeds = static_cast<int>(cfg.integer("repose.seeds", 1, 1000));
+nlohmann::json run_repose(const ReposeSettings& settings, const ScenarioOptions& opt) {
+  const int n_seeds = settings.seeds;
   std::vector<double> angles;
   nlohmann::json per_seed = nlohmann::json::array();
   std::int64_t steps = 0;
@@ -236,7 +189,7 @@ nlohmann::json run_repose(const Config& cfg, const ScenarioOptions& opt) {
     const std::uint64_t seed = opt.seed + static_cast<std::uint64_t>(k);
     const auto dir =
         opt.out_dir.empty() ? std::filesystem::path{} : opt.out_dir / fmt::format("seed_{}", seed);
-    const ReposeRun r = simulate_repose(cfg, seed, opt.threads, opt.quiet, dir);
+    const ReposeRun r = simulate_repose(settings, seed, opt.threads, opt.quiet, dir);
     angles.push_back(r.angle.angle_deg);
     any_standing = any_standing || r.standing_face;
     steps += r.steps;

@@ -29,10 +29,7 @@
 
 #include "dem/repose_angle.hpp"
 #include "dem/scenarios.hpp"
-
-namespace auger {
-class Config;
-}
+#include "dem/settings.hpp"
 
 namespace auger::dem {
 
@@ -54,15 +51,16 @@ struct ReposeRun {
   double particle_steps_per_s = 0;  // spheres × steps / wall time
 };
 
-/// One repose run with insertion seed `seed`; writes HDF5/ParaView into `out_dir` unless empty.
-/// `threads`: OpenMP threads of this run (the caller's setting is restored afterwards).
-ReposeRun simulate_repose(const Config& cfg, std::uint64_t seed, int threads, bool quiet,
+/// One repose run (settings from read_repose, dem/settings.hpp) with insertion seed `seed`;
+/// writes HDF5/ParaView into `out_dir` unless empty. `threads`: OpenMP threads of this run (the
+/// caller's setting is restored afterwards).
+ReposeRun simulate_repose(const ReposeSettings& s, std::uint64_t seed, int threads, bool quiet,
                           const std::filesystem::path& out_dir = {});
 
 /// `repose.seeds` runs (seeds opt.seed, opt.seed + 1, ...) and their summary: `repose_angle_deg`
 /// (mean), `repose_angle_sd_deg`, `seeds`, `per_seed` (angle, r2, standing_face, outflow...),
 /// `standing_face` (any run), plus the common `auger run` keys. Per-seed output goes to
 /// opt.out_dir/seed_<seed>/.
-nlohmann::json run_repose(const Config& cfg, const ScenarioOptions& opt);
+nlohmann::json run_repose(const ReposeSettings& settings, const ScenarioOptions& opt);
 
 }  // namespace auger::dem

@@ -31,23 +31,6 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-Vector3 read_vector3(const Config& cfg, const std::string& key, double lo, double hi) {
-  const auto v = cfg.numbers(key, lo, hi);
-  if (v.size() != 3) cfg.fail(key, "three numbers [x, y, z]");
-  return {v[0], v[1], v[2]};
-}
-
-/// Interaction properties of the bed walls: the peer case gives them directly (no cohesion).
-PairProperties bed_wall_pair(const Config& cfg) {
-  PairProperties p;
-  p.restitution = cfg.number("bed.wall_restitution", 0.0, 1.0);
-  if (!(p.restitution > 0)) cfg.fail("bed.wall_restitution", "a restitution in (0, 1]");
-  p.static_friction = cfg.number("bed.wall_static_friction", 0.0, HUGE_VAL);
-  p.rolling_friction = cfg.number("bed.wall_rolling_friction", 0.0, HUGE_VAL);
-  p.surface_energy_j_m2 = 0;
-  return p;
-}
-
 /// Fastest impact expected in a bed poured from height h: free fall, v = sqrt(2 g h).
 double free_fall_speed_m_s(double g, double h) { return std::sqrt(2.0 * g * std::max(h, 0.0)); }
 
@@ -57,21 +40,6 @@ const std::vector<std::string_view>& scenario_kinds() {
   static const std::vector<std::string_view> kinds{"bed", "impact", "repose", "drill", "cone"};
   return kinds;
 }
-
-SimulationSettings read_dem_settings(const Config& cfg, double dt_s) {
-  SimulationSettings s;
-  s.time_step_s = dt_s;
-  s.gravity_m_s2 = read_vector3(cfg, "dem.gravity_m_s2", -1e3, 1e3);
-  s.skin_m = cfg.positive("dem.skin_m");
-  s.sort_interval_steps = static_cast<int>(cfg.integer("dem.sort_interval_steps", 1, 1000000000));
-  s.max_speed_m_s = cfg.positive("dem.max_speed_m_s");
-  const double k = cfg.number("dem.wear_coefficient", 0.0, 1.0);
-  const double h = cfg.positive("dem.blade_hardness_pa");
-  s.wear_coefficient_1_pa = k / h;  // Archard W = K / H
-  return s;
-}
-
-namespace {}  // namespace
 
 /// A bed file's spheres must lie inside the simulation domain and must not overlap by more than
 /// half the smaller radius unless they belong to one clump (a settled bed overlaps by well under
@@ -239,40 +207,36 @@ std::size_t load_soil_bed(Simulation& sim, const SoilSpec& spec, const SoilMater
   return bodies;
 }
 
-std::unique_ptr<Simulation> make_bed(const Config& cfg, std::uint64_t seed) {
-  const Vector3 box = read_vector3(cfg, "bed.box_m", 1e-6, 1e3);
-  const double r = cfg.positive("bed.radius_m");
-  const Material soil = read_material(cfg, cfg.string("bed.material"));
-  const PairProperties soil_pair = read_pair(cfg, cfg.string("bed.pair"));
-  const Material wall = read_material(cfg, cfg.string("bed.wall_material"));
+std::unique_ptr<Simulation> make_bed(const BedSettings& b, std::uint64_t seed) {
+  const Vector3& box = b.box_m;
+  const double r = b.radius_m;
+  const Material& soil = b.soil;
   // EEPA: the Rayleigh step of the unloading stiffness (pair_rayleigh_step_s; Hertz, JKR: T_R).
-  const PairConstants pc = make_pair_constants(soil, soil, soil_pair);
+  const PairConstants pc = make_pair_constants(soil, soil, b.soil_pair);
   StepRule rule = step_rule(
-      cfg,
+      b.run.dem.step,
       pair_rayleigh_step_s(
           pc, rayleigh_step_s(r, soil.density_kg_m3, soil.shear_modulus_pa, soil.poisson_ratio)),
-      "bed.time_step_s");
+      b.time_step_s, "bed.time_step_s");
   // Pairs of the bed: a sphere of the fill falling from the top of the fill region is the
   // fastest impact there.
-  const Vector3 fill_lo = read_vector3(cfg, "bed.fill_lo_m", 0.0, 1e3);
-  const Vector3 fill_hi = read_vector3(cfg, "bed.fill_hi_m", 0.0, 1e3);
+  const Vector3& fill_lo = b.fill_lo_m;
+  const Vector3& fill_hi = b.fill_hi_m;
   {
-    const double v = std::max(
-        0.1,
-        free_fall_speed_m_s(read_vector3(cfg, "dem.gravity_m_s2", -1e3, 1e3).norm(), fill_hi.z()));
+    const double v = std::max(0.1, free_fall_speed_m_s(b.run.dem.gravity_m_s2.norm(), fill_hi.z()));
     rule.contacts.push_back({pc, 0.5 * sphere_mass_kg(r, soil.density_kg_m3), 0.5 * r, v});
   }
   const ChosenStep step = choose_time_step(rule);
   for (const std::string& w : step.warnings) spdlog::warn("{}", w);
   const double dt = step.dt_s;
-  SimulationSettings settings = read_dem_settings(cfg, dt);
+  SimulationSettings settings = b.run.dem.engine(dt);
   settings.domain_lo_m = Vector3::Constant(-0.5 * r) - 0.5 * box;
   settings.domain_hi_m = box + 0.5 * box + Vector3(0, 0, box.z());
   auto sim = std::make_unique<Simulation>(settings);
   const int m_soil = sim->add_material(soil);
-  const int m_wall = sim->add_material(wall);
-  sim->set_pair(m_soil, m_soil, soil_pair);
-  sim->set_pair(m_soil, m_wall, bed_wall_pair(cfg));
+  const int m_wall = sim->add_material(b.wall);
+  sim->set_pair(m_soil, m_soil, b.soil_pair);
+  sim->set_pair(m_soil, m_wall, b.wall_pair);
   // Five planar walls, no lid (LAMMPS xplane 0 0.1, yplane 0 0.1, zplane 0 NULL).
   const std::pair<const char*, Vector3> normals[] = {{"x_lo", Vector3::UnitX()},
                                                      {"x_hi", -Vector3::UnitX()},
@@ -289,13 +253,12 @@ std::unique_ptr<Simulation> make_bed(const Config& cfg, std::uint64_t seed) {
     w.material = m_wall;
     sim->add_plane(w);
   }
-  const std::string csv = cfg.string("bed.from_csv");
-  if (!csv.empty()) {
-    load_bed_csv(*sim, csv, m_soil);
+  if (!b.from_csv.empty()) {
+    load_bed_csv(*sim, b.from_csv, m_soil);
     return sim;
   }
-  const double a = cfg.positive("bed.lattice_spacing_m");
-  const double offset = cfg.number("bed.max_offset_m", 0.0, 0.5 * a);
+  const double a = b.lattice_spacing_m;
+  const double offset = b.max_offset_m;
   // Lattice points are the integer multiples of the spacing inside the fill region (LAMMPS
   // `lattice sc` + `create_atoms region`), a small tolerance for round-off at the bounds.
   constexpr double kLatticeTolerance = 1e-9;
@@ -317,13 +280,17 @@ std::unique_ptr<Simulation> make_bed(const Config& cfg, std::uint64_t seed) {
   return sim;
 }
 
-BedResult run_bed(const Config& cfg, const ScenarioOptions& opt, std::int64_t settle,
+std::unique_ptr<Simulation> make_bed(const Config& cfg, std::uint64_t seed) {
+  return make_bed(read_bed(cfg), seed);
+}
+
+BedResult run_bed(const BedSettings& b, const ScenarioOptions& opt, std::int64_t settle,
                   std::int64_t timed) {
-  if (settle < 0) settle = cfg.integer("bed.settle_steps", 0, std::int64_t{1} << 40);
-  if (timed < 0) timed = cfg.integer("bed.timed_steps", 1, std::int64_t{1} << 40);
-  auto sim = make_bed(cfg, opt.seed);
+  if (settle < 0) settle = b.settle_steps;
+  if (timed < 0) timed = b.timed_steps;
+  auto sim = make_bed(b, opt.seed);
   std::unique_ptr<RunOutput> out;
-  if (!opt.out_dir.empty()) out = std::make_unique<RunOutput>(cfg, opt.out_dir, opt.seed, *sim);
+  if (!opt.out_dir.empty()) out = std::make_unique<RunOutput>(b.run, opt.out_dir, opt.seed, *sim);
   BedResult res;
   res.particles = sim->spheres().size();
   res.settle_steps = settle;
@@ -355,7 +322,7 @@ BedResult run_bed(const Config& cfg, const ScenarioOptions& opt, std::int64_t se
     res.bed_height_m =
         std::max(res.bed_height_m, sim->spheres().x[i].z() + sim->spheres().radius[i]);
   if (out) {
-    if (cfg.boolean("bed.save_csv")) sim->write_bed_csv(opt.out_dir / "bed.csv");
+    if (b.save_csv) sim->write_bed_csv(opt.out_dir / "bed.csv");
     out->finish(*sim);
   }
   return res;
@@ -446,11 +413,13 @@ ImpactResult simulate_impact(const ImpactSpec& spec) {
 nlohmann::json run_scenario(const Config& cfg, const ScenarioOptions& opt) {
   const std::string kind = cfg.choice("scenario.kind", scenario_kinds());
   const auto t0 = Clock::now();
-  if (kind == "repose") return run_repose(cfg, opt);  // dem/scenario_repose.hpp
-  if (kind == "drill") return run_drill(cfg, opt);    // dem/scenario_drill.hpp
-  if (kind == "cone") return run_cone(cfg, opt);      // dem/scenario_cone.hpp
+  // The command boundary: each scenario's settings are read here, once (dem/settings.hpp).
+  if (kind == "repose") return run_repose(read_repose(cfg), opt);  // dem/scenario_repose.hpp
+  if (kind == "drill") return run_drill(read_drill(cfg), opt);     // dem/scenario_drill.hpp
+  if (kind == "cone") return run_cone(read_cone(cfg), opt);        // dem/scenario_cone.hpp
   if (kind == "bed") {
-    const BedResult b = run_bed(cfg, opt);
+    const BedSettings settings = read_bed(cfg);
+    const BedResult b = run_bed(settings, opt);
     return {{"scenario", kind},
             {"particles", b.particles},
             {"steps", b.settle_steps + b.timed_steps},
@@ -464,7 +433,7 @@ nlohmann::json run_scenario(const Config& cfg, const ScenarioOptions& opt) {
             {"kinetic_energy_j", b.kinetic_energy_j},
             {"bed_height_m", b.bed_height_m},
             {"neighbor_rebuilds", b.rebuilds},
-            {"time_step_s", cfg.number("bed.time_step_s")}};
+            {"time_step_s", settings.time_step_s}};
   }
   const ImpactSpec spec = read_impact(cfg);
   const ImpactResult r = simulate_impact(spec);

@@ -1,7 +1,8 @@
 #pragma once
 // Scenarios built on the engine (CLI.md `auger run`): each is a small composition of
-// Simulation set-up, hooks and a summary. Later scenarios (repose, drill, cone) reuse
-// read_dem_settings, make_bed / load_bed_csv and the output helper in the same way.
+// Simulation set-up, hooks and a summary. Each takes its typed settings (dem/settings.hpp), read
+// once from the Config by run_scenario; later scenarios (repose, drill, cone) reuse
+// DemSettings::engine, make_bed / load_bed_csv and the output helper in the same way.
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -10,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dem/settings.hpp"
 #include "dem/simulation.hpp"
 #include "dem/soil.hpp"
 
@@ -28,9 +30,6 @@ struct ScenarioOptions {
 
 /// The implemented `scenario.kind` values.
 const std::vector<std::string_view>& scenario_kinds();
-
-/// [dem] into engine settings with time step `dt_s` (gravity, skin, sort interval, guard, wear).
-SimulationSettings read_dem_settings(const Config& cfg, double dt_s);
 
 /// Read a bed from CSV (columns x,y,z,radius and optionally clump: rows with the same clump id
 /// ≥ 0 become one rigid clump of those spheres; -1 or no column: free spheres). Returns the
@@ -58,6 +57,8 @@ void check_bed_rows(const Simulation& sim, const std::filesystem::path& path,
 
 /// The peer soil bed (bench/peers/README.md): lattice with random offsets (or [bed] from_csv),
 /// five planar walls, the peer materials and pair properties, Δt = bed.time_step_s.
+std::unique_ptr<Simulation> make_bed(const BedSettings& b, std::uint64_t seed);
+/// make_bed(read_bed(cfg), seed): a command boundary for tests and verification cases.
 std::unique_ptr<Simulation> make_bed(const Config& cfg, std::uint64_t seed);
 
 struct BedResult {
@@ -72,7 +73,7 @@ struct BedResult {
   std::int64_t rebuilds = 0;
 };
 /// Settle then time the bed. `settle_steps`/`timed_steps` < 0: take them from [bed].
-BedResult run_bed(const Config& cfg, const ScenarioOptions& opt, std::int64_t settle_steps = -1,
+BedResult run_bed(const BedSettings& b, const ScenarioOptions& opt, std::int64_t settle_steps = -1,
                   std::int64_t timed_steps = -1);
 
 /// A normal impact: a sphere on a plane, or two equal spheres head-on.
@@ -94,7 +95,8 @@ struct ImpactResult {
 ImpactResult simulate_impact(const ImpactSpec& spec);
 ImpactSpec read_impact(const Config& cfg);
 
-/// Run the scenario named by scenario.kind and return its summary (CLI.md keys).
+/// Run the scenario named by scenario.kind and return its summary (CLI.md keys): the command
+/// boundary, where the scenario's settings are read (read_drill, read_cone, ...).
 nlohmann::json run_scenario(const Config& cfg, const ScenarioOptions& opt);
 
 }  // namespace auger::dem

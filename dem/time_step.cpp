@@ -8,7 +8,6 @@
 #include <limits>
 #include <numbers>
 
-#include "core/config.hpp"
 #include "core/error.hpp"
 #include "dem/contact_jkr.hpp"
 
@@ -140,13 +139,14 @@ ChosenStep choose_time_step(const StepRule& rule) {
   return out;
 }
 
-StepRule step_rule(const Config& cfg, double rayleigh_s, std::string_view given_key) {
+StepRule step_rule(const StepSettings& settings, double rayleigh_s, double given_s,
+                   std::string_view given_key) {
   StepRule r;
   r.rayleigh_s = rayleigh_s;
   r.given_key = std::string(given_key);
-  if (!given_key.empty()) r.given_s = cfg.number(given_key, 0.0, 1.0);
-  r.fraction = cfg.number("dem.time_step_fraction", 1e-6, 1.0);
-  r.jkr_adhesion_steps = cfg.number("dem.jkr_adhesion_steps", 0.0, kMaxJkrAdhesionSteps);
+  if (!given_key.empty()) r.given_s = given_s;
+  r.fraction = settings.fraction;
+  r.jkr_adhesion_steps = settings.jkr_adhesion_steps;
   return r;
 }
 

@@ -12,10 +12,6 @@
 
 #include "dem/materials.hpp"
 
-namespace auger {
-class Config;
-}
-
 namespace auger::dem {
 
 /// Rayleigh time step T_R = π R sqrt(ρ / G) / (0.1631 ν + 0.8766), s.
@@ -94,7 +90,7 @@ struct StepContact {
   double m_star_kg = 0, r_star_m = 0, impact_speed_m_s = 0;
 };
 
-/// What a scenario's step is made of (step_rule reads the keys).
+/// What a scenario's step is made of (step_rule fills it from the settings).
 struct StepRule {
   double rayleigh_s = 0;          // T_R of the smallest sphere (pair_rayleigh_step_s for EEPA)
   double given_s = 0;             // the scenario's explicit step (> 0), else the rule below
@@ -119,8 +115,17 @@ struct ChosenStep {
 /// T_R and the shortest contact time. InputError as check_time_step (naming the key that set Δt).
 ChosenStep choose_time_step(const StepRule& rule);
 
-/// StepRule with rayleigh_s, `given_key`'s value (when given_key is not empty; range [0, 1] s),
-/// dem.time_step_fraction and dem.jkr_adhesion_steps read from cfg; contacts left to the caller.
-StepRule step_rule(const Config& cfg, double rayleigh_s, std::string_view given_key);
+/// The step rule's settings of [dem] (read with the rest of [dem] by read_dem,
+/// dem/run_settings.hpp).
+struct StepSettings {
+  double fraction = 0.25;         // dem.time_step_fraction of T_R
+  double jkr_adhesion_steps = 0;  // dem.jkr_adhesion_steps (0: no JKR limit)
+};
+
+/// StepRule with rayleigh_s, the scenario's explicit step `given_s` under `given_key` (ignored
+/// when given_key is empty) and the fraction and JKR limit of `settings`; contacts left to the
+/// caller.
+StepRule step_rule(const StepSettings& settings, double rayleigh_s, double given_s = 0,
+                   std::string_view given_key = {});
 
 }  // namespace auger::dem

@@ -112,8 +112,9 @@ Signals DemCaseSimulator::simulate(const CaseConditions& c, const EffectSettings
   opt.seed = seed_ + 7919ull * settings.realisation;
   opt.quiet = true;
   const auto t0 = std::chrono::steady_clock::now();
-  if (settings.has(kAdhesionKey) && cfg.string("drill.bed_csv").empty() &&
-      !cfg.string("drill.bed_cache_dir").empty()) {
+  // The run's settings, read once from the config just made for it.
+  dem::DrillSettings run = dem::read_drill(cfg);
+  if (settings.has(kAdhesionKey) && run.bed_csv.empty() && !run.cache_dir.empty()) {
     // Soil-steel adhesion acts on the auger only, but the drill scenario's bed key hashes all of
     // [soil]: take the bed made without it (the same settled soil) so every adhesion value of a
     // fit drills one bed instead of settling a new one.
@@ -121,10 +122,12 @@ Signals DemCaseSimulator::simulate(const CaseConditions& c, const EffectSettings
     bed_cfg.set_number(kAdhesionKey, base_.number(kAdhesionKey), "gap bed");
     double made_s = 0.0;
     bool cached = false;
-    const auto bed = dem::prepare_bed(bed_cfg, opt.seed, threads_, true, made_s, cached);
+    const auto bed =
+        dem::prepare_bed(dem::read_drill(bed_cfg), opt.seed, threads_, true, made_s, cached);
     cfg.set_string("drill.bed_csv", bed.string(), "gap bed");
+    run = dem::read_drill(cfg);  // the config the run's result file stores names the bed
   }
-  const dem::DrillResult r = dem::simulate_drill(cfg, opt);
+  const dem::DrillResult r = dem::simulate_drill(run, opt);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   wall_s_ += wall;
   ++runs_;

@@ -18,6 +18,7 @@
 #include "core/error.hpp"
 #include "core/files.hpp"
 #include "io/csv.hpp"
+#include "meshes/auger.hpp"
 
 namespace auger::gap {
 
@@ -46,8 +47,10 @@ FeatureOptions GapOptions::feature_options() const {
 
 GapOptions GapOptions::from_config(const Config& cfg) {
   GapOptions o;
-  o.geometry.tip_length_m = cfg.number("auger.tip_length_m", 0.0, 1.0);
-  o.geometry.pitch_m = cfg.positive("auger.pitch_m");
+  // The auger's tip and pitch (the phase split) from the one [auger] reader.
+  const meshes::AugerGeometry auger = meshes::read_auger(cfg);
+  o.geometry.tip_length_m = auger.tip_length_m;
+  o.geometry.pitch_m = auger.pitch_m;
   o.geometry.steady_after_turns = cfg.number("gap.steady_after_turns", 0.0, 20.0);
   o.min_phase_samples = static_cast<std::size_t>(cfg.integer("gap.min_phase_samples", 2, 1000000));
   o.relative_floor = cfg.number("gap.relative_floor", 1e-6, 1.0);

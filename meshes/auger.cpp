@@ -547,6 +547,18 @@ AugerGeometry read_auger(const Config& cfg) {
                       "along the axis, but a turn rises only {:.4g} m",
                       root, rise));
   }
+  g.stl.file = cfg.string("auger.stl_file");
+  if (!g.stl.file.empty()) {
+    g.stl.scale = cfg.positive("auger.stl_scale");
+    g.stl.origin = cfg.origin("auger.stl_file");
+    g.stl.path = g.stl.file;
+    if (g.stl.path.is_relative()) {
+      const std::filesystem::path origin(g.stl.origin);
+      std::error_code ec;
+      if (std::filesystem::is_regular_file(origin, ec))
+        g.stl.path = origin.parent_path() / g.stl.path;
+    }
+  }
   return g;
 }
 
@@ -554,23 +566,19 @@ AugerMesh make_auger(const AugerGeometry& g) { return AugerBuilder(g).build(); }
 
 TriMesh make_auger_mesh(const AugerGeometry& g) { return make_auger(g).mesh; }
 
-AugerMesh load_auger_parts(const Config& cfg) {
-  const std::string file = cfg.string("auger.stl_file");
-  if (file.empty()) return make_auger(read_auger(cfg));
-  const double scale = cfg.positive("auger.stl_scale");
-  std::filesystem::path path(file);
-  if (path.is_relative()) {
-    const std::filesystem::path origin(cfg.origin("auger.stl_file"));
-    std::error_code ec;
-    if (std::filesystem::is_regular_file(origin, ec)) path = origin.parent_path() / path;
-  }
-  if (!std::filesystem::is_regular_file(path))
-    cfg.fail("auger.stl_file", fmt::format("an existing STL file (looked for {})", path.string()));
+AugerMesh load_auger_parts(const AugerGeometry& g) {
+  if (g.stl.file.empty()) return make_auger(g);
+  if (!std::filesystem::is_regular_file(g.stl.path))
+    throw InputError(
+        fmt::format("{}: auger.stl_file = \"{}\": expected an existing STL file (looked for {})",
+                    g.stl.origin, g.stl.file, g.stl.path.string()));
   AugerMesh out;
-  out.mesh = read_stl(path, scale);
+  out.mesh = read_stl(g.stl.path, g.stl.scale);
   out.part.assign(out.mesh.size(), kFlight);
   return out;
 }
+
+AugerMesh load_auger_parts(const Config& cfg) { return load_auger_parts(read_auger(cfg)); }
 
 TriMesh load_auger(const Config& cfg) { return load_auger_parts(cfg).mesh; }
 

@@ -7,6 +7,7 @@
 // above, like a standard screw thread). Turned CLOCKWISE seen from above (angular velocity
 // −ω e_z), the auger screws itself down into the soil and its flight lifts the soil: the usual
 // earth auger. The flight starts at angle 0 (the +x axis) one blade thickness above the tip.
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,13 @@ struct AugerGeometry {
   double chord_tolerance_m = 0.0005;  // max distance between a true circle/helix and its chords
   double max_edge_m = 0.008;          // longest triangle edge
   double shaft_extension_m = 0.050;   // shaft above the flight's end
+  /// auger.stl_file: a user STL instead of the parametric auger (load_auger_parts).
+  struct Stl {
+    std::string file;            // as given; "" = the parametric auger
+    std::filesystem::path path;  // relative paths taken from the folder of the file that set it
+    double scale = 1.0;          // auger.stl_scale: STL units to m
+    std::string origin;          // where auger.stl_file was set (named in load_auger_parts' error)
+  } stl;
 
   double outer_radius_m() const { return outer_diameter_m / 2; }
   double shaft_radius_m() const { return shaft_diameter_m / 2; }
@@ -57,16 +65,20 @@ struct AugerMesh {
   TriMesh part_mesh(AugerPart p) const;
 };
 
-/// Read [auger] with range checks (outer > shaft, flight turns do not overlap, ...).
+/// Read [auger] with range checks (outer > shaft, flight turns do not overlap, ...): the one
+/// reader of [auger] (the geometry and auger.stl_file / auger.stl_scale).
 AugerGeometry read_auger(const Config& cfg);
 /// The watertight, tagged mesh.
 AugerMesh make_auger(const AugerGeometry& g);
 /// make_auger(g).mesh.
 TriMesh make_auger_mesh(const AugerGeometry& g);
-/// `auger.stl_file` when set (read with `auger.stl_scale`; its axis must already be +z with the
-/// tip at z = 0, which is not checked; every triangle is tagged kFlight because an STL carries no
-/// parts), else the parametric auger. A relative path is taken from the folder of the config
-/// file that set it, else from the working directory.
+/// `g.stl` when set (auger.stl_file read with auger.stl_scale; its axis must already be +z with
+/// the tip at z = 0, which is not checked; every triangle is tagged kFlight because an STL carries
+/// no parts), else the parametric auger. A relative path is taken from the folder of the config
+/// file that set it, else from the working directory; a missing file is an InputError naming
+/// auger.stl_file.
+AugerMesh load_auger_parts(const AugerGeometry& g);
+/// read_auger then load_auger_parts (commands that need the mesh alone).
 AugerMesh load_auger_parts(const Config& cfg);
 TriMesh load_auger(const Config& cfg);
 

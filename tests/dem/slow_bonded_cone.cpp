@@ -33,7 +33,7 @@ ConeResult run(std::vector<std::string> extra) {
   ScenarioOptions opt;
   opt.threads = 1;
   opt.quiet = true;
-  return simulate_cone(test_support::small_cone(sets), opt);
+  return simulate_cone(read_cone(test_support::small_cone(sets)), opt);
 }
 
 const std::vector<std::string> kBonds{

@@ -31,7 +31,7 @@ const ConeResult& small_result() {
     ScenarioOptions opt;
     opt.threads = 2;
     opt.quiet = true;
-    return simulate_cone(small_cone(), opt);
+    return simulate_cone(read_cone(small_cone()), opt);
   }();
   return r;
 }
@@ -68,12 +68,13 @@ TEST(ConeScenario, APreparedBedIsPushedAgainFromItsCsv) {
   opt.threads = 2;
   opt.quiet = true;
   opt.out_dir = dir;
-  const ConeResult first = simulate_cone(small_cone(), opt);
+  const ConeResult first = simulate_cone(read_cone(small_cone()), opt);
   ASSERT_TRUE(std::filesystem::is_regular_file(dir / "bed.csv"));
   EXPECT_TRUE(first.bed_csv.empty());
   opt.out_dir.clear();
   const std::string csv = (dir / "bed.csv").string();
-  const ConeResult again = simulate_cone(small_cone({"cone.bed_csv=\"" + csv + "\""}), opt);
+  const ConeResult again =
+      simulate_cone(read_cone(small_cone({"cone.bed_csv=\"" + csv + "\""})), opt);
   EXPECT_EQ(again.bed_csv, csv);
   EXPECT_EQ(again.spheres, first.spheres);
   EXPECT_EQ(again.particles, first.particles);
@@ -108,7 +109,7 @@ TEST(ConeScenario, UnitsAndSignOfTheConeIndex) {
   }
   EXPECT_GT(deepest, 0.0);
   EXPECT_GE(r.max_cone_index_kpa, deepest);
-  const nlohmann::json j = cone_summary(small_cone(), r);
+  const nlohmann::json j = cone_summary(read_cone(small_cone()), r);
   EXPECT_EQ(j["scenario"], "cone");
   ASSERT_EQ(j["cone_index_profile"].size(), r.samples.size());
   EXPECT_DOUBLE_EQ(j["cone_index_profile"].back()["cone_index_kpa"].get<double>(),
@@ -165,8 +166,8 @@ TEST(ConeScenario, PistonCompactionRaisesTheConeIndex) {
   ScenarioOptions opt;
   opt.threads = 2;
   opt.quiet = true;
-  const ConeResult c =
-      simulate_cone(small_cone({"cone.compaction_pressure_pa=20000", "cone.depth_m=0.02"}), opt);
+  const ConeResult c = simulate_cone(
+      read_cone(small_cone({"cone.compaction_pressure_pa=20000", "cone.depth_m=0.02"})), opt);
   const ConeResult& loose = small_result();
   EXPECT_EQ(loose.compaction_peak_pa, 0.0);
   EXPECT_EQ(loose.surface_z_settled_m, loose.surface_z_m);
@@ -212,10 +213,11 @@ TEST(ConeScenario, LowerLiftCompactedHarderIsStronger) {
   opt.threads = 2;
   opt.quiet = true;
   auto run = [&](const std::string& pressures) {
-    return simulate_cone(small_cone({"pairs.soil_soil.surface_energy_j_m2=5.85",
-                                     "soil.lifts.thickness_m=[0.04, 0.03]",
-                                     "soil.lifts.pressure_pa=" + pressures, "cone.depth_m=0.02"}),
-                         opt);
+    return simulate_cone(
+        read_cone(small_cone({"pairs.soil_soil.surface_energy_j_m2=5.85",
+                              "soil.lifts.thickness_m=[0.04, 0.03]",
+                              "soil.lifts.pressure_pa=" + pressures, "cone.depth_m=0.02"})),
+        opt);
   };
   const ConeResult c = run("[20000.0, 0.0]");
   const ConeResult u = run("[0.0, 0.0]");
@@ -266,13 +268,14 @@ TEST(ConeScenario, TheJkrConeIndexIsConvergedAtTheDefaultStepRule) {
     extra.insert(extra.begin(), paper.begin(), paper.end());
     return small_cone(extra);
   };
-  simulate_cone(with({"dem.jkr_adhesion_steps=0"}), opt);  // the bed, made at 25 % T_R
+  simulate_cone(read_cone(with({"dem.jkr_adhesion_steps=0"})), opt);  // the bed, made at 25 % T_R
   opt.out_dir.clear();
   const std::string bed = "cone.bed_csv=\"" + (dir / "bed.csv").string() + "\"";
   auto q = [](const ConeResult& r) { return mean_index_base_in(r, 0.015); };
-  const ConeResult paper_step = simulate_cone(with({bed, "dem.jkr_adhesion_steps=0"}), opt);
-  const ConeResult rule = simulate_cone(with({bed}), opt);
-  const ConeResult half = simulate_cone(with({bed, "dem.jkr_adhesion_steps=6"}), opt);
+  const ConeResult paper_step =
+      simulate_cone(read_cone(with({bed, "dem.jkr_adhesion_steps=0"})), opt);
+  const ConeResult rule = simulate_cone(read_cone(with({bed})), opt);
+  const ConeResult half = simulate_cone(read_cone(with({bed, "dem.jkr_adhesion_steps=6"})), opt);
   EXPECT_EQ(rule.step_constraint, "dem.jkr_adhesion_steps");
   EXPECT_NEAR(half.time_step_s, 0.5 * rule.time_step_s, 1e-15);
   ASSERT_GT(q(rule), 0.0);

@@ -52,7 +52,7 @@ TEST(ReposeScenarioSlow, CohesionlessSoilFlowsToAModerateSlope) {
 }
 
 TEST(ReposeScenarioSlow, PaperSurfaceEnergyGivesAStandingFace) {
-  const dem::ReposeRun r = dem::simulate_repose(reduced(5.85), 1, 1, true);
+  const dem::ReposeRun r = dem::simulate_repose(dem::read_repose(reduced(5.85)), 1, 1, true);
   EXPECT_TRUE(r.standing_face);
   EXPECT_LT(r.outflow_fraction, 0.01);
   EXPECT_GT(r.angle.angle_deg, 60.0);

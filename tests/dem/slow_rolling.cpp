@@ -28,7 +28,7 @@ double deep_mean_torque_nm(double dt) {
   ScenarioOptions opt;
   opt.threads = 2;
   opt.quiet = true;
-  const DrillResult r = simulate_drill(cfg, opt);
+  const DrillResult r = simulate_drill(read_drill(cfg), opt);
   double sum = 0;
   int n = 0;
   for (const DrillSample& s : r.samples)

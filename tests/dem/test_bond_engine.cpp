@@ -455,8 +455,10 @@ TEST(BondEngine, BondedDrillBreaksBondsAndReportsThemByDepth) {
   opt.quiet = true;
   const Config loose_cfg = test_support::small_drill(cache, soil);
   const Config bonded_cfg = test_support::small_drill(cache, bonded_sets);
-  const auto loose = drill_summary(loose_cfg, simulate_drill(loose_cfg, opt));
-  const auto bonded = drill_summary(bonded_cfg, simulate_drill(bonded_cfg, opt));
+  const auto loose =
+      drill_summary(read_drill(loose_cfg), simulate_drill(read_drill(loose_cfg), opt));
+  const auto bonded =
+      drill_summary(read_drill(bonded_cfg), simulate_drill(read_drill(bonded_cfg), opt));
   EXPECT_EQ(loose["bonds_formed"], 0);
   EXPECT_EQ(loose["time_step_constraint"], "dem.jkr_adhesion_steps");  // the paper's JKR soil
   const auto formed = bonded["bonds_formed"].get<std::size_t>();

@@ -26,7 +26,7 @@ TEST(ConeScenario, InputErrorsNameTheKey) {
   opt.quiet = true;
   auto message = [&](std::vector<std::string> extra) {
     try {
-      simulate_cone(small_cone(std::move(extra)), opt);
+      simulate_cone(read_cone(small_cone(std::move(extra))), opt);
     } catch (const InputError& e) {
       return std::string(e.what());
     }

@@ -52,7 +52,7 @@ TEST(DrillScenario, SmallCaseSignsUnitsAndZeroBeforeContact) {
   opt.threads = 1;
   opt.quiet = true;
   opt.out_dir = out;
-  const DrillResult r = simulate_drill(cfg, opt);
+  const DrillResult r = simulate_drill(read_drill(cfg), opt);
   ASSERT_GT(r.spheres, 200u);
   ASSERT_FALSE(r.samples.empty());
   // Highest particle top above the measured surface: no sample before the tip reaches it can
@@ -74,7 +74,7 @@ TEST(DrillScenario, SmallCaseSignsUnitsAndZeroBeforeContact) {
   EXPECT_NEAR(top, 0.018,
               0.0015);  // the run ends at the target depth (one sample interval of feed)
   // Signs (PHYSICS.md): the soil resists the rotation (M > 0, Fx > 0) and pushes the auger back up.
-  const nlohmann::json sum = drill_summary(cfg, r);
+  const nlohmann::json sum = drill_summary(read_drill(cfg), r);
   EXPECT_GT(sum["mean_torque_nm"].get<double>(), 0.0);
   EXPECT_GT(sum["max_torque_nm"].get<double>(), 0.0);
   EXPECT_GT(sum["max_fx_n"].get<double>(), 0.0);
@@ -95,8 +95,8 @@ TEST(DrillScenario, SmallCaseSignsUnitsAndZeroBeforeContact) {
   // The bed is cached: a second run at another speed reuses it; another radius does not.
   double made = 0;
   bool cached = false;
-  const auto again =
-      prepare_bed(small_drill(cache, {"drill.speed_rpm=300"}), 1, 1, true, made, cached);
+  const auto again = prepare_bed(read_drill(small_drill(cache, {"drill.speed_rpm=300"})), 1, 1,
+                                 true, made, cached);
   EXPECT_TRUE(cached);
   EXPECT_EQ(again, r.bed_csv);
   EXPECT_EQ(made, 0.0);
@@ -466,7 +466,7 @@ TEST(DrillScenario, DefaultClumpBedIsMadeAndLevelled) {
        "drill.settle_s=0.3", "drill.bed_cache_dir=\"" + cache.string() + "\""});
   double made = 0;
   bool cached = true;
-  const auto path = prepare_bed(cfg, 1, 1, true, made, cached);
+  const auto path = prepare_bed(read_drill(cfg), 1, 1, true, made, cached);
   EXPECT_FALSE(cached);
   EXPECT_GT(made, 0.0);
   ASSERT_TRUE(std::filesystem::exists(path));
@@ -492,7 +492,7 @@ TEST(DrillScenario, LiftsReachTheBedPreparation) {
     extra.insert(extra.end(), lifts.begin(), lifts.end());
     double made = 0;
     bool cached = true;
-    const auto path = prepare_bed(small_drill(cache, extra), 1, 1, true, made, cached);
+    const auto path = prepare_bed(read_drill(small_drill(cache, extra)), 1, 1, true, made, cached);
     EXPECT_FALSE(cached);
     const io::CsvTable t = io::read_csv(path);
     const auto x = t.numbers("x"), y = t.numbers("y"), z = t.numbers("z"), r = t.numbers("radius");
@@ -566,7 +566,7 @@ TEST(DrillScenario, DwellAndWithdrawPhasesAndParaViewLoads) {
   opt.threads = 1;
   opt.quiet = true;
   opt.out_dir = out;
-  const DrillResult r = simulate_drill(cfg, opt);
+  const DrillResult r = simulate_drill(read_drill(cfg), opt);
   ASSERT_FALSE(r.samples.empty());
   int last = -1;
   double dwell_depth_lo = 1, dwell_depth_hi = -1;
@@ -601,7 +601,7 @@ TEST(DrillScenario, DwellAndWithdrawPhasesAndParaViewLoads) {
   for (const auto& p : r.phases) steps += p.steps;
   EXPECT_EQ(steps, r.steps);
   EXPECT_NEAR(static_cast<double>(r.phases[2].steps) * r.time_step_s, 0.03, r.time_step_s);
-  const nlohmann::json sum = drill_summary(cfg, r);
+  const nlohmann::json sum = drill_summary(read_drill(cfg), r);
   for (const char* p : {"approach", "cutting", "dwell", "withdraw"}) {
     ASSERT_TRUE(sum["phases"].contains(p)) << p;
     EXPECT_TRUE(sum["phases"][p].contains("mean_torque_nm"));
@@ -666,7 +666,7 @@ TEST(DrillScenario, StartsClearOfASphereStandingAboveTheSurface) {
   ScenarioOptions opt;
   opt.threads = 1;
   opt.quiet = true;
-  const DrillResult res = simulate_drill(cfg, opt);
+  const DrillResult res = simulate_drill(read_drill(cfg), opt);
   EXPECT_NEAR(res.surface_z_m, 2 * r, 1e-3);
   ASSERT_FALSE(res.samples.empty());
   // The tip starts above the standing sphere's top (4 r = 12 mm, 6 mm above the surface), not
@@ -700,7 +700,7 @@ TEST(DrillScenario, ABedCacheFileWithBadRowsIsRefusedNamingTheRow) {
   const auto dir = temp_dir("badcache");
   double made = 0;
   bool cached = false;
-  const auto bed = prepare_bed(small_drill(dir), 1, 1, true, made, cached);
+  const auto bed = prepare_bed(read_drill(small_drill(dir)), 1, 1, true, made, cached);
   std::ifstream in(bed);
   std::string header, first, rest, line;
   std::getline(in, header);
@@ -735,7 +735,7 @@ TEST(DrillScenario, ABedCacheFileWithBadRowsIsRefusedNamingTheRow) {
     opt.threads = 1;
     opt.quiet = true;
     try {
-      simulate_drill(small_drill(dir, {"drill.bed_csv=\"" + bad.string() + "\""}), opt);
+      simulate_drill(read_drill(small_drill(dir, {"drill.bed_csv=\"" + bad.string() + "\""})), opt);
       ADD_FAILURE() << "accepted column " << column << " = " << value;
     } catch (const InputError& e) {
       // The CSV reader names the line of a non-number ("bad.csv:2:"), the bed checks its row.

@@ -19,10 +19,10 @@ Config reduced() {
 TEST(ReposeScenario, RefusesBadInput) {
   Config cfg = reduced();
   cfg.set("repose.clump_weights=[1.0, 1.0]");
-  EXPECT_THROW(dem::simulate_repose(cfg, 1, 1, true), InputError);
+  EXPECT_THROW(dem::simulate_repose(dem::read_repose(cfg), 1, 1, true), InputError);
   Config big = reduced();
   big.set("repose.radius_m=0.05");
-  EXPECT_THROW(dem::simulate_repose(big, 1, 1, true), InputError);
+  EXPECT_THROW(dem::simulate_repose(dem::read_repose(big), 1, 1, true), InputError);
 }
 
 }  // namespace

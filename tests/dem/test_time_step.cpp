@@ -146,19 +146,19 @@ TEST(ChooseTimeStep, ConeAndDrillUseTheRuleWithTheSoilsPairs) {
   const Config cfg = Config::defaults();
   const SoilSpec soil = read_soil(cfg);
   const double t_r = soil_rayleigh_step_s(soil);
-  const ChosenStep cone = cone_time_step(cfg);
+  const ChosenStep cone = cone_time_step(read_cone(cfg));
   EXPECT_EQ(cone.constraint, "dem.jkr_adhesion_steps");
   EXPECT_LT(cone.dt_s, 0.25 * t_r);
   EXPECT_GT(cone.dt_s, 0.08 * t_r);
-  const ChosenStep drill = drill_time_step(cfg, soil);
+  const ChosenStep drill = drill_time_step(read_drill(cfg));
   EXPECT_EQ(drill.dt_s, cone.dt_s);  // same soil, same smallest contact
   // Without cohesion both are the plain fraction.
   const Config loose = Config::load(std::nullopt, {"pairs.soil_soil.surface_energy_j_m2=0"});
-  EXPECT_EQ(cone_time_step(loose).constraint, "dem.time_step_fraction");
-  EXPECT_EQ(cone_time_step(loose).dt_s, 0.25 * soil_rayleigh_step_s(read_soil(loose)));
+  EXPECT_EQ(cone_time_step(read_cone(loose)).constraint, "dem.time_step_fraction");
+  EXPECT_EQ(cone_time_step(read_cone(loose)).dt_s, 0.25 * soil_rayleigh_step_s(read_soil(loose)));
   // The limit off by key.
   const Config off = Config::load(std::nullopt, {"dem.jkr_adhesion_steps=0"});
-  EXPECT_EQ(drill_time_step(off, read_soil(off)).constraint, "dem.time_step_fraction");
+  EXPECT_EQ(drill_time_step(read_drill(off)).constraint, "dem.time_step_fraction");
 }
 
 }  // namespace
