@@ -22,6 +22,7 @@
 #include <map>
 #include <numbers>
 
+#include "core/config.hpp"
 #include "core/error.hpp"
 
 namespace auger::meshes {

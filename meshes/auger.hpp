@@ -11,9 +11,12 @@
 #include <string>
 #include <vector>
 
-#include "core/config.hpp"
 #include "meshes/helicoid.hpp"
 #include "meshes/trimesh.hpp"
+
+namespace auger {
+class Config;
+}
 
 namespace auger::meshes {
 
