@@ -33,10 +33,6 @@ spdlog::logger& cone_log() {  // stderr: stdout is reserved for --json
   return *log;
 }
 
-constexpr double kGuardMargin_m = 0.5;  // instability guard box beyond the bin
-constexpr double kBinInnerFraction =
-    0.8;  // the surface is measured inside 0.8 R (away from the wall)
-constexpr int kProgressEverySteps = 200;
 constexpr double kPaPerKpa = 1e3;
 void add_bin(Simulation& sim, const ConeSettings& c, double height_m, int wall_material) {
   add_cylinder_bin(sim, c.bin_radius_m, height_m, wall_material);
@@ -137,14 +133,11 @@ ConeResult simulate_cone(const ConeSettings& c, const ScenarioOptions& opt) {
       std::max({c.bin_height_m, want.column_height_m + 4 * c.soil.radius_m, tool_top});
 
   SimulationSettings settings = c.run.dem.engine(dt);
-  settings.domain_lo_m =
-      Vector3(-c.bin_radius_m - kGuardMargin_m, -c.bin_radius_m - kGuardMargin_m, -kGuardMargin_m);
-  settings.domain_hi_m = Vector3(c.bin_radius_m + kGuardMargin_m, c.bin_radius_m + kGuardMargin_m,
-                                 top + kGuardMargin_m);
+  set_bin_guard_box(settings, c.bin_radius_m, top);
   Simulation sim(settings);
   const int wall = sim.add_material(c.wall);
   const SoilMaterials mats = add_soil_materials(sim, c.soil, wall, c.wall_pair);
-  const BedBin bin{c.bin_radius_m, wall, top + 0.5 * kGuardMargin_m};
+  const BedBin bin{c.bin_radius_m, wall, top + 0.5 * kBinGuardMargin_m};
   const auto t0 = Clock::now();
   BedBuild bed;
   if (c.bed_csv.empty()) {

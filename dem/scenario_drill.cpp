@@ -41,11 +41,6 @@ spdlog::logger& drill_log() {
   return *log;
 }
 
-constexpr double kGuardMargin_m = 0.5;  // instability guard box beyond the bin
-constexpr double kBinInnerFraction =
-    0.8;  // the surface is measured inside 0.8 R (away from the wall)
-constexpr int kProgressEverySteps = 200;
-
 /// Everything that shapes a settled bed: [soil] (with its [soil.lifts] and bands), [materials],
 /// [pairs], [dem], the bin, the settle time, the time step, the seed and the fill method (the
 /// auger, speed and feed do not). The lifts' piston is of the wall material and pair (in the key).
@@ -67,10 +62,7 @@ std::string bed_key_text(const DrillSettings& d, std::uint64_t seed, double dt) 
 std::unique_ptr<Simulation> new_simulation(const DrillSettings& d, double dt, double top_m,
                                            int& wall_material, SoilMaterials& mats) {
   SimulationSettings settings = d.run.dem.engine(dt);
-  settings.domain_lo_m =
-      Vector3(-d.bin_radius_m - kGuardMargin_m, -d.bin_radius_m - kGuardMargin_m, -kGuardMargin_m);
-  settings.domain_hi_m = Vector3(d.bin_radius_m + kGuardMargin_m, d.bin_radius_m + kGuardMargin_m,
-                                 top_m + kGuardMargin_m);
+  set_bin_guard_box(settings, d.bin_radius_m, top_m);
   auto sim = std::make_unique<Simulation>(settings);
   wall_material = sim->add_material(d.wall);
   mats = add_soil_materials(*sim, d.soil, wall_material, d.wall_pair);
@@ -140,8 +132,8 @@ std::filesystem::path prepare_bed(const DrillSettings& d, std::uint64_t seed, in
   SoilMaterials mats;
   auto sim = new_simulation(d, dt, top, wall, mats);
   const BedBuild bed =
-      build_bed(*sim, d.soil, mats, BedBin{d.bin_radius_m, wall, top + 0.5 * kGuardMargin_m}, seed,
-                d.settle_s, quiet, "drill bed", [&] { add_bin(*sim, d, top, wall); });
+      build_bed(*sim, d.soil, mats, BedBin{d.bin_radius_m, wall, top + 0.5 * kBinGuardMargin_m},
+                seed, d.settle_s, quiet, "drill bed", [&] { add_bin(*sim, d, top, wall); });
   if (!quiet)
     for (std::size_t k = 0; k < bed.lifts.size(); ++k)
       drill_log().info(

@@ -21,6 +21,21 @@ class Config;
 
 namespace auger::dem {
 
+// ---- the soil-bin scenarios (drill, cone): one place for their shared rules
+/// The instability guard's box reaches this far beyond the bin's wall, floor and top, m.
+inline constexpr double kBinGuardMargin_m = 0.5;
+/// Surface height and packing are measured inside this fraction of the bin radius (wall effect).
+inline constexpr double kBinInnerFraction = 0.8;
+/// Progress is reported every this many steps.
+inline constexpr int kProgressEverySteps = 200;
+
+/// The guard box of a bin of radius `bin_radius_m` whose contents reach `top_m`.
+inline void set_bin_guard_box(SimulationSettings& s, double bin_radius_m, double top_m) {
+  const double r = bin_radius_m + kBinGuardMargin_m;
+  s.domain_lo_m = Vector3(-r, -r, -kBinGuardMargin_m);
+  s.domain_hi_m = Vector3(r, r, top_m + kBinGuardMargin_m);
+}
+
 struct ScenarioOptions {
   int threads = 1;
   std::uint64_t seed = 1;
