@@ -604,6 +604,7 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   bond_index_valid_ = false;
   update_pair_range();  // recomputes the ranges for the restored largest radius
   list_valid_ = valid != 0;
+  far_valid_ = false;
   clump_index_valid_ = false;
 }
 

@@ -2,6 +2,7 @@
 // Private to the engine's translation units (dem/sim_*.cpp, dem/checkpoint.cpp): what several of
 // them share and the hot loops need inline: the parallel threshold, the per-step wall data of the
 // fused pair loop, the clump loop. Not part of the public interface (dem/simulation.hpp).
+#include <cstdint>
 #include <vector>
 
 #include "dem/simulation.hpp"
@@ -29,6 +30,9 @@ struct Simulation::WallStep {
   std::vector<Vector3> plane_reaction, plane_point;
   std::vector<Vector3> cylinder_force, cylinder_torque;  // per thread × cylinder
   std::vector<MeshFrame> frames;
+  const std::uint8_t* far = nullptr;       // Simulation::far_from_walls_, or null: check every wall
+  std::vector<std::uint8_t> plane_moving;  // per plane: moving (never skipped)
+  bool any_plane_moving = false;
 };
 
 template <class F>

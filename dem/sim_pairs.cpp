@@ -44,6 +44,7 @@ void Simulation::rebuild(bool resort) {
   list_.build(s_, grid_, extra);
   if (!old.offsets.empty()) list_.carry_history(old, new_index);
   x_ref_ = s_.x;
+  far_valid_ = false;
   list_valid_ = true;
   ++rebuilds_;
 }

@@ -84,6 +84,60 @@ void Simulation::wall_prepare(WallStep& w, int nthreads) {
     const auto& mo = meshes_[m].motion;
     w.frames[m] = {mo.rotation(t), mo.axis_point_m, mo.axis_point(t)};
   }
+  w.plane_moving.resize(np);
+  w.any_plane_moving = false;
+  for (std::size_t p = 0; p < np; ++p) {
+    w.plane_moving[p] = planes_[p].motion.moving() ? 1 : 0;
+    if (w.plane_moving[p]) w.any_plane_moving = true;
+  }
+  w.far = update_far_from_walls() ? far_from_walls_.data() : nullptr;
+}
+
+bool Simulation::update_far_from_walls() {
+  const int n = static_cast<int>(s_.size());
+  if (!list_valid_ || static_cast<int>(x_ref_.size()) != n) return false;
+  // What the flags depend on besides x_ref_: every static plane's point and normal, every
+  // cylinder, the skin and the wall range. A moving plane is never skipped, so only its being
+  // moving counts.
+  std::vector<double> key;
+  key.reserve(2 + 7 * planes_.size() + 5 * cylinders_.size());
+  key.push_back(settings_.skin_m);
+  key.push_back(max_wall_range_m_);
+  for (const auto& p : planes_) {
+    const bool moving = p.motion.moving();
+    const Vector3 point = p.point_m + p.motion.displacement(time_s_);
+    key.push_back(moving ? 1.0 : 0.0);
+    for (int k = 0; k < 3; ++k) key.push_back(moving ? 0.0 : point[k]);
+    for (int k = 0; k < 3; ++k) key.push_back(moving ? 0.0 : p.normal[k]);
+  }
+  for (const auto& c : cylinders_) {
+    for (double v : {c.axis_x_m, c.axis_y_m, c.radius_m, c.z_lo_m, c.z_hi_m}) key.push_back(v);
+  }
+  if (far_valid_ && key == far_walls_key_ && static_cast<int>(far_from_walls_.size()) == n)
+    return true;
+  far_walls_key_ = std::move(key);
+  far_from_walls_.assign(n, 0);
+  // Reach: half the skin (the most a sphere moves before the next rebuild), the wall range
+  // (JKR walls hold beyond touching) and a nanometre for round-off.
+  const double reach = 0.5 * settings_.skin_m + max_wall_range_m_ + 1e-9;
+  const double t = time_s_;
+#pragma omp parallel for schedule(static) if (n >= kMinParallelSpheres)
+  for (int i = 0; i < n; ++i) {
+    const Vector3 x = x_ref_[i];
+    const double lim = s_.radius[i] + reach;
+    bool far = true;
+    for (const auto& p : planes_) {
+      if (p.motion.moving()) continue;
+      if ((x - (p.point_m + p.motion.displacement(t))).dot(p.normal) <= lim) far = false;
+    }
+    for (const auto& c : cylinders_) {
+      const double dx = x.x() - c.axis_x_m, dy = x.y() - c.axis_y_m;
+      if (std::abs(c.radius_m - std::sqrt(dx * dx + dy * dy)) <= lim) far = false;
+    }
+    far_from_walls_[i] = far ? 1 : 0;
+  }
+  far_valid_ = true;
+  return true;
 }
 
 void Simulation::wall_forces() {
@@ -173,7 +227,11 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
       auto entry_of = [&](int wid) -> const WallContact* {
         return old != old_end && old->sphere == i && old->wall == wid ? old++ : nullptr;
       };
-      for (std::size_t p = 0; p < np; ++p) {
+      // Far from every static plane and cylinder (update_far_from_walls) and no entry held:
+      // those walls would give nothing, only the moving planes are checked.
+      const bool far = ws.far && ws.far[i] && !(old != old_end && old->sphere == i);
+      for (std::size_t p = 0; p < (far && !ws.any_plane_moving ? 0 : np); ++p) {
+        if (far && !ws.plane_moving[p]) continue;
         const PlaneWall& wall = planes_[p];
         const WallContact* had = entry_of(static_cast<int>(p));
         const double overlap = ri - (xi - plane_point[p]).dot(wall.normal);
@@ -189,7 +247,7 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
           plane_reaction[th * np + p] -= fo;
         if (h.touching) out.push_back({i, static_cast<int>(p), h});
       }
-      for (std::size_t c = 0; c < ncyl; ++c) {
+      for (std::size_t c = 0; c < (far ? 0 : ncyl); ++c) {
         // The radial distance of the centre from the axis: the wall is the nearest point of the
         // surface, on the centre's side (dem/walls.hpp).
         const CylinderWall& wall = cylinders_[c];

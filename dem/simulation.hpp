@@ -195,6 +195,10 @@ class Simulation {
   void wall_prepare(WallStep& w, int nthreads);
   void wall_range(WallStep& w, int lo, int hi, int thread);
   void wall_finish(WallStep& w);
+  /// Keep far_from_walls_ current (WallStep::far): recomputed after a rebuild, a checkpoint
+  /// load, or when a static plane or cylinder changed (compared with the geometry it was made
+  /// for). Returns false when there is no valid reference (no list yet).
+  bool update_far_from_walls();
   /// Fused first half for free spheres only: kick, drift and the displacement check in one
   /// pass. Returns true when the list must be rebuilt.
   bool first_half_fused();
@@ -258,6 +262,13 @@ class Simulation {
     double normal_force_n, sliding_speed_m_s;
   };
   std::vector<std::vector<MeshContact>> mesh_history_;
+  // Per sphere slot: 1 when no static plane or cylinder is within r + skin/2 + the wall range of
+  // its position at the last rebuild (x_ref_), so it cannot touch one before the next rebuild
+  // (every sphere stays within skin/2 of x_ref_ until then) and wall_range skips those walls for
+  // it. Valid for the static-wall geometry far_walls_key_ and until the next rebuild.
+  std::vector<std::uint8_t> far_from_walls_;
+  std::vector<double> far_walls_key_;
+  bool far_valid_ = false;
 
   // Clump → member spheres (CSR, ascending slot), rebuilt after a re-sort or a new clump.
   std::vector<int> clump_member_start_, clump_members_;

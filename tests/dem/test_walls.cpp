@@ -23,10 +23,16 @@ struct WallCase {
   int soil = 0, steel = 0;
 };
 
-WallCase make_sim(double restitution, double friction) {
+/// Δt = 1e-5 s, no gravity.
+SimulationSettings wall_settings() {
   SimulationSettings st;
   st.time_step_s = 1e-5;
   st.gravity_m_s2 = Vector3::Zero();
+  return st;
+}
+
+WallCase make_sim(double restitution, double friction,
+                  const SimulationSettings& st = wall_settings()) {
   WallCase s;
   s.sim = std::make_unique<Simulation>(st);
   s.soil = s.sim->add_material(Material{"soil", 1e6, 0.35, 1570});
@@ -157,15 +163,10 @@ namespace {
 /// 12 spheres sliding along the bin's wall on its floor under gravity, the wall holding them on
 /// their circle, apart from each other (so each sphere's force is its walls' alone).
 WallCase sliding_ring(int sort_interval_steps = 1000) {
-  SimulationSettings st;
-  st.time_step_s = 1e-5;
+  SimulationSettings st = wall_settings();
+  st.gravity_m_s2 = SimulationSettings{}.gravity_m_s2;
   st.sort_interval_steps = sort_interval_steps;
-  WallCase s;
-  s.sim = std::make_unique<Simulation>(st);
-  s.soil = s.sim->add_material(Material{"soil", 1e6, 0.35, 1570});
-  s.steel = s.sim->add_material(Material{"steel", 7.94e10, 0.3, 7850});
-  s.sim->set_pair(s.soil, s.soil, PairProperties{0.5, 0.5, 0.0, 0.0});
-  s.sim->set_pair(s.soil, s.steel, PairProperties{0.3, 0.5, 0.0, 0.0});
+  WallCase s = make_sim(0.3, 0.5, st);
   add_cylinder_bin(*s.sim, kBinRadius_m, 0.2, s.steel);
   for (int k = 0; k < 12; ++k) {
     const double phi = 2 * std::numbers::pi * k / 12;
@@ -266,4 +267,54 @@ TEST(CylinderWall, RefusesABadRadiusOrHeight) {
   w = bin_wall(s.steel);
   w.z_hi_m = w.z_lo_m;
   EXPECT_THROW(s.sim->add_cylinder(w), InputError);
+}
+
+TEST(StaticWalls, SpheresFarFromThemAtTheListBuildStillHitThemBeforeTheNextBuild) {
+  // wall_range skips the static planes and cylinders for a sphere that was more than r + skin/2
+  // from all of them at the last list build (Simulation::update_far_from_walls). Spheres start
+  // at many distances from the floor and the bin wall, moving at them fast with a wide skin, so
+  // many cross that reach between two builds: every step in which one overlaps a wall, the
+  // wall must push it (forces come only from walls here: the spheres are far apart).
+  SimulationSettings st = wall_settings();
+  st.skin_m = 0.003;  // a sphere at 2 m/s moves skin/2 in 75 steps
+  // Restitution 1 (no damping): the wall's force on an overlapping sphere is the Hertz push.
+  WallCase s = make_sim(1.0, 0.5, st);
+  PlaneWall floor;
+  floor.name = "floor";
+  floor.material = s.steel;
+  s.sim->add_plane(floor);
+  s.sim->add_cylinder(bin_wall(s.steel));
+  const int n = 12;
+  for (int k = 0; k < n; ++k) {
+    const double gap = 1e-4 + 4e-4 * k;  // surface gap at the start, m
+    const double y = -0.08 + 0.013 * k;
+    s.sim->add_sphere(Vector3(0, y, kSphereRadius_m + gap), kSphereRadius_m, s.soil,
+                      Vector3(0, 0, -2.0));
+    s.sim->add_sphere(Vector3(kBinRadius_m - kSphereRadius_m - gap, 0.0, 0.02 + 0.012 * k),
+                      kSphereRadius_m, s.soil, Vector3(2.0, 0, 0));
+  }
+  int overlapping_steps = 0;
+  for (int step = 0; step < 600; ++step) {
+    s.sim->step();
+    const auto& sp = s.sim->spheres();
+    for (std::size_t i = 0; i < sp.size(); ++i) {
+      const double floor_overlap = kSphereRadius_m - sp.x[i].z();
+      const double wall_overlap =
+          kSphereRadius_m - (kBinRadius_m - std::hypot(sp.x[i].x(), sp.x[i].y()));
+      if (floor_overlap > 0) {
+        ++overlapping_steps;
+        ASSERT_GT(sp.f[i].z(), 0.0) << "sphere " << i << " step " << step;
+      }
+      if (wall_overlap > 0) {
+        ++overlapping_steps;
+        ASSERT_LT(sp.f[i].x(), 0.0) << "sphere " << i << " step " << step;
+      }
+    }
+  }
+  EXPECT_GT(overlapping_steps, 2 * n);  // every sphere reached its wall
+  const auto& sp = s.sim->spheres();    // slots are re-sorted: the id says which one it is
+  for (std::size_t i = 0; i < sp.size(); ++i) {
+    const Vector3 v = sp.v[i];
+    EXPECT_GT(sp.id[i] % 2 == 0 ? v.z() : -v.x(), 0.3) << "sphere " << sp.id[i] << " bounced back";
+  }
 }
