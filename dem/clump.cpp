@@ -88,21 +88,49 @@ std::vector<ClumpTemplate> seed_paper_templates(double radius_m) {
   return out;
 }
 
+/// sin x and cos x. For |x| ≤ 0.1 (a clump's half rotation angle per step is far smaller) by
+/// their Taylor series in Horner form, to x⁷ and x⁸ for |x| ≤ 0.02 (truncation error below
+/// x⁹/9! < 2e-21) and to x¹¹ and x¹² up to 0.1 (below x¹³/13! < 2e-23): well under an ulp, so
+/// the result is within an ulp or two of libm's and costs a few multiplications instead of a
+/// library call (the five rotations of a step are a chain: their latency is the cost);
+/// larger |x| goes to libm.
+void small_angle_sincos(double x, double& s, double& c) {
+  const double ax = std::abs(x);
+  const double x2 = x * x;
+  if (ax <= 0.02) {
+    s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040))));
+    c = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320))));
+    return;
+  }
+  if (!(ax <= 0.1)) {
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  s = x * (1.0 + x2 * (-1.0 / 6 +
+                       x2 * (1.0 / 120 +
+                             x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800))))));
+  c = 1.0 +
+      x2 * (-0.5 + x2 * (1.0 / 24 +
+                         x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 +
+                                                                      x2 * (1.0 / 479001600))))));
+}
+
 namespace {
 /// Rotate the body by angle θ about its own principal axis k (body frame): q ← q · R_k(θ), and
 /// the body components of the (fixed) world momentum the opposite way, l ← R_k(−θ) l.
-/// Written out for a rotation about a coordinate axis, with the same sines, cosines and products
-/// Eigen forms for q · Quaterniond(AngleAxisd(θ, e_k)) and AngleAxisd(−θ, e_k) * l (the terms it
-/// adds are exact zeros, and a sum of two terms does not depend on their order): the result is
-/// the same to the bit, without the general quaternion product and the 3 × 3 matrix.
-void principal_rotation(Eigen::Quaterniond& q, Vector3& l_body, const Vector3& inertia, int k,
-                        double dt) {
+/// Written out for a rotation about a coordinate axis (the terms the general quaternion product
+/// and the 3 × 3 matrix would add are exact zeros). One sine and cosine, of θ/2.
+template <int k>
+inline void principal_rotation(Eigen::Quaterniond& q, Vector3& l_body, const Vector3& inertia,
+                               double dt) {
   if (inertia[k] <= 0) return;
   const double theta = dt * l_body[k] / inertia[k];
-  const int a = (k + 1) % 3, b = (k + 2) % 3;  // the other two axes, cyclic
+  constexpr int a = (k + 1) % 3, b = (k + 2) % 3;  // the other two axes, cyclic
   // q · (cos θ/2, sin θ/2 e_k)
   const double half = 0.5 * theta;
-  const double ch = std::cos(half), sh = std::sin(half);
+  double ch, sh;
+  small_angle_sincos(half, sh, ch);
   const double qw = q.w();
   const double qv[3] = {q.x(), q.y(), q.z()};
   double out[3];
@@ -111,8 +139,9 @@ void principal_rotation(Eigen::Quaterniond& q, Vector3& l_body, const Vector3& i
   out[b] = qv[b] * ch - qv[a] * sh;
   q = Eigen::Quaterniond(qw * ch - qv[k] * sh, out[0], out[1], out[2]);
   // R_k(φ) with φ = −θ: the diagonal entry on the axis is (1 − cos φ) + cos φ, as Eigen's.
-  const double phi = -theta;
-  const double c = std::cos(phi), s = std::sin(phi);
+  // cos φ and sin φ from the half angle's (one sincos per rotation, not two):
+  // cos θ = 1 − 2 sin²(θ/2), sin(−θ) = −2 sin(θ/2) cos(θ/2).
+  const double c = 1.0 - 2.0 * sh * sh, s = -2.0 * sh * ch;
   const double la = l_body[a], lb = l_body[b];
   l_body[k] = ((1.0 - c) + c) * l_body[k];
   l_body[a] = c * la - s * lb;
@@ -123,11 +152,11 @@ void principal_rotation(Eigen::Quaterniond& q, Vector3& l_body, const Vector3& i
 void rotate_free(Eigen::Quaterniond& q, const Vector3& angular_momentum_world,
                  const Vector3& inertia, double dt) {
   Vector3 l_body = q.conjugate() * angular_momentum_world;
-  principal_rotation(q, l_body, inertia, 0, 0.5 * dt);
-  principal_rotation(q, l_body, inertia, 1, 0.5 * dt);
-  principal_rotation(q, l_body, inertia, 2, dt);
-  principal_rotation(q, l_body, inertia, 1, 0.5 * dt);
-  principal_rotation(q, l_body, inertia, 0, 0.5 * dt);
+  principal_rotation<0>(q, l_body, inertia, 0.5 * dt);
+  principal_rotation<1>(q, l_body, inertia, 0.5 * dt);
+  principal_rotation<2>(q, l_body, inertia, dt);
+  principal_rotation<1>(q, l_body, inertia, 0.5 * dt);
+  principal_rotation<0>(q, l_body, inertia, 0.5 * dt);
   q.normalize();
 }
 

@@ -20,6 +20,10 @@ ClumpMassProperties clump_mass_properties(const ClumpTemplate& t, int cells_per_
 /// and a regular tetrahedron (4), all with edge `radius_m`.
 std::vector<ClumpTemplate> seed_paper_templates(double radius_m);
 
+/// sin x and cos x for the clump rotation: Taylor polynomials for |x| ≤ 0.1 (within an ulp or
+/// two of std::sin and std::cos, no library call), libm beyond.
+void small_angle_sincos(double x, double& s, double& c);
+
 /// Free rigid rotation over `dt` with the symplectic splitting of Dullweber, Leimkuhler and
 /// McLachlan (J. Chem. Phys. 107, 1997): exact rotations about the principal axes in the order
 /// x(dt/2) y(dt/2) z(dt) y(dt/2) x(dt/2). The world angular momentum is unchanged (it is

@@ -177,12 +177,14 @@ struct EepaNormal {
 /// Viscoelastic damping of EDEM/LIGGGHTS Hertz–Mindlin: c = 2 sqrt(5/6) (−β) sqrt(S m*), with
 /// S = S_n = 2 E* a (normal) or S_t = 8 G* a (tangential). With this β the normal impact
 /// restitution equals e (tests/dem/test_contact_impact.cpp).
+/// Both coefficients come from one square root: c_t = c_n sqrt(S_t / S_n) = c_n sqrt(4 G* / E*),
+/// the constant ratio PairConstants::tangential_damping_ratio.
 struct ViscoelasticDamping {
   double normal_coefficient(const PairConstants& pc, double a, double m_star) const {
     return pc.damping_factor * std::sqrt(2.0 * pc.e_star_pa * a * m_star);
   }
   double tangential_coefficient(const PairConstants& pc, double a, double m_star) const {
-    return pc.damping_factor * std::sqrt(8.0 * pc.g_star_pa * a * m_star);
+    return normal_coefficient(pc, a, m_star) * pc.tangential_damping_ratio;
   }
 };
 
@@ -279,7 +281,7 @@ inline ContactResult evaluate(const Model& model, const PairConstants& pc, const
   const double c_n = model.damping.normal_coefficient(pc, a, g.m_star_kg);
   const double fn = ns.elastic_force_n - c_n * k.v_n;
   const double limit = std::abs(ns.elastic_force_n + 2.0 * ns.pulloff_force_n);
-  const double c_t = model.damping.tangential_coefficient(pc, a, g.m_star_kg);
+  const double c_t = c_n * pc.tangential_damping_ratio;  // = damping.tangential_coefficient
   const Vec3 ft = model.tangential(pc, g, k, a, limit, c_t, h, dt_s);
   r.active = true;
   r.force_on_i = fn * g.n + ft;
@@ -343,8 +345,10 @@ struct RollingTorques {
 ///   k_r = 2.25 S_n μr² R*² (S_n = 2 E* a), c_r = η_r 2 sqrt(I_r k_r),
 ///   1/I_r = 1/(I_i + m_i l_i²) + 1/(I_j + m_j l_j²); |k_r θ_r| ≤ μr F R* (plastic: θ_r rescaled,
 ///   damping dropped), |M| ≤ μr F R*.
-inline RollingTorques rolling_torques(const PairConstants& pc, const RollingContact& c,
-                                      const ContactResult& r, ContactHistory& h, double dt_s) {
+[[gnu::always_inline]] inline RollingTorques rolling_torques(const PairConstants& pc,
+                                                             const RollingContact& c,
+                                                             const ContactResult& r,
+                                                             ContactHistory& h, double dt_s) {
   RollingTorques out;
   switch (pc.rolling) {
     case RollingModel::edem:
@@ -396,13 +400,15 @@ inline RollingTorques rolling_torques(const PairConstants& pc, const RollingCont
         h.roll_rad *= scale;
         m = spring * scale;
       } else {
-        // I about the contact point: I + m l² of each body (a wall: infinite).
+        // I about the contact point: I + m l² of each body (a wall: infinite), as
+        // 1/(I + m l²) = (1/I) / (1 + (1/I) m l²); c_r = η_r 2 sqrt(k_r I_r) with
+        // I_r = 1/(1/I_i' + 1/I_j').
         const double inv_i =
-            1.0 / (1.0 / c.inv_inertia_i + c.mass_i_kg * c.lever_i_m * c.lever_i_m);
-        const double inv_j =
-            c.wall ? 0.0 : 1.0 / (1.0 / c.inv_inertia_j + c.mass_j_kg * c.lever_j_m * c.lever_j_m);
-        const double i_r = 1.0 / (inv_i + inv_j);
-        const double c_r = kRollingDampingRatio * 2.0 * std::sqrt(i_r * k_r);
+            c.inv_inertia_i / (1.0 + c.inv_inertia_i * c.mass_i_kg * c.lever_i_m * c.lever_i_m);
+        const double inv_j = c.wall ? 0.0
+                                    : c.inv_inertia_j / (1.0 + c.inv_inertia_j * c.mass_j_kg *
+                                                                   c.lever_j_m * c.lever_j_m);
+        const double c_r = kRollingDampingRatio * 2.0 * std::sqrt(k_r / (inv_i + inv_j));
         m = spring - c_r * w;
         const double m2 = m.squaredNorm();
         if (m2 > cap * cap) m *= cap / std::sqrt(m2);

@@ -63,15 +63,17 @@ inline double jkr_contact_radius_from_c(double overlap, double c, double r_star,
   }
   constexpr double kRelStepTolerance = 1e-8;
   constexpr int kMaxNewtonIterations = 60;
+  // One division per iteration (the Newton step); 1/R* once.
+  const double inv_r = 1.0 / r_star;
   for (int it = 0; it < kMaxNewtonIterations; ++it) {
     const double s3 = s * s * s;
-    const double h = s3 * s / r_star - 2.0 * c * s - overlap;
-    const double dh = 4.0 * s3 / r_star - 2.0 * c;
+    const double h = s3 * s * inv_r - 2.0 * c * s - overlap;
+    const double dh = 4.0 * s3 * inv_r - 2.0 * c;
     double s_new = s - h / dh;
     if (!(4.0 * s_new * s_new * s_new > 2.0 * c * r_star)) {
       // Left of the turning point: only when there is no root (δ < δ(a_t)) or by round-off.
       const double s_turn = std::cbrt(0.5 * c * r_star);
-      const double h_turn = s_turn * s_turn * s_turn * s_turn / r_star - 2.0 * c * s_turn - overlap;
+      const double h_turn = s_turn * s_turn * s_turn * s_turn * inv_r - 2.0 * c * s_turn - overlap;
       if (h_turn >= 0) return s_turn * s_turn;
       s_new = 0.5 * (s + s_turn);
     }

@@ -125,6 +125,7 @@ PairConstants make_pair_constants(const Material& a, const Material& b, const Pa
     c.eepa_gamma_j_m2 = p.eepa.surface_energy_j_m2;
     c.eepa_lambda_p = p.eepa.plasticity_ratio;
   }
+  c.tangential_damping_ratio = std::sqrt(4.0 * c.g_star_pa / c.e_star_pa);
   return c;
 }
 

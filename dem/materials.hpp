@@ -75,6 +75,8 @@ struct PairConstants {
   /// 2 sqrt(5/6) (−β) ≥ 0: the dimensionless factor of both viscoelastic dampers, so that
   /// c = damping_factor · sqrt(S m*) (PHYSICS.md "Hertz–Mindlin").
   double damping_factor = 0;
+  /// sqrt(S_t / S_n) = sqrt(4 G* / E*): c_t = c_n · this (one square root per contact).
+  double tangential_damping_ratio = 0;
   // JKR constants of the hot loop (0 unless jkr; filled by make_pair_constants):
   double jkr_c = 0;           // sqrt(π γ / E*), m^(1/2): δ(a) = a²/R* − 2 c sqrt(a)
   double jkr_break_cube = 0;  // k³ with δ_c = k R*^(1/3): the contact breaks when δ³ < k³ R*

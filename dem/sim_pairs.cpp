@@ -159,7 +159,7 @@ bool Simulation::pair_forces(bool fused) {
         ContactHistory& h = hist[k];
         const double dist = std::sqrt(r2);
         ContactGeometry g;
-        g.n = d / dist;
+        g.n = d * (1.0 / dist);
         g.overlap_m = rsum - dist;
         g.r_star_m = ri * rad[j] / rsum;
         g.m_star_kg = mass[i] * mass[j] / (mass[i] + mass[j]);

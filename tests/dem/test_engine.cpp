@@ -338,3 +338,25 @@ TEST(Engine, RotatingBladePushesParticlesAndFeelsAnOpposingTorque) {
   for (double x : sim.meshes()[b].normal_impulse_ns) impulse += x;
   EXPECT_GT(impulse, 0.0);
 }
+
+TEST(Clump, SmallAngleSincosIsWithinTwoUlpOfLibm) {
+  // The clump rotation's sine and cosine (dem/clump.hpp): Taylor polynomials up to |x| = 0.1,
+  // libm beyond; both tiers and their edges against std::sin and std::cos.
+  double worst_s = 0, worst_c = 0;
+  for (int k = -2000; k <= 2000; ++k) {
+    for (const double x : {k * 5e-5, k * 1e-5, k * 3.3e-8}) {
+      double s = 0, c = 0;
+      small_angle_sincos(x, s, c);
+      if (x != 0) worst_s = std::max(worst_s, std::abs(s - std::sin(x)) / std::abs(std::sin(x)));
+      worst_c = std::max(worst_c, std::abs(c - std::cos(x)) / std::cos(x));
+    }
+  }
+  EXPECT_LE(worst_s, 2.3e-16);
+  EXPECT_LE(worst_c, 2.3e-16);
+  for (const double x : {0.1000001, -0.5, 2.0, 0.0}) {
+    double s = 0, c = 0;
+    small_angle_sincos(x, s, c);
+    EXPECT_EQ(s, std::sin(x)) << x;
+    EXPECT_EQ(c, std::cos(x)) << x;
+  }
+}
