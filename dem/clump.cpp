@@ -88,34 +88,6 @@ std::vector<ClumpTemplate> seed_paper_templates(double radius_m) {
   return out;
 }
 
-/// sin x and cos x. For |x| ≤ 0.1 (a clump's half rotation angle per step is far smaller) by
-/// their Taylor series in Horner form, to x⁷ and x⁸ for |x| ≤ 0.02 (truncation error below
-/// x⁹/9! < 2e-21) and to x¹¹ and x¹² up to 0.1 (below x¹³/13! < 2e-23): well under an ulp, so
-/// the result is within an ulp or two of libm's and costs a few multiplications instead of a
-/// library call (the five rotations of a step are a chain: their latency is the cost);
-/// larger |x| goes to libm.
-void small_angle_sincos(double x, double& s, double& c) {
-  const double ax = std::abs(x);
-  const double x2 = x * x;
-  if (ax <= 0.02) {
-    s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040))));
-    c = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320))));
-    return;
-  }
-  if (!(ax <= 0.1)) {
-    s = std::sin(x);
-    c = std::cos(x);
-    return;
-  }
-  s = x * (1.0 + x2 * (-1.0 / 6 +
-                       x2 * (1.0 / 120 +
-                             x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800))))));
-  c = 1.0 +
-      x2 * (-0.5 + x2 * (1.0 / 24 +
-                         x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 +
-                                                                      x2 * (1.0 / 479001600))))));
-}
-
 namespace {
 /// Rotate the body by angle θ about its own principal axis k (body frame): q ← q · R_k(θ), and
 /// the body components of the (fixed) world momentum the opposite way, l ← R_k(−θ) l.

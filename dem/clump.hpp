@@ -1,6 +1,7 @@
 #pragma once
 // Rigid multi-sphere clumps: mass properties of the union of spheres and the rotation
 // integrator (PHYSICS.md "Multi-sphere clumps").
+#include <cmath>
 #include <vector>
 
 #include "dem/particles.hpp"
@@ -20,9 +21,33 @@ ClumpMassProperties clump_mass_properties(const ClumpTemplate& t, int cells_per_
 /// and a regular tetrahedron (4), all with edge `radius_m`.
 std::vector<ClumpTemplate> seed_paper_templates(double radius_m);
 
-/// sin x and cos x for the clump rotation: Taylor polynomials for |x| ≤ 0.1 (within an ulp or
-/// two of std::sin and std::cos, no library call), libm beyond.
-void small_angle_sincos(double x, double& s, double& c);
+/// sin x and cos x. For |x| ≤ 0.1 (a clump's half rotation angle per step is far smaller) by
+/// their Taylor series in Horner form, to x⁷ and x⁸ for |x| ≤ 0.02 (truncation error below
+/// x⁹/9! < 2e-21) and to x¹¹ and x¹² up to 0.1 (below x¹³/13! < 2e-23): well under an ulp, so
+/// the result is within an ulp or two of libm's and costs a few multiplications instead of a
+/// library call (the five rotations of a step are a chain: their latency is the cost);
+/// larger |x| goes to libm.
+inline void small_angle_sincos(double x, double& s, double& c) {
+  const double ax = std::abs(x);
+  const double x2 = x * x;
+  if (ax <= 0.02) {
+    s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040))));
+    c = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320))));
+    return;
+  }
+  if (!(ax <= 0.1)) {
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  s = x * (1.0 + x2 * (-1.0 / 6 +
+                       x2 * (1.0 / 120 +
+                             x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800))))));
+  c = 1.0 +
+      x2 * (-0.5 + x2 * (1.0 / 24 +
+                         x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 +
+                                                                      x2 * (1.0 / 479001600))))));
+}
 
 /// Free rigid rotation over `dt` with the symplectic splitting of Dullweber, Leimkuhler and
 /// McLachlan (J. Chem. Phys. 107, 1997): exact rotations about the principal axes in the order

@@ -86,8 +86,12 @@ struct ClumpArrays {
   std::vector<Vector3> f, torque;  // gathered from the members, N and N·m (world)
 
   std::size_t size() const { return x.size(); }
-  /// Angular velocity in the world frame, ω = R I⁻¹ Rᵀ L.
-  Vector3 omega(std::size_t c) const;
+  /// Angular velocity in the world frame, ω = R I⁻¹ Rᵀ L (inline: the clump loops call it per
+  /// clump twice a step).
+  Vector3 omega(std::size_t c) const {
+    const Vector3 l_body = q[c].conjugate() * angular_momentum[c];
+    return q[c] * Vector3(l_body.cwiseQuotient(inertia[c]));
+  }
 };
 
 }  // namespace auger::dem

@@ -45,11 +45,6 @@ void SphereArrays::permute(const std::vector<int>& order) {
   permute_vector(id, order);
 }
 
-Vector3 ClumpArrays::omega(std::size_t c) const {
-  const Vector3 l_body = q[c].conjugate() * angular_momentum[c];
-  return q[c] * Vector3(l_body.cwiseQuotient(inertia[c]));
-}
-
 // ------------------------------------------------------------------ set-up
 Simulation::Simulation(SimulationSettings settings) : settings_(std::move(settings)) {
   if (!(settings_.time_step_s > 0)) throw InputError("dem: time step must be > 0");
