@@ -294,5 +294,26 @@ TEST(ModelVariant, JkrPairsGetTheJkrModel) {
       model_for(make_pair_constants(soil(), steel(), soil_steel()))));
 }
 
+TEST(Damping, TangentialCoefficientFromTheNormalOneIsTheMindlinDamper) {
+  // c_t = c_n sqrt(4 G*/E*) (one square root per contact) must equal the damper of the tangential
+  // stiffness, 2 sqrt(5/6) (−β) sqrt(8 G* a m*), for unlike materials, and with EEPA's tangential
+  // multiplier η (G* × η) too.
+  PairProperties p{0.3, 0.5, 0.1, 0.0};
+  PairProperties eepa = p;
+  eepa.law = NormalLaw::eepa;
+  eepa.eepa.tangential_multiplier = 0.4;
+  for (const PairProperties& props : {p, eepa}) {
+    for (const auto& [a, b] : {std::pair{soil(), soil()}, std::pair{soil(), steel()}}) {
+      const PairConstants pc = make_pair_constants(a, b, props);
+      const double contact_radius = 3e-4, m_star = 2e-5;
+      const double direct = -2.0 * std::sqrt(5.0 / 6.0) * pc.beta *
+                            std::sqrt(8.0 * pc.g_star_pa * contact_radius * m_star);
+      const double c_t = ViscoelasticDamping{}.tangential_coefficient(pc, contact_radius, m_star);
+      EXPECT_GT(direct, 0.0);
+      EXPECT_NEAR(c_t, direct, 4e-16 * direct) << a.name << "-" << b.name;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace auger::dem
