@@ -183,8 +183,12 @@ struct ViscoelasticDamping {
   double normal_coefficient(const PairConstants& pc, double a, double m_star) const {
     return pc.damping_factor * std::sqrt(2.0 * pc.e_star_pa * a * m_star);
   }
+  /// c_t from the contact's c_n (no second square root).
+  double tangential_from_normal(const PairConstants& pc, double c_n) const {
+    return c_n * pc.tangential_damping_ratio;
+  }
   double tangential_coefficient(const PairConstants& pc, double a, double m_star) const {
-    return normal_coefficient(pc, a, m_star) * pc.tangential_damping_ratio;
+    return tangential_from_normal(pc, normal_coefficient(pc, a, m_star));
   }
 };
 
@@ -281,7 +285,7 @@ inline ContactResult evaluate(const Model& model, const PairConstants& pc, const
   const double c_n = model.damping.normal_coefficient(pc, a, g.m_star_kg);
   const double fn = ns.elastic_force_n - c_n * k.v_n;
   const double limit = std::abs(ns.elastic_force_n + 2.0 * ns.pulloff_force_n);
-  const double c_t = c_n * pc.tangential_damping_ratio;  // = damping.tangential_coefficient
+  const double c_t = model.damping.tangential_from_normal(pc, c_n);
   const Vec3 ft = model.tangential(pc, g, k, a, limit, c_t, h, dt_s);
   r.active = true;
   r.force_on_i = fn * g.n + ft;

@@ -274,5 +274,35 @@ TEST(Rolling, TheConfigKeySelectsTheLawAndRefusesOthers) {
   }
 }
 
+// One sds step from rest in its elastic branch against the closed form of CONTACT_LAWS.md:
+// θ_r = ω_⊥ Δt, M = −k_r θ_r − c_r ω_⊥ with k_r = 2.25 (2 E* a) μr² R*², c_r = η_r 2 sqrt(I_r k_r),
+// 1/I_r = 1/(I_i + m_i l_i²) + 1/(I_j + m_j l_j²); spheres of unequal inertia and levers, and a
+// wall (1/I_j = 0: I_r = I_i + m_i l_i²).
+TEST(Rolling, SdsElasticStepIsTheSpringAndDamperOfItsClosedForm) {
+  const double dt = 1e-6;
+  for (const bool wall : {false, true}) {
+    PairContact c =
+        pair_contact(RollingModel::sds, Vec3(0.4, 0.0, 0.0), Vec3(-0.1, 0.3, 0.0), Vec3::UnitZ());
+    c.rc.wall = wall;
+    c.rc.lever_j_m = 0.7 * kRadius_m;
+    c.rc.mass_j_kg *= 1.5;
+    c.rc.inv_inertia_j = wall ? 0.0 : 0.5 * c.rc.inv_inertia_i;
+    const RollingTorques t = rolling_torques(c.pc, c.rc, c.r, c.h, dt);
+    const Vec3 w(0.5, -0.3, 0.0);  // ω_i − ω_j (a wall: relative to its rotation), in plane
+    const double k_r = 2.25 * 2.0 * c.pc.e_star_pa * c.r.contact_radius_m * c.pc.mu_r * c.pc.mu_r *
+                       c.rc.r_star_m * c.rc.r_star_m;
+    const double i_i = 1.0 / c.rc.inv_inertia_i + c.rc.mass_i_kg * c.rc.lever_i_m * c.rc.lever_i_m;
+    const double i_j =
+        1.0 / (0.5 * c.rc.inv_inertia_i) + c.rc.mass_j_kg * c.rc.lever_j_m * c.rc.lever_j_m;
+    const double i_r = wall ? i_i : 1.0 / (1.0 / i_i + 1.0 / i_j);
+    const double c_r = kRollingDampingRatio * 2.0 * std::sqrt(i_r * k_r);
+    const Vec3 expected = -k_r * w * dt - c_r * w;
+    ASSERT_LT(expected.norm(), c.pc.mu_r * c.r.rolling_limit_n * c.rc.r_star_m)  // elastic
+        << "wall " << wall;
+    EXPECT_LT((t.on_i - expected).norm(), 1e-13 * expected.norm()) << "wall " << wall;
+    EXPECT_LT((c.h.roll_rad - w * dt).norm(), 1e-15 * (w * dt).norm()) << "wall " << wall;
+  }
+}
+
 }  // namespace
 }  // namespace auger::dem
