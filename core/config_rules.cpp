@@ -81,6 +81,7 @@ std::vector<KeyRule> make_rules() {
       closed("dem.jkr_adhesion_steps", 0.0, 100.0),  // dem/time_step.hpp kMaxJkrAdhesionSteps
       positive("dem.skin_m"),
       integer("dem.sort_interval_steps", 1, 1e9),
+      flag("dem.contact_lanes"),
       numbers("dem.gravity_m_s2", -1e3, 1e3, 3),
       positive("dem.max_speed_m_s"),
       closed("dem.wear_coefficient", 0.0, 1.0),

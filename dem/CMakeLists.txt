@@ -14,3 +14,7 @@ foreach(dep auger_meshes auger_io)
   endif()
 endforeach()
 target_compile_options(auger_dem PRIVATE $<$<CONFIG:Release>:-O3 -march=x86-64-v2>)
+# The contact lanes (dem/pair_lanes.cpp): sqrt as the vector instruction and selects over both
+# sides of a branch; no result changes (no -ffast-math, no FMA).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/pair_lanes.cpp PROPERTIES COMPILE_OPTIONS
+                            "-fno-math-errno;-fno-trapping-math;-ffp-contract=off")

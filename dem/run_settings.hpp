@@ -20,6 +20,7 @@ struct DemSettings {
   Vector3 gravity_m_s2 = Vector3(0, 0, -9.81);  // dem.gravity_m_s2
   double skin_m = 0.0008;                       // dem.skin_m
   int sort_interval_steps = 1000;               // dem.sort_interval_steps
+  bool contact_lanes = true;                    // dem.contact_lanes
   double max_speed_m_s = 100.0;                 // dem.max_speed_m_s
   double wear_coefficient = 0;                  // dem.wear_coefficient (Archard K)
   double blade_hardness_pa = 1;                 // dem.blade_hardness_pa (Archard H)

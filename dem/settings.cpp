@@ -41,6 +41,7 @@ SimulationSettings DemSettings::engine(double dt_s) const {
   s.gravity_m_s2 = gravity_m_s2;
   s.skin_m = skin_m;
   s.sort_interval_steps = sort_interval_steps;
+  s.contact_lanes = contact_lanes;
   s.max_speed_m_s = max_speed_m_s;
   s.wear_coefficient_1_pa = wear_coefficient / blade_hardness_pa;  // Archard W = K / H
   return s;
@@ -51,6 +52,7 @@ DemSettings read_dem(const Config& cfg) {
   d.gravity_m_s2 = read_vector3(cfg, "dem.gravity_m_s2", -1e3, 1e3);
   d.skin_m = cfg.positive("dem.skin_m");
   d.sort_interval_steps = static_cast<int>(cfg.integer("dem.sort_interval_steps", 1, 1000000000));
+  d.contact_lanes = cfg.boolean("dem.contact_lanes");
   d.max_speed_m_s = cfg.positive("dem.max_speed_m_s");
   d.wear_coefficient = cfg.number("dem.wear_coefficient", 0.0, 1.0);
   d.blade_hardness_pa = cfg.positive("dem.blade_hardness_pa");

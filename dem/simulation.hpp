@@ -15,6 +15,7 @@
 #include "dem/contact.hpp"
 #include "dem/materials.hpp"
 #include "dem/neighbor_list.hpp"
+#include "dem/pair_lanes.hpp"
 #include "dem/particles.hpp"
 #include "dem/walls.hpp"
 
@@ -25,6 +26,9 @@ struct SimulationSettings {
   Vector3 gravity_m_s2 = Vector3(0, 0, -9.81);
   double skin_m = 0.0008;          // neighbour-list skin; rebuilt when a sphere moved skin/2
   int sort_interval_steps = 1000;  // re-sort spheres by cell at the first rebuild after this
+  // Sphere-sphere contacts in SIMD lanes (dem/pair_lanes.hpp); false: the scalar law per
+  // contact. The results are the same bits either way (a switch for cross-checks and benchmarks).
+  bool contact_lanes = true;
   // Instability guard: a sphere outside this box, a non-finite value or a speed above the limit
   // stops the run with a RunError naming the step, the sphere and the cause.
   Vector3 domain_lo_m = Vector3::Constant(-1e3), domain_hi_m = Vector3::Constant(1e3);
@@ -293,6 +297,7 @@ class Simulation {
 
   // Per-thread force buffers of the pair loop, reduced in a fixed order (deterministic).
   std::vector<std::vector<Vector3>> thread_f_, thread_t_;
+  std::vector<PairBatch> pair_batches_;  // per thread: contacts in lanes (dem/pair_lanes.hpp)
 
   double time_s_ = 0;
   std::int64_t step_ = 0;

@@ -73,6 +73,7 @@ TEST(DemSettings, ReadDemReadsEveryKeyAndMakesTheEngineSettings) {
       {"dem.jkr_adhesion_steps", "5.0", [](auto& s) { return s.step.jkr_adhesion_steps == 5.0; }},
       {"dem.skin_m", "0.001", [](auto& s) { return s.skin_m == 0.001; }},
       {"dem.sort_interval_steps", "77", [](auto& s) { return s.sort_interval_steps == 77; }},
+      {"dem.contact_lanes", "false", [](auto& s) { return !s.contact_lanes; }},
       {"dem.gravity_m_s2", "[1.0, 2.0, -3.0]",
        [](auto& s) { return s.gravity_m_s2 == Vector3(1, 2, -3); }},
       {"dem.max_speed_m_s", "12.0", [](auto& s) { return s.max_speed_m_s == 12.0; }},
@@ -86,6 +87,10 @@ TEST(DemSettings, ReadDemReadsEveryKeyAndMakesTheEngineSettings) {
   const SimulationSettings e = d.engine(3e-5);
   EXPECT_EQ(e.time_step_s, 3e-5);
   EXPECT_EQ(e.skin_m, 0.001);
+  EXPECT_TRUE(e.contact_lanes);
+  EXPECT_FALSE(read_dem(Config::from_string("[dem]\ncontact_lanes = false\n", "t.toml"))
+                   .engine(3e-5)
+                   .contact_lanes);
   EXPECT_EQ(e.wear_coefficient_1_pa, d.wear_coefficient / d.blade_hardness_pa);  // Archard K / H
   const std::string m =
       input_error([] { read_dem(Config::from_string("[dem]\nskin_m = 0\n", "t.toml")); });

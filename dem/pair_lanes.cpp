@@ -1,0 +1,435 @@
+// The contact law over structure-of-arrays lanes (dem/pair_lanes.hpp). Each pass is a loop the
+// compiler vectorises (`omp simd`); branches of the scalar law are computed on both sides and
+// selected, so a lane does exactly the scalar law's operations. Built with -fno-math-errno and
+// -fno-trapping-math (dem/CMakeLists.txt): sqrt becomes the vector instruction and the unused
+// side of a select may divide by zero unseen; neither changes a result. No -ffast-math, no FMA
+// (the AVX2 clone enables AVX2 only), so the rounding is the scalar law's.
+#include "dem/pair_lanes.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "dem/contact.hpp"
+#include "dem/contact_jkr.hpp"
+
+namespace auger::dem {
+
+namespace {
+
+#define AUGER_LANE(name) double* __restrict name = b[k##name]
+
+/// A history vector h (ξ or θ_r) rotated into the tangent plane of n keeping its length, then
+/// the increment added: MindlinTangential's and the sds law's first step, as selects (h = 0 is
+/// left alone, as is a projection of length 0).
+[[gnu::always_inline]] inline void rotate_and_integrate(double hx, double hy, double hz, double nx,
+                                                        double ny, double nz, double ix, double iy,
+                                                        double iz, double& ox, double& oy,
+                                                        double& oz) {
+  const double len2 = hx * hx + hy * hy + hz * hz;
+  const double hn = hx * nx + hy * ny + hz * nz;
+  const double px = hx - hn * nx, py = hy - hn * ny, pz = hz - hn * nz;
+  const double new2 = px * px + py * py + pz * pz;
+  const double sc = std::sqrt(len2 / new2);
+  const bool keep = new2 > 0;
+  const double qx = keep ? px * sc : px, qy = keep ? py * sc : py, qz = keep ? pz * sc : pz;
+  const bool rot = len2 > 0;
+  ox = (rot ? qx : hx) + ix;
+  oy = (rot ? qy : hy) + iy;
+  oz = (rot ? qz : hz) + iz;
+}
+
+/// Geometry and relative velocity of every entry (the pair loop's ContactGeometry).
+[[gnu::always_inline]] inline void lanes_geometry(ContactLanes& b, int n) {
+  AUGER_LANE(Dx);
+  AUGER_LANE(Dy);
+  AUGER_LANE(Dz);
+  AUGER_LANE(R2);
+  AUGER_LANE(Ri);
+  AUGER_LANE(Rj);
+  AUGER_LANE(Mi);
+  AUGER_LANE(Mj);
+  AUGER_LANE(Vix);
+  AUGER_LANE(Viy);
+  AUGER_LANE(Viz);
+  AUGER_LANE(Vjx);
+  AUGER_LANE(Vjy);
+  AUGER_LANE(Vjz);
+  AUGER_LANE(Wix);
+  AUGER_LANE(Wiy);
+  AUGER_LANE(Wiz);
+  AUGER_LANE(Wjx);
+  AUGER_LANE(Wjy);
+  AUGER_LANE(Wjz);
+  AUGER_LANE(Nx);
+  AUGER_LANE(Ny);
+  AUGER_LANE(Nz);
+  AUGER_LANE(Ov);
+  AUGER_LANE(Rs);
+  AUGER_LANE(InvR);
+  AUGER_LANE(Ms);
+  AUGER_LANE(Li);
+  AUGER_LANE(Lj);
+  AUGER_LANE(Vrx);
+  AUGER_LANE(Vry);
+  AUGER_LANE(Vrz);
+#pragma omp simd
+  for (int e = 0; e < n; ++e) {
+    const double dist = std::sqrt(R2[e]);
+    const double inv = 1.0 / dist;
+    const double nx = Dx[e] * inv, ny = Dy[e] * inv, nz = Dz[e] * inv;
+    const double ri = Ri[e], rj = Rj[e];
+    const double rsum = ri + rj;
+    const double ov = rsum - dist;
+    const double rs = ri * rj / rsum;
+    const double li = ri - 0.5 * ov, lj = rj - 0.5 * ov;
+    const double aix = -li * nx, aiy = -li * ny, aiz = -li * nz;
+    const double ajx = lj * nx, ajy = lj * ny, ajz = lj * nz;
+    const double wix = Wix[e], wiy = Wiy[e], wiz = Wiz[e];
+    const double wjx = Wjx[e], wjy = Wjy[e], wjz = Wjz[e];
+    Vrx[e] = (Vix[e] + (wiy * aiz - wiz * aiy)) - (Vjx[e] + (wjy * ajz - wjz * ajy));
+    Vry[e] = (Viy[e] + (wiz * aix - wix * aiz)) - (Vjy[e] + (wjz * ajx - wjx * ajz));
+    Vrz[e] = (Viz[e] + (wix * aiy - wiy * aix)) - (Vjz[e] + (wjx * ajy - wjy * ajx));
+    Nx[e] = nx;
+    Ny[e] = ny;
+    Nz[e] = nz;
+    Ov[e] = ov;
+    Rs[e] = rs;
+    InvR[e] = 1.0 / rs;
+    Ms[e] = Mi[e] * Mj[e] / (Mi[e] + Mj[e]);
+    Li[e] = li;
+    Lj[e] = lj;
+  }
+}
+
+/// JkrNormal: the touching state, the break test and the contact radius by the Newton steps of
+/// jkr_contact_radius_from_c (a lane that needs the cube-root start does it in scalar first; one
+/// that meets the turning-point branch is redone by the scalar solver).
+[[gnu::always_inline]] inline void lanes_jkr_normal(ContactLanes& b, int n,
+                                                    const PairConstants& pc) {
+  AUGER_LANE(Ov);
+  AUGER_LANE(Rs);
+  AUGER_LANE(InvR);
+  AUGER_LANE(Ha);
+  AUGER_LANE(Ht);
+  AUGER_LANE(S);
+  AUGER_LANE(Done);
+  AUGER_LANE(Fallback);
+  AUGER_LANE(State);
+  AUGER_LANE(El);
+  AUGER_LANE(Limit);
+  AUGER_LANE(Act);
+  const double c = pc.jkr_c, kb = pc.jkr_break_cube;
+  double starts = 0;
+#pragma omp simd reduction(+ : starts)
+  for (int e = 0; e < n; ++e) {
+    const double d = Ov[e], rs = Rs[e];
+    const double ha = Ha[e];
+    const bool fresh = !(Ht[e] != 0.0);
+    const bool approach = fresh & !(d >= 0);  // no force until the surfaces touch
+    const bool broken = !fresh & (d < 0) & (d * d * d < kb * rs);  // pulled beyond δ_c
+    const bool newton = !approach & !broken;
+    const double cr = broken | (fresh & newton) ? 0.0 : ha;
+    Ha[e] = cr;
+    Ht[e] = approach | broken ? 0.0 : 1.0;
+    State[e] = newton ? 0.0 : 1.0;
+    const double root = std::sqrt(cr);
+    const double s = cr > 0 ? root : 0.0;
+    const bool start = newton & !(4.0 * s * s * s > 2.0 * c * rs);
+    S[e] = s;
+    Done[e] = newton & !start ? 0.0 : 1.0;
+    Fallback[e] = start ? 1.0 : 0.0;
+    starts += start ? 1.0 : 0.0;
+  }
+  if (starts > 0) {
+    // The solver's upper-bound start (a cube root): scalar, then the lane joins the Newton pass.
+    for (int e = 0; e < n; ++e) {
+      if (Fallback[e] == 0.0) continue;
+      S[e] = std::max(std::cbrt(4.0 * c * Rs[e]),
+                      std::sqrt(std::sqrt(2.0 * Rs[e] * std::max(Ov[e], 0.0))));
+      Fallback[e] = 0.0;
+      Done[e] = 0.0;
+    }
+  }
+  constexpr double kRelStepTolerance = 1e-8;  // as jkr_contact_radius_from_c
+  constexpr int kMaxNewtonIterations = 60;
+  double fallbacks = 0;
+  for (int it = 0; it < kMaxNewtonIterations; ++it) {
+    double left = 0;
+#pragma omp simd reduction(+ : left)
+    for (int e = 0; e < n; ++e) {
+      const bool done = Done[e] != 0.0;
+      const double fb = Fallback[e];
+      const double s = S[e], d = Ov[e], ir = InvR[e];
+      const double s3 = s * s * s;
+      const double h = s3 * s * ir - 2.0 * c * s - d;
+      const double dh = 4.0 * s3 * ir - 2.0 * c;
+      const double sn = s - h / dh;
+      const bool turn = !(4.0 * sn * sn * sn > 2.0 * c * Rs[e]);
+      const double step = std::abs(sn - s);
+      const bool conv = step <= kRelStepTolerance * sn;
+      S[e] = done ? s : sn;
+      Fallback[e] = !done & turn ? 1.0 : fb;
+      const bool now_done = done | turn | conv;
+      Done[e] = now_done ? 1.0 : 0.0;
+      left += now_done ? 0.0 : 1.0;
+    }
+    if (left == 0) break;
+  }
+#pragma omp simd reduction(+ : fallbacks)
+  for (int e = 0; e < n; ++e) {
+    S[e] = S[e] * S[e];  // a = s²
+    fallbacks += Fallback[e] != 0.0 ? 1.0 : 0.0;
+  }
+  if (fallbacks > 0) {
+    for (int e = 0; e < n; ++e)
+      if (Fallback[e] != 0.0) S[e] = jkr_contact_radius_from_c(Ov[e], c, Rs[e], Ha[e]);
+  }
+  const double e_star = pc.e_star_pa;
+  const double pulloff_per_r = 3.0 * std::numbers::pi * pc.gamma_j_m2;
+#pragma omp simd
+  for (int e = 0; e < n; ++e) {
+    const bool active = State[e] == 0.0;
+    const double a = S[e], rs = Rs[e], ha = Ha[e];
+    const double el = e_star * a * (4.0 / 3.0 * a * a / rs - 4.0 * c * std::sqrt(a));
+    const double pull = pulloff_per_r * rs;
+    Ha[e] = active ? a : ha;
+    El[e] = el;
+    Limit[e] = std::abs(el + 2.0 * pull);
+    Act[e] = active ? 1.0 : 0.0;
+  }
+}
+
+/// HertzNormal.
+[[gnu::always_inline]] inline void lanes_hertz_normal(ContactLanes& b, int n,
+                                                      const PairConstants& pc) {
+  AUGER_LANE(Ov);
+  AUGER_LANE(Rs);
+  AUGER_LANE(Ht);
+  AUGER_LANE(S);
+  AUGER_LANE(El);
+  AUGER_LANE(Limit);
+  AUGER_LANE(Act);
+  const double e_star = pc.e_star_pa;
+#pragma omp simd
+  for (int e = 0; e < n; ++e) {
+    const double d = Ov[e];
+    const bool active = d > 0;
+    const double a = std::sqrt(Rs[e] * d);
+    const double el = 4.0 / 3.0 * e_star * a * d;
+    Ht[e] = active ? 1.0 : 0.0;
+    S[e] = a;
+    El[e] = el;
+    Limit[e] = std::abs(el + 2.0 * 0.0);
+    Act[e] = active ? 1.0 : 0.0;
+  }
+}
+
+/// evaluate() after the normal piece: damping, the Mindlin spring with its cap, the force and
+/// the lever torques.
+[[gnu::always_inline]] inline void lanes_tangential(ContactLanes& b, int n, const PairConstants& pc,
+                                                    double dt) {
+  AUGER_LANE(Nx);
+  AUGER_LANE(Ny);
+  AUGER_LANE(Nz);
+  AUGER_LANE(Ms);
+  AUGER_LANE(Li);
+  AUGER_LANE(Lj);
+  AUGER_LANE(Vrx);
+  AUGER_LANE(Vry);
+  AUGER_LANE(Vrz);
+  AUGER_LANE(S);
+  AUGER_LANE(El);
+  AUGER_LANE(Limit);
+  AUGER_LANE(Act);
+  AUGER_LANE(Hxx);
+  AUGER_LANE(Hxy);
+  AUGER_LANE(Hxz);
+  AUGER_LANE(Hrx);
+  AUGER_LANE(Hry);
+  AUGER_LANE(Hrz);
+  AUGER_LANE(Fx);
+  AUGER_LANE(Fy);
+  AUGER_LANE(Fz);
+  AUGER_LANE(Tax);
+  AUGER_LANE(Tay);
+  AUGER_LANE(Taz);
+  AUGER_LANE(Tbx);
+  AUGER_LANE(Tby);
+  AUGER_LANE(Tbz);
+  AUGER_LANE(Tjx);
+  AUGER_LANE(Tjy);
+  AUGER_LANE(Tjz);
+  const double e_star = pc.e_star_pa, g_star = pc.g_star_pa, mu_s = pc.mu_s;
+  const double df = pc.damping_factor, tdr = pc.tangential_damping_ratio;
+  const bool spring_only = pc.cap_spring_only;
+#pragma omp simd
+  for (int e = 0; e < n; ++e) {
+    const bool active = Act[e] != 0.0;
+    const double nx = Nx[e], ny = Ny[e], nz = Nz[e];
+    const double a = S[e], el = El[e], limit = Limit[e];
+    // ContactKinematics
+    const double vrx = Vrx[e], vry = Vry[e], vrz = Vrz[e];
+    const double vn = vrx * nx + vry * ny + vrz * nz;
+    const double vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
+    const double c_n = df * std::sqrt(2.0 * e_star * a * Ms[e]);
+    const double fn = el - c_n * vn;
+    const double c_t = c_n * tdr;
+    // MindlinTangential: rotate ξ into the tangent plane keeping its length, integrate.
+    const double hx = Hxx[e], hy = Hxy[e], hz = Hxz[e];
+    const double hrx = Hrx[e], hry = Hry[e], hrz = Hrz[e];
+    double x0, x1, x2;
+    rotate_and_integrate(hx, hy, hz, nx, ny, nz, vtx * dt, vty * dt, vtz * dt, x0, x1, x2);
+    const double s_t = 8.0 * g_star * a;
+    const double spx = -s_t * x0, spy = -s_t * x1, spz = -s_t * x2;
+    const double cap = mu_s * limit;
+    const double spring2 = spx * spx + spy * spy + spz * spz;
+    const bool slide = spring2 > cap * cap;
+    const double scale = cap / std::sqrt(spring2);
+    const double f0 = spx - c_t * vtx, f1 = spy - c_t * vty, f2 = spz - c_t * vtz;
+    const double ff = f0 * f0 + f1 * f1 + f2 * f2;
+    const bool capped = !spring_only & (ff > cap * cap);
+    const double sf = cap / std::sqrt(ff);
+    const double ftx = slide ? spx * scale : (capped ? f0 * sf : f0);
+    const double fty = slide ? spy * scale : (capped ? f1 * sf : f1);
+    const double ftz = slide ? spz * scale : (capped ? f2 * sf : f2);
+    Hxx[e] = active ? (slide ? x0 * scale : x0) : 0.0;
+    Hxy[e] = active ? (slide ? x1 * scale : x1) : 0.0;
+    Hxz[e] = active ? (slide ? x2 * scale : x2) : 0.0;
+    Hrx[e] = active ? hrx : 0.0;
+    Hry[e] = active ? hry : 0.0;
+    Hrz[e] = active ? hrz : 0.0;
+    const double fx = fn * nx + ftx, fy = fn * ny + fty, fz = fn * nz + ftz;
+    Fx[e] = fx;
+    Fy[e] = fy;
+    Fz[e] = fz;
+    const double li = Li[e], lj = Lj[e];
+    const double aix = -li * nx, aiy = -li * ny, aiz = -li * nz;
+    const double ajx = lj * nx, ajy = lj * ny, ajz = lj * nz;
+    Tax[e] = aiy * fz - aiz * fy;
+    Tay[e] = aiz * fx - aix * fz;
+    Taz[e] = aix * fy - aiy * fx;
+    const double mx = -fx, my = -fy, mz = -fz;
+    Tjx[e] = ajy * mz - ajz * my;
+    Tjy[e] = ajz * mx - ajx * mz;
+    Tjz[e] = ajx * my - ajy * mx;
+    Tbx[e] = 0.0;
+    Tby[e] = 0.0;
+    Tbz[e] = 0.0;
+  }
+}
+
+/// rolling_torques(), sds, for a pair (not a wall).
+[[gnu::always_inline]] inline void lanes_rolling_sds(ContactLanes& b, int n,
+                                                     const PairConstants& pc, double dt) {
+  AUGER_LANE(Nx);
+  AUGER_LANE(Ny);
+  AUGER_LANE(Nz);
+  AUGER_LANE(Rs);
+  AUGER_LANE(Li);
+  AUGER_LANE(Lj);
+  AUGER_LANE(S);
+  AUGER_LANE(Limit);
+  AUGER_LANE(Act);
+  AUGER_LANE(Mi);
+  AUGER_LANE(Mj);
+  AUGER_LANE(Wix);
+  AUGER_LANE(Wiy);
+  AUGER_LANE(Wiz);
+  AUGER_LANE(Wjx);
+  AUGER_LANE(Wjy);
+  AUGER_LANE(Wjz);
+  AUGER_LANE(Xix);
+  AUGER_LANE(Xiy);
+  AUGER_LANE(Xiz);
+  AUGER_LANE(Cli);
+  AUGER_LANE(Cix);
+  AUGER_LANE(Ciy);
+  AUGER_LANE(Ciz);
+  AUGER_LANE(Clj);
+  AUGER_LANE(Cjx);
+  AUGER_LANE(Cjy);
+  AUGER_LANE(Cjz);
+  AUGER_LANE(InvIi);
+  AUGER_LANE(InvIj);
+  AUGER_LANE(Hrx);
+  AUGER_LANE(Hry);
+  AUGER_LANE(Hrz);
+  AUGER_LANE(Tbx);
+  AUGER_LANE(Tby);
+  AUGER_LANE(Tbz);
+  AUGER_LANE(Tjx);
+  AUGER_LANE(Tjy);
+  AUGER_LANE(Tjz);
+  const double e_star = pc.e_star_pa, mu_r = pc.mu_r;
+#pragma omp simd
+  for (int e = 0; e < n; ++e) {
+    const bool active = Act[e] != 0.0;
+    const double nx = Nx[e], ny = Ny[e], nz = Nz[e];
+    const double li = Li[e], lj = Lj[e], rs = Rs[e];
+    // Levers to the bodies' centres of mass: c = x_i + a_i for a clump member.
+    const double cx = Xix[e] + -li * nx, cy = Xiy[e] + -li * ny, cz = Xiz[e] + -li * nz;
+    const double dix = cx - Cix[e], diy = cy - Ciy[e], diz = cz - Ciz[e];
+    const double djx = cx - Cjx[e], djy = cy - Cjy[e], djz = cz - Cjz[e];
+    const double di = std::sqrt(dix * dix + diy * diy + diz * diz);
+    const double dj = std::sqrt(djx * djx + djy * djy + djz * djz);
+    const double lever_i = Cli[e] != 0.0 ? di : li;
+    const double lever_j = Clj[e] != 0.0 ? dj : lj;
+    // ω_⊥ = (ω_i − ω_j) less its normal part
+    double wx = Wix[e] - Wjx[e], wy = Wiy[e] - Wjy[e], wz = Wiz[e] - Wjz[e];
+    const double wn = wx * nx + wy * ny + wz * nz;
+    wx = wx - wn * nx;
+    wy = wy - wn * ny;
+    wz = wz - wn * nz;
+    // θ_r rotated into the tangent plane keeping its length, then integrated
+    const double hx = Hrx[e], hy = Hry[e], hz = Hrz[e];
+    double r0, r1, r2;
+    rotate_and_integrate(hx, hy, hz, nx, ny, nz, wx * dt, wy * dt, wz * dt, r0, r1, r2);
+    const double a = S[e];
+    const double k_r = kRollingStiffnessFactor * 2.0 * e_star * a * mu_r * mu_r * rs * rs;
+    const double cap = mu_r * Limit[e] * rs;
+    const double spx = -k_r * r0, spy = -k_r * r1, spz = -k_r * r2;
+    const double spring2 = spx * spx + spy * spy + spz * spz;
+    const bool plastic = spring2 > cap * cap;
+    const double scale = cap / std::sqrt(spring2);
+    const double ii = InvIi[e], ij = InvIj[e];
+    const double inv_i = ii / (1.0 + ii * Mi[e] * lever_i * lever_i);
+    const double inv_j = ij / (1.0 + ij * Mj[e] * lever_j * lever_j);
+    const double c_r = kRollingDampingRatio * 2.0 * std::sqrt(k_r / (inv_i + inv_j));
+    const double m0 = spx - c_r * wx, m1 = spy - c_r * wy, m2 = spz - c_r * wz;
+    const double mm = m0 * m0 + m1 * m1 + m2 * m2;
+    const double sm = cap / std::sqrt(mm);
+    const bool capped = mm > cap * cap;
+    const double mx = plastic ? spx * scale : (capped ? m0 * sm : m0);
+    const double my = plastic ? spy * scale : (capped ? m1 * sm : m1);
+    const double mz = plastic ? spz * scale : (capped ? m2 * sm : m2);
+    Hrx[e] = active ? (plastic ? r0 * scale : r0) : 0.0;
+    Hry[e] = active ? (plastic ? r1 * scale : r1) : 0.0;
+    Hrz[e] = active ? (plastic ? r2 * scale : r2) : 0.0;
+    Tbx[e] = mx;
+    Tby[e] = my;
+    Tbz[e] = mz;
+    const double tjx = Tjx[e], tjy = Tjy[e], tjz = Tjz[e];
+    Tjx[e] = tjx + -mx;
+    Tjy[e] = tjy + -my;
+    Tjz[e] = tjz + -mz;
+  }
+}
+
+#undef AUGER_LANE
+
+}  // namespace
+
+[[gnu::target_clones("avx512f", "avx2", "default")]] void evaluate_contact_lanes(
+    ContactLanes& b, int n, const PairConstants& pc, double dt_s) {
+  if (n <= 0) return;
+  lanes_geometry(b, n);
+  if (pc.jkr)
+    lanes_jkr_normal(b, n, pc);
+  else
+    lanes_hertz_normal(b, n, pc);
+  lanes_tangential(b, n, pc, dt_s);
+  if (pc.mu_r > 0) lanes_rolling_sds(b, n, pc, dt_s);
+}
+
+}  // namespace auger::dem
