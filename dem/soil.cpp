@@ -259,7 +259,7 @@ LiftsSpec read_lifts(const Config& cfg, const SoilSpec& s) {
              fmt::format("thicknesses that sum to soil.bed_depth_m = {} m (the lifts make the bed; "
                          "they sum to {:.6g} m)",
                          s.bed_depth_m, sum));
-  const double min_lift = 4 * std::max(s.radius_m, s.max_soil_radius_m());
+  const double min_lift = s.min_lift_thickness_m();
   for (double t : L.thickness_m)
     if (!(t > min_lift))
       cfg.fail(count > 0 ? "soil.lifts.count" : "soil.lifts.thickness_m",
@@ -271,6 +271,9 @@ LiftsSpec read_lifts(const Config& cfg, const SoilSpec& s) {
 }  // namespace
 
 double SoilSpec::max_soil_radius_m() const { return radius_m * std::exp(truncate_sd * log_sd); }
+double SoilSpec::min_lift_thickness_m() const {
+  return 4 * std::max(radius_m, max_soil_radius_m());
+}
 double SoilSpec::min_soil_radius_m() const { return radius_m * std::exp(-truncate_sd * log_sd); }
 
 SoilSpec read_soil(const Config& cfg) {

@@ -67,6 +67,8 @@ struct SoilSpec {
   SoilSpec lift(std::size_t k) const;
   /// Largest soil sphere radius (truncated lognormal), m.
   double max_soil_radius_m() const;
+  /// The thinnest lift a bed may be made of: two diameters of the largest soil particle.
+  double min_lift_thickness_m() const;
   double min_soil_radius_m() const;
 };
 

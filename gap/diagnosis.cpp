@@ -17,6 +17,7 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/files.hpp"
+#include "dem/soil.hpp"
 #include "io/csv.hpp"
 #include "meshes/auger.hpp"
 
@@ -89,6 +90,21 @@ GapOptions GapOptions::from_config(const Config& cfg) {
         cfg.fail(key, "two bounds [lower, upper] with lower < upper");
       p.lower = b[0];
       p.upper = b[1];
+    }
+    if (effect->name() == "layers") {
+      // The layered bed is made in two lifts split at the layer top (gap/dem_simulator.cpp):
+      // check now that every top within the bounds gives lifts the bed maker accepts, rather
+      // than after the runs that come before the layer fit.
+      const dem::SoilSpec soil = dem::read_soil(cfg);
+      const double min_lift = soil.min_lift_thickness_m(), bed = soil.bed_depth_m;
+      for (const EffectParameter& p : effect->parameters())
+        if (p.config_key == "soil.layer.top_depth_m" &&
+            !(p.lower > min_lift && bed - p.upper > min_lift))
+          cfg.fail(section + "." + p.name,
+                   fmt::format("bounds within ({:.4g}, {:.4g}) m: the lifts above and below the "
+                               "layer top (soil.bed_depth_m = {:.4g} m) must be thicker than two "
+                               "particle diameters ({:.4g} m)",
+                               min_lift, bed - min_lift, bed, min_lift));
     }
     o.effects.push_back(std::shared_ptr<const Effect>(std::move(effect)));
   }

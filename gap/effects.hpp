@@ -172,7 +172,7 @@ std::unique_ptr<Effect> make_stones(double fraction_max = 0.15, double d_min_m =
 /// simulator turns it into [soil.lifts]), and more cohesive, soil.layer.surface_energy_ratio
 /// (-, JKR surface energy of its contacts / the soil's). Signature: a change of slope of the
 /// torque and axial-force profiles at the layer top, nothing above it.
-std::unique_ptr<Effect> make_compaction_layer(double top_min_m = 0.02, double top_max_m = 0.15,
+std::unique_ptr<Effect> make_compaction_layer(double top_min_m = 0.02, double top_max_m = 0.10,
                                               double pressure_max_pa = 5.0e4,
                                               double energy_ratio_max = 3.0);
 /// Particle size distribution: soil.psd.log_sd (-), the standard deviation of ln(radius) of a

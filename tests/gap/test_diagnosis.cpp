@@ -39,6 +39,19 @@ TEST(GapOptions, DefaultConfigMatchesBuiltInBounds) {
   EXPECT_FALSE(GapOptions::from_config(
                    auger::Config::from_string("[gap.model]\nconsider = false\n", "t.toml"))
                    .discrepancy);
+  // Layer tops the bed maker cannot split the bed at (a lift thinner than two particle
+  // diameters) are refused before any run, naming the bounds' key and the limits.
+  for (const char* bounds : {"[0.01, 0.08]", "[0.02, 0.11]"}) {
+    std::string m = "no error";
+    try {
+      GapOptions::from_config(auger::Config::from_string(
+          std::string("[gap.layers]\ntop_depth_m = ") + bounds + "\n", "t.toml"));
+    } catch (const auger::InputError& e) {
+      m = e.what();
+    }
+    EXPECT_NE(m.find("gap.layers.top_depth_m"), std::string::npos) << m;
+    EXPECT_NE(m.find("(0.016, 0.104)"), std::string::npos) << m;
+  }
   // Self-test plan: controls and mis-set soils must fit in the trials.
   EXPECT_THROW(
       GapOptions::from_config(auger::Config::from_string("[gap.selftest]\ntrials = 3\n", "t.toml")),
