@@ -241,6 +241,15 @@ namespace {
   AUGER_LANE(S);
   AUGER_LANE(El);
   AUGER_LANE(Limit);
+  AUGER_LANE(Fn);
+  AUGER_LANE(Ftx);
+  AUGER_LANE(Fty);
+  AUGER_LANE(Ftz);
+  AUGER_LANE(Spx);
+  AUGER_LANE(Spy);
+  AUGER_LANE(Spz);
+  AUGER_LANE(Cap);
+  AUGER_LANE(Flag);
   AUGER_LANE(Act);
   AUGER_LANE(Hxx);
   AUGER_LANE(Hxy);
@@ -263,7 +272,8 @@ namespace {
   const double e_star = pc.e_star_pa, g_star = pc.g_star_pa, mu_s = pc.mu_s;
   const double df = pc.damping_factor, tdr = pc.tangential_damping_ratio;
   const bool spring_only = pc.cap_spring_only;
-#pragma omp simd
+  double flagged = 0;
+#pragma omp simd reduction(+ : flagged)
   for (int e = 0; e < n; ++e) {
     const bool active = Act[e] != 0.0;
     const double nx = Nx[e], ny = Ny[e], nz = Nz[e];
@@ -285,21 +295,52 @@ namespace {
     const double cap = mu_s * limit;
     const double spring2 = spx * spx + spy * spy + spz * spz;
     const bool slide = spring2 > cap * cap;
-    const double scale = cap / std::sqrt(spring2);
     const double f0 = spx - c_t * vtx, f1 = spy - c_t * vty, f2 = spz - c_t * vtz;
     const double ff = f0 * f0 + f1 * f1 + f2 * f2;
     const bool capped = !spring_only & (ff > cap * cap);
-    const double sf = cap / std::sqrt(ff);
-    const double ftx = slide ? spx * scale : (capped ? f0 * sf : f0);
-    const double fty = slide ? spy * scale : (capped ? f1 * sf : f1);
-    const double ftz = slide ? spz * scale : (capped ? f2 * sf : f2);
-    Hxx[e] = active ? (slide ? x0 * scale : x0) : 0.0;
-    Hxy[e] = active ? (slide ? x1 * scale : x1) : 0.0;
-    Hxz[e] = active ? (slide ? x2 * scale : x2) : 0.0;
+    // The spring within the cap (most contacts): F_t = spring − c_t v_t. Sliding and capped
+    // lanes are rescaled after this pass (a square root and a division each, for few lanes).
+    Ftx[e] = f0;
+    Fty[e] = f1;
+    Ftz[e] = f2;
+    Spx[e] = spx;
+    Spy[e] = spy;
+    Spz[e] = spz;
+    Cap[e] = cap;
+    Fn[e] = fn;
+    Flag[e] = active ? (slide ? 2.0 : (capped ? 1.0 : 0.0)) : 0.0;
+    flagged += active & (slide | capped) ? 1.0 : 0.0;
+    Hxx[e] = active ? x0 : 0.0;
+    Hxy[e] = active ? x1 : 0.0;
+    Hxz[e] = active ? x2 : 0.0;
     Hrx[e] = active ? hrx : 0.0;
     Hry[e] = active ? hry : 0.0;
     Hrz[e] = active ? hrz : 0.0;
-    const double fx = fn * nx + ftx, fy = fn * ny + fty, fz = fn * nz + ftz;
+  }
+  if (flagged > 0) {
+    for (int e = 0; e < n; ++e) {
+      if (Flag[e] == 2.0) {  // sliding: the spring on the limit, ξ with it
+        const double spring2 = Spx[e] * Spx[e] + Spy[e] * Spy[e] + Spz[e] * Spz[e];
+        const double scale = Cap[e] / std::sqrt(spring2);
+        Ftx[e] = Spx[e] * scale;
+        Fty[e] = Spy[e] * scale;
+        Ftz[e] = Spz[e] * scale;
+        Hxx[e] = Hxx[e] * scale;
+        Hxy[e] = Hxy[e] * scale;
+        Hxz[e] = Hxz[e] * scale;
+      } else if (Flag[e] == 1.0) {  // spring + damper capped
+        const double ff = Ftx[e] * Ftx[e] + Fty[e] * Fty[e] + Ftz[e] * Ftz[e];
+        const double sf = Cap[e] / std::sqrt(ff);
+        Ftx[e] = Ftx[e] * sf;
+        Fty[e] = Fty[e] * sf;
+        Ftz[e] = Ftz[e] * sf;
+      }
+    }
+  }
+#pragma omp simd
+  for (int e = 0; e < n; ++e) {
+    const double nx = Nx[e], ny = Ny[e], nz = Nz[e], fn = Fn[e];
+    const double fx = fn * nx + Ftx[e], fy = fn * ny + Fty[e], fz = fn * nz + Ftz[e];
     Fx[e] = fx;
     Fy[e] = fy;
     Fz[e] = fz;
@@ -355,6 +396,11 @@ namespace {
   AUGER_LANE(Hrx);
   AUGER_LANE(Hry);
   AUGER_LANE(Hrz);
+  AUGER_LANE(Spx);
+  AUGER_LANE(Spy);
+  AUGER_LANE(Spz);
+  AUGER_LANE(Cap);
+  AUGER_LANE(Flag);
   AUGER_LANE(Tbx);
   AUGER_LANE(Tby);
   AUGER_LANE(Tbz);
@@ -362,7 +408,8 @@ namespace {
   AUGER_LANE(Tjy);
   AUGER_LANE(Tjz);
   const double e_star = pc.e_star_pa, mu_r = pc.mu_r;
-#pragma omp simd
+  double flagged = 0;
+#pragma omp simd reduction(+ : flagged)
   for (int e = 0; e < n; ++e) {
     const bool active = Act[e] != 0.0;
     const double nx = Nx[e], ny = Ny[e], nz = Nz[e];
@@ -391,28 +438,54 @@ namespace {
     const double spx = -k_r * r0, spy = -k_r * r1, spz = -k_r * r2;
     const double spring2 = spx * spx + spy * spy + spz * spz;
     const bool plastic = spring2 > cap * cap;
-    const double scale = cap / std::sqrt(spring2);
     const double ii = InvIi[e], ij = InvIj[e];
     const double inv_i = ii / (1.0 + ii * Mi[e] * lever_i * lever_i);
     const double inv_j = ij / (1.0 + ij * Mj[e] * lever_j * lever_j);
     const double c_r = kRollingDampingRatio * 2.0 * std::sqrt(k_r / (inv_i + inv_j));
     const double m0 = spx - c_r * wx, m1 = spy - c_r * wy, m2 = spz - c_r * wz;
     const double mm = m0 * m0 + m1 * m1 + m2 * m2;
-    const double sm = cap / std::sqrt(mm);
     const bool capped = mm > cap * cap;
-    const double mx = plastic ? spx * scale : (capped ? m0 * sm : m0);
-    const double my = plastic ? spy * scale : (capped ? m1 * sm : m1);
-    const double mz = plastic ? spz * scale : (capped ? m2 * sm : m2);
-    Hrx[e] = active ? (plastic ? r0 * scale : r0) : 0.0;
-    Hry[e] = active ? (plastic ? r1 * scale : r1) : 0.0;
-    Hrz[e] = active ? (plastic ? r2 * scale : r2) : 0.0;
-    Tbx[e] = mx;
-    Tby[e] = my;
-    Tbz[e] = mz;
+    // Elastic and within the cap (most contacts): M = spring − c_r ω_⊥; plastic and capped
+    // lanes are rescaled after this pass.
+    Tbx[e] = m0;
+    Tby[e] = m1;
+    Tbz[e] = m2;
+    Spx[e] = spx;
+    Spy[e] = spy;
+    Spz[e] = spz;
+    Cap[e] = cap;
+    Flag[e] = active ? (plastic ? 2.0 : (capped ? 1.0 : 0.0)) : 0.0;
+    flagged += active & (plastic | capped) ? 1.0 : 0.0;
+    Hrx[e] = active ? r0 : 0.0;
+    Hry[e] = active ? r1 : 0.0;
+    Hrz[e] = active ? r2 : 0.0;
+  }
+  if (flagged > 0) {
+    for (int e = 0; e < n; ++e) {
+      if (Flag[e] == 2.0) {  // plastic: the spring on the limit, θ_r with it
+        const double spring2 = Spx[e] * Spx[e] + Spy[e] * Spy[e] + Spz[e] * Spz[e];
+        const double scale = Cap[e] / std::sqrt(spring2);
+        Tbx[e] = Spx[e] * scale;
+        Tby[e] = Spy[e] * scale;
+        Tbz[e] = Spz[e] * scale;
+        Hrx[e] = Hrx[e] * scale;
+        Hry[e] = Hry[e] * scale;
+        Hrz[e] = Hrz[e] * scale;
+      } else if (Flag[e] == 1.0) {  // spring + dashpot capped
+        const double mm = Tbx[e] * Tbx[e] + Tby[e] * Tby[e] + Tbz[e] * Tbz[e];
+        const double sm = Cap[e] / std::sqrt(mm);
+        Tbx[e] = Tbx[e] * sm;
+        Tby[e] = Tby[e] * sm;
+        Tbz[e] = Tbz[e] * sm;
+      }
+    }
+  }
+#pragma omp simd
+  for (int e = 0; e < n; ++e) {
     const double tjx = Tjx[e], tjy = Tjy[e], tjz = Tjz[e];
-    Tjx[e] = tjx + -mx;
-    Tjy[e] = tjy + -my;
-    Tjz[e] = tjz + -mz;
+    Tjx[e] = tjx + -Tbx[e];
+    Tjy[e] = tjy + -Tby[e];
+    Tjz[e] = tjz + -Tbz[e];
   }
 }
 

@@ -97,6 +97,15 @@ enum LaneField : int {
   kFallback,
   kState,
   kEl,
+  kFn,
+  kFtx,
+  kFty,
+  kFtz,
+  kSpx,
+  kSpy,
+  kSpz,
+  kCap,
+  kFlag,
   kLimit,
   kLaneFields
 };

@@ -34,11 +34,11 @@ struct Case {
   ContactHistory h;
 };
 
-Case random_case(std::mt19937_64& rng, const PairConstants& pc) {
+Case random_case(std::mt19937_64& rng, const PairConstants& pc, bool one_size) {
   std::uniform_real_distribution<double> u(-1.0, 1.0), p(0.0, 1.0);
   Case c;
-  c.ri = 0.002 * (0.7 + 0.6 * p(rng));
-  c.rj = 0.002 * (0.7 + 0.6 * p(rng));
+  c.ri = one_size ? 0.002 : 0.002 * (0.7 + 0.6 * p(rng));
+  c.rj = one_size ? 0.002 : 0.002 * (0.7 + 0.6 * p(rng));
   const Vec3 dir = Vec3(u(rng), u(rng), u(rng)).normalized();
   // Overlaps from well inside the adhesive range (tension, breaking) to deep compression.
   const double rs = c.ri * c.rj / (c.ri + c.rj);
@@ -52,8 +52,8 @@ Case random_case(std::mt19937_64& rng, const PairConstants& pc) {
   c.wj = Vec3(u(rng), u(rng), u(rng)) * 50.0;
   c.mi = 1570 * 4.0 / 3.0 * 3.14159 * c.ri * c.ri * c.ri;
   c.mj = 1570 * 4.0 / 3.0 * 3.14159 * c.rj * c.rj * c.rj;
-  c.clump_i = p(rng) < 0.3;
-  c.clump_j = p(rng) < 0.3;
+  c.clump_i = !one_size && p(rng) < 0.3;  // one size: one body mass, no clumps
+  c.clump_j = !one_size && p(rng) < 0.3;
   c.mi *= c.clump_i ? 3.0 : 1.0;
   c.mj *= c.clump_j ? 3.0 : 1.0;
   c.com_i = c.xi + Vec3(u(rng), u(rng), u(rng)) * c.ri;
@@ -163,13 +163,13 @@ PairConstants constants(double gamma, double mu_r, bool spring_cap, JkrBreak brk
 
 /// Every lane of `n` random contacts equals the scalar law bit for bit; returns how many were
 /// active (so a test can see that both branches were exercised).
-int compare_batch(const PairConstants& pc, int n, std::uint64_t seed) {
+int compare_batch(const PairConstants& pc, int n, std::uint64_t seed, bool one_size) {
   std::mt19937_64 rng(seed);
   constexpr double dt = 2e-6;
   ContactLanes b;
   std::vector<Case> cases;
   for (int l = 0; l < n; ++l) {
-    cases.push_back(random_case(rng, pc));
+    cases.push_back(random_case(rng, pc, one_size));
     put_case(b, l, cases.back());
   }
   evaluate_contact_lanes(b, n, pc, dt);
@@ -211,10 +211,12 @@ TEST(PairLanes, EveryLaneEqualsTheScalarLawBitForBit) {
   for (const Law& law : laws) {
     const PairConstants pc = constants(law.gamma, law.mu_r, law.spring_cap, law.brk);
     ASSERT_TRUE(lanes_evaluate(pc));
-    for (int n = 1; n <= ContactLanes::kCapacity; n += 7) {
-      active += compare_batch(pc, n, 1000 + n);
-      total += n;
-    }
+    // Mixed sizes and clump levers, and one size (R* and m* shared by the batch).
+    for (const bool one_size : {false, true})
+      for (int n = 1; n <= ContactLanes::kCapacity; n += 7) {
+        active += compare_batch(pc, n, 1000 + n, one_size);
+        total += n;
+      }
   }
   EXPECT_GT(active, total / 3);
   EXPECT_LT(active, total);
