@@ -225,6 +225,37 @@ namespace {
   }
 }
 
+/// After the Mindlin or sds vector pass: lanes flagged 2 (the spring beyond the cap, kSp..) get
+/// the spring put on the limit kCap, and the history (the three fields from `hist`) with it;
+/// lanes flagged 1 (spring + damper beyond it) get that sum (the three fields from `out`) put on
+/// the limit. As MindlinTangential and the sds law do, in the same operations.
+static_assert(kFty == kFtx + 1 && kFtz == kFtx + 2 && kHxy == kHxx + 1 && kHxz == kHxx + 2 &&
+                  kTby == kTbx + 1 && kTbz == kTbx + 2 && kHry == kHrx + 1 && kHrz == kHrx + 2,
+              "rescale_flagged takes the x field of three consecutive ones");
+inline void rescale_flagged(ContactLanes& b, int n, int out, int hist) {
+  const double *sx = b[kSpx], *sy = b[kSpy], *sz = b[kSpz], *cap = b[kCap], *flag = b[kFlag];
+  double *ox = b[out], *oy = b[out + 1], *oz = b[out + 2];
+  double *hx = b[hist], *hy = b[hist + 1], *hz = b[hist + 2];
+  for (int e = 0; e < n; ++e) {
+    if (flag[e] == 2.0) {
+      const double spring2 = sx[e] * sx[e] + sy[e] * sy[e] + sz[e] * sz[e];
+      const double scale = cap[e] / std::sqrt(spring2);
+      ox[e] = sx[e] * scale;
+      oy[e] = sy[e] * scale;
+      oz[e] = sz[e] * scale;
+      hx[e] = hx[e] * scale;
+      hy[e] = hy[e] * scale;
+      hz[e] = hz[e] * scale;
+    } else if (flag[e] == 1.0) {
+      const double f2 = ox[e] * ox[e] + oy[e] * oy[e] + oz[e] * oz[e];
+      const double sf = cap[e] / std::sqrt(f2);
+      ox[e] = ox[e] * sf;
+      oy[e] = oy[e] * sf;
+      oz[e] = oz[e] * sf;
+    }
+  }
+}
+
 /// evaluate() after the normal piece: damping, the Mindlin spring with its cap, the force and
 /// the lever torques.
 [[gnu::always_inline]] inline void lanes_tangential(ContactLanes& b, int n, const PairConstants& pc,
@@ -317,26 +348,7 @@ namespace {
     Hry[e] = active ? hry : 0.0;
     Hrz[e] = active ? hrz : 0.0;
   }
-  if (flagged > 0) {
-    for (int e = 0; e < n; ++e) {
-      if (Flag[e] == 2.0) {  // sliding: the spring on the limit, ξ with it
-        const double spring2 = Spx[e] * Spx[e] + Spy[e] * Spy[e] + Spz[e] * Spz[e];
-        const double scale = Cap[e] / std::sqrt(spring2);
-        Ftx[e] = Spx[e] * scale;
-        Fty[e] = Spy[e] * scale;
-        Ftz[e] = Spz[e] * scale;
-        Hxx[e] = Hxx[e] * scale;
-        Hxy[e] = Hxy[e] * scale;
-        Hxz[e] = Hxz[e] * scale;
-      } else if (Flag[e] == 1.0) {  // spring + damper capped
-        const double ff = Ftx[e] * Ftx[e] + Fty[e] * Fty[e] + Ftz[e] * Ftz[e];
-        const double sf = Cap[e] / std::sqrt(ff);
-        Ftx[e] = Ftx[e] * sf;
-        Fty[e] = Fty[e] * sf;
-        Ftz[e] = Ftz[e] * sf;
-      }
-    }
-  }
+  if (flagged > 0) rescale_flagged(b, n, kFtx, kHxx);  // sliding or capped
 #pragma omp simd
   for (int e = 0; e < n; ++e) {
     const double nx = Nx[e], ny = Ny[e], nz = Nz[e], fn = Fn[e];
@@ -460,26 +472,7 @@ namespace {
     Hry[e] = active ? r1 : 0.0;
     Hrz[e] = active ? r2 : 0.0;
   }
-  if (flagged > 0) {
-    for (int e = 0; e < n; ++e) {
-      if (Flag[e] == 2.0) {  // plastic: the spring on the limit, θ_r with it
-        const double spring2 = Spx[e] * Spx[e] + Spy[e] * Spy[e] + Spz[e] * Spz[e];
-        const double scale = Cap[e] / std::sqrt(spring2);
-        Tbx[e] = Spx[e] * scale;
-        Tby[e] = Spy[e] * scale;
-        Tbz[e] = Spz[e] * scale;
-        Hrx[e] = Hrx[e] * scale;
-        Hry[e] = Hry[e] * scale;
-        Hrz[e] = Hrz[e] * scale;
-      } else if (Flag[e] == 1.0) {  // spring + dashpot capped
-        const double mm = Tbx[e] * Tbx[e] + Tby[e] * Tby[e] + Tbz[e] * Tbz[e];
-        const double sm = Cap[e] / std::sqrt(mm);
-        Tbx[e] = Tbx[e] * sm;
-        Tby[e] = Tby[e] * sm;
-        Tbz[e] = Tbz[e] * sm;
-      }
-    }
-  }
+  if (flagged > 0) rescale_flagged(b, n, kTbx, kHrx);  // plastic or capped
 #pragma omp simd
   for (int e = 0; e < n; ++e) {
     const double tjx = Tjx[e], tjy = Tjy[e], tjz = Tjz[e];
