@@ -27,19 +27,13 @@ std::vector<ClumpTemplate> seed_paper_templates(double radius_m);
 /// the result is within an ulp or two of libm's and costs a few multiplications instead of a
 /// library call (the five rotations of a step are a chain: their latency is the cost);
 /// larger |x| goes to libm.
-inline void small_angle_sincos(double x, double& s, double& c) {
-  const double ax = std::abs(x);
-  const double x2 = x * x;
-  if (ax <= 0.02) {
-    s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040))));
-    c = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320))));
-    return;
-  }
-  if (!(ax <= 0.1)) {
-    s = std::sin(x);
-    c = std::cos(x);
-    return;
-  }
+/// The Taylor polynomials of small_angle_sincos (x2 = x²): for |x| ≤ 0.02 ...
+[[gnu::always_inline]] inline void sincos_taylor_small(double x, double x2, double& s, double& c) {
+  s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040))));
+  c = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320))));
+}
+/// ... and for |x| ≤ 0.1 (also used by the clump rotation in lanes, dem/pair_lanes.cpp).
+[[gnu::always_inline]] inline void sincos_taylor_mid(double x, double x2, double& s, double& c) {
   s = x * (1.0 + x2 * (-1.0 / 6 +
                        x2 * (1.0 / 120 +
                              x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800))))));
@@ -47,6 +41,21 @@ inline void small_angle_sincos(double x, double& s, double& c) {
       x2 * (-0.5 + x2 * (1.0 / 24 +
                          x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 +
                                                                       x2 * (1.0 / 479001600))))));
+}
+
+inline void small_angle_sincos(double x, double& s, double& c) {
+  const double ax = std::abs(x);
+  const double x2 = x * x;
+  if (ax <= 0.02) {
+    sincos_taylor_small(x, x2, s, c);
+    return;
+  }
+  if (!(ax <= 0.1)) {
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  sincos_taylor_mid(x, x2, s, c);
 }
 
 /// Free rigid rotation over `dt` with the symplectic splitting of Dullweber, Leimkuhler and

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "dem/clump.hpp"
 #include "dem/contact.hpp"
 #include "dem/contact_jkr.hpp"
 
@@ -496,6 +497,133 @@ inline void rescale_flagged(ContactLanes& b, int n, int out, int hist) {
     lanes_hertz_normal(b, n, pc);
   lanes_tangential(b, n, pc, dt_s);
   if (pc.mu_r > 0) lanes_rolling_sds(b, n, pc, dt_s);
+}
+
+}  // namespace auger::dem
+
+// ------------------------------------------------------------------ clump rotation in lanes
+namespace auger::dem {
+namespace {
+
+constexpr int kRotLanes = 8;
+
+/// principal_rotation<k> of dem/clump.cpp for the lanes [0, n): q ← q · R_k(θ), l ← R_k(−θ) l,
+/// θ = dt l_k / I_k (nothing where I_k ≤ 0). The half angle's sine and cosine by the Taylor
+/// polynomials of small_angle_sincos, libm in scalar for a lane beyond |θ/2| = 0.1.
+template <int k>
+[[gnu::always_inline]] inline void rotation_lanes(double* qw, double* qv[3], double* l[3],
+                                                  const double* inertia_k, int n, double dt) {
+  constexpr int a = (k + 1) % 3, b = (k + 2) % 3;
+  double sh[kRotLanes], ch[kRotLanes], big[kRotLanes];
+  double any_big = 0;
+#pragma omp simd reduction(+ : any_big)
+  for (int e = 0; e < n; ++e) {
+    const double theta = dt * l[k][e] / inertia_k[e];
+    const double x = 0.5 * theta;
+    const double ax = std::abs(x);
+    const double x2 = x * x;
+    double s1, c1, s2, c2;
+    sincos_taylor_small(x, x2, s1, c1);
+    sincos_taylor_mid(x, x2, s2, c2);
+    const bool small = ax <= 0.02;
+    sh[e] = small ? s1 : s2;
+    ch[e] = small ? c1 : c2;
+    const bool libm = !(ax <= 0.1);
+    big[e] = libm ? x : 0.0;
+    any_big += libm ? 1.0 : 0.0;
+  }
+  if (any_big > 0) {
+    for (int e = 0; e < n; ++e) {
+      if (big[e] == 0.0) continue;
+      sh[e] = std::sin(big[e]);
+      ch[e] = std::cos(big[e]);
+    }
+  }
+#pragma omp simd
+  for (int e = 0; e < n; ++e) {
+    const bool apply = !(inertia_k[e] <= 0);
+    const double s = sh[e], c = ch[e];
+    const double w = qw[e], vk = qv[k][e], va = qv[a][e], vb = qv[b][e];
+    const double ok = w * s + vk * c;
+    const double oa = va * c + vb * s;
+    const double ob = vb * c - va * s;
+    const double ow = w * c - vk * s;
+    const double cc = 1.0 - 2.0 * s * s, ss = -2.0 * s * c;
+    const double lk = l[k][e], la = l[a][e], lb = l[b][e];
+    qw[e] = apply ? ow : w;
+    qv[k][e] = apply ? ok : vk;
+    qv[a][e] = apply ? oa : va;
+    qv[b][e] = apply ? ob : vb;
+    l[k][e] = apply ? ((1.0 - cc) + cc) * lk : lk;
+    l[a][e] = apply ? cc * la - ss * lb : la;
+    l[b][e] = apply ? ss * la + cc * lb : lb;
+  }
+}
+
+/// rotate_free of dem/clump.cpp for at most kRotLanes clumps.
+[[gnu::always_inline]] inline void rotate_free_batch(Eigen::Quaterniond* q, const Vector3* l_world,
+                                                     const Vector3* inertia, int n, double dt) {
+  double qw[kRotLanes], qx[kRotLanes], qy[kRotLanes], qz[kRotLanes];
+  double lx[kRotLanes], ly[kRotLanes], lz[kRotLanes];
+  double ix[kRotLanes], iy[kRotLanes], iz[kRotLanes];
+  double wx[kRotLanes], wy[kRotLanes], wz[kRotLanes];
+  for (int e = 0; e < n; ++e) {
+    qw[e] = q[e].w();
+    qx[e] = q[e].x();
+    qy[e] = q[e].y();
+    qz[e] = q[e].z();
+    wx[e] = l_world[e].x();
+    wy[e] = l_world[e].y();
+    wz[e] = l_world[e].z();
+    ix[e] = inertia[e].x();
+    iy[e] = inertia[e].y();
+    iz[e] = inertia[e].z();
+  }
+#pragma omp simd
+  for (int e = 0; e < n; ++e) {
+    // l_body = conj(q) · l_world (Eigen's _transformVector: uv = u × v, uv += uv,
+    // v + w uv + u × uv with u = −(x, y, z)).
+    const double ux = -qx[e], uy = -qy[e], uz = -qz[e], w = qw[e];
+    const double vx = wx[e], vy = wy[e], vz = wz[e];
+    double uvx = uy * vz - uz * vy, uvy = uz * vx - ux * vz, uvz = ux * vy - uy * vx;
+    uvx = uvx + uvx;
+    uvy = uvy + uvy;
+    uvz = uvz + uvz;
+    lx[e] = (vx + w * uvx) + (uy * uvz - uz * uvy);
+    ly[e] = (vy + w * uvy) + (uz * uvx - ux * uvz);
+    lz[e] = (vz + w * uvz) + (ux * uvy - uy * uvx);
+  }
+  double* qv[3] = {qx, qy, qz};
+  double* l[3] = {lx, ly, lz};
+  rotation_lanes<0>(qw, qv, l, ix, n, 0.5 * dt);
+  rotation_lanes<1>(qw, qv, l, iy, n, 0.5 * dt);
+  rotation_lanes<2>(qw, qv, l, iz, n, dt);
+  rotation_lanes<1>(qw, qv, l, iy, n, 0.5 * dt);
+  rotation_lanes<0>(qw, qv, l, ix, n, 0.5 * dt);
+#pragma omp simd
+  for (int e = 0; e < n; ++e) {
+    // Eigen's normalize() of the coefficients (x, y, z, w): the squared norm as its SSE
+    // reduction sums it, (x² + z²) + (y² + w²), then each divided by the root if it is > 0.
+    const double x = qx[e], y = qy[e], z = qz[e], w = qw[e];
+    const double sq = (x * x + z * z) + (y * y + w * w);
+    const double r = std::sqrt(sq);
+    const bool ok = sq > 0;
+    qx[e] = ok ? x / r : x;
+    qy[e] = ok ? y / r : y;
+    qz[e] = ok ? z / r : z;
+    qw[e] = ok ? w / r : w;
+  }
+  for (int e = 0; e < n; ++e) q[e] = Eigen::Quaterniond(qw[e], qx[e], qy[e], qz[e]);
+}
+
+}  // namespace
+
+[[gnu::target_clones("avx512f", "avx2", "default")]] void rotate_free_lanes(Eigen::Quaterniond* q,
+                                                                            const Vector3* l_world,
+                                                                            const Vector3* inertia,
+                                                                            int n, double dt_s) {
+  for (int c = 0; c < n; c += kRotLanes)
+    rotate_free_batch(q + c, l_world + c, inertia + c, std::min(kRotLanes, n - c), dt_s);
 }
 
 }  // namespace auger::dem

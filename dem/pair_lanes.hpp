@@ -11,10 +11,12 @@
 //
 // A batch holds contacts of one pair type (one PairConstants); the caller fills the inputs of
 // entries [0, n), calls evaluate_contact_lanes, and reads the outputs and the new history.
+#include <Eigen/Geometry>
 #include <cstddef>
 #include <vector>
 
 #include "dem/materials.hpp"
+#include "dem/particles.hpp"
 
 namespace auger::dem {
 
@@ -147,5 +149,10 @@ inline bool lanes_evaluate(const PairConstants& pc) {
 /// kTax.. = a_i × F, kTbx.. = the rolling torque on i (0 without rolling), kTj.. = a_j × (−F)
 /// plus the rolling torque on j, where a_i = −(r_i − δ/2) n and a_j = (r_j − δ/2) n.
 void evaluate_contact_lanes(ContactLanes& b, int n, const PairConstants& pc, double dt_s);
+
+/// rotate_free (dem/clump.hpp) of the n clumps q[0..n), several at once in SIMD lanes, with the
+/// same operations in the same order (the same bits; tests/dem/test_pair_lanes.cpp).
+void rotate_free_lanes(Eigen::Quaterniond* q, const Vector3* l_world, const Vector3* inertia, int n,
+                       double dt_s);
 
 }  // namespace auger::dem

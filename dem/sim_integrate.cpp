@@ -3,6 +3,7 @@
 // rotate_free, the members moved with their clump), and the instability guard.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -73,20 +74,33 @@ void Simulation::first_half() {
     s_.x[i] += dt * s_.v[i];
   }
   if (c_.size() == 0) return;
-  // Each clump, then its members, with ω computed once per clump.
-  for_each_clump([&](int c, const int* member, const int* end) {
-    half_kick(c_, c, h);
-    c_.x[c] += dt * c_.v[c];
-    rotate_free(c_.q[c], c_.angular_momentum[c], c_.inertia[c], dt);
-    const Vector3 w = c_.omega(c);
-    for (; member != end; ++member) {
-      const int i = *member;
-      const Vector3 arm = c_.q[c] * s_.body_offset[i];
-      s_.x[i] = c_.x[c] + arm;
-      s_.v[i] = c_.v[c] + w.cross(arm);
-      s_.omega[i] = w;
+  // Clumps in groups of 8: kick and drift, the rotations of the group in SIMD lanes
+  // (rotate_free_lanes: rotate_free's bits), then each clump's members, with ω once per clump.
+  ensure_clump_index();
+  const int nc = static_cast<int>(c_.size());
+  const int* start = clump_member_start_.data();
+  const int* members = clump_members_.data();
+  constexpr int kGroup = 8;
+  const int groups = (nc + kGroup - 1) / kGroup;
+#pragma omp parallel for schedule(static) if (n >= kMinParallelSpheres)
+  for (int g = 0; g < groups; ++g) {
+    const int c0 = g * kGroup, c1 = std::min(nc, c0 + kGroup);
+    for (int c = c0; c < c1; ++c) {
+      half_kick(c_, c, h);
+      c_.x[c] += dt * c_.v[c];
     }
-  });
+    rotate_free_lanes(&c_.q[c0], &c_.angular_momentum[c0], &c_.inertia[c0], c1 - c0, dt);
+    for (int c = c0; c < c1; ++c) {
+      const Vector3 w = c_.omega(c);
+      for (int m = start[c]; m < start[c + 1]; ++m) {
+        const int i = members[m];
+        const Vector3 arm = c_.q[c] * s_.body_offset[i];
+        s_.x[i] = c_.x[c] + arm;
+        s_.v[i] = c_.v[c] + w.cross(arm);
+        s_.omega[i] = w;
+      }
+    }
+  }
 }
 
 void Simulation::second_half() {

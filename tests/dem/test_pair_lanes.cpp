@@ -12,6 +12,7 @@
 #include <memory>
 #include <random>
 
+#include "dem/clump.hpp"
 #include "dem/contact.hpp"
 #include "dem/pair_lanes.hpp"
 #include "dem/simulation.hpp"
@@ -294,4 +295,35 @@ TEST(PairLanes, SimulationsWithAndWithoutLanesAreTheSameBitForBit) {
       EXPECT_TRUE(auger::dem::test_support::same_state(*with, *without)) << threads << " threads";
     }
   }
+}
+
+TEST(PairLanes, ClumpRotationInLanesEqualsRotateFreeBitForBit) {
+  // Random orientations, momenta from slow to beyond the polynomial range (libm lanes), inertias
+  // of elongated and flat clumps, one with a zero moment; batches of every length to 19 (two
+  // full lane groups and a remainder).
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), p(0.0, 1.0);
+  int checked = 0;
+  for (int n = 1; n <= 19; ++n) {
+    std::vector<Eigen::Quaterniond> q(n), ref(n);
+    std::vector<Vector3> l(n), inertia(n);
+    for (int c = 0; c < n; ++c) {
+      q[c] = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized();
+      inertia[c] = Vector3(0.2 + p(rng), 0.2 + p(rng), 0.2 + p(rng)) * 1e-9;
+      if (c == 4) inertia[c].y() = 0.0;
+      const double speed = c % 5 == 0 ? 2e3 : (c % 3 == 0 ? 40.0 : 2.0);  // rad/s
+      l[c] = Vector3(u(rng), u(rng), u(rng)).cwiseProduct(inertia[c]) * speed;
+      ref[c] = q[c];
+    }
+    const double dt = 1e-4;
+    rotate_free_lanes(q.data(), l.data(), inertia.data(), n, dt);
+    for (int c = 0; c < n; ++c) {
+      rotate_free(ref[c], l[c], inertia[c], dt);
+      SCOPED_TRACE(::testing::Message() << "clump " << c << " of " << n);
+      EXPECT_TRUE(same_bits(q[c].w(), ref[c].w()));
+      EXPECT_TRUE(same_bits(q[c].vec(), ref[c].vec()));
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 190);
 }
