@@ -63,10 +63,11 @@ TEST(DemSimulatorSlow, SoilEffectsMoveTheLoadsTheDocumentedWay) {
   const InSoil s = in_soil(sim.simulate(c, st));
   EXPECT_GT(s.peak_torque_nm, base.peak_torque_nm) << "base " << base.peak_torque_nm;
 
-  // A compacted layer from 10 mm down, denser (the lower lift pressed at 50 kPa) and more
-  // cohesive (3x the surface energy): the mean torque rises.
+  // A compacted layer from 14 mm down (both lifts of the 40 mm bed thicker than two 6 mm
+  // spheres), denser (the lower lift pressed at 50 kPa) and more cohesive (3x the surface
+  // energy): the mean torque rises.
   auger::gap::EffectSettings lay;
-  lay.values["soil.layer.top_depth_m"] = 0.01;
+  lay.values["soil.layer.top_depth_m"] = 0.014;
   lay.values["soil.layer.compaction_pressure_pa"] = 5e4;
   lay.values["soil.layer.surface_energy_ratio"] = 3.0;
   const InSoil l = in_soil(sim.simulate(c, lay));
