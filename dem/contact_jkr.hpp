@@ -44,6 +44,25 @@ inline double jkr_turning_contact_radius(double gamma, double e_star, double r_s
   return std::cbrt(std::numbers::pi * gamma * r_star * r_star / (4.0 * e_star));
 }
 
+/// The pieces of jkr_contact_radius_from_c, also used by the contact lanes (dem/pair_lanes.cpp),
+/// which must do the same operations. In s = sqrt(a): right of the turning point, h'(s) > 0 ...
+[[gnu::always_inline]] inline bool jkr_right_of_turning(double s, double c, double r_star) {
+  return 4.0 * s * s * s > 2.0 * c * r_star;
+}
+/// ... the start above the root, s_hi = max((4 c R*)^(1/3), (2 R* δ)^(1/4)) ...
+inline double jkr_newton_upper_start(double overlap, double c, double r_star) {
+  return std::max(std::cbrt(4.0 * c * r_star),
+                  std::sqrt(std::sqrt(2.0 * r_star * std::max(overlap, 0.0))));
+}
+/// ... and one Newton step of h(s) = s⁴/R* − 2 c s − δ (inv_r = 1/R*).
+[[gnu::always_inline]] inline double jkr_newton_step(double s, double overlap, double c,
+                                                     double inv_r) {
+  const double s3 = s * s * s;
+  const double h = s3 * s * inv_r - 2.0 * c * s - overlap;
+  const double dh = 4.0 * s3 * inv_r - 2.0 * c;
+  return s - h / dh;
+}
+
 /// The contact radius a(δ) on the stable branch, relative accuracy better than 1e-10.
 ///
 /// Solved in s = sqrt(a), where δ(a) = δ becomes the quartic h(s) = s⁴/R* − 2 c s − δ = 0 with
@@ -57,20 +76,14 @@ inline double jkr_turning_contact_radius(double gamma, double e_star, double r_s
 /// it returns a_t.
 inline double jkr_contact_radius_from_c(double overlap, double c, double r_star, double a_guess) {
   double s = a_guess > 0 ? std::sqrt(a_guess) : 0.0;
-  if (!(4.0 * s * s * s > 2.0 * c * r_star)) {
-    s = std::max(std::cbrt(4.0 * c * r_star),
-                 std::sqrt(std::sqrt(2.0 * r_star * std::max(overlap, 0.0))));
-  }
+  if (!jkr_right_of_turning(s, c, r_star)) s = jkr_newton_upper_start(overlap, c, r_star);
   constexpr double kRelStepTolerance = 1e-8;
   constexpr int kMaxNewtonIterations = 60;
   // One division per iteration (the Newton step); 1/R* once.
   const double inv_r = 1.0 / r_star;
   for (int it = 0; it < kMaxNewtonIterations; ++it) {
-    const double s3 = s * s * s;
-    const double h = s3 * s * inv_r - 2.0 * c * s - overlap;
-    const double dh = 4.0 * s3 * inv_r - 2.0 * c;
-    double s_new = s - h / dh;
-    if (!(4.0 * s_new * s_new * s_new > 2.0 * c * r_star)) {
+    double s_new = jkr_newton_step(s, overlap, c, inv_r);
+    if (!jkr_right_of_turning(s_new, c, r_star)) {
       // Left of the turning point: only when there is no root (δ < δ(a_t)) or by round-off.
       const double s_turn = std::cbrt(0.5 * c * r_star);
       const double h_turn = s_turn * s_turn * s_turn * s_turn * inv_r - 2.0 * c * s_turn - overlap;

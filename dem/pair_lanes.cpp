@@ -136,7 +136,7 @@ namespace {
     State[e] = newton ? 0.0 : 1.0;
     const double root = std::sqrt(cr);
     const double s = cr > 0 ? root : 0.0;
-    const bool start = newton & !(4.0 * s * s * s > 2.0 * c * rs);
+    const bool start = newton & !jkr_right_of_turning(s, c, rs);
     S[e] = s;
     Done[e] = newton & !start ? 0.0 : 1.0;
     Fallback[e] = start ? 1.0 : 0.0;
@@ -146,8 +146,7 @@ namespace {
     // The solver's upper-bound start (a cube root): scalar, then the lane joins the Newton pass.
     for (int e = 0; e < n; ++e) {
       if (Fallback[e] == 0.0) continue;
-      S[e] = std::max(std::cbrt(4.0 * c * Rs[e]),
-                      std::sqrt(std::sqrt(2.0 * Rs[e] * std::max(Ov[e], 0.0))));
+      S[e] = jkr_newton_upper_start(Ov[e], c, Rs[e]);
       Fallback[e] = 0.0;
       Done[e] = 0.0;
     }
@@ -162,11 +161,8 @@ namespace {
       const bool done = Done[e] != 0.0;
       const double fb = Fallback[e];
       const double s = S[e], d = Ov[e], ir = InvR[e];
-      const double s3 = s * s * s;
-      const double h = s3 * s * ir - 2.0 * c * s - d;
-      const double dh = 4.0 * s3 * ir - 2.0 * c;
-      const double sn = s - h / dh;
-      const bool turn = !(4.0 * sn * sn * sn > 2.0 * c * Rs[e]);
+      const double sn = jkr_newton_step(s, d, c, ir);
+      const bool turn = !jkr_right_of_turning(sn, c, Rs[e]);
       const double step = std::abs(sn - s);
       const bool conv = step <= kRelStepTolerance * sn;
       S[e] = done ? s : sn;
