@@ -192,6 +192,7 @@ std::vector<KeyRule> make_rules() {
       closed("bonds.formation_gap_ratio", -0.5, 1.0),
       positive("bonds.depth_band_m"),
       closed("bonds.steps_per_period", 4.0, 1e4),
+      choice("bonds.step_bound", {"lanczos", "gershgorin"}),
       // [materials.*] [pairs.*]
       positive("materials.*.shear_modulus_pa"),
       closed("materials.*.poisson_ratio", 0.0, 0.5),

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 
 #include "core/config.hpp"
 #include "dem/simulation.hpp"
@@ -40,6 +42,7 @@ BondConfig read_bonds(const Config& cfg) {
   b.formation_gap_ratio = cfg.number("bonds.formation_gap_ratio", -0.5, 1.0);
   b.depth_band_m = cfg.positive("bonds.depth_band_m");
   b.steps_per_period = cfg.number("bonds.steps_per_period", 4.0, 1e4);
+  b.step_bound = cfg.choice("bonds.step_bound", {"lanczos", "gershgorin"});
   return b;
 }
 
@@ -52,24 +55,33 @@ BondedBed bond_bed(Simulation& sim, const BondConfig& b, double surface_z_m,
   sim.set_bond_parameters(b.params);
   out.formed = sim.form_bonds(b.formation_gap_ratio);
   const BondStepLimit limit = sim.bond_time_step_limit_s(b.steps_per_period);
-  out.bond_time_step_limit_s = limit.dt_s;
   out.bonds_of_bounding_body = limit.bonds_of_body;
+  out.omega_gershgorin_rad_s = limit.omega_bound_rad_s;
+  out.omega_lanczos_rad_s = std::sqrt(sim.bond_max_eigenvalue_estimate());
+  out.step_bound = b.step_bound;
+  // The Lanczos estimate lies below the Gershgorin bound; a step from it keeps steps_per_period
+  // steps on the estimated fastest mode itself rather than on a bound of it.
+  const double omega = b.step_bound == "gershgorin" || !(out.omega_lanczos_rad_s > 0)
+                           ? out.omega_gershgorin_rad_s
+                           : std::min(out.omega_lanczos_rad_s, out.omega_gershgorin_rad_s);
+  out.bond_time_step_limit_s = omega > 0 ? 2.0 * std::numbers::pi / (omega * b.steps_per_period)
+                                         : std::numeric_limits<double>::infinity();
   out.constraint = std::string(step_key);
-  if (limit.dt_s < sim.time_step_s()) {
-    sim.set_time_step(limit.dt_s);
+  if (out.bond_time_step_limit_s < sim.time_step_s()) {
+    sim.set_time_step(out.bond_time_step_limit_s);
     out.constraint = "bonds";
   }
   if (!quiet)
     log.info(
-        "bonds: {} formed among {} spheres (mean {:.2f} per sphere); bond step limit {:.4g} s (a "
-        "body with {} "
-        "bonds), contact step {:.4g} s: Δt = {:.4g} s set by {}",
+        "bonds: {} formed among {} spheres (mean {:.2f} per sphere); fastest bonded mode {:.4g} "
+        "rad/s (Lanczos; Gershgorin bound {:.4g}), bond step limit {:.4g} s ({}), contact step "
+        "{:.4g} s: Δt = {:.4g} s set by {}",
         out.formed, sim.spheres().size(),
         sim.spheres().size()
             ? 2.0 * static_cast<double>(out.formed) / static_cast<double>(sim.spheres().size())
             : 0.0,
-        limit.dt_s, limit.bonds_of_body, out.contact_time_step_s, sim.time_step_s(),
-        out.constraint);
+        out.omega_lanczos_rad_s, out.omega_gershgorin_rad_s, out.bond_time_step_limit_s,
+        out.step_bound, out.contact_time_step_s, sim.time_step_s(), out.constraint);
   return out;
 }
 
@@ -111,6 +123,9 @@ nlohmann::json bonds_summary(const Simulation& sim, const BondConfig& b, const B
           {"bond_time_step_limit_s", bed.bond_time_step_limit_s},
           {"contact_time_step_s", bed.contact_time_step_s},
           {"bonds_of_bounding_body", bed.bonds_of_bounding_body},
+          {"bond_omega_gershgorin_rad_s", bed.omega_gershgorin_rad_s},
+          {"bond_omega_lanczos_rad_s", bed.omega_lanczos_rad_s},
+          {"bond_step_bound", bed.step_bound},
           {"time_step_constraint", bed.constraint}};
 }
 

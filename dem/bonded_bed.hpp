@@ -29,7 +29,11 @@ struct BondConfig {
   BondParameters params;
   double formation_gap_ratio = 0;  // bond_forms: surface gap ≤ ratio · min(R_i, R_j)
   double depth_band_m = 0.01;      // width of the summary's depth bands
-  double steps_per_period = 10;    // steps per bounded shortest bonded period (the bond step limit)
+  double steps_per_period = 10;    // steps per shortest bonded period (the bond step limit)
+  /// How the fastest bonded frequency is found: "lanczos" (an estimate of the largest eigenvalue,
+  /// Simulation::bond_max_eigenvalue_estimate) or "gershgorin" (the row-sum bound,
+  /// Simulation::bond_time_step_limit_s).
+  std::string step_bound = "lanczos";
   /// Bonds on and `scenario` among bonds.scenarios.
   bool applies(std::string_view scenario) const;
 };
@@ -46,6 +50,9 @@ struct BondedBed {
   double contact_time_step_s = 0;     // the step before the bonds (contact and Rayleigh rules)
   double bond_time_step_limit_s = 0;  // the bonds' limit (Simulation::bond_time_step_limit_s)
   int bonds_of_bounding_body = 0;     // intact bonds of the body that sets that limit
+  double omega_gershgorin_rad_s = 0;  // the Gershgorin bound on the fastest bonded frequency
+  double omega_lanczos_rad_s = 0;     // the Lanczos estimate of it
+  std::string step_bound;             // which of the two set the bond limit (bonds.step_bound)
   std::string constraint;             // what set the run's Δt: the contact rule's key or "bonds"
 };
 

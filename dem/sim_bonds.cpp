@@ -3,6 +3,7 @@
 // per-sphere diagnostics and the bonded step limit (block Gershgorin).
 #include <fmt/format.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -36,6 +37,18 @@ void Simulation::set_time_step(double dt_s) {
 }
 
 namespace {
+/// The bond point of slots i, j (the middle of their overlap or gap, as the pair loop's contact
+/// point) and the unit normal from j to i, for the step limits.
+struct BondPoint {
+  Vector3 point, normal;
+};
+BondPoint bond_point(const SphereArrays& s, int i, int j) {
+  const Vector3 d = s.x[i] - s.x[j];
+  const double dist = d.norm();
+  const double overlap = s.radius[i] + s.radius[j] - dist;
+  return {s.x[i] - (s.radius[i] - 0.5 * overlap) * d / dist, d / dist};
+}
+
 /// Slot of every sphere id (ids are the insertion indices 0..n-1, permuted by the re-sorts).
 std::vector<int> slots_of_ids(const SphereArrays& s) {
   std::vector<int> slot(s.size(), -1);
@@ -248,10 +261,7 @@ BondStepLimit Simulation::bond_time_step_limit_s(double steps_per_period) const 
     if (!b.state.intact) continue;
     const int s[2] = {slot[static_cast<std::size_t>(b.id_i)],
                       slot[static_cast<std::size_t>(b.id_j)]};
-    const Vector3 d = s_.x[s[0]] - s_.x[s[1]];
-    const double dist = d.norm();
-    const double overlap = s_.radius[s[0]] + s_.radius[s[1]] - dist;
-    const Vector3 point = s_.x[s[0]] - (s_.radius[s[0]] - 0.5 * overlap) * d / dist;
+    const Vector3 point = bond_point(s_, s[0], s[1]).point;
     const BondSection x = BondSection::of(p, s_.radius[s[0]], s_.radius[s[1]]);
     const double ka = std::max(p.normal_stiffness_pa_m, p.shear_stiffness_pa_m) * x.area_m2;
     const double ks = p.shear_stiffness_pa_m * x.area_m2;
@@ -303,6 +313,136 @@ BondStepLimit Simulation::bond_time_step_limit_s(double steps_per_period) const 
   out.omega_bound_rad_s = std::sqrt(lambda);
   out.dt_s = 2.0 * std::numbers::pi / (out.omega_bound_rad_s * steps_per_period);
   return out;
+}
+
+double Simulation::bond_max_eigenvalue_estimate(int iterations) const {
+  // Lanczos on A = M^-1/2 K M^-1/2 (6 unknowns per body: translation, rotation), K the linearised
+  // stiffness of the intact bonds as in bond_time_step_limit_s: a bond's bond-point spring
+  // K_c = k̄n A nnᵀ + k̄s A (1 − nnᵀ) acts on Δ = (u_i + θ_i × r_i) − (u_j + θ_j × r_j), its
+  // rotational spring K_r = k̄s J nnᵀ + k̄n I (1 − nnᵀ) on θ_i − θ_j. M is block diagonal: m 1 and
+  // the world inertia R diag(I_p) Rᵀ of a clump (I 1 of a free sphere). The largest Ritz value of
+  // the Lanczos tridiagonal plus its residual bound |β_m s_m| is returned: Ritz values never exceed
+  // the largest eigenvalue, the residual bound says how far one may still lie below an eigenvalue.
+  if (bonds_.empty() || iterations < 1) return 0;
+  const std::vector<int> slot = slots_of_ids(s_);
+  const std::size_t n = s_.size(), nb = n + c_.size();
+  const BondParameters& p = bond_params_;
+  struct Link {
+    std::size_t body[2];
+    Vector3 lever[2];  // body centre (of mass) → bond point
+    Vector3 normal;
+    double kn_a, ks_a, ks_j, kn_i;
+  };
+  std::vector<Link> links;
+  std::vector<char> used(nb, 0);
+  for (const Bond& b : bonds_) {
+    if (!b.state.intact) continue;
+    const int q[2] = {slot[static_cast<std::size_t>(b.id_i)],
+                      slot[static_cast<std::size_t>(b.id_j)]};
+    const BondPoint bp = bond_point(s_, q[0], q[1]);
+    const Vector3& point = bp.point;
+    const BondSection x = BondSection::of(p, s_.radius[q[0]], s_.radius[q[1]]);
+    Link l;
+    l.normal = bp.normal;
+    l.kn_a = p.normal_stiffness_pa_m * x.area_m2;
+    l.ks_a = p.shear_stiffness_pa_m * x.area_m2;
+    l.ks_j = p.shear_stiffness_pa_m * x.polar_m4;
+    l.kn_i = p.normal_stiffness_pa_m * x.inertia_m4;
+    for (int k = 0; k < 2; ++k) {
+      const int cl = s_.clump[q[k]];
+      l.body[k] = cl < 0 ? static_cast<std::size_t>(q[k]) : n + static_cast<std::size_t>(cl);
+      l.lever[k] = point - (cl < 0 ? s_.x[q[k]] : c_.x[static_cast<std::size_t>(cl)]);
+      used[l.body[k]] = 1;
+    }
+    links.push_back(l);
+  }
+  if (links.empty()) return 0;
+  // M^-1/2 per body: 1/sqrt(m) and the rotation block (a symmetric 3x3).
+  std::vector<double> inv_sqrt_m(nb, 0.0);
+  std::vector<Eigen::Matrix3d> inv_sqrt_i(nb, Eigen::Matrix3d::Zero());
+  for (std::size_t k = 0; k < nb; ++k) {
+    if (!used[k]) continue;
+    if (k < n) {
+      inv_sqrt_m[k] = 1.0 / std::sqrt(s_.mass[k]);
+      inv_sqrt_i[k] = std::sqrt(s_.inv_inertia[k]) * Eigen::Matrix3d::Identity();
+    } else {
+      const std::size_t c = k - n;
+      const Eigen::Matrix3d r = c_.q[c].toRotationMatrix();
+      inv_sqrt_m[k] = 1.0 / std::sqrt(c_.mass[c]);
+      inv_sqrt_i[k] = r * c_.inertia[c].cwiseSqrt().cwiseInverse().asDiagonal() * r.transpose();
+    }
+  }
+  using Vec = std::vector<Vector3>;  // [2k]: translation of body k, [2k+1]: rotation
+  auto apply = [&](const Vec& x, Vec& y) {
+    Vec z(2 * nb);
+    for (std::size_t k = 0; k < nb; ++k) {
+      z[2 * k] = inv_sqrt_m[k] * x[2 * k];
+      z[2 * k + 1] = inv_sqrt_i[k] * x[2 * k + 1];
+    }
+    std::fill(y.begin(), y.end(), Vector3::Zero());
+    for (const Link& l : links) {
+      const std::size_t i = l.body[0], j = l.body[1];
+      const Vector3 delta =
+          (z[2 * i] + z[2 * i + 1].cross(l.lever[0])) - (z[2 * j] + z[2 * j + 1].cross(l.lever[1]));
+      const double dn = l.normal.dot(delta);
+      const Vector3 f = l.kn_a * dn * l.normal + l.ks_a * (delta - dn * l.normal);  // K_c Δ
+      const Vector3 dth = z[2 * i + 1] - z[2 * j + 1];
+      const double tn = l.normal.dot(dth);
+      const Vector3 m = l.ks_j * tn * l.normal + l.kn_i * (dth - tn * l.normal);  // K_r Δθ
+      y[2 * i] += f;
+      y[2 * j] -= f;
+      y[2 * i + 1] += l.lever[0].cross(f) + m;
+      y[2 * j + 1] -= l.lever[1].cross(f) + m;
+    }
+    for (std::size_t k = 0; k < nb; ++k) {
+      y[2 * k] = inv_sqrt_m[k] * y[2 * k];
+      y[2 * k + 1] = inv_sqrt_i[k] * y[2 * k + 1];
+    }
+  };
+  auto dot = [&](const Vec& a, const Vec& b) {
+    double s = 0;
+    for (std::size_t k = 0; k < a.size(); ++k) s += a[k].dot(b[k]);
+    return s;
+  };
+  // Deterministic start vector on the bonded bodies (a hash of the body index).
+  Vec v(2 * nb, Vector3::Zero()), w(2 * nb), v_prev(2 * nb, Vector3::Zero());
+  for (std::size_t k = 0; k < 2 * nb; ++k) {
+    if (!used[k / 2]) continue;
+    for (int c = 0; c < 3; ++c) {
+      std::uint64_t h = (static_cast<std::uint64_t>(k) * 3 + static_cast<std::uint64_t>(c) + 1) *
+                        0x9E3779B97F4A7C15ULL;
+      h ^= h >> 31;
+      h *= 0xBF58476D1CE4E5B9ULL;
+      h ^= h >> 29;
+      v[k][c] = static_cast<double>(h >> 11) / 9007199254740992.0 - 0.5;
+    }
+  }
+  const double norm0 = std::sqrt(dot(v, v));
+  for (auto& e : v) e /= norm0;
+  std::vector<double> alpha, beta;
+  double b_prev = 0;
+  for (int it = 0; it < iterations; ++it) {
+    apply(v, w);
+    const double a = dot(w, v);
+    for (std::size_t k = 0; k < w.size(); ++k) w[k] -= a * v[k] + b_prev * v_prev[k];
+    alpha.push_back(a);
+    const double b = std::sqrt(dot(w, w));
+    beta.push_back(b);
+    if (!(b > 1e-12 * std::abs(a))) break;
+    v_prev.swap(v);
+    for (std::size_t k = 0; k < w.size(); ++k) v[k] = w[k] / b;
+    b_prev = b;
+  }
+  const int m = static_cast<int>(alpha.size());
+  Eigen::MatrixXd t = Eigen::MatrixXd::Zero(m, m);
+  for (int k = 0; k < m; ++k) {
+    t(k, k) = alpha[static_cast<std::size_t>(k)];
+    if (k + 1 < m) t(k, k + 1) = t(k + 1, k) = beta[static_cast<std::size_t>(k)];
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(t);
+  const double theta = es.eigenvalues()(m - 1);
+  const double residual = std::abs(beta.back() * es.eigenvectors()(m - 1, m - 1));
+  return theta + residual;
 }
 
 }  // namespace auger::dem

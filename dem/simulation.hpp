@@ -132,6 +132,10 @@ class Simulation {
   /// stiffnesses of its bonds add, its neighbours may move in antiphase), and the step keeps
   /// `steps_per_period` steps per period of that frequency (dem/BONDS.md "Time step").
   BondStepLimit bond_time_step_limit_s(double steps_per_period = kStepsPerBondPeriod) const;
+  /// An estimate of the largest eigenvalue ω² of the same linearised bonded system (M^-1/2 K
+  /// M^-1/2), rad²/s², from `iterations` Lanczos steps: the largest Ritz value plus its residual
+  /// bound (dem/BONDS.md "Time step"). 0 without intact bonds.
+  double bond_max_eigenvalue_estimate(int iterations = 60) const;
   /// Change the step (the bond limit after bonds formed). InputError unless positive.
   void set_time_step(double dt_s);
 

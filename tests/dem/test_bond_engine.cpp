@@ -11,12 +11,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <random>
 
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "dem/bonded_bed.hpp"
+#include "dem/clump.hpp"
 #include "dem/scenario_drill.hpp"
 #include "dem/scenarios.hpp"
 #include "dem/simulation.hpp"
@@ -227,6 +229,7 @@ TEST(BondEngine, StepLimitBoundsTheFastestModeOfAPairAndGrowsWithCoordination) {
   pair.add_sphere(Vector3(0, 0, 0), kR, m);
   pair.add_sphere(Vector3(2 * kR, 0, 0), kR, m);
   EXPECT_TRUE(std::isinf(pair.bond_time_step_limit_s().dt_s));  // no bonds: no limit
+  EXPECT_EQ(pair.bond_max_eigenvalue_estimate(), 0.0);
   const BondParameters p = bond_params();
   pair.set_bond_parameters(p);
   ASSERT_EQ(pair.form_bonds(0.0), 1u);
@@ -239,6 +242,9 @@ TEST(BondEngine, StepLimitBoundsTheFastestModeOfAPairAndGrowsWithCoordination) {
   EXPECT_LT(one.omega_bound_rad_s, 1.2 * 2 * kPi / t_pair);  // and not far above it (measured 1.13)
   EXPECT_EQ(one.bonds_of_body, 1);
   EXPECT_NEAR(one.dt_s, 2 * kPi / one.omega_bound_rad_s / kStepsPerBondPeriod, 1e-18);
+  // The Lanczos estimate of the same pair is the closed-form fastest mode, below the bound.
+  EXPECT_NEAR(std::sqrt(pair.bond_max_eigenvalue_estimate()), 2 * kPi / t_pair,
+              1e-6 * 2 * kPi / t_pair);
   // A sphere with six bonded neighbours: the stiffnesses add, the limit shortens.
   Simulation star(no_gravity(1e-7));
   const int ms = add_soil(star);
@@ -251,6 +257,59 @@ TEST(BondEngine, StepLimitBoundsTheFastestModeOfAPairAndGrowsWithCoordination) {
   EXPECT_EQ(six.bonds_of_body, 6);
   EXPECT_EQ(six.sphere_id, 0);
   EXPECT_LT(six.dt_s, 0.5 * one.dt_s);
+}
+
+TEST(BondEngine, LanczosEstimateIsTheFastestModeOfAClumpCluster) {
+  // A cluster of the seed paper's 2-, 3- and 4-sphere clumps, turned at random and bonded to
+  // their neighbours (contacts negligible: a soil 1e7 times softer than the bonds). Velocity
+  // Verlet is stable for ω Δt < 2 on the fastest mode: the engine's own dynamics at 0.97 and
+  // 1.03 times 2/ω_est tell whether ω_est is that mode.
+  auto cluster_energy_growth = [&](double fraction, double& omega_est, double& omega_bound) {
+    Simulation sim(no_gravity(1e-7));
+    const int soft = sim.add_material(Material{"soft", 1e3, 0.3, 2500});
+    sim.set_pair(soft, soft, PairProperties{0.5, 0.5, 0.0, 0.0});
+    std::vector<int> tpl;
+    for (const ClumpTemplate& t : seed_paper_templates(kR))
+      tpl.push_back(sim.add_clump_template(t));
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> g(0.0, 1.0);
+    int k = 0;
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b)
+        for (int c = 0; c < 2; ++c, ++k) {
+          const Eigen::Quaterniond q =
+              Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized();
+          sim.add_clump(tpl[static_cast<std::size_t>(1 + k % 3)], 3.0 * kR * Vector3(a, b, c), q,
+                        soft, 1e-3 * Vector3(g(rng), g(rng), g(rng)),
+                        1e-3 / kR * Vector3(g(rng), g(rng), g(rng)));
+        }
+    BondParameters bp = bond_params();
+    bp.tensile_strength_pa = bp.shear_strength_pa = 1e15;  // never breaks
+    sim.set_bond_parameters(bp);
+    EXPECT_GT(sim.form_bonds(0.6), 8u);
+    omega_est = std::sqrt(sim.bond_max_eigenvalue_estimate());
+    omega_bound = sim.bond_time_step_limit_s().omega_bound_rad_s;
+    sim.set_time_step(fraction * 2.0 / omega_est);
+    sim.step();
+    const double e0 = sim.energy().kinetic_j() + sim.bond_energy_j();
+    double e_max = e0;
+    try {
+      for (int n = 0; n < 400; ++n) {
+        sim.step();
+        e_max = std::max(e_max, sim.energy().kinetic_j() + sim.bond_energy_j());
+      }
+    } catch (const std::exception&) {  // the engine's blow-up guard (speed above the limit)
+      return std::numeric_limits<double>::infinity();
+    }
+    return e_max / e0;
+  };
+  double omega_est = 0, omega_bound = 0;
+  const double stable = cluster_energy_growth(0.97, omega_est, omega_bound);
+  const double unstable = cluster_energy_growth(1.03, omega_est, omega_bound);
+  EXPECT_LT(stable, 3.0) << "ω_est " << omega_est;
+  EXPECT_GT(unstable, 100.0) << "ω_est " << omega_est;
+  EXPECT_LT(omega_est, omega_bound);
+  RecordProperty("gershgorin_over_lanczos", std::to_string(omega_bound / omega_est));
 }
 
 TEST(BondEngine, BondsFollowForcedResortsWithIdenticalResults) {
@@ -429,7 +488,7 @@ TEST(BondEngine, BondConfigErrorsNameTheKey) {
         "bonds.radius_multiplier=0.0", "bonds.tensile_strength_pa=-5.0",
         "bonds.shear_strength_pa=\"strong\"", "bonds.damping_ratio=1.5",
         "bonds.formation_gap_ratio=2.0", "bonds.depth_band_m=0.0", "bonds.steps_per_period=2.0",
-        "bonds.enabled=1", "bonds.scenarios=[\"repose\"]"}) {
+        "bonds.enabled=1", "bonds.scenarios=[\"repose\"]", "bonds.step_bound=\"power\""}) {
     const std::string msg = message(set);
     const std::string key(set, std::string(set).find('='));
     EXPECT_NE(msg.find(key), std::string::npos) << set << " -> " << msg;
@@ -441,6 +500,7 @@ TEST(BondEngine, BondConfigErrorsNameTheKey) {
   EXPECT_FALSE(b.applies("drill"));
   EXPECT_FALSE(b.applies("repose"));
   EXPECT_FALSE(read_bonds(Config::defaults()).applies("cone"));  // off by default
+  EXPECT_EQ(read_bonds(Config::defaults()).step_bound, "lanczos");
 }
 
 TEST(BondEngine, BondedDrillBreaksBondsAndReportsThemByDepth) {
@@ -449,8 +509,8 @@ TEST(BondEngine, BondedDrillBreaksBondsAndReportsThemByDepth) {
   const auto cache = temp_path("drill_cache");
   const std::vector<std::string> soil{"soil.clump_weights=[1.0, 1.0, 0.0, 0.0]"};
   std::vector<std::string> bonded_sets = soil;
-  for (const char* s : {"bonds.enabled=true", "bonds.normal_stiffness_pa_m=1.0e8",
-                        "bonds.shear_stiffness_pa_m=4.0e7", "bonds.tensile_strength_pa=2.0e4",
+  for (const char* s : {"bonds.enabled=true", "bonds.normal_stiffness_pa_m=4.0e8",
+                        "bonds.shear_stiffness_pa_m=1.6e8", "bonds.tensile_strength_pa=2.0e4",
                         "bonds.shear_strength_pa=2.0e4"})
     bonded_sets.emplace_back(s);
   ScenarioOptions opt;
@@ -479,6 +539,11 @@ TEST(BondEngine, BondedDrillBreaksBondsAndReportsThemByDepth) {
   // The bonds set the step, and it is their limit.
   EXPECT_EQ(bonded["time_step_constraint"], "bonds");
   EXPECT_EQ(bonded["time_step_s"].get<double>(), bonded["bond_time_step_limit_s"].get<double>());
+  // The default step comes from the Lanczos estimate (below the Gershgorin bound), 10 steps on it.
+  EXPECT_EQ(bonded["bond_step_bound"], "lanczos");
+  const double w_l = bonded["bond_omega_lanczos_rad_s"].get<double>();
+  EXPECT_LT(w_l, bonded["bond_omega_gershgorin_rad_s"].get<double>());
+  EXPECT_NEAR(bonded["time_step_s"].get<double>(), 2 * kPi / (10 * w_l), 1e-12 / w_l);
   EXPECT_LT(bonded["time_step_s"].get<double>(), loose["time_step_s"].get<double>());
   EXPECT_EQ(bonded["contact_time_step_s"].get<double>(), loose["time_step_s"].get<double>());
   // Cutting an intact soil takes more torque than cutting the loose one.
