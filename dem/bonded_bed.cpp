@@ -66,6 +66,15 @@ BondedBed bond_bed(Simulation& sim, const BondConfig& b, double surface_z_m,
                            : std::min(out.omega_lanczos_rad_s, out.omega_gershgorin_rad_s);
   out.bond_time_step_limit_s = omega > 0 ? 2.0 * std::numbers::pi / (omega * b.steps_per_period)
                                          : std::numeric_limits<double>::infinity();
+  if (b.step_bound == "lanczos" && out.omega_lanczos_rad_s > 0) {
+    // Damping narrows Verlet's stability: a mode of frequency ω and damping ratio ζ is stable
+    // for ω Δt < 2 (sqrt(1 + ζ²) − ζ). The fastest mode's ζ is at most the largest damping rate
+    // over 2ω; the step keeps the undamped margin by the same factor.
+    const double rate = sim.bond_max_eigenvalue_estimate(60, true);
+    out.damping_ratio_bound = rate / (2.0 * out.omega_lanczos_rad_s);
+    const double z = out.damping_ratio_bound;
+    out.bond_time_step_limit_s *= std::sqrt(1.0 + z * z) - z;
+  }
   out.constraint = std::string(step_key);
   if (out.bond_time_step_limit_s < sim.time_step_s()) {
     sim.set_time_step(out.bond_time_step_limit_s);
@@ -126,6 +135,7 @@ nlohmann::json bonds_summary(const Simulation& sim, const BondConfig& b, const B
           {"bond_omega_gershgorin_rad_s", bed.omega_gershgorin_rad_s},
           {"bond_omega_lanczos_rad_s", bed.omega_lanczos_rad_s},
           {"bond_step_bound", bed.step_bound},
+          {"bond_damping_ratio_bound", bed.damping_ratio_bound},
           {"time_step_constraint", bed.constraint}};
 }
 

@@ -53,6 +53,7 @@ struct BondedBed {
   double omega_gershgorin_rad_s = 0;  // the Gershgorin bound on the fastest bonded frequency
   double omega_lanczos_rad_s = 0;     // the Lanczos estimate of it
   std::string step_bound;             // which of the two set the bond limit (bonds.step_bound)
+  double damping_ratio_bound = 0;     // bound on the fastest mode's damping ratio (Lanczos step)
   std::string constraint;             // what set the run's Δt: the contact rule's key or "bonds"
 };
 

@@ -315,7 +315,7 @@ BondStepLimit Simulation::bond_time_step_limit_s(double steps_per_period) const 
   return out;
 }
 
-double Simulation::bond_max_eigenvalue_estimate(int iterations) const {
+double Simulation::bond_max_eigenvalue_estimate(int iterations, bool damping) const {
   // Lanczos on A = M^-1/2 K M^-1/2 (6 unknowns per body: translation, rotation), K the linearised
   // stiffness of the intact bonds as in bond_time_step_limit_s: a bond's bond-point spring
   // K_c = k̄n A nnᵀ + k̄s A (1 − nnᵀ) acts on Δ = (u_i + θ_i × r_i) − (u_j + θ_j × r_j), its
@@ -323,7 +323,7 @@ double Simulation::bond_max_eigenvalue_estimate(int iterations) const {
   // the world inertia R diag(I_p) Rᵀ of a clump (I 1 of a free sphere). The largest Ritz value of
   // the Lanczos tridiagonal plus its residual bound |β_m s_m| is returned: Ritz values never exceed
   // the largest eigenvalue, the residual bound says how far one may still lie below an eigenvalue.
-  if (bonds_.empty() || iterations < 1) return 0;
+  if (bonds_.empty() || iterations < 1 || (damping && !(bond_params_.damping_ratio > 0))) return 0;
   const std::vector<int> slot = slots_of_ids(s_);
   const std::size_t n = s_.size(), nb = n + c_.size();
   const BondParameters& p = bond_params_;
@@ -348,6 +348,12 @@ double Simulation::bond_max_eigenvalue_estimate(int iterations) const {
     l.ks_a = p.shear_stiffness_pa_m * x.area_m2;
     l.ks_j = p.shear_stiffness_pa_m * x.polar_m4;
     l.kn_i = p.normal_stiffness_pa_m * x.inertia_m4;
+    if (damping) {  // the bond's dashpots (bond.hpp): c = 2 ζ sqrt(m* k) at the bond point only
+      const double m_star = s_.mass[q[0]] * s_.mass[q[1]] / (s_.mass[q[0]] + s_.mass[q[1]]);
+      l.kn_a = 2.0 * p.damping_ratio * std::sqrt(m_star * l.kn_a);
+      l.ks_a = 2.0 * p.damping_ratio * std::sqrt(m_star * l.ks_a);
+      l.ks_j = l.kn_i = 0;
+    }
     for (int k = 0; k < 2; ++k) {
       const int cl = s_.clump[q[k]];
       l.body[k] = cl < 0 ? static_cast<std::size_t>(q[k]) : n + static_cast<std::size_t>(cl);

@@ -134,8 +134,9 @@ class Simulation {
   BondStepLimit bond_time_step_limit_s(double steps_per_period = kStepsPerBondPeriod) const;
   /// An estimate of the largest eigenvalue ω² of the same linearised bonded system (M^-1/2 K
   /// M^-1/2), rad²/s², from `iterations` Lanczos steps: the largest Ritz value plus its residual
-  /// bound (dem/BONDS.md "Time step"). 0 without intact bonds.
-  double bond_max_eigenvalue_estimate(int iterations = 60) const;
+  /// bound (dem/BONDS.md "Time step"). 0 without intact bonds. With `damping`, the same for the
+  /// bonds' dashpots (M^-1/2 C M^-1/2, 1/s: the largest damping rate 2 ζ ω of any motion).
+  double bond_max_eigenvalue_estimate(int iterations = 60, bool damping = false) const;
   /// Change the step (the bond limit after bonds formed). InputError unless positive.
   void set_time_step(double dt_s);
 

@@ -5,6 +5,7 @@
 // and that an engine with no bonds is unchanged.
 #include <gtest/gtest.h>
 #include <omp.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -312,6 +313,60 @@ TEST(BondEngine, LanczosEstimateIsTheFastestModeOfAClumpCluster) {
   RecordProperty("gershgorin_over_lanczos", std::to_string(omega_bound / omega_est));
 }
 
+TEST(BondEngine, DampedBondStepStaysStableWhereTheUndampedStepDoesNot) {
+  // The same kind of clump cluster with bond dashpots at ζ = 1: bond_bed's Lanczos step shrinks by
+  // sqrt(1 + ζb²) − ζb for the bound ζb on the fastest mode's damping ratio, and runs stably
+  // (energy only falls); the undamped Lanczos step (10 steps on ω, no damping factor) blows up.
+  auto run = [](bool damped_factor, double& dt, double& zeta_bound) {
+    Simulation sim(no_gravity(1.0));  // longer than any bond step
+    const int soft = sim.add_material(Material{"soft", 1e3, 0.3, 2500});
+    sim.set_pair(soft, soft, PairProperties{0.5, 0.5, 0.0, 0.0});
+    std::vector<int> tpl;
+    for (const ClumpTemplate& t : seed_paper_templates(kR))
+      tpl.push_back(sim.add_clump_template(t));
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> g(0.0, 1.0);
+    int k = 0;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b)
+        for (int c = 0; c < 2; ++c, ++k)
+          sim.add_clump(tpl[static_cast<std::size_t>(k % 4)], 3.0 * kR * Vector3(a, b, c),
+                        Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized(), soft,
+                        1e-3 * Vector3(g(rng), g(rng), g(rng)),
+                        1e-3 / kR * Vector3(g(rng), g(rng), g(rng)));
+    BondConfig cfg;
+    cfg.enabled = true;
+    cfg.params = bond_params();
+    cfg.params.tensile_strength_pa = cfg.params.shear_strength_pa = 1e15;
+    cfg.params.damping_ratio = 1.0;
+    cfg.formation_gap_ratio = 0.6;
+    const BondedBed bed = bond_bed(sim, cfg, 0.0, "test", true, *spdlog::default_logger());
+    EXPECT_EQ(bed.constraint, "bonds");
+    zeta_bound = bed.damping_ratio_bound;
+    dt = damped_factor ? sim.time_step_s() : 2 * kPi / (10 * bed.omega_lanczos_rad_s);
+    sim.set_time_step(dt);
+    sim.step();
+    const double e0 = sim.energy().kinetic_j() + sim.bond_energy_j();
+    double e_max = 0;
+    try {
+      for (int n = 0; n < 3000; ++n) {
+        sim.step();
+        e_max = std::max(e_max, sim.energy().kinetic_j() + sim.bond_energy_j());
+      }
+    } catch (const std::exception&) {  // the speed guard
+      return std::numeric_limits<double>::infinity();
+    }
+    return e_max / e0;
+  };
+  double dt_damped = 0, dt_plain = 0, zb = 0;
+  const double damped = run(true, dt_damped, zb);
+  const double plain = run(false, dt_plain, zb);
+  EXPECT_GT(zb, 1.0);  // the fastest mode's damping is at least the bonds' own ratio
+  EXPECT_NEAR(dt_damped, dt_plain * (std::sqrt(1 + zb * zb) - zb), 1e-12 * dt_plain);
+  EXPECT_LT(damped, 1.05) << "Δt " << dt_damped;
+  EXPECT_GT(plain, 100.0) << "Δt " << dt_plain;
+}
+
 TEST(BondEngine, BondsFollowForcedResortsWithIdenticalResults) {
   // A bonded cube of 27 spheres (gaps: no contact forces, so every sphere's force is its bonds'
   // sum in bond order whatever its slot) spins at 500 rad/s about z (about a radian in the run,
@@ -539,11 +594,15 @@ TEST(BondEngine, BondedDrillBreaksBondsAndReportsThemByDepth) {
   // The bonds set the step, and it is their limit.
   EXPECT_EQ(bonded["time_step_constraint"], "bonds");
   EXPECT_EQ(bonded["time_step_s"].get<double>(), bonded["bond_time_step_limit_s"].get<double>());
-  // The default step comes from the Lanczos estimate (below the Gershgorin bound), 10 steps on it.
+  // The default step comes from the Lanczos estimate (below the Gershgorin bound), 10 steps on it,
+  // shortened for the bonds' damping (ζ 0.1 by default: the fastest mode's ratio is at most ζb).
   EXPECT_EQ(bonded["bond_step_bound"], "lanczos");
   const double w_l = bonded["bond_omega_lanczos_rad_s"].get<double>();
+  const double zb = bonded["bond_damping_ratio_bound"].get<double>();
   EXPECT_LT(w_l, bonded["bond_omega_gershgorin_rad_s"].get<double>());
-  EXPECT_NEAR(bonded["time_step_s"].get<double>(), 2 * kPi / (10 * w_l), 1e-12 / w_l);
+  EXPECT_GT(zb, 0.1);
+  EXPECT_NEAR(bonded["time_step_s"].get<double>(),
+              2 * kPi / (10 * w_l) * (std::sqrt(1 + zb * zb) - zb), 1e-12 / w_l);
   EXPECT_LT(bonded["time_step_s"].get<double>(), loose["time_step_s"].get<double>());
   EXPECT_EQ(bonded["contact_time_step_s"].get<double>(), loose["time_step_s"].get<double>());
   // Cutting an intact soil takes more torque than cutting the loose one.
