@@ -49,7 +49,7 @@ struct BondedBed {
   double surface_z_m = 0;             // the bed surface the depths are measured from
   double contact_time_step_s = 0;     // the step before the bonds (contact and Rayleigh rules)
   double bond_time_step_limit_s = 0;  // the bonds' limit (Simulation::bond_time_step_limit_s)
-  int bonds_of_bounding_body = 0;     // intact bonds of the body that sets that limit
+  int bonds_of_bounding_body = 0;     // intact bonds of the body on the Gershgorin bound's row
   double omega_gershgorin_rad_s = 0;  // the Gershgorin bound on the fastest bonded frequency
   double omega_lanczos_rad_s = 0;     // the Lanczos estimate of it
   std::string step_bound;             // which of the two set the bond limit (bonds.step_bound)

@@ -379,8 +379,8 @@ double Simulation::bond_max_eigenvalue_estimate(int iterations, bool damping) co
     }
   }
   using Vec = std::vector<Vector3>;  // [2k]: translation of body k, [2k+1]: rotation
+  Vec z(2 * nb);                     // M^-1/2 x, reused by every product
   auto apply = [&](const Vec& x, Vec& y) {
-    Vec z(2 * nb);
     for (std::size_t k = 0; k < nb; ++k) {
       z[2 * k] = inv_sqrt_m[k] * x[2 * k];
       z[2 * k + 1] = inv_sqrt_i[k] * x[2 * k + 1];

@@ -260,6 +260,52 @@ TEST(BondEngine, StepLimitBoundsTheFastestModeOfAPairAndGrowsWithCoordination) {
   EXPECT_LT(six.dt_s, 0.5 * one.dt_s);
 }
 
+namespace {
+
+/// A cluster of the seed paper's clumps (templates `first_template`, first_template + 1, ... up
+/// to the 4-sphere one, in turn) on an nx × ny × nz grid 3 R apart, turned at random, with small
+/// random velocities and spins, of a soil 1e7 times softer than the bonds (contacts negligible).
+void add_clump_cluster(Simulation& sim, int nx, int ny, int nz, int first_template,
+                       std::uint64_t seed) {
+  const int soft = sim.add_material(Material{"soft", 1e3, 0.3, 2500});
+  sim.set_pair(soft, soft, PairProperties{0.5, 0.5, 0.0, 0.0});
+  std::vector<int> tpl;
+  for (const ClumpTemplate& t : seed_paper_templates(kR)) tpl.push_back(sim.add_clump_template(t));
+  const int kinds = static_cast<int>(tpl.size()) - first_template;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  int k = 0;
+  for (int a = 0; a < nx; ++a)
+    for (int b = 0; b < ny; ++b)
+      for (int c = 0; c < nz; ++c, ++k) {
+        const Eigen::Quaterniond q =
+            Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized();
+        const Vector3 v = 1e-3 * Vector3(g(rng), g(rng), g(rng));
+        const Vector3 w = 1e-3 / kR * Vector3(g(rng), g(rng), g(rng));
+        sim.add_clump(tpl[static_cast<std::size_t>(first_template + k % kinds)],
+                      3.0 * kR * Vector3(a, b, c), q, soft, v, w);
+      }
+}
+
+/// Steps `sim` once, then `steps` more: the largest kinetic + bond energy over the start's, or
+/// infinity when the engine's blow-up guard (speed above the limit) stops it.
+double max_energy_ratio(Simulation& sim, int steps) {
+  sim.step();
+  const double e0 = sim.energy().kinetic_j() + sim.bond_energy_j();
+  double e_max = e0;
+  try {
+    for (int n = 0; n < steps; ++n) {
+      sim.step();
+      e_max = std::max(e_max, sim.energy().kinetic_j() + sim.bond_energy_j());
+    }
+  } catch (const std::exception&) {
+    return std::numeric_limits<double>::infinity();
+  }
+  return e_max / e0;
+}
+
+}  // namespace
+
 TEST(BondEngine, LanczosEstimateIsTheFastestModeOfAClumpCluster) {
   // A cluster of the seed paper's 2-, 3- and 4-sphere clumps, turned at random and bonded to
   // their neighbours (contacts negligible: a soil 1e7 times softer than the bonds). Velocity
@@ -267,23 +313,7 @@ TEST(BondEngine, LanczosEstimateIsTheFastestModeOfAClumpCluster) {
   // 1.03 times 2/ω_est tell whether ω_est is that mode.
   auto cluster_energy_growth = [&](double fraction, double& omega_est, double& omega_bound) {
     Simulation sim(no_gravity(1e-7));
-    const int soft = sim.add_material(Material{"soft", 1e3, 0.3, 2500});
-    sim.set_pair(soft, soft, PairProperties{0.5, 0.5, 0.0, 0.0});
-    std::vector<int> tpl;
-    for (const ClumpTemplate& t : seed_paper_templates(kR))
-      tpl.push_back(sim.add_clump_template(t));
-    std::mt19937_64 rng(11);
-    std::normal_distribution<double> g(0.0, 1.0);
-    int k = 0;
-    for (int a = 0; a < 2; ++a)
-      for (int b = 0; b < 2; ++b)
-        for (int c = 0; c < 2; ++c, ++k) {
-          const Eigen::Quaterniond q =
-              Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized();
-          sim.add_clump(tpl[static_cast<std::size_t>(1 + k % 3)], 3.0 * kR * Vector3(a, b, c), q,
-                        soft, 1e-3 * Vector3(g(rng), g(rng), g(rng)),
-                        1e-3 / kR * Vector3(g(rng), g(rng), g(rng)));
-        }
+    add_clump_cluster(sim, 2, 2, 2, 1, 11);  // 2-, 3- and 4-sphere clumps
     BondParameters bp = bond_params();
     bp.tensile_strength_pa = bp.shear_strength_pa = 1e15;  // never breaks
     sim.set_bond_parameters(bp);
@@ -291,18 +321,7 @@ TEST(BondEngine, LanczosEstimateIsTheFastestModeOfAClumpCluster) {
     omega_est = std::sqrt(sim.bond_max_eigenvalue_estimate());
     omega_bound = sim.bond_time_step_limit_s().omega_bound_rad_s;
     sim.set_time_step(fraction * 2.0 / omega_est);
-    sim.step();
-    const double e0 = sim.energy().kinetic_j() + sim.bond_energy_j();
-    double e_max = e0;
-    try {
-      for (int n = 0; n < 400; ++n) {
-        sim.step();
-        e_max = std::max(e_max, sim.energy().kinetic_j() + sim.bond_energy_j());
-      }
-    } catch (const std::exception&) {  // the engine's blow-up guard (speed above the limit)
-      return std::numeric_limits<double>::infinity();
-    }
-    return e_max / e0;
+    return max_energy_ratio(sim, 400);
   };
   double omega_est = 0, omega_bound = 0;
   const double stable = cluster_energy_growth(0.97, omega_est, omega_bound);
@@ -318,22 +337,8 @@ TEST(BondEngine, DampedBondStepStaysStableWhereTheUndampedStepDoesNot) {
   // sqrt(1 + ζb²) − ζb for the bound ζb on the fastest mode's damping ratio, and runs stably
   // (energy only falls); the undamped Lanczos step (10 steps on ω, no damping factor) blows up.
   auto run = [](bool damped_factor, double& dt, double& zeta_bound) {
-    Simulation sim(no_gravity(1.0));  // longer than any bond step
-    const int soft = sim.add_material(Material{"soft", 1e3, 0.3, 2500});
-    sim.set_pair(soft, soft, PairProperties{0.5, 0.5, 0.0, 0.0});
-    std::vector<int> tpl;
-    for (const ClumpTemplate& t : seed_paper_templates(kR))
-      tpl.push_back(sim.add_clump_template(t));
-    std::mt19937_64 rng(5);
-    std::normal_distribution<double> g(0.0, 1.0);
-    int k = 0;
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b)
-        for (int c = 0; c < 2; ++c, ++k)
-          sim.add_clump(tpl[static_cast<std::size_t>(k % 4)], 3.0 * kR * Vector3(a, b, c),
-                        Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized(), soft,
-                        1e-3 * Vector3(g(rng), g(rng), g(rng)),
-                        1e-3 / kR * Vector3(g(rng), g(rng), g(rng)));
+    Simulation sim(no_gravity(1.0));        // longer than any bond step
+    add_clump_cluster(sim, 3, 3, 2, 0, 5);  // 1- to 4-sphere clumps
     BondConfig cfg;
     cfg.enabled = true;
     cfg.params = bond_params();
@@ -345,18 +350,7 @@ TEST(BondEngine, DampedBondStepStaysStableWhereTheUndampedStepDoesNot) {
     zeta_bound = bed.damping_ratio_bound;
     dt = damped_factor ? sim.time_step_s() : 2 * kPi / (10 * bed.omega_lanczos_rad_s);
     sim.set_time_step(dt);
-    sim.step();
-    const double e0 = sim.energy().kinetic_j() + sim.bond_energy_j();
-    double e_max = 0;
-    try {
-      for (int n = 0; n < 3000; ++n) {
-        sim.step();
-        e_max = std::max(e_max, sim.energy().kinetic_j() + sim.bond_energy_j());
-      }
-    } catch (const std::exception&) {  // the speed guard
-      return std::numeric_limits<double>::infinity();
-    }
-    return e_max / e0;
+    return max_energy_ratio(sim, 3000);
   };
   double dt_damped = 0, dt_plain = 0, zb = 0;
   const double damped = run(true, dt_damped, zb);
