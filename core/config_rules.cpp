@@ -182,7 +182,7 @@ std::vector<KeyRule> make_rules() {
       closed("soil.adhesion.surface_energy_j_m2", 0.0, 1e3),
       // [bonds] (dem/bonded_bed.cpp reads them with the same limits)
       flag("bonds.enabled"),
-      choices("bonds.scenarios", {"cone", "drill"}),
+      choices("bonds.scenarios", {"cone", "drill", "repose"}),
       positive("bonds.normal_stiffness_pa_m"),
       positive("bonds.shear_stiffness_pa_m"),
       above("bonds.radius_multiplier", 0.0, 10.0),
@@ -193,6 +193,11 @@ std::vector<KeyRule> make_rules() {
       positive("bonds.depth_band_m"),
       closed("bonds.steps_per_period", 4.0, 1e4),
       choice("bonds.step_bound", {"lanczos", "gershgorin"}),
+      closed("bonds.healing.pressure_pa", 0.0, 1e12),
+      closed("bonds.healing.time_s", 0.0, 1e3),
+      above("bonds.healing.strength_ratio", 0.0, 10.0),
+      positive("bonds.healing.check_interval_s"),
+      above("bonds.healing.step_margin", 0.0, 1.0),
       // [materials.*] [pairs.*]
       positive("materials.*.shear_modulus_pa"),
       closed("materials.*.poisson_ratio", 0.0, 0.5),

@@ -282,8 +282,14 @@ void write_bonds(FieldWriter& w, const std::vector<Bond>& bonds) {
   std::vector<std::int64_t> ids, broken;  // ids: id_i, id_j of each bond
   std::vector<Vector3> shear, bend, normal;
   std::vector<double> fn, mt, z, ratio;
-  std::vector<std::uint8_t> intact;
+  std::vector<double> scale;
+  std::vector<std::int32_t> heals, breaks;
+  std::vector<std::uint8_t> intact, bed;
   for (const Bond& b : bonds) {
+    scale.push_back(b.strength_scale);
+    heals.push_back(b.heals);
+    breaks.push_back(b.breaks);
+    bed.push_back(b.bed ? 1 : 0);
     ids.push_back(b.id_i);
     ids.push_back(b.id_j);
     shear.push_back(b.state.shear_force);
@@ -306,13 +312,35 @@ void write_bonds(FieldWriter& w, const std::vector<Bond>& bonds) {
   w.array("bonds.formed_z_m", z);
   w.array("bonds.stress_ratio", ratio);
   w.array("bonds.broken_step", broken);
+  w.array("bonds.strength_scale", scale);
+  w.array("bonds.heals", heals);
+  w.array("bonds.breaks", breaks);
+  w.array("bonds.bed", bed);
+}
+
+/// The healing state: the pairs pressed since a time, the count of heals, the next check.
+void write_healing(FieldWriter& w, const std::vector<HealCandidate>& pending,
+                   std::int64_t heals_total, double next_check_s) {
+  std::vector<std::int64_t> ids;
+  std::vector<double> since;
+  for (const HealCandidate& c : pending) {
+    ids.push_back(c.id_i);
+    ids.push_back(c.id_j);
+    since.push_back(c.since_s);
+  }
+  w.array("healing.ids", ids);
+  w.array("healing.since_s", since);
+  w.value("healing.heals_total", heals_total);
+  w.value("healing.next_check_s", next_check_s);
 }
 
 std::vector<Bond> read_bonds(FieldReader& r) {
   std::vector<std::int64_t> ids, broken;
   std::vector<Vector3> shear, bend, normal;
   std::vector<double> fn, mt, z, ratio;
-  std::vector<std::uint8_t> intact;
+  std::vector<double> scale;
+  std::vector<std::int32_t> heals, breaks;
+  std::vector<std::uint8_t> intact, bed;
   r.array("bonds.ids", ids);
   const std::size_t n = ids.size() / 2;
   if (ids.size() != 2 * n) r.corrupt("an odd number of bond ids");
@@ -325,6 +353,10 @@ std::vector<Bond> read_bonds(FieldReader& r) {
   r.array("bonds.formed_z_m", z, n);
   r.array("bonds.stress_ratio", ratio, n);
   r.array("bonds.broken_step", broken, n);
+  r.array("bonds.strength_scale", scale, n);
+  r.array("bonds.heals", heals, n);
+  r.array("bonds.breaks", breaks, n);
+  r.array("bonds.bed", bed, n);
   std::vector<Bond> out(n);
   for (std::size_t k = 0; k < n; ++k) {
     Bond& b = out[k];
@@ -339,7 +371,26 @@ std::vector<Bond> read_bonds(FieldReader& r) {
     b.formed_z_m = z[k];
     b.stress_ratio = ratio[k];
     b.broken_step = broken[k];
+    b.strength_scale = scale[k];
+    b.heals = heals[k];
+    b.breaks = breaks[k];
+    b.bed = bed[k] != 0;
   }
+  return out;
+}
+
+std::vector<HealCandidate> read_healing(FieldReader& r, std::int64_t& heals_total,
+                                        double& next_check_s) {
+  std::vector<std::int64_t> ids;
+  std::vector<double> since;
+  r.array("healing.ids", ids);
+  const std::size_t n = ids.size() / 2;
+  if (ids.size() != 2 * n) r.corrupt("an odd number of healing pair ids");
+  r.array("healing.since_s", since, n);
+  r.value("healing.heals_total", heals_total);
+  r.value("healing.next_check_s", next_check_s);
+  std::vector<HealCandidate> out(n);
+  for (std::size_t k = 0; k < n; ++k) out[k] = {ids[2 * k], ids[2 * k + 1], since[k]};
   return out;
 }
 }  // namespace
@@ -459,6 +510,7 @@ void Simulation::save_checkpoint(const std::filesystem::path& path) const {
     w.text("factory.rng", rng.str());
     w.value("factory.inserted", inserted_);
     write_bonds(w, bonds_);
+    write_healing(w, heal_pending_, heals_total_, next_heal_check_s_);
     w.finish();
     os.flush();
     if (!os) throw RunError("writing checkpoint " + tmp.string() + " failed");
@@ -585,6 +637,9 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   rs >> rng_;
   r.value("factory.inserted", inserted_);
   std::vector<Bond> bonds = read_bonds(r);
+  std::int64_t heals_total = 0;
+  double next_heal_check_s = 0;
+  std::vector<HealCandidate> pending = read_healing(r, heals_total, next_heal_check_s);
   r.finish();
   for (const Bond& b : bonds)
     if (b.id_i < 0 || b.id_j <= b.id_i || b.id_j >= static_cast<std::int64_t>(n))
@@ -602,6 +657,9 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   }
   bonds_ = std::move(bonds);
   bond_index_valid_ = false;
+  heal_pending_ = std::move(pending);
+  heals_total_ = heals_total;
+  next_heal_check_s_ = next_heal_check_s;
   update_pair_range();  // recomputes the ranges for the restored largest radius
   list_valid_ = valid != 0;
   far_valid_ = false;

@@ -1,8 +1,8 @@
 #pragma once
 // The checkpoint file of the DEM engine (Simulation::save_checkpoint / load_checkpoint), format
-// AUGDEM06:
+// AUGDEM07:
 //
-//   magic    8 bytes "AUGDEM06": "AUGDEM" names the file kind, the last two digits the format
+//   magic    8 bytes "AUGDEM07": "AUGDEM" names the file kind, the last two digits the format
 //            version (kCheckpointVersion)
 //   fields   in a fixed order, each: tag length (1 byte), tag (ASCII, e.g. "spheres.x"),
 //            element type (1 byte: 'd' f64, 'l' i64, 'i' i32, 'b' u8, 'c' char), element size
@@ -20,9 +20,10 @@
 
 namespace auger::dem {
 
-/// The format version written into the magic ("AUGDEM06"). History: 03 checksum and rolling
-/// history; 04 cylinder walls; 05 parallel bonds; 06 named, typed, sized fields (this layout).
-inline constexpr int kCheckpointVersion = 6;
+/// The format version written into the magic ("AUGDEM07"). History: 03 checksum and rolling
+/// history; 04 cylinder walls; 05 parallel bonds; 06 named, typed, sized fields; 07 per-bond
+/// strength, heal and break counts and the healing state (this layout).
+inline constexpr int kCheckpointVersion = 7;
 
 /// One field of a checkpoint file as stored (for tests and tools that inspect a file).
 struct CheckpointField {
@@ -34,7 +35,7 @@ struct CheckpointField {
 };
 
 /// The fields of a checkpoint file in order, without checking the checksum. InputError when the
-/// file is not an AUGDEM06 checkpoint or a field runs past its end.
+/// file is not an AUGDEM07 checkpoint or a field runs past its end.
 std::vector<CheckpointField> checkpoint_fields(const std::filesystem::path& path);
 
 }  // namespace auger::dem

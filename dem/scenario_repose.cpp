@@ -106,6 +106,7 @@ ReposeRun simulate_repose(const ReposeSettings& s, std::uint64_t seed, int threa
   }
   f.material = m_soil;
   sim.set_factory(f, seed);
+  const std::shared_ptr<HealingWatch> healing = heal_poured_soil(sim, s.bonds);
 
   std::unique_ptr<RunOutput> out;
   if (!out_dir.empty()) out = std::make_unique<RunOutput>(s.run, out_dir, seed, sim);
@@ -171,6 +172,9 @@ ReposeRun simulate_repose(const ReposeSettings& s, std::uint64_t seed, int threa
   m.floor_z_m = 0;
   res.angle = measure_repose_angle(sim.spheres().x, sim.spheres().radius, m);
   res.standing_face = res.angle.standing_face || res.outflow_fraction < s.standing_outflow_fraction;
+  res.healing = healing != nullptr;
+  res.bonds_healed = sim.bonds_healed();
+  res.heal_candidates = sim.heal_candidates().size();
   if (out) out->finish(sim);
   return res;
 }
@@ -218,6 +222,10 @@ nlohmann::json run_repose(const ReposeSettings& settings, const ScenarioOptions&
                         {"fit_intercept_m", r.angle.intercept_m},
                         {"fit_band_z_m", {r.angle.band_lo_z_m, r.angle.band_hi_z_m}},
                         {"surface_profile_m", profile}});
+    if (r.healing) {
+      per_seed.back()["bonds_healed"] = r.bonds_healed;
+      per_seed.back()["heal_candidates_at_end"] = r.heal_candidates;
+    }
     if (!opt.out_dir.empty())
       write_repose_profile_svg(opt.out_dir / fmt::format("profile_seed_{}.svg", seed), r.angle,
                                fmt::format("repose seed {}", seed));

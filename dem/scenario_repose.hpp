@@ -49,6 +49,11 @@ struct ReposeRun {
   std::string step_constraint;  // what set Δt (ChosenStep::constraint)
   double wall_s = 0;
   double particle_steps_per_s = 0;  // spheres × steps / wall time
+  bool healing = false;             // [bonds.healing] on in the heap ("repose" in bonds.scenarios)
+  std::int64_t bonds_healed =
+      0;  // heals in the heap (a heal stops the run: its step is the contacts')
+  std::size_t heal_candidates =
+      0;  // pairs pressed above the healing stress at the end, not yet healed
 };
 
 /// One repose run (settings from read_repose, dem/settings.hpp) with insertion seed `seed`;

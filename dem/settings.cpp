@@ -225,6 +225,7 @@ ReposeSettings read_repose(const Config& cfg) {
   s.wall_pair = read_pair(cfg, cfg.string("repose.wall_pair"), "repose.wall_pair");
   s.seeds = static_cast<int>(cfg.integer("repose.seeds", 1, 1000));
   s.run = read_run_settings(cfg);
+  s.bonds = read_bonds(cfg);
   return s;
 }
 

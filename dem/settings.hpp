@@ -102,6 +102,7 @@ struct ReposeSettings {
   Material soil, steel;
   PairProperties soil_pair, wall_pair;
   RunSettings run;
+  BondConfig bonds;  // the heap is poured unbonded; with "repose" in bonds.scenarios it may heal
 };
 ReposeSettings read_repose(const Config& cfg);
 

@@ -162,15 +162,121 @@ void Simulation::update_bonds(double dt) {
     k.omega_j = s_.omega[j];
     k.mass_star_kg = s_.mass[i] * s_.mass[j] / (s_.mass[i] + s_.mass[j]);
     const BondSection x = BondSection::of(p, s_.radius[i], s_.radius[j]);
-    const BondLoad l = update_bond(bond.state, p, x, k, dt);
-    bond.stress_ratio = std::max(l.tensile_stress_pa / p.tensile_strength_pa,
-                                 l.shear_stress_pa / p.shear_strength_pa);
+    BondParameters q = p;  // a healed bond has its own strength
+    q.tensile_strength_pa *= bond.strength_scale;
+    q.shear_strength_pa *= bond.strength_scale;
+    const BondLoad l = update_bond(bond.state, q, x, k, dt);
+    bond.stress_ratio = std::max(l.tensile_stress_pa / q.tensile_strength_pa,
+                                 l.shear_stress_pa / q.shear_strength_pa);
     if (l.broke) {
       bond.broken_step = this_step;
+      ++bond.breaks;
       continue;
     }
     out = {l.force_on_i, l.torque_on_i, l.torque_on_j};
   }
+}
+
+void Simulation::set_bond_healing(const BondHealing& h) {
+  if (!bond_params_set_)
+    throw InputError("dem: set_bond_healing needs the bond parameters (set_bond_parameters)");
+  if (!(h.pressure_pa >= 0) || !std::isfinite(h.pressure_pa) || !(h.time_s >= 0) ||
+      !std::isfinite(h.time_s) || !(h.strength_ratio > 0 && h.strength_ratio <= 10) ||
+      !(h.check_interval_s > 0) || !std::isfinite(h.check_interval_s))
+    throw InputError(fmt::format(
+        "dem: bond healing stress {} Pa, time {} s, strength ratio {}, check interval {} s: "
+        "expected a stress and a time ≥ 0, a ratio in (0, 10] and an interval > 0",
+        h.pressure_pa, h.time_s, h.strength_ratio, h.check_interval_s));
+  heal_ = h;
+  next_heal_check_s_ = time_s_ + h.check_interval_s;
+}
+
+std::size_t Simulation::heal_bonds() {
+  next_heal_check_s_ = time_s_ + heal_.check_interval_s;
+  if (!(heal_.pressure_pa > 0)) return 0;
+  const auto key_less = [](const auto& a, const auto& b) {
+    return a.id_i != b.id_i ? a.id_i < b.id_i : a.id_j < b.id_j;
+  };
+  // Pairs pressed at or above the healing stress now (the Hertz force of the overlap over the
+  // bond section π R̄²), in (id_i, id_j) order.
+  std::vector<HealCandidate> pressed;
+  const int n = static_cast<int>(s_.size());
+  const int nm = n_materials();
+  for (int a = 0; a < n && a + 1 < static_cast<int>(list_.offsets.size()); ++a) {
+    for (int k = list_.offsets[a]; k < list_.offsets[a + 1]; ++k) {
+      const int b = list_.partner[k];
+      if (s_.clump[a] >= 0 && s_.clump[a] == s_.clump[b]) continue;  // one rigid body
+      const double ri = s_.radius[a], rj = s_.radius[b];
+      const double overlap = ri + rj - (s_.x[a] - s_.x[b]).norm();
+      if (!(overlap > 0)) continue;
+      const PairConstants& pc =
+          pairs_[static_cast<std::size_t>(s_.material[a] * nm + s_.material[b])];
+      const double r_star = ri * rj / (ri + rj);
+      const double force =
+          4.0 / 3.0 * pc.e_star_pa * std::sqrt(r_star) * overlap * std::sqrt(overlap);
+      const double rb = bond_params_.radius_multiplier * std::min(ri, rj);
+      if (force < heal_.pressure_pa * std::numbers::pi * rb * rb) continue;
+      HealCandidate c;
+      c.id_i = std::min(s_.id[a], s_.id[b]);
+      c.id_j = std::max(s_.id[a], s_.id[b]);
+      c.since_s = time_s_;
+      pressed.push_back(c);
+    }
+  }
+  std::sort(pressed.begin(), pressed.end(), key_less);
+  // Pairs with an intact bond are not candidates; the others keep the time they were first seen
+  // pressed, if they were pressed at the last check too.
+  std::vector<HealCandidate> pending;
+  std::vector<Bond> fresh;
+  std::size_t healed = 0;
+  auto old = heal_pending_.begin();
+  for (HealCandidate c : pressed) {
+    const auto bond = std::lower_bound(
+        bonds_.begin(), bonds_.end(), c, [](const Bond& x, const HealCandidate& y) {
+          return x.id_i != y.id_i ? x.id_i < y.id_i : x.id_j < y.id_j;
+        });
+    const bool has_bond = bond != bonds_.end() && bond->id_i == c.id_i && bond->id_j == c.id_j;
+    if (has_bond && bond->state.intact) continue;
+    while (old != heal_pending_.end() && key_less(*old, c)) ++old;
+    if (old != heal_pending_.end() && old->id_i == c.id_i && old->id_j == c.id_j)
+      c.since_s = old->since_s;
+    if (time_s_ - c.since_s < heal_.time_s * (1 - 1e-9)) {
+      pending.push_back(c);
+      continue;
+    }
+    // Healed: a new bond, stress-free in the current configuration.
+    Bond* b = nullptr;
+    if (has_bond) {
+      b = &*bond;
+    } else {
+      fresh.emplace_back();
+      b = &fresh.back();
+      b->id_i = c.id_i;
+      b->id_j = c.id_j;
+      b->bed = false;
+    }
+    b->state = BondState{};
+    b->stress_ratio = 0;
+    b->strength_scale = heal_.strength_ratio;
+    ++b->heals;
+    ++healed;
+  }
+  heal_pending_ = std::move(pending);
+  if (healed == 0) return 0;
+  if (!fresh.empty()) {
+    // The new pairs' bond points (the middle of the overlap), for the summary's depth bands.
+    const std::vector<int> slot = slots_of_ids(s_);
+    for (Bond& b : fresh) {
+      const int i = slot[static_cast<std::size_t>(b.id_i)],
+                j = slot[static_cast<std::size_t>(b.id_j)];
+      b.formed_z_m = bond_point(s_, i, j).point.z();
+    }
+    bonds_.insert(bonds_.end(), fresh.begin(), fresh.end());
+    std::sort(bonds_.begin(), bonds_.end(), key_less);
+  }
+  heals_total_ += static_cast<std::int64_t>(healed);
+  bond_index_valid_ = false;
+  return healed;
 }
 
 void Simulation::add_bond_loads(int lo, int hi) {

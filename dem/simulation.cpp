@@ -40,6 +40,8 @@ void Simulation::step() {
     ++step_;
     guard();
   }
+  if (heal_.pressure_pa > 0 && time_s_ >= next_heal_check_s_ - 0.5 * settings_.time_step_s)
+    heal_bonds();
   for (auto& h : hooks_) h(*this);
 }
 

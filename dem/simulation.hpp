@@ -70,7 +70,30 @@ struct Bond {
   BondState state;
   double formed_z_m = 0;  // height of the bond point when the bond formed, m
   double stress_ratio = 0;  // max(σ_max/σ̄c, τ_max/τ̄c) at the last update (≥ 1 in the step it broke)
-  std::int64_t broken_step = -1;  // step in which it broke (−1: intact)
+  std::int64_t broken_step = -1;  // step in which it last broke (−1: never broken)
+  double strength_scale =
+      1;  // its strengths over σ̄c, τ̄c: 1 for bed bonds, the healing ratio once healed
+  std::int32_t heals = 0;   // times the pair has healed (BondHealing)
+  std::int32_t breaks = 0;  // times it has broken
+  bool bed = true;          // formed with the bed (form_bonds); false: first formed by healing
+};
+
+/// Healing of the soil's cohesion under pressure (dem/BONDS.md "Healing"): a pair of spheres
+/// without an intact bond whose contact stress F_H/(π R̄²) (the Hertz force of its overlap over the
+/// bond's section) stays at or above `pressure_pa` at every check over at least `time_s` gets a new
+/// bond, stress-free where it is, with strengths `strength_ratio` · (σ̄c, τ̄c). The contacts are
+/// checked every `check_interval_s`.
+struct BondHealing {
+  double pressure_pa = 0;       // 0: no healing
+  double time_s = 0;            // how long the stress must hold, s
+  double strength_ratio = 1;    // healed strength / intact strength
+  double check_interval_s = 0;  // between checks, s (> 0)
+};
+
+/// A pair pressed above the healing stress since `since_s` (not healed yet).
+struct HealCandidate {
+  std::int64_t id_i = 0, id_j = 0;
+  double since_s = 0;
 };
 
 /// Which constraint gives a bonded step: the bond limit (Simulation::bond_time_step_limit_s).
@@ -137,6 +160,18 @@ class Simulation {
   /// bound (dem/BONDS.md "Time step"). 0 without intact bonds. With `damping`, the same for the
   /// bonds' dashpots (M^-1/2 C M^-1/2, 1/s: the largest damping rate 2 ζ ω of any motion).
   double bond_max_eigenvalue_estimate(int iterations = 60, bool damping = false) const;
+  /// Healing under pressure (BondHealing); InputError on a negative stress or time, a ratio
+  /// outside (0, 10] or a check interval that is not positive. Needs set_bond_parameters first.
+  /// Set-up, as the bond parameters: a restart sets it again.
+  void set_bond_healing(const BondHealing& h);
+  const BondHealing& bond_healing() const { return heal_; }
+  /// One healing check now (step() calls it every check interval when healing is on): pairs
+  /// pressed above the stress are listed with the time they started, and those held for the
+  /// healing time are bonded. Returns the number of bonds healed.
+  std::size_t heal_bonds();
+  const std::vector<HealCandidate>& heal_candidates() const { return heal_pending_; }
+  /// Healing events since the bonds formed (a pair may heal more than once).
+  std::int64_t bonds_healed() const { return heals_total_; }
   /// Change the step (the bond limit after bonds formed). InputError unless positive.
   void set_time_step(double dt_s);
 
@@ -298,6 +333,10 @@ class Simulation {
   };
   std::vector<BondLoadOut> bond_load_;
   bool bond_index_valid_ = false;
+  BondHealing heal_;
+  std::vector<HealCandidate> heal_pending_;  // sorted by (id_i, id_j)
+  std::int64_t heals_total_ = 0;
+  double next_heal_check_s_ = 0;
   bool first_evaluation_ = false;  // the step-0 force evaluation (bonds do not advance)
 
   // Per-thread force buffers of the pair loop, reduced in a fixed order (deterministic).

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "core/config.hpp"
+#include "core/error.hpp"
 #include "dem/scenario_repose.hpp"
 
 namespace {
@@ -59,3 +60,38 @@ TEST(ReposeScenarioSlow, PaperSurfaceEnergyGivesAStandingFace) {
 }
 
 }  // namespace
+
+namespace {
+Config heap_with_healing(double pressure_pa, double time_s) {
+  Config c = reduced(0.068);
+  for (const std::string& s :
+       {std::string("pairs.soil_soil.restitution=0.487"), std::string("bonds.enabled=true"),
+        std::string("bonds.scenarios=[\"repose\"]"),
+        fmt::format("bonds.healing.pressure_pa={}", pressure_pa),
+        fmt::format("bonds.healing.time_s={}", time_s)})
+    c.set(s);
+  return c;
+}
+}  // namespace
+
+TEST(ReposeScenarioSlow, HealingUnderPressureLeavesThePouredHeapLoose) {
+  // The heap soil with [bonds.healing] at 10 kPa held for 10 ms: impacts are shorter, the heap's
+  // static contact stress lower (5 kPa held 10 ms, 10 kPa held 1 ms and 2 kPa held 0.1 s do heal
+  // this heap: dem/BONDS.md "Healing"), so nothing heals and the heap is the one without healing,
+  // bit for bit. A rule that heals on any touch stops the run with a message that says so.
+  Config plain = reduced(0.068);
+  plain.set("pairs.soil_soil.restitution=0.487");
+  const dem::ReposeRun loose = dem::simulate_repose(dem::read_repose(plain), 1, 1, true);
+  const dem::ReposeRun healed =
+      dem::simulate_repose(dem::read_repose(heap_with_healing(1e4, 0.01)), 1, 1, true);
+  EXPECT_TRUE(healed.healing);
+  EXPECT_EQ(healed.bonds_healed, 0);
+  EXPECT_EQ(healed.angle.angle_deg, loose.angle.angle_deg);
+  EXPECT_FALSE(loose.healing);
+  try {
+    dem::simulate_repose(dem::read_repose(heap_with_healing(1.0, 0.0)), 1, 1, true);
+    ADD_FAILURE() << "a heap that heals at every touch ran on at its contact step";
+  } catch (const RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("the poured heap heals"), std::string::npos) << e.what();
+  }
+}

@@ -23,6 +23,7 @@
 #include "dem/scenario_drill.hpp"
 #include "dem/scenarios.hpp"
 #include "dem/simulation.hpp"
+#include "tests/dem/support_bonds.hpp"
 #include "tests/dem/support_cases.hpp"
 
 using namespace auger;
@@ -30,18 +31,8 @@ using namespace auger::dem;
 
 namespace {
 
-constexpr double kR = 0.002;
+constexpr double kR = test_support::kBondTestRadius;
 constexpr double kPi = std::numbers::pi;
-
-BondParameters bond_params() {
-  BondParameters p;
-  p.normal_stiffness_pa_m = 5.0e10;
-  p.shear_stiffness_pa_m = 2.0e10;
-  p.radius_multiplier = 0.5;
-  p.tensile_strength_pa = 1.0e6;
-  p.shear_strength_pa = 1.5e6;
-  return p;
-}
 
 /// Bonds for the peer bed (Δt = 6e-5 s, G = 1 MPa soil): about as stiff as its contacts.
 BondParameters soft_params(double tensile_pa) {
@@ -53,14 +44,6 @@ BondParameters soft_params(double tensile_pa) {
   p.shear_strength_pa = 1.5 * tensile_pa;
   p.damping_ratio = 0.1;
   return p;
-}
-
-SimulationSettings no_gravity(double dt) {
-  SimulationSettings s;
-  s.time_step_s = dt;
-  s.gravity_m_s2 = Vector3::Zero();
-  s.skin_m = 0.2 * kR;
-  return s;
 }
 
 /// A Hertz soil without cohesion: spheres apart by a gap feel no contact force.
@@ -99,10 +82,28 @@ bool same_bonds(const Simulation& a, const Simulation& b) {
         p.state.normal_force_n != q.state.normal_force_n ||
         p.state.shear_force != q.state.shear_force || p.state.bend_moment != q.state.bend_moment ||
         p.state.twist_moment_nm != q.state.twist_moment_nm || p.broken_step != q.broken_step ||
-        p.stress_ratio != q.stress_ratio)
+        p.stress_ratio != q.stress_ratio || p.strength_scale != q.strength_scale ||
+        p.heals != q.heals || p.breaks != q.breaks || p.bed != q.bed)
       return false;
   }
+  if (a.bonds_healed() != b.bonds_healed() ||
+      a.heal_candidates().size() != b.heal_candidates().size())
+    return false;
+  for (std::size_t k = 0; k < a.heal_candidates().size(); ++k) {
+    const HealCandidate &p = a.heal_candidates()[k], &q = b.heal_candidates()[k];
+    if (p.id_i != q.id_i || p.id_j != q.id_j || p.since_s != q.since_s) return false;
+  }
   return true;
+}
+
+/// Healing for the peer bed: contacts pressed at 50 Pa for 20 steps heal at 60 % strength.
+BondHealing bed_healing(double dt) {
+  BondHealing h;
+  h.pressure_pa = 50;
+  h.time_s = 20 * dt;
+  h.strength_ratio = 0.6;
+  h.check_interval_s = 5 * dt;
+  return h;
 }
 
 }  // namespace
@@ -112,12 +113,12 @@ TEST(BondEngine, PairPulledApartFollowsTheClosedFormAndBreaksAtTheTensileStrengt
   // ΔUn = v_rel Δt per step, so F̄n = −k̄n A u with u the opening since formation, the sphere
   // forces are ±F̄n n, and the bond breaks in the first step with k̄n u ≥ σ̄c.
   const double dt = 1e-6;
-  Simulation sim(no_gravity(dt));
+  Simulation sim(test_support::no_gravity(dt));
   const int m = add_soil(sim, 1e11);  // so heavy that the bond hardly slows them
   const double gap = 0.01 * kR;
   sim.add_sphere(Vector3(0, 0, 0), kR, m, Vector3(-1e-3, 0, 0));
   sim.add_sphere(Vector3(2 * kR + gap, 0, 0), kR, m, Vector3(1e-3, 0, 0));
-  const BondParameters p = bond_params();
+  const BondParameters p = test_support::stiff_bond_params();
   sim.set_bond_parameters(p);
   EXPECT_EQ(sim.form_bonds(0.05), 1u);
   EXPECT_EQ(sim.form_bonds(0.05), 0u);  // a pair is bonded once
@@ -163,12 +164,12 @@ TEST(BondEngine, ShearedPairCarriesTheClosedFormShearForceAndTorque) {
   // The upper sphere slides along x over the lower one (gap 1 % of R): F̄s = −k̄s A u on the upper
   // sphere (side i: id 0), torque −l_i n × F̄s on it, and the pair's moments balance.
   const double dt = 1e-6;
-  Simulation sim(no_gravity(dt));
+  Simulation sim(test_support::no_gravity(dt));
   const int m = add_soil(sim, 1e9);
   const double gap = 0.01 * kR;
   sim.add_sphere(Vector3(0, 0, 2 * kR + gap), kR, m, Vector3(5e-4, 0, 0));
   sim.add_sphere(Vector3(0, 0, 0), kR, m, Vector3(-5e-4, 0, 0));
-  BondParameters p = bond_params();
+  BondParameters p = test_support::stiff_bond_params();
   p.shear_strength_pa = 1e12;
   p.tensile_strength_pa = 1e12;
   sim.set_bond_parameters(p);
@@ -192,14 +193,14 @@ TEST(BondEngine, FreeBondedChainConservesEnergyAndMomentumAtTheChosenStep) {
   // second-order error of the step), momentum exactly; the step is the engine's bond limit and
   // its half.
   auto run = [](double step_fraction, double& drift, double& momentum_change) {
-    Simulation sim(no_gravity(1e-7));
+    Simulation sim(test_support::no_gravity(1e-7));
     const int m = add_soil(sim);
     std::mt19937_64 rng(3);
     std::normal_distribution<double> g(0.0, 1e-3);
     for (int k = 0; k < 5; ++k)
       sim.add_sphere(Vector3(k * (2 * kR + 0.01 * kR), 0, 0), kR, m,
                      Vector3(g(rng), g(rng), g(rng)), Vector3(g(rng), g(rng), g(rng)) / kR);
-    sim.set_bond_parameters(bond_params());
+    sim.set_bond_parameters(test_support::stiff_bond_params());
     EXPECT_EQ(sim.form_bonds(0.05), 4u);
     const BondStepLimit lim = sim.bond_time_step_limit_s();
     sim.set_time_step(step_fraction * lim.dt_s);
@@ -225,13 +226,13 @@ TEST(BondEngine, FreeBondedChainConservesEnergyAndMomentumAtTheChosenStep) {
 }
 
 TEST(BondEngine, StepLimitBoundsTheFastestModeOfAPairAndGrowsWithCoordination) {
-  Simulation pair(no_gravity(1e-7));
+  Simulation pair(test_support::no_gravity(1e-7));
   const int m = add_soil(pair);
   pair.add_sphere(Vector3(0, 0, 0), kR, m);
   pair.add_sphere(Vector3(2 * kR, 0, 0), kR, m);
   EXPECT_TRUE(std::isinf(pair.bond_time_step_limit_s().dt_s));  // no bonds: no limit
   EXPECT_EQ(pair.bond_max_eigenvalue_estimate(), 0.0);
-  const BondParameters p = bond_params();
+  const BondParameters p = test_support::stiff_bond_params();
   pair.set_bond_parameters(p);
   ASSERT_EQ(pair.form_bonds(0.0), 1u);
   const auto& s = pair.spheres();
@@ -247,7 +248,7 @@ TEST(BondEngine, StepLimitBoundsTheFastestModeOfAPairAndGrowsWithCoordination) {
   EXPECT_NEAR(std::sqrt(pair.bond_max_eigenvalue_estimate()), 2 * kPi / t_pair,
               1e-6 * 2 * kPi / t_pair);
   // A sphere with six bonded neighbours: the stiffnesses add, the limit shortens.
-  Simulation star(no_gravity(1e-7));
+  Simulation star(test_support::no_gravity(1e-7));
   const int ms = add_soil(star);
   star.add_sphere(Vector3::Zero(), kR, ms);
   for (int a = 0; a < 3; ++a)
@@ -312,9 +313,9 @@ TEST(BondEngine, LanczosEstimateIsTheFastestModeOfAClumpCluster) {
   // Verlet is stable for ω Δt < 2 on the fastest mode: the engine's own dynamics at 0.97 and
   // 1.03 times 2/ω_est tell whether ω_est is that mode.
   auto cluster_energy_growth = [&](double fraction, double& omega_est, double& omega_bound) {
-    Simulation sim(no_gravity(1e-7));
+    Simulation sim(test_support::no_gravity(1e-7));
     add_clump_cluster(sim, 2, 2, 2, 1, 11);  // 2-, 3- and 4-sphere clumps
-    BondParameters bp = bond_params();
+    BondParameters bp = test_support::stiff_bond_params();
     bp.tensile_strength_pa = bp.shear_strength_pa = 1e15;  // never breaks
     sim.set_bond_parameters(bp);
     EXPECT_GT(sim.form_bonds(0.6), 8u);
@@ -337,11 +338,11 @@ TEST(BondEngine, DampedBondStepStaysStableWhereTheUndampedStepDoesNot) {
   // sqrt(1 + ζb²) − ζb for the bound ζb on the fastest mode's damping ratio, and runs stably
   // (energy only falls); the undamped Lanczos step (10 steps on ω, no damping factor) blows up.
   auto run = [](bool damped_factor, double& dt, double& zeta_bound) {
-    Simulation sim(no_gravity(1.0));        // longer than any bond step
-    add_clump_cluster(sim, 3, 3, 2, 0, 5);  // 1- to 4-sphere clumps
+    Simulation sim(test_support::no_gravity(1.0));  // longer than any bond step
+    add_clump_cluster(sim, 3, 3, 2, 0, 5);          // 1- to 4-sphere clumps
     BondConfig cfg;
     cfg.enabled = true;
-    cfg.params = bond_params();
+    cfg.params = test_support::stiff_bond_params();
     cfg.params.tensile_strength_pa = cfg.params.shear_strength_pa = 1e15;
     cfg.params.damping_ratio = 1.0;
     cfg.formation_gap_ratio = 0.6;
@@ -368,7 +369,7 @@ TEST(BondEngine, BondsFollowForcedResortsWithIdenticalResults) {
   // bonds. One run re-sorts the spheres at every neighbour rebuild, the other only at the first.
   // Bit-identical by id, and the re-sorts did permute.
   auto make = [](int sort_interval) {
-    SimulationSettings set = no_gravity(2e-7);
+    SimulationSettings set = test_support::no_gravity(2e-7);
     set.skin_m = 1e-6;  // rebuilds every few steps
     set.sort_interval_steps = sort_interval;
     auto sim = std::make_unique<Simulation>(set);
@@ -386,7 +387,7 @@ TEST(BondEngine, BondsFollowForcedResortsWithIdenticalResults) {
           x, kR, m,
           Vector3(0.05, 0.02, 0) + spin.cross(x - centre) + Vector3(g(rng), g(rng), g(rng)),
           spin + Vector3(g(rng), 0, 0) / kR);
-    BondParameters p = bond_params();
+    BondParameters p = test_support::stiff_bond_params();
     p.tensile_strength_pa = 3e4;  // some break on the way
     sim->set_bond_parameters(p);
     EXPECT_EQ(sim->form_bonds(0.05), 54u);
@@ -414,7 +415,7 @@ TEST(BondEngine, BondLoadsDoNotDependOnTheThreadCount) {
   auto run = [](int threads) {
     const int saved = omp_get_max_threads();
     omp_set_num_threads(threads);
-    auto sim = std::make_unique<Simulation>(no_gravity(1e-6));
+    auto sim = std::make_unique<Simulation>(test_support::no_gravity(1e-6));
     const int m = add_soil(*sim);
     std::mt19937_64 rng(5);
     std::normal_distribution<double> g(0.0, 0.2);
@@ -423,7 +424,7 @@ TEST(BondEngine, BondLoadsDoNotDependOnTheThreadCount) {
         for (int x = 0; x < 13; ++x)
           sim->add_sphere(Vector3(x, y, z) * (2 * kR + 0.02 * kR), kR, m,
                           Vector3(g(rng), g(rng), g(rng)));
-    BondParameters p = bond_params();
+    BondParameters p = test_support::stiff_bond_params();
     p.tensile_strength_pa = 2e5;
     sim->set_bond_parameters(p);
     EXPECT_EQ(sim->form_bonds(0.05), 3u * 13u * 13u * 12u);
@@ -455,6 +456,7 @@ TEST(BondEngine, BondedRestartMatchesTheUninterruptedRunBitForBit) {
     EXPECT_GT(sim->form_bonds(0.3), 100u);
     dt = std::min(sim->time_step_s(), sim->bond_time_step_limit_s().dt_s);
     sim->set_time_step(dt);
+    sim->set_bond_healing(bed_healing(dt));
     for (std::size_t k = 0; k < sim->spheres().size(); k += 7)
       sim->spheres().v[k] += Vector3(0.05, 0, 0.1);
     return sim;
@@ -468,6 +470,7 @@ TEST(BondEngine, BondedRestartMatchesTheUninterruptedRunBitForBit) {
   auto resumed = make_bed(cfg, 99);  // a different bed: everything must come from the checkpoint
   resumed->set_bond_parameters(soft_params(kTensile));  // the set-up, as materials and walls
   resumed->set_time_step(dt);
+  resumed->set_bond_healing(bed_healing(dt));
   resumed->load_checkpoint(path);
   EXPECT_TRUE(same_bonds(*first, *resumed));
   resumed->run(400);
@@ -475,6 +478,7 @@ TEST(BondEngine, BondedRestartMatchesTheUninterruptedRunBitForBit) {
   EXPECT_TRUE(same_bonds(*whole, *resumed));
   EXPECT_GT(whole->bonds().size() - whole->intact_bonds(), 0u)
       << "the kick should break some bonds";
+  EXPECT_GT(whole->bonds_healed(), 0) << "pressed pairs should heal";
   // Equal states write equal files (no uninitialised bytes).
   const auto again = temp_path("bonded_restart_again.bin");
   resumed->save_checkpoint(again);
@@ -484,7 +488,7 @@ TEST(BondEngine, BondedRestartMatchesTheUninterruptedRunBitForBit) {
   const std::string a((std::istreambuf_iterator<char>(fa)), {}),
       b((std::istreambuf_iterator<char>(fb)), {});
   EXPECT_EQ(a, b);
-  // The format is 06: a file claiming 04 is refused with a clear message.
+  // The format is 07: a file claiming 04 is refused with a clear message.
   std::string old = a;
   old[7] = '4';
   const auto old_path = temp_path("bonded_old.bin");
@@ -493,7 +497,7 @@ TEST(BondEngine, BondedRestartMatchesTheUninterruptedRunBitForBit) {
     resumed->load_checkpoint(old_path);
     ADD_FAILURE() << "a format-04 checkpoint was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("version 04 ('AUGDEM04'): expected version 06"),
+    EXPECT_NE(std::string(e.what()).find("version 04 ('AUGDEM04'): expected version 07"),
               std::string::npos)
         << e.what();
   }
@@ -537,7 +541,10 @@ TEST(BondEngine, BondConfigErrorsNameTheKey) {
         "bonds.radius_multiplier=0.0", "bonds.tensile_strength_pa=-5.0",
         "bonds.shear_strength_pa=\"strong\"", "bonds.damping_ratio=1.5",
         "bonds.formation_gap_ratio=2.0", "bonds.depth_band_m=0.0", "bonds.steps_per_period=2.0",
-        "bonds.enabled=1", "bonds.scenarios=[\"repose\"]", "bonds.step_bound=\"power\""}) {
+        "bonds.enabled=1", "bonds.scenarios=[\"heap\"]", "bonds.step_bound=\"power\"",
+        "bonds.healing.pressure_pa=-1.0", "bonds.healing.time_s=-0.1",
+        "bonds.healing.strength_ratio=0.0", "bonds.healing.check_interval_s=0.0",
+        "bonds.healing.step_margin=1.5"}) {
     const std::string msg = message(set);
     const std::string key(set, std::string(set).find('='));
     EXPECT_NE(msg.find(key), std::string::npos) << set << " -> " << msg;
@@ -601,4 +608,38 @@ TEST(BondEngine, BondedDrillBreaksBondsAndReportsThemByDepth) {
   EXPECT_EQ(bonded["contact_time_step_s"].get<double>(), loose["time_step_s"].get<double>());
   // Cutting an intact soil takes more torque than cutting the loose one.
   EXPECT_GT(bonded["max_torque_nm"].get<double>(), loose["max_torque_nm"].get<double>());
+}
+
+TEST(BondEngine, HealingDrillHealsPressedPairsAndKeepsItsStepMargin) {
+  // The bonded small drill with [bonds.healing]: pairs pressed by the auger heal, the step keeps
+  // the margin below the bond limit, and the summary's counts add up.
+  const auto cache = temp_path("drill_cache");
+  std::vector<std::string> sets{"soil.clump_weights=[1.0, 1.0, 0.0, 0.0]"};
+  for (const char* s : {"bonds.enabled=true", "bonds.normal_stiffness_pa_m=4.0e8",
+                        "bonds.shear_stiffness_pa_m=1.6e8", "bonds.tensile_strength_pa=2.0e4",
+                        "bonds.shear_strength_pa=2.0e4", "bonds.healing.pressure_pa=1.0e3",
+                        "bonds.healing.time_s=0.002", "bonds.healing.strength_ratio=0.5",
+                        "bonds.healing.step_margin=0.8"})
+    sets.emplace_back(s);
+  ScenarioOptions opt;
+  opt.quiet = true;
+  const Config cfg = test_support::small_drill(cache, sets);
+  const auto s = drill_summary(read_drill(cfg), simulate_drill(read_drill(cfg), opt));
+  const auto healed = s["bonds_healed"].get<std::int64_t>();
+  EXPECT_GT(healed, 0);
+  EXPECT_GE(healed, s["bonds_healed_pairs"].get<std::int64_t>());
+  EXPECT_GE(s["bonds_healed_pairs"].get<std::int64_t>(),
+            s["bonds_healed_new_pairs"].get<std::int64_t>());
+  EXPECT_GE(s["bond_breaks"].get<std::int64_t>(), s["bonds_broken"].get<std::int64_t>());
+  // Every record is a bed bond or a new healed pair; intact now = records − those broken now.
+  EXPECT_LE(s["bonds_intact_now"].get<std::size_t>(),
+            s["bonds_formed"].get<std::size_t>() + s["bonds_healed_new_pairs"].get<std::size_t>());
+  EXPECT_EQ(s["time_step_constraint"], "bonds");
+  const double w_l = s["bond_omega_lanczos_rad_s"].get<double>();
+  const double zb = s["bond_damping_ratio_bound"].get<double>();
+  EXPECT_NEAR(s["time_step_s"].get<double>(),
+              0.8 * 2 * kPi / (10 * w_l) * (std::sqrt(1 + zb * zb) - zb), 1e-12 / w_l);
+  // The re-estimates saw the bonded system and its step never fell below the run's.
+  EXPECT_GE(s["bond_healing_omega_max_rad_s"].get<double>(), w_l);
+  EXPECT_GT(s["bond_healing_step_required_min_s"].get<double>(), s["time_step_s"].get<double>());
 }

@@ -1,4 +1,4 @@
-// The checkpoint format (dem/checkpoint.hpp, AUGDEM06): a restart of clumps from the factory on a
+// The checkpoint format (dem/checkpoint.hpp, AUGDEM07): a restart of clumps from the factory on a
 // rotating mesh and a plane continues bit for bit; another version, a foreign file and a field
 // of another element size or name are refused with a message naming the file, what was found
 // and what was expected.
@@ -164,13 +164,13 @@ TEST(Checkpoint, AnOlderVersionIsRefusedNamingItsVersion) {
   const auto path = temp_path("current.bin");
   sim->save_checkpoint(path);
   std::string bytes = read_bytes(path);
-  ASSERT_EQ(bytes.substr(0, 8), "AUGDEM06");
-  bytes[7] = '5';  // an AUGDEM05 file (the raw struct dump of the previous format)
+  ASSERT_EQ(bytes.substr(0, 8), "AUGDEM07");
+  bytes[7] = '6';  // an AUGDEM06 file (the previous format, without the healing fields)
   const auto old = write_resealed(bytes, "old.bin");
   const std::string e = input_error([&] { sim->load_checkpoint(old); });
   EXPECT_NE(e.find(old.string()), std::string::npos) << e;
-  EXPECT_NE(e.find("version 05"), std::string::npos) << e;
-  EXPECT_NE(e.find("expected version 06"), std::string::npos) << e;
+  EXPECT_NE(e.find("version 06"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected version 07"), std::string::npos) << e;
   EXPECT_EQ(e.find('\n'), std::string::npos) << "one line: " << e;
   // A foreign file: what it starts with and what was expected.
   const auto foreign = temp_path("foreign.bin");
@@ -178,7 +178,7 @@ TEST(Checkpoint, AnOlderVersionIsRefusedNamingItsVersion) {
   const std::string f = input_error([&] { sim->load_checkpoint(foreign); });
   EXPECT_NE(f.find("not an auger DEM checkpoint"), std::string::npos) << f;
   EXPECT_NE(f.find("PK\\x03\\x04"), std::string::npos) << f;
-  EXPECT_NE(f.find("AUGDEM06"), std::string::npos) << f;
+  EXPECT_NE(f.find("AUGDEM07"), std::string::npos) << f;
 }
 
 TEST(Checkpoint, AFieldOfAnotherElementSizeOrNameIsRefused) {
