@@ -5,7 +5,9 @@
 # reuse it, PARALLEL at a time with one thread each. Output: $OUT/<case>/ and $OUT/table.csv.
 # Scale knobs (environment): DEPTH (m, default 0.08), BED_DEPTH (m, 0.12), EXTRA (more --set
 # arguments, e.g. "--set soil.clump_weights=[1.0,0.0,0.0,0.0]"), ONLY (case names to run, e.g.
-# "n100_v0.05 n200_v0.05"; empty: all six). A case whose summary.json exists is not run again.
+# "n100_v0.05 n200_v0.05"; empty: all six), TABLE11=1 (instead the 12 speed-feed pairs of the
+# paper's Table 11: 100-400 rpm x 0.03/0.05/0.07 m/s). A case whose summary.json exists is not run
+# again.
 set -euo pipefail
 AUGER=${AUGER:-build/bin/auger}
 OUT=${OUT:-results/drill-studies}
@@ -27,6 +29,14 @@ run_case() {  # name speed feed
 # Shortest first, the slow feed (most steps) last: a run cut short by time keeps the most cases.
 cases=("n200_v0.05 200 0.05" "n100_v0.05 100 0.05" "n400_v0.05 400 0.05" "n200_v0.07 200 0.07"
        "n300_v0.05 300 0.05" "n200_v0.03 200 0.03")
+if [ "${TABLE11:-0}" = 1 ]; then
+  cases=("n200_v0.05 200 0.05")
+  for v in 0.07 0.05 0.03; do
+    for n in 100 200 300 400; do
+      [ "$n $v" = "200 0.05" ] || cases+=("n${n}_v$v $n $v")
+    done
+  done
+fi
 # The first case makes (and caches) the bed; the rest reuse it.
 run_case ${cases[0]}
 running=0
