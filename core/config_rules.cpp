@@ -189,6 +189,7 @@ std::vector<KeyRule> make_rules() {
       positive("bonds.tensile_strength_pa"),
       positive("bonds.shear_strength_pa"),
       closed("bonds.damping_ratio", 0.0, 1.0),
+      closed("bonds.softening_ratio", 1.0, 100.0),
       closed("bonds.formation_gap_ratio", -0.5, 1.0),
       positive("bonds.depth_band_m"),
       closed("bonds.steps_per_period", 4.0, 1e4),

@@ -41,6 +41,9 @@ struct BondParameters {
   double tensile_strength_pa = 0;   // σ̄c
   double shear_strength_pa = 0;     // τ̄c
   double damping_ratio = 0;         // ζ, fraction of critical; 0 = elastic (conservative)
+  /// r_f ≥ 1: the bond softens after its strength (linear softening to zero load at r_f times the
+  /// strength point, by a scalar damage of its stiffness); 1 = brittle (breaks at its strength).
+  double softening_ratio = 1;
 };
 
 /// Cross-section of the bond cylinder.
@@ -64,8 +67,20 @@ struct BondState {
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // n at the last update (zero: never updated)
   double normal_force_n = 0;                         // F̄n, N, > 0 compressive (pushes i from j)
   double twist_moment_nm = 0;                        // M̄t on i about n, N·m
+  /// Largest max(σ_max/σ̄c, τ_max/τ̄c) of the undamaged loads above so far (softening only; the
+  /// damage follows from it).
+  double peak_ratio = 0;
   bool intact = true;
 };
+
+/// Fraction of its undamaged load a bond carries: 1 up to its strength, then (linear softening
+/// with r = peak_ratio) (r_f − r) / (r (r_f − 1)), so that on a monotonic pull the load falls
+/// linearly from the strength to zero at r_f times the strength point and unloads along the secant.
+inline double bond_load_fraction(const BondState& s, const BondParameters& p) {
+  const double r = s.peak_ratio, rf = p.softening_ratio;
+  if (!(r > 1) || !(rf > 1)) return 1.0;
+  return std::max(0.0, (rf - r) / (r * (rf - 1)));
+}
 
 /// The pair's motion at the bond point, filled by the caller each step.
 struct BondKinematics {
@@ -97,10 +112,10 @@ inline void bond_stresses(const BondState& s, const BondSection& x, double& sigm
 inline double bond_strain_energy_j(const BondState& s, const BondParameters& p,
                                    const BondSection& x) {
   const double kn = p.normal_stiffness_pa_m, ks = p.shear_stiffness_pa_m;
-  return s.normal_force_n * s.normal_force_n / (2 * kn * x.area_m2) +
-         s.shear_force.squaredNorm() / (2 * ks * x.area_m2) +
-         s.twist_moment_nm * s.twist_moment_nm / (2 * ks * x.polar_m4) +
-         s.bend_moment.squaredNorm() / (2 * kn * x.inertia_m4);
+  return bond_load_fraction(s, p) * (s.normal_force_n * s.normal_force_n / (2 * kn * x.area_m2) +
+                                     s.shear_force.squaredNorm() / (2 * ks * x.area_m2) +
+                                     s.twist_moment_nm * s.twist_moment_nm / (2 * ks * x.polar_m4) +
+                                     s.bend_moment.squaredNorm() / (2 * kn * x.inertia_m4));
 }
 
 /// Advances an intact bond by one step dt and returns its load. A broken bond gives no load.
@@ -133,21 +148,33 @@ inline BondLoad update_bond(BondState& s, const BondParameters& p, const BondSec
   s.twist_moment_nm -= ks * x.polar_m4 * w_twist * dt;
   s.bend_moment -= kn * x.inertia_m4 * dt * w_bend;
   bond_stresses(s, x, out.tensile_stress_pa, out.shear_stress_pa);
-  if (out.tensile_stress_pa >= p.tensile_strength_pa ||
-      out.shear_stress_pa >= p.shear_strength_pa) {
+  double keep = 1;  // the fraction of its load a softening bond still carries
+  if (p.softening_ratio > 1) {
+    s.peak_ratio = std::max({s.peak_ratio, out.tensile_stress_pa / p.tensile_strength_pa,
+                             out.shear_stress_pa / p.shear_strength_pa});
+    if (s.peak_ratio >= p.softening_ratio) {
+      s.intact = false;  // softened to no load: broken for good
+      out.broke = true;
+      return out;
+    }
+    keep = bond_load_fraction(s, p);
+    out.tensile_stress_pa *= keep;  // the stresses it carries
+    out.shear_stress_pa *= keep;
+  } else if (out.tensile_stress_pa >= p.tensile_strength_pa ||
+             out.shear_stress_pa >= p.shear_strength_pa) {
     s.intact = false;  // broken for good: no load from now on
     out.broke = true;
     return out;
   }
-  Vector3d f_shear = s.shear_force;
-  double f_normal = s.normal_force_n;
+  Vector3d f_shear = keep * s.shear_force;
+  double f_normal = keep * s.normal_force_n;
   if (p.damping_ratio > 0) {
     const double c = 2.0 * p.damping_ratio * std::sqrt(k.mass_star_kg * x.area_m2);
-    f_normal -= c * std::sqrt(kn) * v_n;
-    f_shear -= c * std::sqrt(ks) * v_t;
+    f_normal -= keep * c * std::sqrt(kn) * v_n;
+    f_shear -= keep * c * std::sqrt(ks) * v_t;
   }
   out.force_on_i = f_normal * n + f_shear;
-  const Vector3d moment = s.twist_moment_nm * n + s.bend_moment;
+  const Vector3d moment = keep * (s.twist_moment_nm * n + s.bend_moment);
   // Lever from i's centre to the bond point is −l_i n, from j's centre +l_j n.
   out.torque_on_i = -k.lever_i_m * n.cross(f_shear) + moment;
   out.torque_on_j = -k.lever_j_m * n.cross(f_shear) - moment;

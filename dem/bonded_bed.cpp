@@ -40,6 +40,7 @@ BondConfig read_bonds(const Config& cfg) {
   b.params.tensile_strength_pa = cfg.positive("bonds.tensile_strength_pa");
   b.params.shear_strength_pa = cfg.positive("bonds.shear_strength_pa");
   b.params.damping_ratio = cfg.number("bonds.damping_ratio", 0.0, 1.0);
+  b.params.softening_ratio = cfg.number("bonds.softening_ratio", 1.0, 100.0);
   b.formation_gap_ratio = cfg.number("bonds.formation_gap_ratio", -0.5, 1.0);
   b.depth_band_m = cfg.positive("bonds.depth_band_m");
   b.steps_per_period = cfg.number("bonds.steps_per_period", 4.0, 1e4);

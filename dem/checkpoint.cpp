@@ -282,11 +282,12 @@ void write_bonds(FieldWriter& w, const std::vector<Bond>& bonds) {
   std::vector<std::int64_t> ids, broken;  // ids: id_i, id_j of each bond
   std::vector<Vector3> shear, bend, normal;
   std::vector<double> fn, mt, z, ratio;
-  std::vector<double> scale;
+  std::vector<double> scale, peak;
   std::vector<std::int32_t> heals, breaks;
   std::vector<std::uint8_t> intact, bed;
   for (const Bond& b : bonds) {
     scale.push_back(b.strength_scale);
+    peak.push_back(b.state.peak_ratio);
     heals.push_back(b.heals);
     breaks.push_back(b.breaks);
     bed.push_back(b.bed ? 1 : 0);
@@ -313,6 +314,7 @@ void write_bonds(FieldWriter& w, const std::vector<Bond>& bonds) {
   w.array("bonds.stress_ratio", ratio);
   w.array("bonds.broken_step", broken);
   w.array("bonds.strength_scale", scale);
+  w.array("bonds.peak_ratio", peak);
   w.array("bonds.heals", heals);
   w.array("bonds.breaks", breaks);
   w.array("bonds.bed", bed);
@@ -338,7 +340,7 @@ std::vector<Bond> read_bonds(FieldReader& r) {
   std::vector<std::int64_t> ids, broken;
   std::vector<Vector3> shear, bend, normal;
   std::vector<double> fn, mt, z, ratio;
-  std::vector<double> scale;
+  std::vector<double> scale, peak;
   std::vector<std::int32_t> heals, breaks;
   std::vector<std::uint8_t> intact, bed;
   r.array("bonds.ids", ids);
@@ -354,6 +356,7 @@ std::vector<Bond> read_bonds(FieldReader& r) {
   r.array("bonds.stress_ratio", ratio, n);
   r.array("bonds.broken_step", broken, n);
   r.array("bonds.strength_scale", scale, n);
+  r.array("bonds.peak_ratio", peak, n);
   r.array("bonds.heals", heals, n);
   r.array("bonds.breaks", breaks, n);
   r.array("bonds.bed", bed, n);
@@ -372,6 +375,7 @@ std::vector<Bond> read_bonds(FieldReader& r) {
     b.stress_ratio = ratio[k];
     b.broken_step = broken[k];
     b.strength_scale = scale[k];
+    b.state.peak_ratio = peak[k];
     b.heals = heals[k];
     b.breaks = breaks[k];
     b.bed = bed[k] != 0;

@@ -20,12 +20,14 @@ void Simulation::set_bond_parameters(const BondParameters& p) {
   auto bad = [](double v) { return !(v > 0) || !std::isfinite(v); };
   if (bad(p.normal_stiffness_pa_m) || bad(p.shear_stiffness_pa_m) || bad(p.radius_multiplier) ||
       bad(p.tensile_strength_pa) || bad(p.shear_strength_pa) || !(p.damping_ratio >= 0) ||
-      !std::isfinite(p.damping_ratio))
-    throw InputError(
-        fmt::format("dem: bond parameters k̄n {} Pa/m, k̄s {} Pa/m, λ̄ {}, σ̄c {} Pa, τ̄c {} Pa, ζ {}: "
-                    "expected positive stiffnesses, multiplier and strengths and ζ ≥ 0",
-                    p.normal_stiffness_pa_m, p.shear_stiffness_pa_m, p.radius_multiplier,
-                    p.tensile_strength_pa, p.shear_strength_pa, p.damping_ratio));
+      !std::isfinite(p.damping_ratio) || !(p.softening_ratio >= 1) ||
+      !std::isfinite(p.softening_ratio))
+    throw InputError(fmt::format(
+        "dem: bond parameters k̄n {} Pa/m, k̄s {} Pa/m, λ̄ {}, σ̄c {} Pa, τ̄c {} Pa, ζ {}, "
+        "r_f {}: expected positive stiffnesses, multiplier and strengths, ζ ≥ 0 and "
+        "r_f ≥ 1",
+        p.normal_stiffness_pa_m, p.shear_stiffness_pa_m, p.radius_multiplier, p.tensile_strength_pa,
+        p.shear_strength_pa, p.damping_ratio, p.softening_ratio));
   bond_params_ = p;
   bond_params_set_ = true;
 }

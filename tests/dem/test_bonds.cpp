@@ -383,5 +383,57 @@ TEST(Bond, FormsWithinTheGap) {
   EXPECT_FALSE(bond_forms(3.1e-4, 0.004, 0.003, 0.1));
 }
 
+TEST(Bond, SofteningBondLosesItsLoadLinearlyAndDissipatesItsEnergy) {
+  // r_f = 3: pulled at a constant rate the tensile load rises as k̄n A u to σ̄c A at u0 = σ̄c/k̄n,
+  // then falls linearly to zero at 3 u0, where the bond breaks carrying no load. Unloaded half way
+  // down the softening branch it returns along the secant to zero load at zero opening, and the
+  // work done on it (the area of the loop, σ̄c A · 3 u0 / 2 ... less what is stored) is dissipated.
+  BondParameters p = params();
+  p.softening_ratio = 3;
+  const BondSection x = BondSection::of(p, kR, kR);
+  const double ka = p.normal_stiffness_pa_m * x.area_m2,
+               u0 = p.tensile_strength_pa / p.normal_stiffness_pa_m;
+  const double f0 = p.tensile_strength_pa * x.area_m2;
+  BondKinematics k = at_rest();
+  const double dt = 1e-6, v = 1e-3;
+  const double du = v * dt;
+  k.v_rel = v * k.n;
+  BondState s;
+  double u = 0, work = 0, f_prev = 0;
+  int broke = 0;
+  for (int i = 1; i <= 100000 && !broke; ++i) {
+    const BondLoad l = update_bond(s, p, x, k, dt);
+    u += du;
+    if (l.broke) {
+      broke = i;
+      break;
+    }
+    const double f = -l.force_on_i.dot(k.n);  // tension on i, towards j
+    const double expect = u <= u0 ? ka * u : f0 * (3 * u0 - u) / (2 * u0);
+    EXPECT_NEAR(f, expect, 1e-9 * f0) << "u/u0 = " << u / u0;
+    work += 0.5 * (f + f_prev) * du;
+    f_prev = f;
+  }
+  expect_breaks_at(broke, du, 3 * u0);
+  // The whole triangle σ̄c A · 3 u0 / 2 was done on the bond and none of it is left to release.
+  EXPECT_NEAR(work, 1.5 * f0 * u0, 2e-3 * f0 * u0);
+  // Brittle (r_f = 1) the same pull breaks at u0 with f0 u0 / 2 stored, released at the break.
+  BondState brittle;
+  BondParameters q = params();
+  expect_breaks_at(drive(brittle, q, x, k, dt, 100000), du, u0);
+
+  // Unloading from u = 2 u0 (half way down): the load follows the secant (1 − D) k̄n A u, D = 3/4.
+  BondState t;
+  const int to_two = static_cast<int>(std::round(2 * u0 / du));
+  drive(t, p, x, k, dt, to_two);
+  EXPECT_NEAR(bond_load_fraction(t, p), 0.25, 1e-9);
+  EXPECT_NEAR(bond_strain_energy_j(t, p, x), 0.25 * 0.5 * ka * 4 * u0 * u0, 1e-6 * f0 * u0);
+  k.v_rel = -v * k.n;
+  BondLoad back;
+  drive(t, p, x, k, dt, to_two / 2, &back);  // back to u0: the secant gives 1/4 of k̄n A u0
+  EXPECT_NEAR(-back.force_on_i.dot(k.n), 0.25 * ka * u0, 1e-6 * f0);
+  EXPECT_TRUE(t.intact);
+}
+
 }  // namespace
 }  // namespace auger::dem
