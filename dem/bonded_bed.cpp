@@ -168,10 +168,9 @@ nlohmann::json bonds_summary(const Simulation& sim, const BondConfig& b, const B
   if (!bed.bonded) return {{"bonds_formed", 0}, {"time_step_constraint", std::string(step_key)}};
   std::size_t broken = 0;
   std::vector<std::size_t> formed_in, broken_in;
-  std::size_t formed = 0, intact_now = 0, healed_pairs = 0, new_pairs = 0;
+  std::size_t formed = 0, healed_pairs = 0, new_pairs = 0;
   std::int64_t breaks = 0;
   for (const Bond& bond : sim.bonds()) {
-    intact_now += bond.state.intact ? 1 : 0;
     breaks += bond.breaks;
     healed_pairs += bond.heals > 0 ? 1 : 0;
     new_pairs += bond.bed ? 0 : 1;
@@ -213,7 +212,7 @@ nlohmann::json bonds_summary(const Simulation& sim, const BondConfig& b, const B
                       {"bond_step_bound", bed.step_bound},
                       {"bond_damping_ratio_bound", bed.damping_ratio_bound},
                       {"time_step_constraint", bed.constraint},
-                      {"bonds_intact_now", intact_now},
+                      {"bonds_intact_now", sim.intact_bonds()},
                       {"bond_breaks", breaks}};
   if (bed.healing) {
     j["bonds_healed"] = sim.bonds_healed();

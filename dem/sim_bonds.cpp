@@ -51,6 +51,11 @@ BondPoint bond_point(const SphereArrays& s, int i, int j) {
   return {s.x[i] - (s.radius[i] - 0.5 * overlap) * d / dist, d / dist};
 }
 
+/// The order of the bond list (and the healing candidates): by (id_i, id_j).
+constexpr auto by_ids = [](const auto& a, const auto& b) {
+  return a.id_i != b.id_i ? a.id_i < b.id_i : a.id_j < b.id_j;
+};
+
 /// Slot of every sphere id (ids are the insertion indices 0..n-1, permuted by the re-sorts).
 std::vector<int> slots_of_ids(const SphereArrays& s) {
   std::vector<int> slot(s.size(), -1);
@@ -104,9 +109,7 @@ std::size_t Simulation::form_bonds(double max_gap_ratio,
   }
   const std::size_t added = fresh.size();
   bonds_.insert(bonds_.end(), fresh.begin(), fresh.end());
-  std::sort(bonds_.begin(), bonds_.end(), [](const Bond& p, const Bond& q) {
-    return p.id_i != q.id_i ? p.id_i < q.id_i : p.id_j < q.id_j;
-  });
+  std::sort(bonds_.begin(), bonds_.end(), by_ids);
   bond_index_valid_ = false;
   return added;
 }
@@ -164,12 +167,17 @@ void Simulation::update_bonds(double dt) {
     k.omega_j = s_.omega[j];
     k.mass_star_kg = s_.mass[i] * s_.mass[j] / (s_.mass[i] + s_.mass[j]);
     const BondSection x = BondSection::of(p, s_.radius[i], s_.radius[j]);
-    BondParameters q = p;  // a healed bond has its own strength
-    q.tensile_strength_pa *= bond.strength_scale;
-    q.shear_strength_pa *= bond.strength_scale;
-    const BondLoad l = update_bond(bond.state, q, x, k, dt);
-    bond.stress_ratio = std::max(l.tensile_stress_pa / q.tensile_strength_pa,
-                                 l.shear_stress_pa / q.shear_strength_pa);
+    BondParameters healed;  // a healed bond has its own strength
+    const BondParameters* q = &p;
+    if (bond.strength_scale != 1) {
+      healed = p;
+      healed.tensile_strength_pa *= bond.strength_scale;
+      healed.shear_strength_pa *= bond.strength_scale;
+      q = &healed;
+    }
+    const BondLoad l = update_bond(bond.state, *q, x, k, dt);
+    bond.stress_ratio = std::max(l.tensile_stress_pa / q->tensile_strength_pa,
+                                 l.shear_stress_pa / q->shear_strength_pa);
     if (l.broke) {
       bond.broken_step = this_step;
       ++bond.breaks;
@@ -196,9 +204,6 @@ void Simulation::set_bond_healing(const BondHealing& h) {
 std::size_t Simulation::heal_bonds() {
   next_heal_check_s_ = time_s_ + heal_.check_interval_s;
   if (!(heal_.pressure_pa > 0)) return 0;
-  const auto key_less = [](const auto& a, const auto& b) {
-    return a.id_i != b.id_i ? a.id_i < b.id_i : a.id_j < b.id_j;
-  };
   // Pairs pressed at or above the healing stress now (the Hertz force of the overlap over the
   // bond section π R̄²), in (id_i, id_j) order.
   std::vector<HealCandidate> pressed;
@@ -225,7 +230,7 @@ std::size_t Simulation::heal_bonds() {
       pressed.push_back(c);
     }
   }
-  std::sort(pressed.begin(), pressed.end(), key_less);
+  std::sort(pressed.begin(), pressed.end(), by_ids);
   // Pairs with an intact bond are not candidates; the others keep the time they were first seen
   // pressed, if they were pressed at the last check too.
   std::vector<HealCandidate> pending;
@@ -233,13 +238,10 @@ std::size_t Simulation::heal_bonds() {
   std::size_t healed = 0;
   auto old = heal_pending_.begin();
   for (HealCandidate c : pressed) {
-    const auto bond = std::lower_bound(
-        bonds_.begin(), bonds_.end(), c, [](const Bond& x, const HealCandidate& y) {
-          return x.id_i != y.id_i ? x.id_i < y.id_i : x.id_j < y.id_j;
-        });
+    const auto bond = std::lower_bound(bonds_.begin(), bonds_.end(), c, by_ids);
     const bool has_bond = bond != bonds_.end() && bond->id_i == c.id_i && bond->id_j == c.id_j;
     if (has_bond && bond->state.intact) continue;
-    while (old != heal_pending_.end() && key_less(*old, c)) ++old;
+    while (old != heal_pending_.end() && by_ids(*old, c)) ++old;
     if (old != heal_pending_.end() && old->id_i == c.id_i && old->id_j == c.id_j)
       c.since_s = old->since_s;
     if (time_s_ - c.since_s < heal_.time_s * (1 - 1e-9)) {
@@ -274,7 +276,7 @@ std::size_t Simulation::heal_bonds() {
       b.formed_z_m = bond_point(s_, i, j).point.z();
     }
     bonds_.insert(bonds_.end(), fresh.begin(), fresh.end());
-    std::sort(bonds_.begin(), bonds_.end(), key_less);
+    std::sort(bonds_.begin(), bonds_.end(), by_ids);
   }
   heals_total_ += static_cast<std::int64_t>(healed);
   bond_index_valid_ = false;
