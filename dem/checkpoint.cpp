@@ -666,8 +666,9 @@ void Simulation::load_checkpoint(const std::filesystem::path& path) {
   next_heal_check_s_ = next_heal_check_s;
   update_pair_range();  // recomputes the ranges for the restored largest radius
   list_valid_ = valid != 0;
-  far_valid_ = false;
+  near_valid_ = false;
   clump_index_valid_ = false;
+  member_arm_valid_ = false;
 }
 
 void Simulation::write_bed_csv(const std::filesystem::path& path) const {

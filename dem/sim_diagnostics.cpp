@@ -61,7 +61,7 @@ double Simulation::bytes_per_sphere() const {
   for (std::size_t t = 0; t < thread_f_.size(); ++t)
     spill +=
         static_cast<double>((thread_f_[t].capacity() + thread_t_[t].capacity()) * sizeof(Vector3));
-  walls += static_cast<double>(far_from_walls_.capacity());  // the far-from-walls flags
+  walls += static_cast<double>(near_walls_.capacity() * sizeof(std::uint32_t));  // near-wall bits
   return SphereArrays::bytes_per_sphere() + list_.bytes_per_sphere() + sizeof(Vector3) /* x_ref */ +
          sizeof(std::vector<MeshContact>) + (walls + spill) / n;
 }

@@ -165,6 +165,7 @@ int Simulation::add_clump(int t, const Vector3& x, const Eigen::Quaterniond& q, 
     s_.omega[i] = w;
   }
   clump_index_valid_ = false;
+  member_arm_valid_ = false;
   list_valid_ = false;
   bond_index_valid_ = false;
   return c;

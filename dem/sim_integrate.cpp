@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "core/error.hpp"
@@ -80,6 +81,8 @@ void Simulation::first_half() {
   const int nc = static_cast<int>(c_.size());
   const int* start = clump_member_start_.data();
   const int* members = clump_members_.data();
+  member_arm_.resize(clump_members_.size());
+  Vector3* arms = member_arm_.data();
   constexpr int kGroup = 8;
   const int groups = (nc + kGroup - 1) / kGroup;
 #pragma omp parallel for schedule(static) if (n >= kMinParallelSpheres)
@@ -95,33 +98,51 @@ void Simulation::first_half() {
       for (int m = start[c]; m < start[c + 1]; ++m) {
         const int i = members[m];
         const Vector3 arm = c_.q[c] * s_.body_offset[i];
+        arms[m] = arm;
         s_.x[i] = c_.x[c] + arm;
         s_.v[i] = c_.v[c] + w.cross(arm);
         s_.omega[i] = w;
       }
     }
   }
+  member_arm_valid_ = true;
 }
 
-void Simulation::second_half() {
+bool Simulation::second_half() {
   const double h = 0.5 * settings_.time_step_s;
   const int n = static_cast<int>(s_.size());
-#pragma omp parallel for schedule(static) if (n >= kMinParallelSpheres)
+  const Vector3 lo = settings_.domain_lo_m, hi = settings_.domain_hi_m;
+  const double vmax2 = settings_.max_speed_m_s * settings_.max_speed_m_s;
+  int bad = 0;
+#pragma omp parallel for schedule(static) reduction(max : bad) if (n >= kMinParallelSpheres)
   for (int i = 0; i < n; ++i) {
     if (s_.clump[i] >= 0) continue;
     half_kick(s_, i, h);
+    if (!sphere_state_ok(s_.x[i], s_.v[i].squaredNorm(), s_.omega[i], lo, hi, vmax2)) bad = 1;
   }
-  if (c_.size() == 0) return;
-  for_each_clump([&](int c, const int* member, const int* end) {
+  if (c_.size() == 0) return bad != 0;
+  ensure_clump_index();
+  // The levers of first_half when they are still those of this index (a re-sort between the
+  // halves renumbers the members); else from the orientation, which has not changed since.
+  const bool have_arms = member_arm_valid_ && member_arm_.size() == clump_members_.size();
+  const int nc = static_cast<int>(c_.size());
+  const int* start = clump_member_start_.data();
+  const int* members = clump_members_.data();
+  const Vector3* arms = member_arm_.data();
+#pragma omp parallel for schedule(static) reduction(max : bad) if (n >= kMinParallelSpheres)
+  for (int c = 0; c < nc; ++c) {
     half_kick(c_, c, h);
     const Vector3 w = c_.omega(c);
-    for (; member != end; ++member) {
-      const int i = *member;
-      const Vector3 arm = c_.q[c] * s_.body_offset[i];
-      s_.v[i] = c_.v[c] + w.cross(arm);
+    for (int m = start[c]; m < start[c + 1]; ++m) {
+      const int i = members[m];
+      const Vector3 arm = have_arms ? arms[m] : Vector3(c_.q[c] * s_.body_offset[i]);
+      const Vector3 v = c_.v[c] + w.cross(arm);
+      s_.v[i] = v;
       s_.omega[i] = w;
+      if (!sphere_state_ok(s_.x[i], v.squaredNorm(), w, lo, hi, vmax2)) bad = 1;
     }
-  });
+  }
+  return bad != 0;
 }
 
 void Simulation::guard() const {
@@ -131,12 +152,8 @@ void Simulation::guard() const {
   int bad = n;
 #pragma omp parallel for schedule(static) reduction(min : bad) if (n >= kMinParallelSpheres)
   for (int i = 0; i < n; ++i) {
-    const Vector3& x = s_.x[i];
-    const double v2 = s_.v[i].squaredNorm();
-    const bool ok = x.allFinite() && std::isfinite(v2) && s_.omega[i].allFinite() &&
-                    (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all() &&
-                    v2 <= vmax2;
-    if (!ok && i < bad) bad = i;
+    if (!sphere_state_ok(s_.x[i], s_.v[i].squaredNorm(), s_.omega[i], lo, hi, vmax2) && i < bad)
+      bad = i;
   }
   if (bad == n) return;
   const int i = bad;
@@ -144,7 +161,9 @@ void Simulation::guard() const {
   const std::string where =
       fmt::format("step {} (t = {:.6g} s), sphere {} at ({:.6g}, {:.6g}, {:.6g}) m", step_, time_s_,
                   s_.id[i], x.x(), x.y(), x.z());
-  if (!x.allFinite() || !s_.v[i].allFinite() || !s_.omega[i].allFinite())
+  constexpr double big = std::numeric_limits<double>::max();
+  if (!(x.squaredNorm() <= big) || !(s_.v[i].squaredNorm() <= big) ||
+      !(s_.omega[i].squaredNorm() <= big))
     throw RunError(where + ": position or velocity is not finite (NaN/inf); reduce the time step");
   if (!((x.array() >= lo.array()).all() && (x.array() <= hi.array()).all()))
     throw RunError(

@@ -38,6 +38,7 @@ void Simulation::rebuild(bool resort) {
               });
     permute_vector(mesh_history_, order);
     clump_index_valid_ = false;
+    member_arm_valid_ = false;
     bond_index_valid_ = false;  // the bonds keep their ids; their slots moved
     last_sort_step_ = step_;
   }
@@ -45,7 +46,7 @@ void Simulation::rebuild(bool resort) {
   list_.build(s_, grid_, extra);
   if (!old.offsets.empty()) list_.carry_history(old, new_index);
   x_ref_ = s_.x;
-  far_valid_ = false;
+  near_valid_ = false;
   list_valid_ = true;
   ++rebuilds_;
 }
@@ -238,6 +239,14 @@ bool Simulation::pair_forces(bool fused) {
       const int* const bj = B.j.data();
       const int* const bl = B.lane.data();
       const double* const q = lp;
+      // Locals, not the captured variables: the history's bool and the touch flags are char
+      // stores, which may alias anything reached through a reference, so every captured pointer
+      // would be loaded again (through two pointers) after each of them.
+      Vector3* const f_all = gf;
+      Vector3* const t_all = gt;
+      ContactHistory* const hs = hist;
+      std::uint8_t* const tc = touch;
+      const int own_end = hi;
 #define AUGER_LANE_AT(field, l) q[(field)*kCap + (l)]
       int e = 0;
       for (int i = row0; i < row_stop; ++i) {
@@ -249,26 +258,30 @@ bool Simulation::pair_forces(bool fused) {
             scalar_contact(i, k, j, fi, ti);
             continue;
           }
-          ContactHistory& h = hist[k];
+          ContactHistory& h = hs[k];
           h.xi = Vector3(AUGER_LANE_AT(kHxx, l), AUGER_LANE_AT(kHxy, l), AUGER_LANE_AT(kHxz, l));
           h.roll_rad =
               Vector3(AUGER_LANE_AT(kHrx, l), AUGER_LANE_AT(kHry, l), AUGER_LANE_AT(kHrz, l));
           h.contact_radius_m = AUGER_LANE_AT(kHa, l);
           const bool touching = AUGER_LANE_AT(kHt, l) != 0.0;
           h.touching = touching;
-          touch[k] = touching;
+          tc[k] = touching;
           if (AUGER_LANE_AT(kAct, l) == 0.0) continue;
           const Vector3 f(AUGER_LANE_AT(kFx, l), AUGER_LANE_AT(kFy, l), AUGER_LANE_AT(kFz, l));
           fi += f;
           ti += Vector3(AUGER_LANE_AT(kTax, l), AUGER_LANE_AT(kTay, l), AUGER_LANE_AT(kTaz, l));
           if (rolling)
             ti += Vector3(AUGER_LANE_AT(kTbx, l), AUGER_LANE_AT(kTby, l), AUGER_LANE_AT(kTbz, l));
-          add_to_partner(
-              j, f,
-              Vector3(AUGER_LANE_AT(kTjx, l), AUGER_LANE_AT(kTjy, l), AUGER_LANE_AT(kTjz, l)));
+          const Vector3 tj(AUGER_LANE_AT(kTjx, l), AUGER_LANE_AT(kTjy, l), AUGER_LANE_AT(kTjz, l));
+          if (j < own_end) {
+            f_all[j] -= f;
+            t_all[j] += tj;
+          } else {
+            add_to_partner(j, f, tj);  // the spill window
+          }
         }
-        gf[i] += fi;
-        gt[i] += ti;
+        f_all[i] += fi;
+        t_all[i] += ti;
       }
 #undef AUGER_LANE_AT
     };
@@ -399,19 +412,28 @@ bool Simulation::pair_forces(bool fused) {
       // This thread's spheres now have their complete pair forces: walls, gravity, the second
       // half kick and the guard check, with no further synchronisation.
       wall_range(ws, lo, hi, t);
-      Vector3* vv = s_.v.data();
-      Vector3* ww = s_.omega.data();
-      const double* inv_i = s_.inv_inertia.data();
+      // Everything the loop reads is a local copy: the shared variables of the parallel region
+      // are reached through pointers, and every double stored here could alias them.
+      Vector3* const vv = s_.v.data();
+      Vector3* const ww = s_.omega.data();
+      Vector3* const ff = gf;
+      const Vector3* const tt = gt;
+      const Vector3* const xx = x;
+      const double* const inv_i = s_.inv_inertia.data();
+      const double* const m = mass;
+      const Vector3 g = gravity, box_lo = lo_box, box_hi = hi_box;
+      const double h = half_dt, v2max = vmax2;
+      bool ok = true;
       for (int i = lo; i < hi; ++i) {
-        gf[i] += mass[i] * gravity;
-        vv[i] += (half_dt / mass[i]) * gf[i];
-        ww[i] += (half_dt * inv_i[i]) * gt[i];
-        const double v2 = vv[i].squaredNorm();
-        const bool ok = std::isfinite(v2) && v2 <= vmax2 && ww[i].allFinite() && x[i].allFinite() &&
-                        (x[i].array() >= lo_box.array()).all() &&
-                        (x[i].array() <= hi_box.array()).all();
-        if (!ok) bad = 1;
+        const Vector3 f = ff[i] + m[i] * g;
+        ff[i] = f;
+        const Vector3 vi = vv[i] + (h / m[i]) * f;
+        const Vector3 wi = ww[i] + (h * inv_i[i]) * tt[i];
+        vv[i] = vi;
+        ww[i] = wi;
+        ok &= sphere_state_ok(xx[i], vi.squaredNorm(), wi, box_lo, box_hi, v2max);
       }
+      if (!ok) bad = 1;
     }
   }
   if (fused) wall_finish(ws);

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "core/error.hpp"
 #include "dem/contact.hpp"
@@ -81,8 +82,28 @@ void Simulation::wall_prepare(WallStep& w, int nthreads) {
     w.plane_point[p] = planes_[p].point_m + planes_[p].motion.displacement(t);
   w.frames.resize(nmesh);
   for (std::size_t m = 0; m < nmesh; ++m) {
-    const auto& mo = meshes_[m].motion;
-    w.frames[m] = {mo.rotation(t), mo.axis_point_m, mo.axis_point(t)};
+    const MeshWall& mw = meshes_[m];
+    const auto& mo = mw.motion;
+    WallStep::MeshFrame& fr = w.frames[m];
+    fr.r = mo.rotation(t);
+    fr.p_ref = mo.axis_point_m;
+    fr.p_world = mo.axis_point(t);
+    fr.lo = Vector3::Constant(std::numeric_limits<double>::infinity());
+    fr.hi = -fr.lo;
+    if (mw.gx > 0) {
+      const Vector3 size(mw.gx * mw.grid_cell_m, mw.gy * mw.grid_cell_m, mw.gz * mw.grid_cell_m);
+      for (int corner = 0; corner < 8; ++corner) {
+        const Vector3 c =
+            mw.grid_origin + Vector3((corner & 1) ? size.x() : 0.0, (corner & 2) ? size.y() : 0.0,
+                                     (corner & 4) ? size.z() : 0.0);
+        const Vector3 x = fr.r * (c - fr.p_ref) + fr.p_world;
+        fr.lo = fr.lo.cwiseMin(x);
+        fr.hi = fr.hi.cwiseMax(x);
+      }
+      const Vector3 slack = Vector3::Constant(1e-9 + 1e-12 * size.maxCoeff());
+      fr.lo -= slack;
+      fr.hi += slack;
+    }
   }
   w.plane_moving.resize(np);
   w.any_plane_moving = false;
@@ -90,10 +111,15 @@ void Simulation::wall_prepare(WallStep& w, int nthreads) {
     w.plane_moving[p] = planes_[p].motion.moving() ? 1 : 0;
     if (w.plane_moving[p]) w.any_plane_moving = true;
   }
-  w.far = update_far_from_walls() ? far_from_walls_.data() : nullptr;
+  w.near = update_near_walls() ? near_walls_.data() : nullptr;
 }
 
-bool Simulation::update_far_from_walls() {
+namespace {
+/// Wall w's bit of Simulation::near_walls_ (bit 31 stands for every wall from 31 on).
+constexpr std::uint32_t near_wall_bit(int w) { return 1u << std::min(w, 31); }
+}  // namespace
+
+bool Simulation::update_near_walls() {
   const int n = static_cast<int>(s_.size());
   if (!list_valid_ || static_cast<int>(x_ref_.size()) != n) return false;
   // What the flags depend on besides x_ref_: every static plane's point and normal, every
@@ -113,10 +139,10 @@ bool Simulation::update_far_from_walls() {
   for (const auto& c : cylinders_) {
     for (double v : {c.axis_x_m, c.axis_y_m, c.radius_m, c.z_lo_m, c.z_hi_m}) key.push_back(v);
   }
-  if (far_valid_ && key == far_walls_key_ && static_cast<int>(far_from_walls_.size()) == n)
+  if (near_valid_ && key == near_walls_key_ && static_cast<int>(near_walls_.size()) == n)
     return true;
-  far_walls_key_ = std::move(key);
-  far_from_walls_.assign(n, 0);
+  near_walls_key_ = std::move(key);
+  near_walls_.assign(n, 0);
   // Reach: half the skin (the most a sphere moves before the next rebuild), the wall range
   // (JKR walls hold beyond touching) and a nanometre for round-off.
   const double reach = 0.5 * settings_.skin_m + max_wall_range_m_ + 1e-9;
@@ -125,18 +151,22 @@ bool Simulation::update_far_from_walls() {
   for (int i = 0; i < n; ++i) {
     const Vector3 x = x_ref_[i];
     const double lim = s_.radius[i] + reach;
-    bool far = true;
+    std::uint32_t near = 0;
+    int w = 0;
     for (const auto& p : planes_) {
-      if (p.motion.moving()) continue;
-      if ((x - (p.point_m + p.motion.displacement(t))).dot(p.normal) <= lim) far = false;
+      // A moving plane is always checked; its bit is left clear.
+      if (!p.motion.moving() && (x - (p.point_m + p.motion.displacement(t))).dot(p.normal) <= lim)
+        near |= near_wall_bit(w);
+      ++w;
     }
     for (const auto& c : cylinders_) {
       const double dx = x.x() - c.axis_x_m, dy = x.y() - c.axis_y_m;
-      if (std::abs(c.radius_m - std::sqrt(dx * dx + dy * dy)) <= lim) far = false;
+      if (std::abs(c.radius_m - std::sqrt(dx * dx + dy * dy)) <= lim) near |= near_wall_bit(w);
+      ++w;
     }
-    far_from_walls_[i] = far ? 1 : 0;
+    near_walls_[i] = near;
   }
-  far_valid_ = true;
+  near_valid_ = true;
   return true;
 }
 
@@ -227,11 +257,13 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
       auto entry_of = [&](int wid) -> const WallContact* {
         return old != old_end && old->sphere == i && old->wall == wid ? old++ : nullptr;
       };
-      // Far from every static plane and cylinder (update_far_from_walls) and no entry held:
-      // those walls would give nothing, only the moving planes are checked.
-      const bool far = ws.far && ws.far[i] && !(old != old_end && old->sphere == i);
-      for (std::size_t p = 0; p < (far && !ws.any_plane_moving ? 0 : np); ++p) {
-        if (far && !ws.plane_moving[p]) continue;
+      // A sphere that holds no entry is checked against the moving planes and the static walls
+      // within its reach (update_near_walls); the others would give nothing. One that holds an
+      // entry is checked against every wall.
+      const std::uint32_t near =
+          ws.near == nullptr || (old != old_end && old->sphere == i) ? ~0u : ws.near[i];
+      for (std::size_t p = 0; p < (near == 0 && !ws.any_plane_moving ? 0 : np); ++p) {
+        if (!(near & near_wall_bit(static_cast<int>(p))) && !ws.plane_moving[p]) continue;
         const PlaneWall& wall = planes_[p];
         const WallContact* had = entry_of(static_cast<int>(p));
         const double overlap = ri - (xi - plane_point[p]).dot(wall.normal);
@@ -247,11 +279,12 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
           plane_reaction[th * np + p] -= fo;
         if (h.touching) out.push_back({i, static_cast<int>(p), h});
       }
-      for (std::size_t c = 0; c < (far ? 0 : ncyl); ++c) {
+      for (std::size_t c = 0; c < (near == 0 ? 0 : ncyl); ++c) {
         // The radial distance of the centre from the axis: the wall is the nearest point of the
         // surface, on the centre's side (dem/walls.hpp).
         const CylinderWall& wall = cylinders_[c];
         const int wid = static_cast<int>(np + c);
+        if (!(near & near_wall_bit(wid))) continue;
         const WallContact* had = entry_of(wid);
         if (!(xi.z() >= wall.z_lo_m && xi.z() <= wall.z_hi_m)) continue;  // above the rim: no wall
         const double dx = xi.x() - wall.axis_x_m, dy = xi.y() - wall.axis_y_m;
@@ -284,6 +317,7 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
       for (std::size_t m = 0; m < nmesh; ++m) {
         const MeshWall& mw = meshes_[m];
         const MeshFrame& fr = frames[m];
+        if (!((xi.array() >= fr.lo.array()).all() && (xi.array() <= fr.hi.array()).all())) continue;
         const Vector3 x_ref = fr.r.transpose() * (xi - fr.p_world) + fr.p_ref;
         auto [b, e] = mw.candidates(x_ref);
         if (b == e) continue;

@@ -36,9 +36,9 @@ void Simulation::step() {
     ensure_neighbors();
     time_s_ += settings_.time_step_s;
     compute_forces();
-    second_half();
+    const bool bad = second_half();
     ++step_;
-    guard();
+    if (bad) guard();  // names the first bad sphere
   }
   if (heal_.pressure_pa > 0 && time_s_ >= next_heal_check_s_ - 0.5 * settings_.time_step_s)
     heal_bonds();

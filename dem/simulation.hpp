@@ -239,15 +239,17 @@ class Simulation {
   void wall_prepare(WallStep& w, int nthreads);
   void wall_range(WallStep& w, int lo, int hi, int thread);
   void wall_finish(WallStep& w);
-  /// Keep far_from_walls_ current (WallStep::far): recomputed after a rebuild, a checkpoint
-  /// load, or when a static plane or cylinder changed (compared with the geometry it was made
-  /// for). Returns false when there is no valid reference (no list yet).
-  bool update_far_from_walls();
+  /// Keep near_walls_ current (WallStep::near): recomputed after a rebuild, a checkpoint load,
+  /// or when a static plane or cylinder changed (compared with the geometry it was made for).
+  /// Returns false when there is no valid reference (no list yet).
+  bool update_near_walls();
   /// Fused first half for free spheres only: kick, drift and the displacement check in one
   /// pass. Returns true when the list must be rebuilt.
   bool first_half_fused();
   void first_half();
-  void second_half();
+  /// The second half kick of every sphere and clump, with the guard's test of every sphere:
+  /// true when one failed (guard() then names it).
+  bool second_half();
   /// Build the clump → member index when spheres or clumps changed since the last build.
   void ensure_clump_index();
   /// f(c, first member, end of members) for every clump c, in parallel over clumps.
@@ -306,17 +308,22 @@ class Simulation {
     double normal_force_n, sliding_speed_m_s;
   };
   std::vector<std::vector<MeshContact>> mesh_history_;
-  // Per sphere slot: 1 when no static plane or cylinder is within r + skin/2 + the wall range of
-  // its position at the last rebuild (x_ref_), so it cannot touch one before the next rebuild
-  // (every sphere stays within skin/2 of x_ref_ until then) and wall_range skips those walls for
-  // it. Valid for the static-wall geometry far_walls_key_ and until the next rebuild.
-  std::vector<std::uint8_t> far_from_walls_;
-  std::vector<double> far_walls_key_;
-  bool far_valid_ = false;
+  // Per sphere slot: bit w set when static wall w (the planes, then the cylinders; bit 31 for
+  // every wall from 31 on) lies within r + skin/2 + the wall range of its position at the last
+  // rebuild (x_ref_). A sphere cannot touch a wall whose bit is clear before the next rebuild
+  // (every sphere stays within skin/2 of x_ref_ until then), and wall_range skips that wall for
+  // it. Valid for the static-wall geometry near_walls_key_ and until the next rebuild.
+  std::vector<std::uint32_t> near_walls_;
+  std::vector<double> near_walls_key_;
+  bool near_valid_ = false;
 
   // Clump → member spheres (CSR, ascending slot), rebuilt after a re-sort or a new clump.
   std::vector<int> clump_member_start_, clump_members_;
   bool clump_index_valid_ = false;
+  // Each member's lever from its clump's centre (q · body offset), per entry of clump_members_,
+  // as first_half computed it; second_half uses it while the index is the one it was made for.
+  std::vector<Vector3> member_arm_;
+  bool member_arm_valid_ = false;
 
   // Parallel bonds, sorted by (id_i, id_j); the slots and the per-slot index are derived.
   BondParameters bond_params_;

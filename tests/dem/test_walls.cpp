@@ -270,8 +270,8 @@ TEST(CylinderWall, RefusesABadRadiusOrHeight) {
 }
 
 TEST(StaticWalls, SpheresFarFromThemAtTheListBuildStillHitThemBeforeTheNextBuild) {
-  // wall_range skips the static planes and cylinders for a sphere that was more than r + skin/2
-  // from all of them at the last list build (Simulation::update_far_from_walls). Spheres start
+  // wall_range skips a static plane or cylinder for a sphere that was more than r + skin/2 from
+  // it at the last list build (Simulation::update_near_walls). Spheres start
   // at many distances from the floor and the bin wall, moving at them fast with a wide skin, so
   // many cross that reach between two builds: every step in which one overlaps a wall, the
   // wall must push it (forces come only from walls here: the spheres are far apart).
