@@ -44,9 +44,11 @@ void CellGrid::build(const std::vector<Vector3>& x, double min_cell_m) {
   const double inv = 1.0 / cell_m;
   for (std::size_t i = 0; i < n; ++i) {
     const Vector3 r = (x[i] - origin) * inv;
-    const int ix = std::min(nx - 1, static_cast<int>(r.x()));
-    const int iy = std::min(ny - 1, static_cast<int>(r.y()));
-    const int iz = std::min(nz - 1, static_cast<int>(r.z()));
+    // Clamped both ways: a sphere gone NaN (the guard stops the run after this step) must not
+    // index outside the grid.
+    const int ix = std::clamp(static_cast<int>(r.x()), 0, nx - 1);
+    const int iy = std::clamp(static_cast<int>(r.y()), 0, ny - 1);
+    const int iz = std::clamp(static_cast<int>(r.z()), 0, nz - 1);
     cell_of[i] = index(ix, iy, iz);
   }
   cell_start.assign(ncell + 1, 0);
@@ -78,7 +80,11 @@ void NeighborList::build(const SphereArrays& s, const CellGrid& grid, double ext
           const int xx = ix + dx;
           if (xx < 0 || xx >= grid.nx) continue;
           const int cell = grid.index(xx, y, z);
-          for (int k = grid.cell_start[cell]; k < grid.cell_start[cell + 1]; ++k) {
+          const int first = grid.cell_start[cell], end = grid.cell_start[cell + 1];
+          // A cell lists its spheres in ascending index: one whose last is not above i holds no
+          // partner of row i (after a re-sort, about half of the 27 cells).
+          if (end == first || grid.sorted[end - 1] <= i) continue;
+          for (int k = first; k < end; ++k) {
             const int j = grid.sorted[k];
             if (j <= i) continue;
             if (ci >= 0 && s.clump[j] == ci) continue;  // no contacts inside one clump

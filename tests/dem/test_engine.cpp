@@ -125,6 +125,38 @@ TEST(Engine, InstabilityGuardNamesStepSphereAndCause) {
   EXPECT_NE(left.find("left the domain"), std::string::npos) << left;
 }
 
+TEST(Engine, InstabilityGuardCatchesClumpMembersInTheSecondHalf) {
+  // The clump path tests every member in second_half (the guard only names it): a clump that
+  // leaves the box and one that is thrown too fast both stop the run, naming step and sphere.
+  Material soil{"soil", 1e6, 0.35, 1570};
+  const double r = 0.002;
+  const ClumpTemplate pair{"pair", {Vector3(0, 0, 0), Vector3(2.5 * r, 0, 0)}, {r, r}};
+  SimulationSettings box;
+  box.gravity_m_s2 = Vector3::Zero();
+  box.domain_lo_m = Vector3::Constant(-0.01);
+  box.domain_hi_m = Vector3::Constant(0.01);
+  Simulation out(box);
+  const int m = out.add_material(soil);
+  out.add_clump(out.add_clump_template(pair), Vector3::Zero(), Eigen::Quaterniond::Identity(), m,
+                Vector3(0, 0, 1), Vector3(0, 0, 3));
+  const std::string left = run_error([&] { out.run(2000); });
+  EXPECT_NE(left.find("left the domain"), std::string::npos) << left;
+  EXPECT_NE(left.find("sphere "), std::string::npos) << left;
+
+  SimulationSettings fast;
+  fast.gravity_m_s2 = Vector3::Zero();
+  fast.max_speed_m_s = 5.0;
+  Simulation thrown(fast);
+  const int m2 = thrown.add_material(soil);
+  // 2 m/s of the centre along y plus 2000 rad/s about z, each member 1.25 r = 2.5 mm from the
+  // centre: one member moves at 2 + 5 = 7 m/s, above the 5 m/s limit, the other at 3 m/s.
+  thrown.add_clump(thrown.add_clump_template(pair), Vector3::Zero(), Eigen::Quaterniond::Identity(),
+                   m2, Vector3(0, 2, 0), Vector3(0, 0, 2000));
+  const std::string msg = run_error([&] { thrown.run(5); });
+  EXPECT_NE(msg.find("exceeds dem.max_speed_m_s"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("step 1 "), std::string::npos) << msg;
+}
+
 TEST(Engine, ConfigErrorsOfTheEngineSections) {
   EXPECT_NE(input_error([] { make_bed(small_bed({"bed.radius_m=-1"}), 1); }).find("bed.radius_m"),
             std::string::npos);
