@@ -612,7 +612,58 @@ template <int k>
   for (int e = 0; e < n; ++e) q[e] = Eigen::Quaterniond(qw[e], qx[e], qy[e], qz[e]);
 }
 
+/// Eigen's _transformVector of the lanes: v ← v + w uv + u × uv with uv = 2 (u × v) (for
+/// conj(q) pass u = −q.vec()).
+[[gnu::always_inline]] inline void rotate_lanes(const double* ux, const double* uy,
+                                                const double* uz, const double* w, double* vx,
+                                                double* vy, double* vz, int n, double sign) {
+#pragma omp simd
+  for (int e = 0; e < n; ++e) {
+    const double qx = sign * ux[e], qy = sign * uy[e], qz = sign * uz[e], qw = w[e];
+    const double x = vx[e], y = vy[e], z = vz[e];
+    double uvx = qy * z - qz * y, uvy = qz * x - qx * z, uvz = qx * y - qy * x;
+    uvx = uvx + uvx;
+    uvy = uvy + uvy;
+    uvz = uvz + uvz;
+    vx[e] = (x + qw * uvx) + (qy * uvz - qz * uvy);
+    vy[e] = (y + qw * uvy) + (qz * uvx - qx * uvz);
+    vz[e] = (z + qw * uvz) + (qx * uvy - qy * uvx);
+  }
+}
+
+/// ClumpArrays::omega for at most kRotLanes clumps.
+[[gnu::always_inline]] inline void omega_batch(const Eigen::Quaterniond* q, const Vector3* l_world,
+                                               const Vector3* inertia, int n, Vector3* out) {
+  double qw[kRotLanes], qx[kRotLanes], qy[kRotLanes], qz[kRotLanes];
+  double vx[kRotLanes], vy[kRotLanes], vz[kRotLanes];
+  for (int e = 0; e < n; ++e) {
+    qw[e] = q[e].w();
+    qx[e] = q[e].x();
+    qy[e] = q[e].y();
+    qz[e] = q[e].z();
+    vx[e] = l_world[e].x();
+    vy[e] = l_world[e].y();
+    vz[e] = l_world[e].z();
+  }
+  rotate_lanes(qx, qy, qz, qw, vx, vy, vz, n, -1.0);  // the body frame: conj(q) · L
+  for (int e = 0; e < n; ++e) {
+    vx[e] = vx[e] / inertia[e].x();
+    vy[e] = vy[e] / inertia[e].y();
+    vz[e] = vz[e] / inertia[e].z();
+  }
+  rotate_lanes(qx, qy, qz, qw, vx, vy, vz, n, 1.0);  // back to the world: q · (L_body ⊘ I)
+  for (int e = 0; e < n; ++e) out[e] = Vector3(vx[e], vy[e], vz[e]);
+}
+
 }  // namespace
+
+[[gnu::target_clones("avx512f", "avx2", "default")]] void omega_lanes(const Eigen::Quaterniond* q,
+                                                                      const Vector3* l_world,
+                                                                      const Vector3* inertia, int n,
+                                                                      Vector3* w) {
+  for (int c = 0; c < n; c += kRotLanes)
+    omega_batch(q + c, l_world + c, inertia + c, std::min(kRotLanes, n - c), w + c);
+}
 
 [[gnu::target_clones("avx512f", "avx2", "default")]] void rotate_free_lanes(Eigen::Quaterniond* q,
                                                                             const Vector3* l_world,

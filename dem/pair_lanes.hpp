@@ -155,4 +155,9 @@ void evaluate_contact_lanes(ContactLanes& b, int n, const PairConstants& pc, dou
 void rotate_free_lanes(Eigen::Quaterniond* q, const Vector3* l_world, const Vector3* inertia, int n,
                        double dt_s);
 
+/// ClumpArrays::omega (dem/particles.hpp) of the n clumps: ω = q · ((q̄ · L) ⊘ I) into w[0..n),
+/// several at once in SIMD lanes with the same operations in the same order (the same bits).
+void omega_lanes(const Eigen::Quaterniond* q, const Vector3* l_world, const Vector3* inertia, int n,
+                 Vector3* w);
+
 }  // namespace auger::dem

@@ -10,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "dem/clump.hpp"
+#include "dem/pair_lanes.hpp"
 #include "dem/sim_kernels.hpp"
 #include "dem/simulation.hpp"
 
@@ -93,8 +94,10 @@ void Simulation::first_half() {
       c_.x[c] += dt * c_.v[c];
     }
     rotate_free_lanes(&c_.q[c0], &c_.angular_momentum[c0], &c_.inertia[c0], c1 - c0, dt);
+    Vector3 omega[kGroup];
+    omega_lanes(&c_.q[c0], &c_.angular_momentum[c0], &c_.inertia[c0], c1 - c0, omega);
     for (int c = c0; c < c1; ++c) {
-      const Vector3 w = c_.omega(c);
+      const Vector3 w = omega[c - c0];
       for (int m = start[c]; m < start[c + 1]; ++m) {
         const int i = members[m];
         const Vector3 arm = c_.q[c] * s_.body_offset[i];
@@ -129,17 +132,26 @@ bool Simulation::second_half() {
   const int* start = clump_member_start_.data();
   const int* members = clump_members_.data();
   const Vector3* arms = member_arm_.data();
+  // Clumps in groups of 8: the kick, ω of the group in SIMD lanes (omega_lanes: the bits of
+  // ClumpArrays::omega), then the members.
+  constexpr int kGroup = 8;
+  const int groups = (nc + kGroup - 1) / kGroup;
 #pragma omp parallel for schedule(static) reduction(max : bad) if (n >= kMinParallelSpheres)
-  for (int c = 0; c < nc; ++c) {
-    half_kick(c_, c, h);
-    const Vector3 w = c_.omega(c);
-    for (int m = start[c]; m < start[c + 1]; ++m) {
-      const int i = members[m];
-      const Vector3 arm = have_arms ? arms[m] : Vector3(c_.q[c] * s_.body_offset[i]);
-      const Vector3 v = c_.v[c] + w.cross(arm);
-      s_.v[i] = v;
-      s_.omega[i] = w;
-      if (!sphere_state_ok(s_.x[i], v.squaredNorm(), w, lo, hi, vmax2)) bad = 1;
+  for (int g = 0; g < groups; ++g) {
+    const int c0 = g * kGroup, c1 = std::min(nc, c0 + kGroup);
+    for (int c = c0; c < c1; ++c) half_kick(c_, c, h);
+    Vector3 omega[kGroup];
+    omega_lanes(&c_.q[c0], &c_.angular_momentum[c0], &c_.inertia[c0], c1 - c0, omega);
+    for (int c = c0; c < c1; ++c) {
+      const Vector3 w = omega[c - c0];
+      for (int m = start[c]; m < start[c + 1]; ++m) {
+        const int i = members[m];
+        const Vector3 arm = have_arms ? arms[m] : Vector3(c_.q[c] * s_.body_offset[i]);
+        const Vector3 v = c_.v[c] + w.cross(arm);
+        s_.v[i] = v;
+        s_.omega[i] = w;
+        if (!sphere_state_ok(s_.x[i], v.squaredNorm(), w, lo, hi, vmax2)) bad = 1;
+      }
     }
   }
   return bad != 0;

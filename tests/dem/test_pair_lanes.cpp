@@ -327,3 +327,29 @@ TEST(PairLanes, ClumpRotationInLanesEqualsRotateFreeBitForBit) {
   }
   EXPECT_EQ(checked, 190);
 }
+
+TEST(PairLanes, ClumpOmegaInLanesEqualsClumpArraysOmegaBitForBit) {
+  // Random orientations, momenta and inertias (one with a zero moment: an infinite or NaN
+  // component either way), batches of every length to 19.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), p(0.0, 1.0);
+  int checked = 0;
+  for (int n = 1; n <= 19; ++n) {
+    ClumpArrays c;
+    for (int k = 0; k < n; ++k) {
+      c.q.push_back(Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized());
+      Vector3 inertia = Vector3(0.2 + p(rng), 0.2 + p(rng), 0.2 + p(rng)) * 1e-9;
+      if (k == 4) inertia.z() = 0.0;
+      c.inertia.push_back(inertia);
+      c.angular_momentum.push_back(Vector3(u(rng), u(rng), u(rng)).cwiseProduct(inertia) * 50.0);
+    }
+    std::vector<Vector3> w(n);
+    omega_lanes(c.q.data(), c.angular_momentum.data(), c.inertia.data(), n, w.data());
+    for (int k = 0; k < n; ++k) {
+      SCOPED_TRACE(::testing::Message() << "clump " << k << " of " << n);
+      EXPECT_TRUE(same_bits(w[k], c.omega(k)));
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 190);
+}
