@@ -125,8 +125,11 @@ bool Simulation::pair_forces(bool fused) {
   const Vector3* clump_inertia = c_.inertia.data();
   // 1/I of sphere i's body; a clump's as the mean of its principal moments (a scalar
   // approximation, used only by the cdt_limited and sds rolling laws).
+  clump_inv_inertia_.resize(c_.size());
+  for (std::size_t c = 0; c < c_.size(); ++c) clump_inv_inertia_[c] = 3.0 / clump_inertia[c].sum();
+  const double* clump_inv_i = clump_inv_inertia_.data();
   auto body_inv_inertia = [&](int k) {
-    return clump[k] < 0 ? inv_inertia[k] : 3.0 / clump_inertia[clump[k]].sum();
+    return clump[k] < 0 ? inv_inertia[k] : clump_inv_i[clump[k]];
   };
   Vector3* gf = s_.f.data();
   Vector3* gt = s_.torque.data();
@@ -310,6 +313,7 @@ bool Simulation::pair_forces(bool fused) {
       const double ri = rad[i], mi = mass[i];
       const int mi_type = mat[i] * nm;
       const bool clump_i = clump[i] >= 0;
+      const double inv_inertia_i = body_inv_inertia(i);  // the rolling laws' 1/I of i's body
       for (int k = off[i]; k < off[i + 1]; ++k) {
         const int j = partner[k];
         const Vector3 d = xi - x[j];
@@ -361,7 +365,7 @@ bool Simulation::pair_forces(bool fused) {
         AUGER_LANE_PUT(kHt, h.touching ? 1.0 : 0.0);
         if (pc.mu_r > 0) {
           const bool clump_j = clump[j] >= 0;
-          AUGER_LANE_PUT(kInvIi, body_inv_inertia(i));
+          AUGER_LANE_PUT(kInvIi, inv_inertia_i);
           AUGER_LANE_PUT(kInvIj, body_inv_inertia(j));
           AUGER_LANE_PUT(kCli, clump_i ? 1.0 : 0.0);
           AUGER_LANE_PUT(kClj, clump_j ? 1.0 : 0.0);
