@@ -122,11 +122,8 @@ bool Simulation::pair_forces(bool fused) {
   const PairConstants* pcs = pairs_.data();
   const Vector3* com = c_.x.data();
   const double* inv_inertia = s_.inv_inertia.data();
-  const Vector3* clump_inertia = c_.inertia.data();
   // 1/I of sphere i's body; a clump's as the mean of its principal moments (a scalar
-  // approximation, used only by the cdt_limited and sds rolling laws).
-  clump_inv_inertia_.resize(c_.size());
-  for (std::size_t c = 0; c < c_.size(); ++c) clump_inv_inertia_[c] = 3.0 / clump_inertia[c].sum();
+  // approximation, used only by the cdt_limited and sds rolling laws; compute_forces made them).
   const double* clump_inv_i = clump_inv_inertia_.data();
   auto body_inv_inertia = [&](int k) {
     return clump[k] < 0 ? inv_inertia[k] : clump_inv_i[clump[k]];

@@ -237,8 +237,7 @@ void Simulation::wall_range(WallStep& ws, int lo, int hi, int th) {
           rc.overlap_m = overlap;
           rc.mass_i_kg = s_.mass[i];
           rc.mass_j_kg = 0;
-          rc.inv_inertia_i =
-              lever_com < 0 ? s_.inv_inertia[i] : 3.0 / c_.inertia[s_.clump[i]].sum();
+          rc.inv_inertia_i = lever_com < 0 ? s_.inv_inertia[i] : clump_inv_inertia_[s_.clump[i]];
           rc.inv_inertia_j = 0;
           rc.wall = true;
           s_.torque[i] += rolling_torques(pc, rc, r, h, dt).on_i;

@@ -50,6 +50,9 @@ void Simulation::run(std::int64_t steps) {
 }
 
 void Simulation::compute_forces() {
+  // The rolling laws' scalar 1/I of every clump, for the pair and the wall contacts.
+  clump_inv_inertia_.resize(c_.size());
+  for (std::size_t c = 0; c < c_.size(); ++c) clump_inv_inertia_[c] = 3.0 / c_.inertia[c].sum();
   pair_forces(false);
   wall_forces();
   const int n = static_cast<int>(s_.size());

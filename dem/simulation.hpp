@@ -325,7 +325,8 @@ class Simulation {
   std::vector<Vector3> member_arm_;
   bool member_arm_valid_ = false;
   // 3 / (I1 + I2 + I3) of every clump, the rolling laws' scalar 1/I of a member's body, made
-  // once per step by pair_forces instead of once per contact.
+  // once per force evaluation by compute_forces (pair and wall contacts read it; the fused
+  // free-sphere step has no clumps).
   std::vector<double> clump_inv_inertia_;
 
   // Parallel bonds, sorted by (id_i, id_j); the slots and the per-slot index are derived.
